@@ -1,0 +1,6 @@
+//! The FMI 2.0 layer shared by the exporter (`fmu-export`) and the importer (`runner`):
+//! the C ABI of `fmi2Functions.h` in [`abi`], and `modelDescription.xml` as serde
+//! structs in [`md`], written and read with quick-xml.
+
+pub mod abi;
+pub mod md;
