@@ -1,1 +1,399 @@
-//! Engine.
+//! The Engine FMU: paper 1 (Radonjić & Janković, MVM 36(1), 2010), section 3.
+//!
+//! Full-load torque from the empirical cubic power law (eqs. 1–8, d = 0):
+//! `T_full(ω) = a ω² + b ω + c`, with a, b, c fixed by P_emax at n_P and the torque
+//! maximum at n_T = e_n · n_P. Part load (the paper's "non-steady" model):
+//! `T = K_th · T_full(ω)`.
+//!
+//! Choices the paper leaves open, each a named parameter:
+//! - **Throttle dynamics** ("speeds of throttle opening", Fig. 12): the throttle
+//!   position K_th follows the demand at a limited rate `throttle_rate` [1/s],
+//!   integrated exactly (it is piecewise linear in time).
+//! - **Below idle** (n < n_idle): the torque falls linearly from T_full(n_idle) to zero
+//!   at standstill — a stalled engine gives no torque, and the ramp keeps the
+//!   characteristic continuous for integrators and iterating masters. n_idle = 0
+//!   turns the ramp off (the pure polynomial, as in the paper's Fig. 9).
+//! - **Above n_max**: fuel cut-off, T = 0 (MODELS.md's suggestion). n_max may not lie
+//!   beyond the speed where T_full itself reaches zero.
+//!
+//! Two ways to run, chosen by the Boolean parameter `bench`:
+//! - driven (`bench = false`): the crank speed is the input `speed`, e.g. from a
+//!   driveline; the outputs follow it directly (feedthrough).
+//! - test bench (`bench = true`, paper Figs. 10–11): crank inertia J_e with the
+//!   hydraulic brake load `T_load = k_brake ω²`, `J_e dω/dt = K_th T_full(ω) − k ω²`,
+//!   integrated by RK4 with steps of at most `h_max`. The bench starts in its steady
+//!   state for the initial throttle and runs a programmed throttle step:
+//!   demand = throttle + bench_step_height from bench_step_time on (20 → 60 % by
+//!   default, the paper's experiment).
+
+use fmu_export::{variables, Model, ModelInfo, Values, Variable};
+use std::f64::consts::PI;
+
+const RPM: f64 = PI / 30.0;
+
+/// Initial values of the bench's steady state depend on all of these.
+const STEADY: &[&str] = &[
+    "throttle",
+    "speed",
+    "P_emax",
+    "n_P",
+    "e_n",
+    "n_idle",
+    "n_max",
+    "bench",
+    "k_brake",
+    "bench_step_time",
+    "bench_step_height",
+];
+
+variables! {
+    pub static VARIABLES;
+    THROTTLE = Variable::real("throttle", "1").input(0.2).range(0.0, 1.0)
+        .describe("Throttle demand K_th from the pedal (0 closed, 1 = 100 % open, alpha_th = 0-90 deg)");
+    SPEED = Variable::real("speed", "rad/s").input(0.0).range(0.0, 2000.0)
+        .describe("Crank speed omega imposed by the driveline (used when bench = false)");
+    P_EMAX = Variable::real("P_emax", "W").parameter(60e3).range_above(0.0, 2e6)
+        .describe("Maximum engine power P_emax, reached at n_P")
+        .source("paper 1, Fig. 9 (60 kW); bound: more than any road vehicle engine");
+    N_P = Variable::real("n_P", "rpm").parameter(6000.0).range_above(0.0, 20000.0)
+        .describe("Engine speed n_P of maximum power")
+        .source("paper 1, Fig. 9 (6000 rpm)");
+    E_N = Variable::real("e_n", "1").parameter(0.6).range_above(0.0, 0.75)
+        .describe("Speed elasticity e_n = n_T / n_P (eq. 7); e_n <= 0.75 keeps T_e(0) = c >= 0")
+        .source("range: paper 1, eq. 8 and Fig. 9 (0.1-0.75); value: typical value for petrol engines, whose torque peak lies at 0.5-0.7 n_P");
+    N_IDLE = Variable::real("n_idle", "rpm").parameter(800.0).range(0.0, 3000.0)
+        .describe("Idle speed: below it the torque falls linearly to zero at standstill (0 turns the ramp off)")
+        .source("typical value: passenger-car petrol engines idle at 700-900 rpm");
+    N_MAX = Variable::real("n_max", "rpm").parameter(6500.0).range_above(0.0, 30000.0)
+        .describe("Fuel cut-off speed: no torque above it")
+        .source("typical value: petrol engines cut fuel some 5-10 % above n_P");
+    BENCH = Variable::boolean("bench").parameter(1.0)
+        .describe("true: engine on the hydraulic-brake test bench (speed integrated); false: driven (speed is the input)")
+        .source("paper 1, Figs. 10-11 (bench); true by default so that the default experiment is the bench run");
+    J_E = Variable::real("J_e", "kg.m2").parameter(0.2).range_above(0.0, 100.0)
+        .describe("Inertia of crank, flywheel and brake rotor on the bench")
+        .source("typical value: crank and flywheel of a 1.4 l engine are about 0.1-0.15 kg.m2, plus the brake rotor");
+    K_BRAKE = Variable::real("k_brake", "N.m.s2").parameter(2.5e-4).range(0.0, 1.0)
+        .describe("Load coefficient of the hydraulic brake, T_load = k_brake omega^2")
+        .source("paper 1, Figs. 5 and 10-11 (k = 2.5e-4 N.m.s2)");
+    THROTTLE_RATE = Variable::real("throttle_rate", "1/s").parameter(5.0).range_above(0.0, 1e4)
+        .describe("Largest rate of throttle opening and closing (the paper's speed of throttle opening, Fig. 12)")
+        .source("typical value: a driver moves the pedal through its full travel in about 0.2 s");
+    BENCH_STEP_TIME = Variable::real("bench_step_time", "s").parameter(2.0).range(-1e9, 1e9)
+        .describe("Bench program: time of the throttle step")
+        .source("typical value: leaves 2 s of steady running before the step");
+    BENCH_STEP_HEIGHT = Variable::real("bench_step_height", "1").parameter(0.4).range(-1.0, 1.0)
+        .describe("Bench program: throttle step added to the demand from bench_step_time on (0 = no step)")
+        .source("paper 1, Figs. 5 and 11 (20 % to 60 %)");
+    H_MAX = Variable::real("h_max", "s").parameter(1e-3).range_above(0.0, 1.0)
+        .describe("Largest internal RK4 step on the bench (independent of the communication step)")
+        .source("typical value: far below the bench time constant J_e / (2 k omega), about 0.7 s");
+    TORQUE = Variable::real("torque", "N.m").output(&["speed"], STEADY)
+        .describe("Engine torque T_e = K_th T_full(n)");
+    POWER = Variable::real("power", "W").output(&["speed"], STEADY)
+        .describe("Engine power P_e = T_e omega");
+    TORQUE_FULL_LOAD = Variable::real("torque_full_load", "N.m").output(&["speed"], STEADY)
+        .describe("Full-load torque T_full(n) at the current speed (eq. 3, with the idle and cut-off treatment)");
+    CRANK_SPEED = Variable::real("crank_speed", "rad/s").output(&["speed"], STEADY)
+        .describe("Crank speed omega: the input speed when driven, the integrated state on the bench");
+    N = Variable::real("n", "rpm").output(&["speed"], STEADY)
+        .describe("Crank speed n in rpm");
+    LOAD_TORQUE = Variable::real("load_torque", "N.m").output(&[], STEADY)
+        .describe("Hydraulic brake torque k_brake omega^2 on the bench (0 when driven)");
+    THROTTLE_POSITION = Variable::real("throttle_position", "1")
+        .output(&[], &["throttle", "bench", "bench_step_time", "bench_step_height"])
+        .describe("Throttle position K_th after the rate limit");
+    T_EMAX = Variable::real("T_emax", "N.m").output(&[], &["P_emax", "n_P", "e_n"])
+        .describe("Maximum torque T_emax = T_P (3 - e_n) / 2, at n_T");
+    E_T = Variable::real("e_T", "1").output(&[], &["e_n"])
+        .describe("Torque elasticity e_T = T_emax / T_e(n_P) = 1.5 - 0.5 e_n (eq. 8)");
+    N_T = Variable::real("n_T", "rpm").output(&[], &["n_P", "e_n"])
+        .describe("Engine speed n_T = e_n n_P of maximum torque");
+}
+
+/// Coefficients of `T_full(ω) = a ω² + b ω + c` from P_emax, n_P and e_n (MODELS.md §1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Characteristic {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+    /// T_P = P_emax / ω_P, the torque at maximum power.
+    pub t_p: f64,
+    pub omega_p: f64,
+}
+
+impl Characteristic {
+    pub fn new(p_emax: f64, n_p: f64, e_n: f64) -> Self {
+        let omega_p = n_p * RPM;
+        let t_p = p_emax / omega_p;
+        let a = -t_p / (2.0 * omega_p * omega_p * (1.0 - e_n));
+        let b = -2.0 * a * e_n * omega_p;
+        let c = t_p * (3.0 - 4.0 * e_n) / (2.0 * (1.0 - e_n));
+        Characteristic {
+            a,
+            b,
+            c,
+            t_p,
+            omega_p,
+        }
+    }
+
+    pub fn torque(&self, omega: f64) -> f64 {
+        (self.a * omega + self.b) * omega + self.c
+    }
+
+    /// The speed above ω_T where the polynomial torque reaches zero.
+    pub fn zero_torque_speed(&self) -> f64 {
+        (-self.b - (self.b * self.b - 4.0 * self.a * self.c).sqrt()) / (2.0 * self.a)
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Engine {
+    ch: Characteristic,
+    omega_idle: f64,
+    omega_max: f64,
+    bench: bool,
+    j_e: f64,
+    k_brake: f64,
+    rate: f64,
+    step_time: f64,
+    step_height: f64,
+    h_max: f64,
+    t_emax: f64,
+    e_t: f64,
+    n_t: f64,
+}
+
+impl Engine {
+    /// Full-load torque with the idle ramp and the cut-off.
+    pub fn full_load(&self, omega: f64) -> f64 {
+        if omega <= 0.0 || omega > self.omega_max {
+            0.0
+        } else if omega < self.omega_idle {
+            self.ch.torque(self.omega_idle) * omega / self.omega_idle
+        } else {
+            self.ch.torque(omega)
+        }
+    }
+
+    fn demand(&self, v: &Values, time: f64) -> f64 {
+        let step = if self.bench && time >= self.step_time {
+            self.step_height
+        } else {
+            0.0
+        };
+        (v[THROTTLE] + step).clamp(0.0, 1.0)
+    }
+
+    /// The bench's equilibrium K T_full(ω) = k ω² for a throttle position K.
+    pub fn steady_speed(&self, k_th: f64) -> f64 {
+        if k_th == 0.0 {
+            return 0.0;
+        }
+        let (a, b, c) = (
+            k_th * self.ch.a - self.k_brake,
+            k_th * self.ch.b,
+            k_th * self.ch.c,
+        );
+        // a < 0 and c >= 0: one non-negative root.
+        let omega = (-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
+        if omega > self.omega_max {
+            // The polynomial balance lies beyond the cut-off: the engine runs at it.
+            self.omega_max
+        } else if omega >= self.omega_idle {
+            omega
+        } else {
+            // On the idle ramp K T(ω_i) ω / ω_i = k ω²; k > 0 here, as k = 0 would
+            // have put the balance at the torque's zero, beyond n_max.
+            k_th * self.ch.torque(self.omega_idle) / (self.k_brake * self.omega_idle)
+        }
+    }
+
+    /// Advances throttle position (exactly) and, on the bench, the crank speed (RK4)
+    /// over `dt` with a constant throttle demand.
+    fn advance(&self, v: &mut Values, dt: f64, demand: f64) {
+        let k0 = v[THROTTLE_POSITION];
+        let rate = self.rate;
+        let k_th = |tau: f64| k0 + (demand - k0).clamp(-rate * tau, rate * tau);
+        if self.bench {
+            let f = |tau: f64, w: f64| {
+                (k_th(tau) * self.full_load(w) - self.k_brake * w * w) / self.j_e
+            };
+            let n = (dt / self.h_max).ceil().max(1.0);
+            let hs = dt / n;
+            let mut w = v[CRANK_SPEED];
+            for i in 0..n as usize {
+                let tau = i as f64 * hs;
+                let k1 = f(tau, w);
+                let k2 = f(tau + hs / 2.0, w + hs / 2.0 * k1);
+                let k3 = f(tau + hs / 2.0, w + hs / 2.0 * k2);
+                let k4 = f(tau + hs, w + hs * k3);
+                w += hs / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            }
+            v[CRANK_SPEED] = w.max(0.0);
+        }
+        v[THROTTLE_POSITION] = k_th(dt);
+    }
+}
+
+impl Model for Engine {
+    const INFO: ModelInfo = ModelInfo {
+        model_identifier: "Engine",
+        model_name: "Engine",
+        description: "IC engine with the empirical full-load torque characteristic of Radonjic & Jankovic \
+                      (MVM 36(1) 2010, paper 1, section 3), throttle dynamics, driven or on a hydraulic-brake test bench",
+        version: env!("CARGO_PKG_VERSION"),
+        start_time: 0.0,
+        stop_time: 10.0,
+        step_size: 0.01,
+    };
+    const VARIABLES: &'static [Variable] = VARIABLES;
+
+    fn new(v: &Values) -> Result<Self, String> {
+        let ch = Characteristic::new(v[P_EMAX], v[N_P], v[E_N]);
+        let (n_idle, n_max) = (v[N_IDLE], v[N_MAX]);
+        if n_idle >= n_max {
+            return Err(format!(
+                "n_idle = {n_idle} rpm must be below n_max = {n_max} rpm"
+            ));
+        }
+        let n_zero = ch.zero_torque_speed() / RPM;
+        if n_max > n_zero {
+            return Err(format!(
+                "n_max = {n_max} rpm lies beyond {n_zero:.0} rpm, where the full-load torque of \
+                 P_emax = {} W, n_P = {} rpm, e_n = {} reaches zero",
+                v[P_EMAX], v[N_P], v[E_N]
+            ));
+        }
+        let e_n = v[E_N];
+        Ok(Engine {
+            ch,
+            omega_idle: n_idle * RPM,
+            omega_max: n_max * RPM,
+            bench: v.bool(BENCH),
+            j_e: v[J_E],
+            k_brake: v[K_BRAKE],
+            rate: v[THROTTLE_RATE],
+            step_time: v[BENCH_STEP_TIME],
+            step_height: v[BENCH_STEP_HEIGHT],
+            h_max: v[H_MAX],
+            t_emax: ch.t_p * (3.0 - e_n) / 2.0,
+            e_t: 1.5 - 0.5 * e_n,
+            n_t: e_n * v[N_P],
+        })
+    }
+
+    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        let k_th = self.demand(v, time);
+        v[THROTTLE_POSITION] = k_th;
+        v[CRANK_SPEED] = if self.bench {
+            self.steady_speed(k_th)
+        } else {
+            v[SPEED]
+        };
+        Ok(())
+    }
+
+    fn outputs(&self, v: &mut Values, _time: f64) {
+        let w = if self.bench { v[CRANK_SPEED] } else { v[SPEED] };
+        let full = self.full_load(w);
+        let torque = v[THROTTLE_POSITION] * full;
+        v[CRANK_SPEED] = w;
+        v[N] = w / RPM;
+        v[TORQUE_FULL_LOAD] = full;
+        v[TORQUE] = torque;
+        v[POWER] = torque * w;
+        v[LOAD_TORQUE] = if self.bench {
+            self.k_brake * w * w
+        } else {
+            0.0
+        };
+        v[T_EMAX] = self.t_emax;
+        v[E_T] = self.e_t;
+        v[N_T] = self.n_t;
+    }
+
+    fn step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
+        let end = time + h;
+        // The programmed step changes the demand inside this interval: split there.
+        if self.bench && time < self.step_time && self.step_time < end {
+            self.advance(v, self.step_time - time, self.demand(v, time));
+            self.advance(v, end - self.step_time, self.demand(v, self.step_time));
+        } else {
+            self.advance(v, h, self.demand(v, time));
+        }
+        Ok(())
+    }
+}
+
+fmu_export::export_fmu!(Engine);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn engine(changes: &[(fmu_export::Var, f64)]) -> (Engine, Values) {
+        let mut v = Values::start(VARIABLES);
+        for &(var, x) in changes {
+            v[var] = x;
+        }
+        (Engine::new(&v).unwrap(), v)
+    }
+
+    #[test]
+    fn table_is_consistent() {
+        fmu_export::check_table(VARIABLES).unwrap();
+    }
+
+    #[test]
+    fn characteristic_meets_its_defining_conditions() {
+        // The defining conditions of eqs. 5-8, checked on the polynomial itself.
+        for e_n in [0.1, 0.3, 0.5, 0.75] {
+            let ch = Characteristic::new(60e3, 6000.0, e_n);
+            let wp = ch.omega_p;
+            let wt = e_n * wp;
+            let dt = |w: f64| 2.0 * ch.a * w + ch.b;
+            let dp = |w: f64| 3.0 * ch.a * w * w + 2.0 * ch.b * w + ch.c;
+            assert!(dt(wt).abs() < 1e-12 * ch.t_p, "dT/dw at w_T");
+            assert!(dp(wp).abs() < 1e-9 * ch.t_p, "dP/dw at w_P");
+            assert!(
+                (ch.torque(wp) * wp - 60e3).abs() < 1e-9 * 60e3,
+                "P(w_P) = P_emax"
+            );
+            let e_t = ch.torque(wt) / ch.torque(wp);
+            assert!((e_t - (1.5 - 0.5 * e_n)).abs() < 1e-12, "e_T");
+        }
+    }
+
+    #[test]
+    fn idle_ramp_and_cut_off() {
+        let (e, _) = engine(&[]);
+        let wi = 800.0 * RPM;
+        assert_eq!(e.full_load(0.0), 0.0);
+        assert!((e.full_load(wi / 2.0) - e.ch.torque(wi) / 2.0).abs() < 1e-12);
+        assert_eq!(e.full_load(6500.0 * RPM + 1e-9), 0.0);
+        assert!(e.full_load(6500.0 * RPM) > 0.0);
+    }
+
+    #[test]
+    fn cross_parameter_errors_name_the_parameters() {
+        let mut v = Values::start(VARIABLES);
+        v[N_IDLE] = 3000.0;
+        v[N_MAX] = 2000.0;
+        assert!(Engine::new(&v).unwrap_err().contains("n_idle = 3000 rpm"));
+        v[N_IDLE] = 800.0;
+        v[N_MAX] = 11000.0;
+        assert!(Engine::new(&v).unwrap_err().contains("n_max = 11000 rpm"));
+    }
+
+    #[test]
+    fn bench_steady_state_balances_the_brake() {
+        let (e, _) = engine(&[]);
+        for k_th in [0.2, 0.4, 0.6, 0.8, 1.0] {
+            let w = e.steady_speed(k_th);
+            let residual = k_th * e.full_load(w) - e.k_brake * w * w;
+            assert!(residual.abs() < 1e-9, "K = {k_th}: residual {residual}");
+        }
+    }
+}

@@ -1,0 +1,191 @@
+//! `modelDescription.xml` from a model's table, and the GUID derived from it.
+
+use crate::{Kind, Model, LOG_CATEGORIES};
+use fmi2::md::{self, Causality, Initial, ModelDescription, Unknown, Unknowns};
+use sha2::{Digest, Sha256};
+
+fn dependency_list(table: &[crate::Variable], names: &[&str]) -> String {
+    let mut idx: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            1 + table
+                .iter()
+                .position(|v| v.name == *n)
+                .expect("checked by check_table")
+        })
+        .collect();
+    idx.sort_unstable();
+    idx.dedup();
+    idx.iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The model description with an empty GUID: what the GUID is computed from.
+fn description_without_guid<M: Model>() -> Result<ModelDescription, String> {
+    let table = M::VARIABLES;
+    crate::check_table(table).map_err(|e| format!("{}: {e}", M::INFO.model_identifier))?;
+    let info = M::INFO;
+
+    let mut units: Vec<&str> = table.iter().filter_map(|v| v.unit).collect();
+    units.sort_unstable();
+    units.dedup();
+
+    let variables = table
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let mut sv = md::ScalarVariable {
+                name: v.name.into(),
+                value_reference: i as u32,
+                description: Some(v.full_description()),
+                causality: Some(v.causality),
+                variability: Some(v.variability),
+                // `initial` is written only where it is not the default of the
+                // causality/variability pair, as the standard's tables have it.
+                initial: match (v.causality, v.initial) {
+                    (Causality::Output, Some(Initial::Calculated)) => None,
+                    (Causality::Parameter, Some(Initial::Exact)) => None,
+                    (_, i) => i,
+                },
+                ..Default::default()
+            };
+            match v.kind {
+                Kind::Real => {
+                    sv.real = Some(md::RealAttributes {
+                        unit: v.unit.map(Into::into),
+                        min: v.min,
+                        max: v.max,
+                        start: v.start,
+                        ..Default::default()
+                    })
+                }
+                Kind::Integer => {
+                    sv.integer = Some(md::IntegerAttributes {
+                        min: v.min.map(|x| x as i32),
+                        max: v.max.map(|x| x as i32),
+                        start: v.start.map(|x| x as i32),
+                        ..Default::default()
+                    })
+                }
+                Kind::Boolean => {
+                    sv.boolean = Some(md::BooleanAttributes {
+                        start: v.start.map(|x| x != 0.0),
+                        ..Default::default()
+                    })
+                }
+            }
+            sv
+        })
+        .collect();
+
+    let outputs: Vec<Unknown> = table
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| Unknown {
+            index: i as u32 + 1,
+            dependencies: Some(dependency_list(table, v.depends_on)),
+            dependencies_kind: None,
+        })
+        .collect();
+    // Initial unknowns: outputs with initial approx/calculated and calculated
+    // parameters, in index order (the table order).
+    let initial_unknowns: Vec<Unknown> = table
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            (v.causality == Causality::Output
+                && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
+                || v.causality == Causality::CalculatedParameter
+        })
+        .map(|(i, v)| Unknown {
+            index: i as u32 + 1,
+            dependencies: Some(dependency_list(table, v.initial_depends_on)),
+            dependencies_kind: None,
+        })
+        .collect();
+    let non_empty = |u: Vec<Unknown>| (!u.is_empty()).then_some(Unknowns { unknowns: u });
+
+    Ok(ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: info.model_name.into(),
+        guid: String::new(),
+        description: Some(info.description.into()),
+        version: Some(info.version.into()),
+        generation_tool: Some(concat!("fmu-export ", env!("CARGO_PKG_VERSION")).into()),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(md::CoSimulation {
+            model_identifier: info.model_identifier.into(),
+            can_handle_variable_communication_step_size: Some(true),
+            can_not_use_memory_management_functions: Some(true),
+            can_get_and_set_fmu_state: Some(true),
+            can_serialize_fmu_state: Some(true),
+            ..Default::default()
+        }),
+        unit_definitions: Some(md::UnitDefinitions {
+            units: units
+                .iter()
+                .map(|u| md::Unit {
+                    name: (*u).into(),
+                    base_unit: crate::unit(u).cloned(),
+                })
+                .collect(),
+        }),
+        log_categories: Some(md::LogCategories {
+            categories: LOG_CATEGORIES
+                .iter()
+                .map(|(name, description)| md::Category {
+                    name: (*name).into(),
+                    description: Some((*description).into()),
+                })
+                .collect(),
+        }),
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(info.start_time),
+            stop_time: Some(info.stop_time),
+            tolerance: None,
+            step_size: Some(info.step_size),
+        }),
+        model_variables: md::ModelVariables { variables },
+        model_structure: md::ModelStructure {
+            outputs: non_empty(outputs),
+            derivatives: None,
+            initial_unknowns: non_empty(initial_unknowns),
+        },
+        ..Default::default()
+    })
+}
+
+/// The GUID: the SHA-256 of the description written without a GUID, as
+/// `{8-4-4-4-12}` hex. Any change of the table changes it.
+pub fn guid<M: Model>() -> Result<String, String> {
+    let xml = description_without_guid::<M>()?
+        .to_xml()
+        .map_err(|e| e.to_string())?;
+    let h = Sha256::digest(xml.as_bytes());
+    let hex: String = h[..16].iter().map(|b| format!("{b:02x}")).collect();
+    Ok(format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    ))
+}
+
+/// The complete model description of `M`.
+pub fn model_description<M: Model>() -> Result<ModelDescription, String> {
+    let mut md = description_without_guid::<M>()?;
+    md.guid = guid::<M>()?;
+    Ok(md)
+}
+
+pub fn model_description_xml<M: Model>() -> Result<String, String> {
+    model_description::<M>()?
+        .to_xml()
+        .map_err(|e| e.to_string())
+}

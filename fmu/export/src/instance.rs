@@ -1,0 +1,425 @@
+//! One FMU instance: its values, the FMI 2.0 state machine and its logger.
+
+use crate::snapshot::Snapshot;
+use crate::{Kind, Model, Values, LOG_CATEGORIES};
+use fmi2::abi::{CallbackLogger, ComponentEnvironment, Status};
+use fmi2::md::{Causality, Initial, Variability};
+use std::collections::HashSet;
+use std::ffi::CString;
+
+/// The states of the FMI 2.0 Co-Simulation state machine that a synchronous FMU can
+/// be in (no StepInProgress/StepCanceled: `fmi2DoStep` never returns fmi2Pending).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum State {
+    Instantiated = 0,
+    InitializationMode = 1,
+    StepComplete = 2,
+    Terminated = 3,
+    Error = 4,
+    Fatal = 5,
+}
+
+impl State {
+    pub(crate) fn from_code(code: u8) -> Option<State> {
+        [
+            State::Instantiated,
+            State::InitializationMode,
+            State::StepComplete,
+            State::Terminated,
+            State::Error,
+            State::Fatal,
+        ]
+        .into_iter()
+        .find(|s| *s as u8 == code)
+    }
+
+    pub(crate) const fn bit(self) -> u32 {
+        1 << self as u32
+    }
+
+    /// After this state the model has been built from its parameters.
+    pub(crate) fn initialized(self) -> bool {
+        matches!(self, State::StepComplete | State::Terminated | State::Error)
+    }
+}
+
+/// Where each function may be called: the masks of the FMI 2.0 state tables.
+pub(crate) mod allowed {
+    use super::State::*;
+    pub const ANY_BUT_FATAL: u32 = Instantiated.bit()
+        | InitializationMode.bit()
+        | StepComplete.bit()
+        | Terminated.bit()
+        | Error.bit();
+    pub const FREE: u32 = ANY_BUT_FATAL | Fatal.bit();
+    pub const INSTANTIATED: u32 = Instantiated.bit();
+    pub const INIT: u32 = InitializationMode.bit();
+    pub const STEP: u32 = StepComplete.bit();
+    pub const TERMINATE: u32 = StepComplete.bit();
+    pub const GET: u32 =
+        InitializationMode.bit() | StepComplete.bit() | Terminated.bit() | Error.bit();
+    pub const SET: u32 = Instantiated.bit() | InitializationMode.bit() | StepComplete.bit();
+    pub const STATUS: u32 = StepComplete.bit() | Terminated.bit() | Error.bit();
+}
+
+pub(crate) const CAT_EVENTS: usize = 0;
+pub(crate) const CAT_ERROR: usize = 1;
+pub(crate) const CAT_FATAL: usize = 2;
+pub(crate) const CAT_CALLS: usize = 3;
+
+pub struct Instance<M: Model> {
+    name: CString,
+    logger: CallbackLogger,
+    env: ComponentEnvironment,
+    logging: [bool; LOG_CATEGORIES.len()],
+    pub(crate) state: State,
+    pub(crate) values: Values,
+    model: Option<M>,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+    outputs_stale: bool,
+    snapshots: HashSet<*mut Snapshot>,
+}
+
+impl<M: Model> Drop for Instance<M> {
+    fn drop(&mut self) {
+        for s in self.snapshots.drain() {
+            // SAFETY: every pointer in the set came from Box::into_raw and was not freed.
+            drop(unsafe { Box::from_raw(s) });
+        }
+    }
+}
+
+impl<M: Model> Instance<M> {
+    pub(crate) fn new(
+        name: CString,
+        logger: CallbackLogger,
+        env: ComponentEnvironment,
+        logging_on: bool,
+    ) -> Self {
+        Instance {
+            name,
+            logger,
+            env,
+            logging: [logging_on; LOG_CATEGORIES.len()],
+            state: State::Instantiated,
+            values: Values::start(M::VARIABLES),
+            model: None,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            outputs_stale: true,
+            snapshots: HashSet::new(),
+        }
+    }
+
+    /// Passes a message to the importer's logger as `"%s"`, if its category is on.
+    /// Errors and fatal errors are always passed: the importer needs the reason.
+    pub(crate) fn log(&self, status: Status, category: usize, message: &str) {
+        let always = matches!(category, CAT_ERROR | CAT_FATAL);
+        if !(always || self.logging[category]) {
+            return;
+        }
+        let category = CString::new(LOG_CATEGORIES[category].0).expect("no NUL in names");
+        let message = CString::new(message.replace('\0', "\\0")).expect("NULs replaced");
+        // SAFETY: the logger was checked non-null at instantiation; every string is a
+        // valid NUL-terminated C string that outlives the call.
+        unsafe {
+            (self.logger)(
+                self.env,
+                self.name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }
+
+    pub(crate) fn logs_calls(&self) -> bool {
+        self.logging[CAT_CALLS]
+    }
+
+    pub(crate) fn set_debug_logging(
+        &mut self,
+        on: bool,
+        categories: &[&str],
+    ) -> Result<(), String> {
+        if categories.is_empty() {
+            self.logging = [on; LOG_CATEGORIES.len()];
+            return Ok(());
+        }
+        let mut idx = Vec::with_capacity(categories.len());
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
+                Some(i) => idx.push(i),
+                None => {
+                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    return Err(format!(
+                        "unknown log category \"{c}\"; this FMU has {}",
+                        known.join(", ")
+                    ));
+                }
+            }
+        }
+        for i in idx {
+            self.logging[i] = on;
+        }
+        Ok(())
+    }
+
+    pub(crate) fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), String> {
+        if !start.is_finite() {
+            return Err(format!("startTime = {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if stop.is_nan() || stop < start {
+                return Err(format!("stopTime = {stop} is not >= startTime = {start}"));
+            }
+        }
+        self.start_time = start;
+        self.stop_time = stop;
+        self.time = start;
+        Ok(())
+    }
+
+    pub(crate) fn enter_initialization_mode(&mut self) {
+        self.time = self.start_time;
+        self.state = State::InitializationMode;
+        self.outputs_stale = true;
+    }
+
+    /// Builds the model from the parameters and computes the initial states and
+    /// outputs into the values.
+    fn initialized_model(&mut self) -> Result<M, String> {
+        let mut m = M::new(&self.values)?;
+        m.initialize(&mut self.values, self.time)?;
+        m.outputs(&mut self.values, self.time);
+        self.outputs_stale = false;
+        Ok(m)
+    }
+
+    pub(crate) fn exit_initialization_mode(&mut self) -> Result<(), String> {
+        let m = self.initialized_model()?;
+        self.model = Some(m);
+        self.state = State::StepComplete;
+        self.log(
+            Status::OK,
+            CAT_EVENTS,
+            &format!("initialised at t = {}", self.time),
+        );
+        Ok(())
+    }
+
+    pub(crate) fn terminate(&mut self) {
+        self.state = State::Terminated;
+        self.log(
+            Status::OK,
+            CAT_EVENTS,
+            &format!("terminated at t = {}", self.time),
+        );
+    }
+
+    pub(crate) fn reset(&mut self) {
+        self.values = Values::start(M::VARIABLES);
+        self.model = None;
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.outputs_stale = true;
+        self.state = State::Instantiated;
+        self.log(Status::OK, CAT_EVENTS, "reset to the instantiated state");
+    }
+
+    fn variable(
+        &self,
+        vr: u32,
+        kind: Kind,
+        function: &str,
+    ) -> Result<&'static crate::Variable, String> {
+        let table = M::VARIABLES;
+        let v = table.get(vr as usize).ok_or_else(|| {
+            format!(
+                "unknown value reference {vr}: {} has value references 0 to {}",
+                M::INFO.model_identifier,
+                table.len() - 1
+            )
+        })?;
+        if v.kind != kind {
+            return Err(format!(
+                "value reference {vr} is \"{}\", a {:?} variable: use fmi2Get{:?}/fmi2Set{:?}, not {function}",
+                v.name, v.kind, v.kind, v.kind
+            ));
+        }
+        Ok(v)
+    }
+
+    /// Reads variables, recomputing outputs first when an input changed.
+    pub(crate) fn get(
+        &mut self,
+        vrs: &[u32],
+        kind: Kind,
+        function: &str,
+        mut put: impl FnMut(usize, f64),
+    ) -> Result<(), String> {
+        if self.outputs_stale {
+            match self.state {
+                State::InitializationMode => {
+                    self.initialized_model()?;
+                }
+                State::StepComplete => {
+                    if let Some(m) = &self.model {
+                        m.outputs(&mut self.values, self.time);
+                    }
+                    self.outputs_stale = false;
+                }
+                _ => {}
+            }
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            self.variable(vr, kind, function)?;
+            put(i, self.values.0[vr as usize]);
+        }
+        Ok(())
+    }
+
+    /// Whether a variable may be set in the current state (FMI 2.0 section 4.2.4 for
+    /// Co-Simulation).
+    fn settable(&self, v: &crate::Variable) -> bool {
+        let input = v.causality == Causality::Input;
+        match self.state {
+            State::Instantiated => {
+                v.variability != Variability::Constant
+                    && (input || matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
+            }
+            State::InitializationMode => input || v.initial == Some(Initial::Exact),
+            State::StepComplete => {
+                input
+                    || (v.causality == Causality::Parameter
+                        && v.variability == Variability::Tunable)
+            }
+            _ => false,
+        }
+    }
+
+    /// Sets variables: all are checked (value reference, type, whether settable now,
+    /// range) before any is changed, so a rejected call changes nothing.
+    pub(crate) fn set(
+        &mut self,
+        vrs: &[u32],
+        kind: Kind,
+        values: &[f64],
+        function: &str,
+    ) -> Result<(), String> {
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = self.variable(vr, kind, function)?;
+            if !self.settable(v) {
+                return Err(format!(
+                    "\"{}\" (causality {:?}, variability {:?}) cannot be set in state {:?}",
+                    v.name, v.causality, v.variability, self.state
+                ));
+            }
+            v.check(x)?;
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            self.values.0[vr as usize] = x;
+        }
+        self.outputs_stale = true;
+        Ok(())
+    }
+
+    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        if !(t.is_finite() && h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "communication step from t = {t} with h = {h}: the step size must be positive and finite"
+            ));
+        }
+        // Masters accumulate time in different ways (t += h, t = t0 + i·h), so the
+        // communication point is compared with a relative tolerance of 1e-9, far above
+        // rounding (1e-16 per step) and far below any step a master would take.
+        let tol = 1e-9 * self.time.abs().max(h).max(1.0);
+        if (t - self.time).abs() > tol {
+            return Err(format!(
+                "currentCommunicationPoint = {t}, but the FMU is at t = {} (the previous step ended there)",
+                self.time
+            ));
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + tol {
+                return Err(format!(
+                    "a step from t = {t} with h = {h} would pass the stop time {stop} given to fmi2SetupExperiment"
+                ));
+            }
+        }
+        let model = self.model.as_mut().expect("StepComplete has a model");
+        if let Err(e) = model.step(&mut self.values, t, h) {
+            self.state = State::Error;
+            return Err(format!("step from t = {t} with h = {h} failed: {e}"));
+        }
+        self.time = t + h;
+        model.outputs(&mut self.values, self.time);
+        self.outputs_stale = false;
+        Ok(())
+    }
+
+    // --- FMU state -----------------------------------------------------------------
+
+    pub(crate) fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            state: self.state,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            values: self.values.0.clone(),
+        }
+    }
+
+    /// Registers a new snapshot and returns its handle for the importer.
+    pub(crate) fn keep(&mut self, s: Snapshot) -> *mut Snapshot {
+        let p = Box::into_raw(Box::new(s));
+        self.snapshots.insert(p);
+        p
+    }
+
+    /// A snapshot of this instance from its handle; unknown handles are an error, not
+    /// undefined behaviour.
+    pub(crate) fn snapshot_mut(&mut self, p: *mut Snapshot) -> Result<&mut Snapshot, String> {
+        if !self.snapshots.contains(&p) {
+            return Err(format!(
+                "{p:?} is not an FMU state of this instance (or was freed)"
+            ));
+        }
+        // SAFETY: registered pointers are live boxes owned by this instance.
+        Ok(unsafe { &mut *p })
+    }
+
+    pub(crate) fn free_snapshot(&mut self, p: *mut Snapshot) -> Result<(), String> {
+        self.snapshot_mut(p)?;
+        self.snapshots.remove(&p);
+        // SAFETY: registered, hence a live box; removed from the set, so freed once.
+        drop(unsafe { Box::from_raw(p) });
+        Ok(())
+    }
+
+    pub(crate) fn restore(&mut self, s: Snapshot) -> Result<(), String> {
+        let model = if s.state.initialized() {
+            Some(M::new(&Values(s.values.clone()))?)
+        } else {
+            None
+        };
+        self.state = s.state;
+        self.time = s.time;
+        self.start_time = s.start_time;
+        self.stop_time = s.stop_time;
+        self.values = Values(s.values);
+        self.model = model;
+        self.outputs_stale = true;
+        self.log(
+            Status::OK,
+            CAT_EVENTS,
+            &format!("FMU state restored at t = {}", self.time),
+        );
+        Ok(())
+    }
+}
