@@ -5,7 +5,6 @@
 //! runs `cargo test`. A test that needs one of them fails — never skips — when it is
 //! missing, so a CI run without the install step is red.
 
-pub mod fixtures;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -52,21 +51,31 @@ pub fn python() -> PathBuf {
     p
 }
 
-/// Runs a Python script (source text) with `args`, returns its stdout; panics with the
-/// script's stderr when it fails.
+/// Runs Python source text with `args`, returns its stdout; panics with the script's
+/// output when it fails.
 pub fn run_python(script: &str, args: &[&str]) -> String {
-    let out = Command::new(python())
-        .arg("-c")
-        .arg(script)
-        .args(args)
-        .output()
-        .expect("cannot start the venv's python");
+    let mut cmd = Command::new(python());
+    cmd.arg("-c").arg(script).args(args);
+    finish(cmd)
+}
+
+/// Runs `tests/python/<file>` with `args`, as [`run_python`] does.
+pub fn run_python_file(file: &str, args: &[&str]) -> String {
+    let mut cmd = Command::new(python());
+    cmd.arg(workspace_root().join("tests").join("python").join(file)).args(args);
+    finish(cmd)
+}
+
+fn finish(mut cmd: Command) -> String {
+    let out = cmd.output().expect("cannot start the venv's python");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
-        "python failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
+        "python failed ({}):\n--- stdout\n{stdout}\n--- stderr\n{}",
         out.status,
-        String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8(out.stdout).expect("python printed UTF-8")
+    // Shown with --nocapture: the figures a closing note quotes.
+    print!("{stdout}");
+    stdout
 }

@@ -168,9 +168,10 @@ pub struct Engine {
 impl Engine {
     /// Full-load torque with the idle ramp and the cut-off.
     pub fn full_load(&self, omega: f64) -> f64 {
-        if omega <= 0.0 || omega > self.omega_max {
+        if omega < 0.0 || omega > self.omega_max {
             0.0
         } else if omega < self.omega_idle {
+            // ω_idle > 0 here, since ω >= 0.
             self.ch.torque(self.omega_idle) * omega / self.omega_idle
         } else {
             self.ch.torque(omega)
