@@ -2,6 +2,8 @@
 //!
 //! - `pack`: build every model crate (a `cdylib` under `fmu/`) in release mode and
 //!   write `target/fmu/<modelIdentifier>.fmu` for each.
+//! - `demo`: pack, then run the Engine bench experiment (paper 1, Figs. 10-11) with
+//!   the runner and print the transient; the CSV goes to `target/demo/`.
 //! - `venv`: create `target/venv` with the Python tools of `tests/requirements.txt`.
 //! - `test`: pack, venv, then `cargo test --workspace --release` with `FMPY_PYTHON` set.
 
@@ -164,6 +166,62 @@ fn pack() -> Result<Vec<PathBuf>> {
     Ok(written)
 }
 
+/// The flagship experiment until the scenario language lands: the Engine on the
+/// hydraulic-brake bench, throttle step 20 % -> 60 % at t = 2 s, run by our runner.
+fn demo() -> Result<()> {
+    let fmus = pack()?;
+    let engine = fmus
+        .iter()
+        .find(|p| p.file_name().is_some_and(|n| n == "Engine.fmu"))
+        .ok_or("no Engine.fmu was packed")?;
+    let out_dir = target_dir().join("demo");
+    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let csv = out_dir.join("engine_bench.csv");
+    run(cargo()
+        .args(["run", "--quiet", "--release", "--package", "runner", "--", "simulate"])
+        .arg(engine)
+        .args(["--stop-time", "12", "--output"])
+        .arg(&csv)
+        .current_dir(root()))?;
+    let text = std::fs::read_to_string(&csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .ok_or("empty result")?
+        .split(',')
+        .map(|h| h.trim_matches('"').to_string())
+        .collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or(format!("no column {name} in {}", csv.display()))
+    };
+    let cols = ["time", "throttle_position", "n", "torque", "load_torque", "power"];
+    let idx = cols.iter().map(|c| col(c)).collect::<Result<Vec<_>>>()?;
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect())
+        .collect();
+    println!("Engine on the hydraulic-brake test bench (paper 1, Figs. 10-11):");
+    println!("P_emax = 60 kW at 6000 rpm, e_n = 0.6, brake T = 2.5e-4 w^2, throttle 20 % -> 60 % at t = 2 s\n");
+    println!("{:>6} {:>9} {:>9} {:>10} {:>10} {:>9}", "t [s]", "throttle", "n [rpm]", "T_e [N.m]", "T_load", "P_e [kW]");
+    for t in [0.0, 1.0, 2.0, 2.05, 2.1, 2.25, 2.5, 3.0, 4.0, 6.0, 8.0, 12.0] {
+        if let Some(r) = rows.iter().find(|r| (r[idx[0]] - t).abs() < 1e-9) {
+            println!(
+                "{:>6.2} {:>8.0}% {:>9.1} {:>10.2} {:>10.2} {:>9.2}",
+                r[idx[0]],
+                100.0 * r[idx[1]],
+                r[idx[2]],
+                r[idx[3]],
+                r[idx[4]],
+                r[idx[5]] / 1e3
+            );
+        }
+    }
+    println!("\nfull result: {}", csv.display());
+    Ok(())
+}
+
 fn test(extra: &[String]) -> Result<()> {
     pack()?;
     let python = venv()?;
@@ -177,9 +235,10 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("pack") => pack().map(|_| ()),
+        Some("demo") => demo(),
         Some("venv") => venv().map(|p| println!("{}", p.display())),
         Some("test") => test(&args[1..]),
-        _ => Err("usage: cargo xtask <pack|venv|test> [cargo test args]".into()),
+        _ => Err("usage: cargo xtask <demo|pack|venv|test> [cargo test args]".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

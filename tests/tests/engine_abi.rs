@@ -1,0 +1,375 @@
+//! Engine.so driven through its C ABI from Rust (runner's raw `fmi` layer): the FMI 2.0
+//! state machine, argument checks, logging, FMU state round trips and two instances in
+//! two threads.
+
+use fmi2::abi::{self, Component, FmuState, Status};
+use runner::fmi::{Callbacks, Library, LogLine};
+use runner::Fmu;
+use std::ffi::{c_char, CString};
+use std::sync::{Arc, OnceLock};
+
+fn engine() -> &'static Fmu {
+    static FMU: OnceLock<Fmu> = OnceLock::new();
+    FMU.get_or_init(|| Fmu::load(e2e::fmu("Engine")).expect("Engine.fmu loads"))
+}
+
+/// One raw instance: the library, its callbacks (owning the log sink) and the component.
+struct Raw {
+    lib: Arc<Library>,
+    cb: Callbacks,
+    c: Component,
+}
+
+// The instance is only ever used by one thread at a time (moved, never shared).
+unsafe impl Send for Raw {}
+
+impl Drop for Raw {
+    fn drop(&mut self) {
+        unsafe { (self.lib.free_instance)(self.c) }
+    }
+}
+
+fn vr(name: &str) -> u32 {
+    engine().variable(name).unwrap().value_reference
+}
+
+impl Raw {
+    fn try_new(name: &str, guid: &str, fmu_type: abi::Type, logging: bool) -> (Option<Raw>, Vec<LogLine>) {
+        let lib = engine().library().clone();
+        let cb = Callbacks::new();
+        let (n, g) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
+        let res = CString::new(engine().resource_uri()).unwrap();
+        let c = unsafe {
+            (lib.instantiate)(n.as_ptr(), fmu_type, g.as_ptr(), res.as_ptr(), cb.as_ptr(), abi::FALSE, logging as i32)
+        };
+        let lines = cb.lines();
+        ((!c.is_null()).then_some(Raw { lib, cb, c }), lines)
+    }
+
+    fn new() -> Raw {
+        let (raw, lines) = Raw::try_new("engine", engine().guid(), abi::CO_SIMULATION, false);
+        raw.unwrap_or_else(|| panic!("instantiate failed: {lines:?}"))
+    }
+
+    fn lines(&self) -> Vec<LogLine> {
+        self.cb.lines()
+    }
+
+    fn last_error(&self) -> String {
+        self.lines().last().map(|l| l.message.clone()).unwrap_or_default()
+    }
+
+    fn setup(&self, stop: Option<f64>) -> Status {
+        unsafe { (self.lib.setup_experiment)(self.c, 0, 0.0, 0.0, stop.is_some() as i32, stop.unwrap_or(0.0)) }
+    }
+    fn enter(&self) -> Status {
+        unsafe { (self.lib.enter_initialization_mode)(self.c) }
+    }
+    fn exit(&self) -> Status {
+        unsafe { (self.lib.exit_initialization_mode)(self.c) }
+    }
+    fn init(&self, stop: Option<f64>) {
+        assert_eq!(self.setup(stop), Status::OK);
+        assert_eq!(self.enter(), Status::OK);
+        assert_eq!(self.exit(), Status::OK, "{:?}", self.lines());
+    }
+    fn step(&self, t: f64, h: f64) -> Status {
+        unsafe { (self.lib.do_step)(self.c, t, h, abi::TRUE) }
+    }
+    fn set_real(&self, vrs: &[u32], v: &[f64]) -> Status {
+        unsafe { (self.lib.set_real)(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) }
+    }
+    fn get_real(&self, vrs: &[u32]) -> (Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; vrs.len()];
+        let s = unsafe { (self.lib.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+    fn terminate(&self) -> Status {
+        unsafe { (self.lib.terminate)(self.c) }
+    }
+}
+
+/// Every line an FMU logs must carry one of its declared categories.
+fn assert_categories(lines: &[LogLine]) {
+    let declared: Vec<String> = engine()
+        .model_description()
+        .log_categories
+        .as_ref()
+        .unwrap()
+        .categories
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    for l in lines {
+        assert!(declared.contains(&l.category), "line with undeclared category: {l:?}");
+    }
+}
+
+type Call = (&'static str, fn(&Raw) -> Status);
+
+/// Every function that takes a component, with harmless arguments.
+fn all_calls() -> Vec<Call> {
+    fn vr0() -> [u32; 1] {
+        [vr("throttle")]
+    }
+    vec![
+        ("fmi2SetupExperiment", |r| r.setup(None)),
+        ("fmi2EnterInitializationMode", |r| r.enter()),
+        ("fmi2ExitInitializationMode", |r| r.exit()),
+        ("fmi2Terminate", |r| r.terminate()),
+        ("fmi2DoStep", |r| r.step(0.0, 0.01)),
+        ("fmi2GetReal", |r| r.get_real(&vr0()).0),
+        ("fmi2SetReal", |r| r.set_real(&vr0(), &[0.3])),
+        ("fmi2GetBoolean", |r| {
+            let mut b = 0;
+            unsafe { (r.lib.get_boolean)(r.c, &vr("bench"), 1, &mut b) }
+        }),
+        ("fmi2SetBoolean", |r| unsafe { (r.lib.set_boolean)(r.c, &vr("bench"), 1, &abi::TRUE) }),
+        ("fmi2GetRealStatus", |r| {
+            let mut t = 0.0;
+            unsafe { (r.lib.get_real_status)(r.c, abi::LAST_SUCCESSFUL_TIME, &mut t) }
+        }),
+        ("fmi2GetBooleanStatus", |r| {
+            let mut b = 0;
+            unsafe { (r.lib.get_boolean_status)(r.c, abi::TERMINATED, &mut b) }
+        }),
+    ]
+}
+
+/// The functions of `all_calls` that FMI 2.0 allows in each state (its state table for
+/// Co-Simulation), for a variable that is an input (throttle) or a fixed parameter
+/// (bench).
+fn allowed_in(state: &str) -> &'static [&'static str] {
+    match state {
+        "instantiated" => &["fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2SetReal", "fmi2SetBoolean"],
+        "initializationMode" => &["fmi2ExitInitializationMode", "fmi2GetReal", "fmi2SetReal", "fmi2GetBoolean", "fmi2SetBoolean"],
+        // SetBoolean is allowed here; that `bench` is fixed is a per-variable rule
+        // (tested in bad_arguments_are_errors_naming_what_was_wrong).
+        "stepComplete" => &["fmi2Terminate", "fmi2DoStep", "fmi2GetReal", "fmi2SetReal", "fmi2GetBoolean", "fmi2SetBoolean", "fmi2GetRealStatus", "fmi2GetBooleanStatus"],
+        "terminated" => &["fmi2GetReal", "fmi2GetBoolean", "fmi2GetRealStatus", "fmi2GetBooleanStatus"],
+        _ => unreachable!(),
+    }
+}
+
+fn in_state(state: &str) -> Raw {
+    let r = Raw::new();
+    match state {
+        "instantiated" => {}
+        "initializationMode" => {
+            r.setup(None);
+            r.enter();
+        }
+        "stepComplete" => r.init(None),
+        "terminated" => {
+            r.init(None);
+            assert_eq!(r.terminate(), Status::OK);
+        }
+        _ => unreachable!(),
+    }
+    r
+}
+
+#[test]
+fn every_illegal_call_sequence_is_an_error_and_changes_nothing() {
+    let mut refused = 0;
+    for state in ["instantiated", "initializationMode", "stepComplete", "terminated"] {
+        for (name, call) in all_calls() {
+            if allowed_in(state).contains(&name) {
+                continue;
+            }
+            let r = in_state(state);
+            assert_eq!(call(&r), Status::ERROR, "{name} in {state}");
+            let msg = r.last_error();
+            assert!(
+                msg.contains(name) && msg.contains("illegal call sequence"),
+                "{name} in {state}: {msg}"
+            );
+            // Still in the same state: a call that is allowed there still works.
+            let probe = match state {
+                "instantiated" => r.setup(None),
+                "initializationMode" => r.exit(),
+                "stepComplete" => r.step(0.0, 0.01),
+                _ => r.get_real(&[vr("torque")]).0,
+            };
+            assert_eq!(probe, Status::OK, "after {name} in {state}: {:?}", r.lines());
+            assert_categories(&r.lines());
+            refused += 1;
+        }
+    }
+    // 11 calls in 4 states minus the 21 allowed pairs above.
+    assert_eq!(refused, 4 * 11 - 21);
+}
+
+#[test]
+fn bad_arguments_are_errors_naming_what_was_wrong() {
+    let r = Raw::new();
+    let cases: Vec<(Status, &str)> = vec![
+        (r.set_real(&[999], &[1.0]), "unknown value reference 999"),
+        (r.set_real(&[vr("e_n")], &[0.9]), "e_n = 0.9 is out of range: allowed (0, 0.75]"),
+        (r.set_real(&[vr("throttle")], &[f64::NAN]), "throttle = NaN is out of range"),
+        (r.set_real(&[vr("torque")], &[1.0]), "\"torque\" (causality Output"),
+        (r.set_real(&[vr("bench")], &[1.0]), "\"bench\", a Boolean variable"),
+        (unsafe { (r.lib.set_real)(r.c, std::ptr::null(), 1, [1.0].as_ptr()) }, "vr is NULL"),
+        (unsafe { (r.lib.set_string)(r.c, &0, 1, [c"x".as_ptr()].as_ptr()) }, "no String variables"),
+    ];
+    for (status, msg) in &cases {
+        assert_eq!(*status, Status::ERROR, "{msg}");
+        assert!(r.lines().iter().any(|l| l.message.contains(msg)), "no line with {msg:?}: {:?}", r.lines());
+    }
+    // A rejected multi-value call changes nothing, not even its valid values.
+    assert_eq!(r.set_real(&[vr("P_emax"), vr("e_n")], &[45e3, 0.9]), Status::ERROR);
+    r.init(Some(1.0));
+    let t_emax = r.get_real(&[vr("T_emax")]).1[0];
+    let t_p = 60e3 / (6000.0 * std::f64::consts::PI / 30.0);
+    assert!((t_emax - t_p * (3.0 - 0.6) / 2.0).abs() < 1e-12 * t_emax, "P_emax was changed");
+
+    // Fixed parameters cannot change after initialisation; inputs can.
+    assert_eq!(r.set_real(&[vr("P_emax")], &[50e3]), Status::ERROR);
+    assert!(r.last_error().contains("cannot be set in state StepComplete"));
+    assert_eq!(r.set_real(&[vr("throttle")], &[0.5]), Status::OK);
+    assert_eq!(unsafe { (r.lib.set_boolean)(r.c, &vr("bench"), 1, &abi::FALSE) }, Status::ERROR);
+    assert!(r.last_error().contains("\"bench\" (causality Parameter, variability Fixed) cannot be set"));
+
+    // DoStep: communication point, step size, stop time.
+    assert_eq!(r.step(0.5, 0.1), Status::ERROR);
+    assert!(r.last_error().contains("currentCommunicationPoint = 0.5, but the FMU is at t = 0"));
+    assert_eq!(r.step(0.0, -0.1), Status::ERROR);
+    assert!(r.last_error().contains("must be positive"));
+    assert_eq!(r.step(0.0, 1.5), Status::ERROR);
+    assert!(r.last_error().contains("would pass the stop time 1"));
+    assert_eq!(r.step(0.0, 0.5), Status::OK);
+
+    // Capabilities not offered.
+    let mut x = 0.0;
+    let s = unsafe { (r.lib.get_directional_derivative)(r.c, &0, 1, &0, 1, &1.0, &mut x) };
+    assert_eq!(s, Status::ERROR);
+    assert!(r.last_error().contains("providesDirectionalDerivative"));
+    assert_eq!(unsafe { (r.lib.cancel_step)(r.c) }, Status::ERROR);
+    // An FMU state pointer that is not one of ours is refused, not dereferenced.
+    let bogus = 0x1234usize as FmuState;
+    assert_eq!(unsafe { (r.lib.set_fmu_state)(r.c, bogus) }, Status::ERROR);
+    assert!(r.last_error().contains("is not an FMU state of this instance"));
+    // A NULL component is an error, not a crash.
+    assert_eq!(unsafe { (r.lib.do_step)(std::ptr::null_mut(), 0.0, 0.1, 1) }, Status::ERROR);
+    assert_categories(&r.lines());
+}
+
+#[test]
+fn instantiate_refuses_wrong_guid_type_and_name() {
+    let (raw, lines) = Raw::try_new("e", "{00000000-0000-0000-0000-000000000000}", abi::CO_SIMULATION, false);
+    assert!(raw.is_none());
+    assert!(lines[0].message.contains("GUID mismatch"), "{lines:?}");
+    assert!(lines[0].message.contains(engine().guid()), "{lines:?}");
+    let (raw, lines) = Raw::try_new("e", engine().guid(), abi::MODEL_EXCHANGE, false);
+    assert!(raw.is_none());
+    assert!(lines[0].message.contains("Model Exchange) is not supported"), "{lines:?}");
+    let (raw, lines) = Raw::try_new("", engine().guid(), abi::CO_SIMULATION, false);
+    assert!(raw.is_none());
+    assert!(lines[0].message.contains("instance name is empty"), "{lines:?}");
+    // No callbacks at all: NULL, no crash.
+    let lib = engine().library();
+    let g = CString::new(engine().guid()).unwrap();
+    let c = unsafe {
+        (lib.instantiate)(c"e".as_ptr(), abi::CO_SIMULATION, g.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0)
+    };
+    assert!(c.is_null());
+}
+
+#[test]
+fn debug_logging_is_honoured() {
+    let r = Raw::new(); // loggingOn = false
+    r.init(None);
+    r.step(0.0, 0.01);
+    assert!(r.lines().is_empty(), "logging off, yet: {:?}", r.lines());
+    let cats = [c"logCalls".as_ptr()];
+    assert_eq!(unsafe { (r.lib.set_debug_logging)(r.c, abi::TRUE, 1, cats.as_ptr()) }, Status::OK);
+    r.step(0.01, 0.01);
+    let lines = r.lines();
+    assert!(lines.iter().any(|l| l.category == "logCalls" && l.message == "fmi2DoStep"), "{lines:?}");
+    assert!(!lines.iter().any(|l| l.category == "logEvents"), "only logCalls was switched on");
+    let bad = [c"logEverything".as_ptr()];
+    assert_eq!(unsafe { (r.lib.set_debug_logging)(r.c, abi::TRUE, 1, bad.as_ptr()) }, Status::ERROR);
+    assert!(r.last_error().contains("unknown log category \"logEverything\""));
+    // A message with printf directives reaches the importer verbatim (passed as "%s").
+    let (_, lines) = Raw::try_new("50%s %d %n", "{bad}", abi::CO_SIMULATION, false);
+    assert_eq!(lines[0].instance, "50%s %d %n");
+    assert_categories(&lines);
+}
+
+const OUT: [&str; 4] = ["crank_speed", "torque", "throttle_position", "power"];
+
+/// Steps `n` steps of `h` from `t`, returning the outputs' bit patterns.
+fn run(r: &Raw, t: f64, h: f64, n: usize) -> Vec<u64> {
+    let vrs: Vec<u32> = OUT.iter().map(|n| vr(n)).collect();
+    let mut bits = Vec::new();
+    for i in 0..n {
+        assert_eq!(r.step(t + i as f64 * h, h), Status::OK, "{:?}", r.lines());
+        bits.extend(r.get_real(&vrs).1.iter().map(|x| x.to_bits()));
+    }
+    bits
+}
+
+#[test]
+fn fmu_state_round_trips_continue_bit_identically() {
+    let (t0, h, n) = (1.9, 0.01, 50); // across the throttle step at t = 2 s
+    let r = Raw::new();
+    r.init(None);
+    run(&r, 0.0, h, 190);
+    let mut s: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { (r.lib.get_fmu_state)(r.c, &mut s) }, Status::OK);
+    let reference = run(&r, t0, h, n);
+
+    // Set the state back: the same continuation, bit for bit.
+    assert_eq!(unsafe { (r.lib.set_fmu_state)(r.c, s) }, Status::OK);
+    assert_eq!(run(&r, t0, h, n), reference);
+
+    // Serialize, free, deserialize, set: again the same.
+    let mut size = 0usize;
+    assert_eq!(unsafe { (r.lib.serialized_fmu_state_size)(r.c, s, &mut size) }, Status::OK);
+    let mut bytes = vec![0 as c_char; size];
+    assert_eq!(unsafe { (r.lib.serialize_fmu_state)(r.c, s, bytes.as_mut_ptr(), size) }, Status::OK);
+    assert_eq!(unsafe { (r.lib.free_fmu_state)(r.c, &mut s) }, Status::OK);
+    assert!(s.is_null());
+    let mut s2: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { (r.lib.de_serialize_fmu_state)(r.c, bytes.as_ptr(), size, &mut s2) }, Status::OK);
+    assert_eq!(unsafe { (r.lib.set_fmu_state)(r.c, s2) }, Status::OK);
+    assert_eq!(run(&r, t0, h, n), reference);
+
+    // Into a fresh instance, which was never initialised itself.
+    let fresh = Raw::new();
+    let mut s3: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { (fresh.lib.de_serialize_fmu_state)(fresh.c, bytes.as_ptr(), size, &mut s3) }, Status::OK);
+    assert_eq!(unsafe { (fresh.lib.set_fmu_state)(fresh.c, s3) }, Status::OK);
+    assert_eq!(run(&fresh, t0, h, n), reference);
+
+    // A corrupt state is an error with a message, not undefined behaviour.
+    for i in [0, 9, size / 2, size - 1] {
+        let mut bad = bytes.clone();
+        bad[i] ^= 0x11;
+        let mut s4: FmuState = std::ptr::null_mut();
+        assert_eq!(unsafe { (r.lib.de_serialize_fmu_state)(r.c, bad.as_ptr(), size, &mut s4) }, Status::ERROR);
+        assert!(r.last_error().contains("corrupt serialized FMU state"), "{}", r.last_error());
+    }
+    assert_eq!(unsafe { (r.lib.de_serialize_fmu_state)(r.c, bytes.as_ptr(), size - 3, &mut s3) }, Status::ERROR);
+    assert_categories(&r.lines());
+}
+
+/// A 10 s bench run of `P_emax`, in bits.
+fn bench_run(p_emax: f64) -> Vec<u64> {
+    let r = Raw::new();
+    assert_eq!(r.set_real(&[vr("P_emax")], &[p_emax]), Status::OK);
+    r.init(Some(10.0));
+    run(&r, 0.0, 0.01, 1000)
+}
+
+#[test]
+fn two_instances_in_two_threads_match_one_alone() {
+    let alone = [bench_run(60e3), bench_run(45e3)];
+    for _ in 0..3 {
+        let a = std::thread::spawn(|| bench_run(60e3));
+        let b = std::thread::spawn(|| bench_run(45e3));
+        assert_eq!(a.join().unwrap(), alone[0]);
+        assert_eq!(b.join().unwrap(), alone[1]);
+    }
+    assert_ne!(alone[0], alone[1]);
+}
