@@ -1,1 +1,39 @@
 //! FMI 2.0 Co-Simulation importer and master.
+//!
+//! - [`Fmu::load`] unpacks a `.fmu` into a content-addressed cache ([`fmu::unpack`]),
+//!   reads its `modelDescription.xml` and resolves all 34 functions of its binary.
+//! - [`fmi`] is the raw C ABI: [`fmi::Library`] (public function pointers) and
+//!   [`fmi::Callbacks`] (the C logger shim writing into a per-instance log sink), for
+//!   driving an FMU in ways the safe layer forbids.
+//! - [`Instance`] is the safe instance: its type follows the FMI 2.0 state machine.
+//! - [`sim`] is the master: a [`sim::System`] of instances, start values, connections
+//!   and inputs, started as a [`sim::Simulation`] (Gauss–Seidel or Jacobi).
+//! - [`results`] takes the rows: [`results::CsvWriter`] (cross-check CSV, written
+//!   incrementally, renamed from `.partial` on success) or [`results::Table`].
+//! - [`system_file`] reads the JSON system files of `runner system`.
+
+pub mod error;
+pub mod fmi;
+pub mod fmu;
+pub mod suggest;
+
+pub use error::{Error, Result};
+pub use fmu::Fmu;
+pub mod instance;
+pub use instance::{Initializing, Instance, InstanceOptions, Instantiated, StepOutcome, Stepping};
+pub mod input;
+pub mod results;
+pub mod sim;
+pub mod system_file;
+pub mod value;
+
+/// An enum of `fmi2::md` as modelDescription.xml spells it (`Causality::Input` as
+/// "input"), for messages and tables.
+pub fn xml_name(value: impl std::fmt::Debug) -> String {
+    let debug = format!("{value:?}");
+    let mut chars = debug.chars();
+    chars
+        .next()
+        .map(|first| first.to_lowercase().chain(chars).collect())
+        .unwrap_or_default()
+}

@@ -145,8 +145,10 @@ pub type Fmi2SetString =
 pub type Fmi2GetFmuState = unsafe extern "C" fn(Component, *mut FmuState) -> Status;
 pub type Fmi2SetFmuState = unsafe extern "C" fn(Component, FmuState) -> Status;
 pub type Fmi2FreeFmuState = unsafe extern "C" fn(Component, *mut FmuState) -> Status;
-pub type Fmi2SerializedFmuStateSize = unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status;
-pub type Fmi2SerializeFmuState = unsafe extern "C" fn(Component, FmuState, *mut Byte, usize) -> Status;
+pub type Fmi2SerializedFmuStateSize =
+    unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status;
+pub type Fmi2SerializeFmuState =
+    unsafe extern "C" fn(Component, FmuState, *mut Byte, usize) -> Status;
 pub type Fmi2DeSerializeFmuState =
     unsafe extern "C" fn(Component, *const Byte, usize, *mut FmuState) -> Status;
 pub type Fmi2GetDirectionalDerivative = unsafe extern "C" fn(
@@ -158,10 +160,20 @@ pub type Fmi2GetDirectionalDerivative = unsafe extern "C" fn(
     *const Real,
     *mut Real,
 ) -> Status;
-pub type Fmi2SetRealInputDerivatives =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *const Integer, *const Real) -> Status;
-pub type Fmi2GetRealOutputDerivatives =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *const Integer, *mut Real) -> Status;
+pub type Fmi2SetRealInputDerivatives = unsafe extern "C" fn(
+    Component,
+    *const ValueReference,
+    usize,
+    *const Integer,
+    *const Real,
+) -> Status;
+pub type Fmi2GetRealOutputDerivatives = unsafe extern "C" fn(
+    Component,
+    *const ValueReference,
+    usize,
+    *const Integer,
+    *mut Real,
+) -> Status;
 pub type Fmi2DoStep = unsafe extern "C" fn(
     Component,
     current_communication_point: Real,

@@ -30,7 +30,11 @@ pub struct ModelDescription {
     pub model_name: String,
     #[serde(rename = "@guid")]
     pub guid: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
     #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
     pub author: Option<String>,
@@ -38,7 +42,11 @@ pub struct ModelDescription {
     pub version: Option<String>,
     #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
     pub license: Option<String>,
-    #[serde(rename = "@generationTool", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@generationTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub generation_tool: Option<String>,
     #[serde(
         rename = "@generationDateAndTime",
@@ -62,13 +70,29 @@ pub struct ModelDescription {
     /// Read only so that an importer can say "this FMU is Model Exchange only".
     #[serde(rename = "ModelExchange", default, skip_serializing)]
     pub model_exchange: Option<ModelExchange>,
-    #[serde(rename = "CoSimulation", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "CoSimulation",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub co_simulation: Option<CoSimulation>,
-    #[serde(rename = "UnitDefinitions", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "UnitDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub unit_definitions: Option<UnitDefinitions>,
-    #[serde(rename = "LogCategories", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "LogCategories",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub log_categories: Option<LogCategories>,
-    #[serde(rename = "DefaultExperiment", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "DefaultExperiment",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub default_experiment: Option<DefaultExperiment>,
     #[serde(rename = "ModelVariables", default)]
     pub model_variables: ModelVariables,
@@ -86,7 +110,11 @@ pub struct ModelExchange {
 pub struct CoSimulation {
     #[serde(rename = "@modelIdentifier")]
     pub model_identifier: String,
-    #[serde(rename = "@needsExecutionTool", default, skip_serializing_if = "is_false")]
+    #[serde(
+        rename = "@needsExecutionTool",
+        default,
+        skip_serializing_if = "is_false"
+    )]
     pub needs_execution_tool: Option<bool>,
     #[serde(
         rename = "@canHandleVariableCommunicationStepSize",
@@ -94,7 +122,11 @@ pub struct CoSimulation {
         skip_serializing_if = "is_false"
     )]
     pub can_handle_variable_communication_step_size: Option<bool>,
-    #[serde(rename = "@canInterpolateInputs", default, skip_serializing_if = "is_false")]
+    #[serde(
+        rename = "@canInterpolateInputs",
+        default,
+        skip_serializing_if = "is_false"
+    )]
     pub can_interpolate_inputs: Option<bool>,
     #[serde(
         rename = "@maxOutputDerivativeOrder",
@@ -102,7 +134,11 @@ pub struct CoSimulation {
         skip_serializing_if = "Option::is_none"
     )]
     pub max_output_derivative_order: Option<u32>,
-    #[serde(rename = "@canRunAsynchronuously", default, skip_serializing_if = "is_false")]
+    #[serde(
+        rename = "@canRunAsynchronuously",
+        default,
+        skip_serializing_if = "is_false"
+    )]
     pub can_run_asynchronuously: Option<bool>,
     #[serde(
         rename = "@canBeInstantiatedOnlyOncePerProcess",
@@ -116,9 +152,17 @@ pub struct CoSimulation {
         skip_serializing_if = "is_false"
     )]
     pub can_not_use_memory_management_functions: Option<bool>,
-    #[serde(rename = "@canGetAndSetFMUstate", default, skip_serializing_if = "is_false")]
+    #[serde(
+        rename = "@canGetAndSetFMUstate",
+        default,
+        skip_serializing_if = "is_false"
+    )]
     pub can_get_and_set_fmu_state: Option<bool>,
-    #[serde(rename = "@canSerializeFMUstate", default, skip_serializing_if = "is_false")]
+    #[serde(
+        rename = "@canSerializeFMUstate",
+        default,
+        skip_serializing_if = "is_false"
+    )]
     pub can_serialize_fmu_state: Option<bool>,
     #[serde(
         rename = "@providesDirectionalDerivative",
@@ -190,17 +234,29 @@ pub struct LogCategories {
 pub struct Category {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct DefaultExperiment {
-    #[serde(rename = "@startTime", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@startTime",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub start_time: Option<f64>,
     #[serde(rename = "@stopTime", default, skip_serializing_if = "Option::is_none")]
     pub stop_time: Option<f64>,
-    #[serde(rename = "@tolerance", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@tolerance",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub tolerance: Option<f64>,
     #[serde(rename = "@stepSize", default, skip_serializing_if = "Option::is_none")]
     pub step_size: Option<f64>,
@@ -265,11 +321,23 @@ pub struct ScalarVariable {
     pub name: String,
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
-    #[serde(rename = "@causality", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@causality",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub causality: Option<Causality>,
-    #[serde(rename = "@variability", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@variability",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub variability: Option<Variability>,
     #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<Initial>,
@@ -281,13 +349,21 @@ pub struct ScalarVariable {
     pub boolean: Option<BooleanAttributes>,
     #[serde(rename = "String", default, skip_serializing_if = "Option::is_none")]
     pub string: Option<StringAttributes>,
-    #[serde(rename = "Enumeration", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "Enumeration",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub enumeration: Option<IntegerAttributes>,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct RealAttributes {
-    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub declared_type: Option<String>,
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
     pub quantity: Option<String>,
@@ -301,13 +377,21 @@ pub struct RealAttributes {
     pub nominal: Option<f64>,
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
-    #[serde(rename = "@derivative", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@derivative",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub derivative: Option<u32>,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct IntegerAttributes {
-    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub declared_type: Option<String>,
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
     pub quantity: Option<String>,
@@ -321,7 +405,11 @@ pub struct IntegerAttributes {
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct BooleanAttributes {
-    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub declared_type: Option<String>,
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<bool>,
@@ -329,7 +417,11 @@ pub struct BooleanAttributes {
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct StringAttributes {
-    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub declared_type: Option<String>,
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
@@ -342,6 +434,19 @@ impl ScalarVariable {
 
     pub fn variability(&self) -> Variability {
         self.variability.unwrap_or_default()
+    }
+
+    /// `initial` with the defaults of FMI 2.0 (section 2.2.7) applied; `None` where
+    /// the standard has none (inputs and the independent variable).
+    pub fn initial(&self) -> Option<Initial> {
+        if self.initial.is_some() {
+            return self.initial;
+        }
+        match (self.causality(), self.variability()) {
+            (Causality::Input | Causality::Independent, _) => None,
+            (_, Variability::Constant) | (Causality::Parameter, _) => Some(Initial::Exact),
+            _ => Some(Initial::Calculated),
+        }
     }
 
     /// The type element, or `None` for a variable without one (malformed).
@@ -384,9 +489,17 @@ impl ScalarVariable {
 pub struct ModelStructure {
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Unknowns>,
-    #[serde(rename = "Derivatives", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "Derivatives",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub derivatives: Option<Unknowns>,
-    #[serde(rename = "InitialUnknowns", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "InitialUnknowns",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub initial_unknowns: Option<Unknowns>,
 }
 
@@ -403,9 +516,17 @@ pub struct Unknowns {
 pub struct Unknown {
     #[serde(rename = "@index")]
     pub index: u32,
-    #[serde(rename = "@dependencies", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub dependencies: Option<String>,
-    #[serde(rename = "@dependenciesKind", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@dependenciesKind",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub dependencies_kind: Option<String>,
 }
 
@@ -451,7 +572,8 @@ impl ModelDescription {
         let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
         let mut ser = quick_xml::se::Serializer::new(&mut out);
         ser.indent(' ', 2);
-        self.serialize(ser).map_err(|e| Error::Write(e.to_string()))?;
+        self.serialize(ser)
+            .map_err(|e| Error::Write(e.to_string()))?;
         out.push('\n');
         Ok(out)
     }
@@ -499,13 +621,46 @@ mod tests {
         assert_eq!(md.variables()[0].causality(), Causality::Output);
         assert_eq!(md.variables()[1].integer.as_ref().unwrap().start, Some(3));
         assert_eq!(md.variables()[2].causality(), Causality::Local);
-        assert_eq!(md.variables()[2].boolean.as_ref().unwrap().start, Some(true));
+        assert_eq!(
+            md.variables()[2].boolean.as_ref().unwrap().start,
+            Some(true)
+        );
         assert!(md.co_simulation.as_ref().unwrap().get_set_state());
         assert!(!md.co_simulation.as_ref().unwrap().variable_step());
-        assert_eq!(md.outputs()[0].dependency_indices().unwrap().unwrap(), vec![]);
+        assert_eq!(
+            md.outputs()[0].dependency_indices().unwrap().unwrap(),
+            vec![]
+        );
 
         let again = ModelDescription::from_xml(&md.to_xml().unwrap()).unwrap();
         assert_eq!(again, md);
+    }
+
+    #[test]
+    fn initial_defaults() {
+        let var = |c, v, i| ScalarVariable {
+            causality: Some(c),
+            variability: Some(v),
+            initial: i,
+            ..Default::default()
+        };
+        use {Causality as C, Initial as I, Variability as V};
+        assert_eq!(var(C::Parameter, V::Fixed, None).initial(), Some(I::Exact));
+        assert_eq!(
+            var(C::CalculatedParameter, V::Tunable, None).initial(),
+            Some(I::Calculated)
+        );
+        assert_eq!(var(C::Output, V::Constant, None).initial(), Some(I::Exact));
+        assert_eq!(
+            var(C::Output, V::Continuous, None).initial(),
+            Some(I::Calculated)
+        );
+        assert_eq!(var(C::Local, V::Fixed, None).initial(), Some(I::Calculated));
+        assert_eq!(var(C::Input, V::Continuous, None).initial(), None);
+        assert_eq!(
+            var(C::Output, V::Continuous, Some(I::Exact)).initial(),
+            Some(I::Exact)
+        );
     }
 
     #[test]

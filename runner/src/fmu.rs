@@ -1,0 +1,485 @@
+//! Loading a `.fmu`: unpacking it into a content-addressed cache, reading its
+//! `modelDescription.xml` and opening the binary for this platform.
+
+use std::fs::{self, File};
+use std::io::{self, Read};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use fmi2::md::{CoSimulation, ModelDescription, ScalarVariable};
+use sha2::{Digest, Sha256};
+
+use crate::error::{Error, Result};
+use crate::fmi::Library;
+use crate::suggest::nearest;
+
+/// The `binaries/` folder and library extension of the platform we run on.
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+pub const PLATFORM: (&str, &str) = ("linux64", "so");
+#[cfg(all(target_os = "macos", target_pointer_width = "64"))]
+pub const PLATFORM: (&str, &str) = ("darwin64", "dylib");
+#[cfg(all(target_os = "windows", target_pointer_width = "64"))]
+pub const PLATFORM: (&str, &str) = ("win64", "dll");
+
+/// The environment variable that overrides the cache folder.
+pub const CACHE_ENV: &str = "FMU_RUNNER_CACHE";
+
+/// A loaded FMI 2.0 Co-Simulation FMU: its description and its binary, shared by all
+/// of its instances.
+#[derive(Debug)]
+pub struct Fmu {
+    path: PathBuf,
+    dir: PathBuf,
+    md: ModelDescription,
+    library: Arc<Library>,
+}
+
+impl Fmu {
+    /// Loads a `.fmu` archive (unpacked into the cache, see [`unpack`]) or an already
+    /// unpacked FMU folder.
+    pub fn load(path: impl AsRef<Path>) -> Result<Fmu> {
+        let path = path.as_ref();
+        let dir = if path.is_dir() {
+            path.to_path_buf()
+        } else {
+            unpack(path)?
+        };
+        let md = read_model_description(path, &dir)?;
+        let cs = md
+            .co_simulation
+            .as_ref()
+            .ok_or_else(|| Error::NoCoSimulation {
+                path: path.to_path_buf(),
+                model_exchange: md.model_exchange.is_some(),
+            })?;
+        let (platform, ext) = PLATFORM;
+        let relative = format!("binaries/{platform}/{}.{ext}", cs.model_identifier);
+        let binary = dir.join(&relative);
+        if !binary.is_file() {
+            return Err(Error::NoBinary {
+                path: path.to_path_buf(),
+                expected: relative,
+                found: binaries_in(&dir),
+            });
+        }
+        // Name the FMU and the entry rather than the cache folder's copy.
+        let inside = || PathBuf::from(format!("{} ({relative})", path.display()));
+        let library = Arc::new(Library::load(&binary).map_err(|e| match e {
+            Error::MissingSymbol { symbol, .. } => Error::MissingSymbol {
+                library: inside(),
+                symbol,
+            },
+            Error::Load { reason, .. } => Error::Load {
+                library: inside(),
+                reason,
+            },
+            e => e,
+        })?);
+        Ok(Fmu {
+            path: path.to_path_buf(),
+            dir,
+            md,
+            library,
+        })
+    }
+
+    /// The file (or folder) it was loaded from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The unpacked folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.md
+    }
+
+    pub fn co_simulation(&self) -> &CoSimulation {
+        self.md
+            .co_simulation
+            .as_ref()
+            .expect("Fmu::load checked that <CoSimulation> exists")
+    }
+
+    pub fn model_identifier(&self) -> &str {
+        &self.co_simulation().model_identifier
+    }
+
+    pub fn guid(&self) -> &str {
+        &self.md.guid
+    }
+
+    pub fn library(&self) -> &Arc<Library> {
+        &self.library
+    }
+
+    /// The `fmi2Instantiate` resource location: a `file:///` URI of `resources/`.
+    pub fn resource_uri(&self) -> String {
+        file_uri(&self.dir.join("resources"))
+    }
+
+    /// A variable by name, or an error that suggests the nearest existing name.
+    pub fn variable(&self, name: &str) -> Result<&ScalarVariable> {
+        self.md
+            .variable(name)
+            .ok_or_else(|| Error::UnknownVariable {
+                owner: format!("FMU {}", self.path.display()),
+                name: name.to_string(),
+                suggestion: nearest(name, self.md.variables().iter().map(|v| v.name.as_str())),
+            })
+    }
+}
+
+/// The cache root: `$FMU_RUNNER_CACHE`, else `<temp dir>/fmu-runner-cache`.
+pub fn cache_root() -> PathBuf {
+    std::env::var_os(CACHE_ENV)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| std::env::temp_dir().join("fmu-runner-cache"))
+}
+
+/// Unpacks a `.fmu` into `<cache root>/<sha256 of the file>/` unless it is there
+/// already, and returns that folder.
+///
+/// The archive is extracted into a temporary sibling folder that is renamed into
+/// place only when complete, so a crash never leaves a half-extracted cache entry.
+/// Entries that would escape the folder (`..`, absolute paths, symbolic links) are
+/// refused before anything is written.
+pub fn unpack(fmu: &Path) -> Result<PathBuf> {
+    let hash = sha256_hex(fmu)?;
+    let root = cache_root();
+    let target = root.join(&hash);
+    if target.join("modelDescription.xml").is_file() {
+        return Ok(target);
+    }
+    fs::create_dir_all(&root).map_err(Error::io(&root, "create the FMU cache folder"))?;
+    let staging = tempfile::Builder::new()
+        .prefix(&format!(".{hash}-"))
+        .tempdir_in(&root)
+        .map_err(Error::io(&root, "create a folder in the FMU cache"))?;
+    extract(fmu, staging.path())?;
+    match fs::rename(staging.path(), &target) {
+        Ok(()) => Ok(target),
+        // Another process finished the same extraction first: use theirs.
+        Err(_) if target.join("modelDescription.xml").is_file() => Ok(target),
+        Err(e) => Err(Error::Io {
+            path: target,
+            action: "move the unpacked FMU into the cache",
+            source: e,
+        }),
+    }
+}
+
+fn sha256_hex(path: &Path) -> Result<String> {
+    let mut file = File::open(path).map_err(Error::io(path, "open the FMU"))?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = file
+            .read(&mut buf)
+            .map_err(Error::io(path, "read the FMU"))?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+    }
+    Ok(hasher
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
+}
+
+/// Why an archive entry name would escape the extraction folder, if it would.
+fn unsafe_entry(name: &str) -> Option<&'static str> {
+    let bytes = name.as_bytes();
+    if name.starts_with('/') || name.starts_with('\\') {
+        return Some("it is an absolute path");
+    }
+    if bytes.len() >= 2 && bytes[0].is_ascii_alphabetic() && bytes[1] == b':' {
+        return Some("it is an absolute path (a drive letter)");
+    }
+    if name.split(['/', '\\']).any(|part| part == "..") {
+        return Some("it contains a \"..\" component");
+    }
+    None
+}
+
+/// Extracts every entry of `fmu` into `dir`, after checking all of them.
+fn extract(fmu: &Path, dir: &Path) -> Result<()> {
+    let file = File::open(fmu).map_err(Error::io(fmu, "open the FMU"))?;
+    let not_a_zip = |e: zip::result::ZipError| Error::NotAZip {
+        path: fmu.to_path_buf(),
+        reason: e.to_string(),
+    };
+    let mut archive = zip::ZipArchive::new(io::BufReader::new(file)).map_err(not_a_zip)?;
+    let mut has_model_description = false;
+    let mut entries = Vec::with_capacity(archive.len());
+    for i in 0..archive.len() {
+        let entry = archive.by_index(i).map_err(not_a_zip)?;
+        let name = entry.name().map_err(not_a_zip)?.into_owned();
+        let refuse = |why| Error::UnsafeEntry {
+            path: fmu.to_path_buf(),
+            entry: name.clone(),
+            why,
+        };
+        if let Some(why) = unsafe_entry(&name) {
+            return Err(refuse(why));
+        }
+        if entry.is_symlink() {
+            return Err(refuse("it is a symbolic link"));
+        }
+        let Some(relative) = entry.enclosed_name() else {
+            return Err(refuse("it is not a relative path inside the archive"));
+        };
+        has_model_description |= name == "modelDescription.xml";
+        entries.push((relative, entry.is_dir()));
+    }
+    if !has_model_description {
+        return Err(Error::NoModelDescription {
+            path: fmu.to_path_buf(),
+        });
+    }
+    for (i, (relative, is_dir)) in entries.into_iter().enumerate() {
+        let out = dir.join(relative);
+        if is_dir {
+            fs::create_dir_all(&out).map_err(Error::io(&out, "create a folder"))?;
+            continue;
+        }
+        if let Some(parent) = out.parent() {
+            fs::create_dir_all(parent).map_err(Error::io(parent, "create a folder"))?;
+        }
+        let mut entry = archive.by_index(i).map_err(not_a_zip)?;
+        let mut file = File::create(&out).map_err(Error::io(&out, "create a file"))?;
+        io::copy(&mut entry, &mut file).map_err(|e| Error::NotAZip {
+            path: fmu.to_path_buf(),
+            reason: format!("cannot extract {}: {e}", out.display()),
+        })?;
+    }
+    Ok(())
+}
+
+/// Reads and checks `modelDescription.xml` of an unpacked FMU; `fmu` is for messages.
+fn read_model_description(fmu: &Path, dir: &Path) -> Result<ModelDescription> {
+    let file = dir.join("modelDescription.xml");
+    if !file.is_file() {
+        return Err(Error::NoModelDescription {
+            path: fmu.to_path_buf(),
+        });
+    }
+    let bytes = fs::read(&file).map_err(Error::io(&file, "read"))?;
+    let xml = String::from_utf8_lossy(&bytes);
+    // Look at the version first: an FMI 3.0 description fails to parse as 2.0 (it
+    // has no guid), and "wrong version" is the useful message then.
+    if let Some(version) = fmi_version(&xml) {
+        if version.trim() != "2.0" {
+            return Err(Error::UnsupportedVersion {
+                path: fmu.to_path_buf(),
+                version,
+            });
+        }
+    }
+    ModelDescription::from_xml(&xml).map_err(|source| match source {
+        fmi2::md::Error::Version(version) => Error::UnsupportedVersion {
+            path: fmu.to_path_buf(),
+            version,
+        },
+        source => Error::ModelDescription {
+            path: fmu.to_path_buf(),
+            source,
+        },
+    })
+}
+
+/// The `fmiVersion` attribute of the root element, if there is one.
+fn fmi_version(xml: &str) -> Option<String> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(xml);
+    loop {
+        match reader.read_event().ok()? {
+            Event::Start(e) | Event::Empty(e) => {
+                let attr = e.try_get_attribute("fmiVersion").ok()??;
+                return Some(attr.value.into_owned());
+            }
+            Event::Eof => return None,
+            _ => {}
+        }
+    }
+}
+
+/// The `binaries/<platform>/<file>` entries of an unpacked FMU, for error messages.
+fn binaries_in(dir: &Path) -> Vec<String> {
+    let mut found = Vec::new();
+    let Ok(platforms) = fs::read_dir(dir.join("binaries")) else {
+        return found;
+    };
+    for platform in platforms.flatten() {
+        let platform_name = platform.file_name().to_string_lossy().into_owned();
+        if let Ok(files) = fs::read_dir(platform.path()) {
+            for f in files.flatten() {
+                found.push(format!(
+                    "binaries/{platform_name}/{}",
+                    f.file_name().to_string_lossy()
+                ));
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// A `file:///` URI for an absolute path, percent-encoding what a URI cannot hold.
+fn file_uri(path: &Path) -> String {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let text = absolute.to_string_lossy().replace('\\', "/");
+    let mut uri = String::from("file://");
+    if !text.starts_with('/') {
+        uri.push('/');
+    }
+    for b in text.bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~:".contains(&b) {
+            uri.push(b as char);
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+    use zip::write::SimpleFileOptions;
+
+    fn write_zip(path: &Path, entries: &[(&str, &str)]) {
+        let mut zip = zip::ZipWriter::new(File::create(path).unwrap());
+        for (name, content) in entries {
+            zip.start_file(*name, SimpleFileOptions::default()).unwrap();
+            zip.write_all(content.as_bytes()).unwrap();
+        }
+        zip.finish().unwrap();
+    }
+
+    #[test]
+    fn refuses_entries_that_escape() {
+        assert_eq!(unsafe_entry("binaries/linux64/M.so"), None);
+        assert_eq!(unsafe_entry("a..b/c"), None);
+        assert!(unsafe_entry("../evil").is_some());
+        assert!(unsafe_entry("resources/../../evil").is_some());
+        assert!(unsafe_entry("/etc/passwd").is_some());
+        assert!(unsafe_entry("C:/x").is_some());
+        assert!(unsafe_entry("a\\..\\b").is_some());
+
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = tmp.path().join("slip.fmu");
+        write_zip(
+            &fmu,
+            &[
+                ("modelDescription.xml", "<x/>"),
+                ("resources/../../evil.txt", "boo"),
+            ],
+        );
+        let out = tmp.path().join("out");
+        fs::create_dir(&out).unwrap();
+        let e = extract(&fmu, &out).unwrap_err().to_string();
+        assert!(e.contains("\"resources/../../evil.txt\""), "{e}");
+        assert!(e.contains("slip.fmu"), "{e}");
+        assert!(!tmp.path().join("evil.txt").exists());
+        assert_eq!(
+            fs::read_dir(&out).unwrap().count(),
+            0,
+            "nothing was written"
+        );
+    }
+
+    #[test]
+    fn refuses_symlinks() {
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = tmp.path().join("link.fmu");
+        let mut zip = zip::ZipWriter::new(File::create(&fmu).unwrap());
+        zip.start_file("modelDescription.xml", SimpleFileOptions::default())
+            .unwrap();
+        zip.add_symlink(
+            "resources/passwd",
+            "/etc/passwd",
+            SimpleFileOptions::default(),
+        )
+        .unwrap();
+        zip.finish().unwrap();
+        let e = extract(&fmu, tmp.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("\"resources/passwd\"") && e.contains("symbolic link"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn names_what_is_missing() {
+        let tmp = tempfile::tempdir().unwrap();
+        let not_zip = tmp.path().join("text.fmu");
+        fs::write(&not_zip, "hello").unwrap();
+        let e = extract(&not_zip, tmp.path()).unwrap_err();
+        assert!(matches!(e, Error::NotAZip { .. }), "{e}");
+
+        let empty = tmp.path().join("empty.fmu");
+        write_zip(&empty, &[("resources/a.txt", "a")]);
+        let e = extract(&empty, tmp.path()).unwrap_err();
+        assert!(matches!(e, Error::NoModelDescription { .. }), "{e}");
+    }
+
+    #[test]
+    fn unpacks_once_into_the_cache() {
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = tmp.path().join("m.fmu");
+        write_zip(
+            &fmu,
+            &[
+                ("modelDescription.xml", "<x/>"),
+                ("resources/data/a.txt", "a"),
+            ],
+        );
+        // Not through CACHE_ENV: tests run in parallel and the environment is shared.
+        let hash = sha256_hex(&fmu).unwrap();
+        assert_eq!(hash.len(), 64);
+        let dir = unpack(&fmu).unwrap();
+        assert!(dir.ends_with(&hash));
+        assert_eq!(
+            fs::read_to_string(dir.join("resources/data/a.txt")).unwrap(),
+            "a"
+        );
+        assert_eq!(unpack(&fmu).unwrap(), dir);
+    }
+
+    #[test]
+    fn version_and_cosimulation_checks() {
+        let tmp = tempfile::tempdir().unwrap();
+        let md = |xml: &str| {
+            fs::write(tmp.path().join("modelDescription.xml"), xml).unwrap();
+            Fmu::load(tmp.path()).unwrap_err().to_string()
+        };
+        let e =
+            md(r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="x"/>"#);
+        assert!(e.contains("fmiVersion=\"3.0\""), "{e}");
+        let e = md(r#"<fmiModelDescription fmiVersion="1.0" modelName="M" guid="x"/>"#);
+        assert!(e.contains("fmiVersion=\"1.0\""), "{e}");
+        let e = md(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="x"><ModelExchange modelIdentifier="M"/></fmiModelDescription>"#,
+        );
+        assert!(
+            e.contains("no <CoSimulation>") && e.contains("Model Exchange only"),
+            "{e}"
+        );
+        let e = md(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="x"><CoSimulation modelIdentifier="M"/></fmiModelDescription>"#,
+        );
+        assert!(e.contains("binaries/linux64/M.so"), "{e}");
+    }
+
+    #[test]
+    fn file_uris() {
+        assert_eq!(file_uri(Path::new("/a b/rés")), "file:///a%20b/r%C3%A9s");
+    }
+}

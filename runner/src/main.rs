@@ -1,0 +1,285 @@
+//! `runner`: inspect and simulate FMI 2.0 Co-Simulation FMUs and connected systems.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use clap::{Parser, Subcommand};
+use fmi2::md::ScalarVariable;
+use runner::results::CsvWriter;
+use runner::sim::{Algorithm, Experiment, Record, Simulation, System};
+use runner::system_file::SystemFile;
+use runner::value::parse_assignment;
+use runner::{xml_name, Fmu, InstanceOptions};
+
+#[derive(Parser)]
+#[command(
+    version,
+    about = "Runs FMI 2.0 Co-Simulation FMUs and systems of connected FMUs"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Shows an FMU's model description: capabilities, default experiment, variables.
+    Info { fmu: PathBuf },
+    /// Simulates one FMU and writes its results as CSV.
+    Simulate {
+        fmu: PathBuf,
+        /// Default: DefaultExperiment startTime, else 0.
+        #[arg(long)]
+        start_time: Option<f64>,
+        /// Default: DefaultExperiment stopTime, else start + 1.
+        #[arg(long)]
+        stop_time: Option<f64>,
+        /// The communication step. Default: DefaultExperiment stepSize, else 1/500 of
+        /// the interval.
+        #[arg(long)]
+        step_size: Option<f64>,
+        /// A multiple of the step size. Default: the step size.
+        #[arg(long)]
+        output_interval: Option<f64>,
+        /// Input signals: CSV with "time" first and one column per input variable.
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// A start value or parameter, NAME=VALUE; may be repeated.
+        #[arg(long = "start", value_name = "NAME=VALUE")]
+        starts: Vec<String>,
+        /// The result file. Default: <FMU file name>_out.csv.
+        #[arg(long)]
+        output: Option<PathBuf>,
+        /// The variables to record, comma separated. Default: the outputs.
+        #[arg(long, value_delimiter = ',', conflicts_with = "all_variables")]
+        output_variables: Option<Vec<String>>,
+        /// Record every variable (except Strings).
+        #[arg(long)]
+        all_variables: bool,
+        /// Call fmi2Instantiate with loggingOn.
+        #[arg(long)]
+        debug_logging: bool,
+    },
+    /// Runs a system of connected FMUs described by a JSON file.
+    System {
+        file: PathBuf,
+        /// The result file. Default: "output" of the file, else <file>_out.csv.
+        #[arg(long)]
+        output: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    let echo = InstanceOptions {
+        logging_on: false,
+        echo: true,
+    };
+    match cli.command {
+        Command::Info { fmu } => info(&Fmu::load(&fmu)?),
+        Command::Simulate {
+            fmu,
+            start_time,
+            stop_time,
+            step_size,
+            output_interval,
+            input,
+            starts,
+            output,
+            output_variables,
+            all_variables,
+            debug_logging,
+        } => {
+            let loaded = Arc::new(Fmu::load(&fmu)?);
+            let mut experiment =
+                Experiment::from_default(&loaded, start_time, stop_time, step_size);
+            experiment.output_interval = output_interval;
+            let mut system = System::new();
+            system.add(loaded.model_identifier(), loaded.clone());
+            for text in &starts {
+                let (name, value) = parse_assignment(text)?;
+                system.start_value(name, value);
+            }
+            if let Some(path) = &input {
+                system.input_csv(path, runner::input::CsvInput::read(path)?);
+            }
+            system.record(match (all_variables, output_variables) {
+                (true, _) => Record::All,
+                (false, Some(names)) => Record::Variables(names),
+                (false, None) => Record::Outputs,
+            });
+            system.options(InstanceOptions {
+                logging_on: debug_logging,
+                ..echo
+            });
+            let output = output.unwrap_or_else(|| default_output(&fmu));
+            let sim = system.start(&experiment, Algorithm::GaussSeidel)?;
+            simulate(sim, &output)
+        }
+        Command::System { file, output } => {
+            let mut sys = SystemFile::load(&file)?;
+            sys.system.options(echo);
+            let output = output
+                .or(sys.output)
+                .unwrap_or_else(|| default_output(&file));
+            let sim = sys.system.start(&sys.experiment, sys.algorithm)?;
+            simulate(sim, &output)
+        }
+    }
+}
+
+fn default_output(input: &Path) -> PathBuf {
+    let stem = input.file_stem().unwrap_or_default().to_string_lossy();
+    PathBuf::from(format!("{stem}_out.csv"))
+}
+
+/// Runs to the end, writing rows as they come; a failed run keeps `<out>.partial`.
+fn simulate(mut sim: Simulation, output: &Path) -> anyhow::Result<()> {
+    for w in sim.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let mut writer = CsvWriter::create(output)?;
+    match sim.run(&mut writer) {
+        Ok(stop) => {
+            let path = writer.finish()?;
+            if let Some(stop) = stop {
+                eprintln!("note: the run ended early at t={}: {stop}", sim.time());
+            }
+            eprintln!("wrote {}", path.display());
+            Ok(())
+        }
+        Err(e) => {
+            let partial = writer.abandon();
+            Err(anyhow::anyhow!(
+                "{e}\nthe results up to t={} are in {}",
+                sim.time(),
+                partial.display()
+            ))
+        }
+    }
+}
+
+fn info(fmu: &Fmu) -> anyhow::Result<()> {
+    let md = fmu.model_description();
+    let cs = fmu.co_simulation();
+    let yes = |b: Option<bool>| if b == Some(true) { "yes" } else { "no" };
+    println!("Model          {}", md.model_name);
+    if let Some(d) = &md.description {
+        println!("Description    {d}");
+    }
+    println!("FMI version    {}", md.fmi_version);
+    println!("GUID           {}", md.guid);
+    println!("Identifier     {}", cs.model_identifier);
+    if let Some(t) = &md.generation_tool {
+        println!("Generated by   {t}");
+    }
+    if let Some(t) = &md.generation_date_and_time {
+        println!("Generated on   {t}");
+    }
+    println!("Binary         {}", fmu.library().path().display());
+    println!();
+    println!("Capabilities (Co-Simulation)");
+    println!(
+        "  variable communication step size  {}",
+        yes(cs.can_handle_variable_communication_step_size)
+    );
+    println!(
+        "  get and set FMU state             {}",
+        yes(cs.can_get_and_set_fmu_state)
+    );
+    println!(
+        "  serialize FMU state               {}",
+        yes(cs.can_serialize_fmu_state)
+    );
+    println!(
+        "  interpolate inputs                {}",
+        yes(cs.can_interpolate_inputs)
+    );
+    println!(
+        "  directional derivatives           {}",
+        yes(cs.provides_directional_derivative)
+    );
+    println!(
+        "  only one instance per process     {}",
+        yes(cs.can_be_instantiated_only_once_per_process)
+    );
+    println!(
+        "  needs execution tool              {}",
+        yes(cs.needs_execution_tool)
+    );
+    println!();
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| v.to_string());
+    let d = md.default_experiment.clone().unwrap_or_default();
+    println!(
+        "Default experiment  start {}  stop {}  step {}  tolerance {}",
+        opt(d.start_time),
+        opt(d.stop_time),
+        opt(d.step_size),
+        opt(d.tolerance)
+    );
+    println!();
+    println!("Variables ({})", md.variables().len());
+    let header = [
+        "name",
+        "causality",
+        "variability",
+        "type",
+        "unit",
+        "start",
+        "description",
+    ];
+    let rows: Vec<[String; 7]> = md.variables().iter().map(variable_row).collect();
+    let mut widths = header.map(str::len);
+    for row in &rows {
+        for (w, cell) in widths.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let print = |cells: &[String]| {
+        let line: Vec<String> = cells
+            .iter()
+            .zip(widths)
+            .map(|(c, w)| format!("{c:<w$}"))
+            .collect();
+        println!("  {}", line.join("  ").trim_end());
+    };
+    print(&header.map(String::from));
+    for row in &rows {
+        print(row);
+    }
+    Ok(())
+}
+
+fn variable_row(v: &ScalarVariable) -> [String; 7] {
+    [
+        v.name.clone(),
+        xml_name(v.causality()),
+        xml_name(v.variability()),
+        v.var_type().map_or("?".to_string(), |t| t.to_string()),
+        v.unit().unwrap_or("").to_string(),
+        start_text(v),
+        v.description.clone().unwrap_or_default(),
+    ]
+}
+
+/// The start value as the result files write numbers.
+fn start_text(v: &ScalarVariable) -> String {
+    match v.real.as_ref().and_then(|r| r.start) {
+        Some(x) => {
+            let mut out = Vec::new();
+            let _ = runner::results::write_number(&mut out, x);
+            String::from_utf8_lossy(&out).into_owned()
+        }
+        None => v.start_text().unwrap_or_default(),
+    }
+}
