@@ -178,7 +178,15 @@ fn demo() -> Result<()> {
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let csv = out_dir.join("engine_bench.csv");
     run(cargo()
-        .args(["run", "--quiet", "--release", "--package", "runner", "--", "simulate"])
+        .args([
+            "run",
+            "--quiet",
+            "--release",
+            "--package",
+            "runner",
+            "--",
+            "simulate",
+        ])
         .arg(engine)
         .args(["--stop-time", "12", "--output"])
         .arg(&csv)
@@ -197,15 +205,31 @@ fn demo() -> Result<()> {
             .position(|h| h == name)
             .ok_or(format!("no column {name} in {}", csv.display()))
     };
-    let cols = ["time", "throttle_position", "n", "torque", "load_torque", "power"];
+    let cols = [
+        "time",
+        "throttle_position",
+        "n",
+        "torque",
+        "load_torque",
+        "power",
+    ];
     let idx = cols.iter().map(|c| col(c)).collect::<Result<Vec<_>>>()?;
     let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
         .collect();
     println!("Engine on the hydraulic-brake test bench (paper 1, Figs. 10-11):");
     println!("P_emax = 60 kW at 6000 rpm, e_n = 0.6, brake T = 2.5e-4 w^2, throttle 20 % -> 60 % at t = 2 s\n");
-    println!("{:>6} {:>9} {:>9} {:>10} {:>10} {:>9}", "t [s]", "throttle", "n [rpm]", "T_e [N.m]", "T_load", "P_e [kW]");
-    for t in [0.0, 1.0, 2.0, 2.05, 2.1, 2.25, 2.5, 3.0, 4.0, 6.0, 8.0, 12.0] {
+    println!(
+        "{:>6} {:>9} {:>9} {:>10} {:>10} {:>9}",
+        "t [s]", "throttle", "n [rpm]", "T_e [N.m]", "T_load", "P_e [kW]"
+    );
+    for t in [
+        0.0, 1.0, 2.0, 2.05, 2.1, 2.25, 2.5, 3.0, 4.0, 6.0, 8.0, 12.0,
+    ] {
         if let Some(r) = rows.iter().find(|r| (r[idx[0]] - t).abs() < 1e-9) {
             println!(
                 "{:>6.2} {:>8.0}% {:>9.1} {:>10.2} {:>10.2} {:>9.2}",

@@ -189,3 +189,100 @@ pub fn model_description_xml<M: Model>() -> Result<String, String> {
         .to_xml()
         .map_err(|e| e.to_string())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ModelInfo, Values, Variable};
+
+    crate::variables! {
+        static TABLE_A;
+        U = Variable::real("u", "1").input(0.0).describe("input");
+        K = Variable::real("k", "1").parameter(2.0).range(0.0, 10.0).describe("gain").source("typical value: test");
+        Y = Variable::real("y", "1").output(&["u"], &["u", "k"]).describe("y = k u");
+        Z = Variable::real("z", "1").output(&[], &[]).describe("state-like output");
+    }
+    crate::variables! {
+        static TABLE_B;
+        U_B = Variable::real("u", "1").input(0.0).describe("input");
+        K_B = Variable::real("k", "1").parameter(3.0).range(0.0, 10.0).describe("gain").source("typical value: test");
+        Y_B = Variable::real("y", "1").output(&["u"], &["u", "k"]).describe("y = k u");
+        Z_B = Variable::real("z", "1").output(&[], &[]).describe("state-like output");
+    }
+
+    macro_rules! model {
+        ($name:ident, $table:ident) => {
+            struct $name;
+            impl Model for $name {
+                const INFO: ModelInfo = ModelInfo {
+                    model_identifier: "T",
+                    model_name: "T",
+                    description: "test",
+                    version: "0",
+                    start_time: 0.0,
+                    stop_time: 1.0,
+                    step_size: 0.1,
+                };
+                const VARIABLES: &'static [Variable] = $table;
+                fn new(_: &Values) -> Result<Self, String> {
+                    Ok($name)
+                }
+                fn initialize(&mut self, _: &mut Values, _: f64) -> Result<(), String> {
+                    Ok(())
+                }
+                fn outputs(&self, _: &mut Values, _: f64) {}
+                fn step(&mut self, _: &mut Values, _: f64, _: f64) -> Result<(), String> {
+                    Ok(())
+                }
+            }
+        };
+    }
+    model!(A, TABLE_A);
+    model!(B, TABLE_B);
+
+    #[test]
+    fn guid_is_stable_and_follows_the_table() {
+        let a = guid::<A>().unwrap();
+        assert_eq!(a, guid::<A>().unwrap());
+        assert_eq!(a.len(), 38);
+        // One start value differs: a different GUID.
+        assert_ne!(a, guid::<B>().unwrap());
+        assert_eq!(model_description::<A>().unwrap().guid, a);
+    }
+
+    #[test]
+    fn model_structure_is_exact() {
+        let md = model_description::<A>().unwrap();
+        let s = &md.model_structure;
+        let outs: Vec<_> = s
+            .outputs
+            .as_ref()
+            .unwrap()
+            .unknowns
+            .iter()
+            .map(|u| (u.index, u.dependencies.clone()))
+            .collect();
+        // y (index 3) depends on u (1); z (4) on nothing: dependencies="" (not absent).
+        assert_eq!(outs, vec![(3, Some("1".into())), (4, Some(String::new()))]);
+        let init: Vec<_> = s
+            .initial_unknowns
+            .as_ref()
+            .unwrap()
+            .unknowns
+            .iter()
+            .map(|u| (u.index, u.dependencies.clone()))
+            .collect();
+        assert_eq!(
+            init,
+            vec![(3, Some("1 2".into())), (4, Some(String::new()))]
+        );
+        let units: Vec<_> = md
+            .unit_definitions
+            .unwrap()
+            .units
+            .into_iter()
+            .map(|u| u.name)
+            .collect();
+        assert_eq!(units, vec!["1"]);
+    }
+}

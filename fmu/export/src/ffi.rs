@@ -1,4 +1,4 @@
-//! The generic implementations of the 34 `fmi2*` functions. [`export_fmu!`] defines
+//! The generic implementations of the 34 `fmi2*` functions. [`export_fmu!`](crate::export_fmu) defines
 //! the unprefixed C symbols of a model crate and forwards each to the function of the
 //! same name here.
 //!

@@ -36,7 +36,7 @@ pub struct Variable {
     /// description can only say `min`, so the check is stricter than the XML.
     pub min_exclusive: bool,
     pub description: &'static str,
-    /// A citation, or "typical value: <reason>". Required for every parameter.
+    /// A citation, or "typical value: " and the reason. Required for every parameter.
     pub source: &'static str,
     /// Outputs: the inputs this output depends on directly (feedthrough) during stepping.
     pub depends_on: &'static [&'static str],
