@@ -150,6 +150,17 @@ fn simulate(mut sim: Simulation, output: &Path) -> anyhow::Result<()> {
     }
     let mut writer = CsvWriter::create(output)?;
     match sim.run(&mut writer) {
+        // A discarded step that the FMU did not mark as terminated could not be
+        // completed, and a fixed-step master cannot retry it: the experiment did not
+        // reach its stop time, so the run fails, keeping its rows as partial.
+        Ok(Some(stop)) if !stop.terminated => {
+            let partial = writer.abandon();
+            Err(anyhow::anyhow!(
+                "the run stopped at t={}: {stop}\nthe results up to there are in {}",
+                sim.time(),
+                partial.display()
+            ))
+        }
         Ok(stop) => {
             let path = writer.finish()?;
             if let Some(stop) = stop {

@@ -5,6 +5,7 @@
 //! runs `cargo test`. A test that needs one of them fails — never skips — when it is
 //! missing, so a CI run without the install step is red.
 
+pub mod fixtures;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -62,7 +63,8 @@ pub fn run_python(script: &str, args: &[&str]) -> String {
 /// Runs `tests/python/<file>` with `args`, as [`run_python`] does.
 pub fn run_python_file(file: &str, args: &[&str]) -> String {
     let mut cmd = Command::new(python());
-    cmd.arg(workspace_root().join("tests").join("python").join(file)).args(args);
+    cmd.arg(workspace_root().join("tests").join("python").join(file))
+        .args(args);
     finish(cmd)
 }
 

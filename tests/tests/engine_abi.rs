@@ -34,13 +34,26 @@ fn vr(name: &str) -> u32 {
 }
 
 impl Raw {
-    fn try_new(name: &str, guid: &str, fmu_type: abi::Type, logging: bool) -> (Option<Raw>, Vec<LogLine>) {
+    fn try_new(
+        name: &str,
+        guid: &str,
+        fmu_type: abi::Type,
+        logging: bool,
+    ) -> (Option<Raw>, Vec<LogLine>) {
         let lib = engine().library().clone();
         let cb = Callbacks::new();
         let (n, g) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
         let res = CString::new(engine().resource_uri()).unwrap();
         let c = unsafe {
-            (lib.instantiate)(n.as_ptr(), fmu_type, g.as_ptr(), res.as_ptr(), cb.as_ptr(), abi::FALSE, logging as i32)
+            (lib.instantiate)(
+                n.as_ptr(),
+                fmu_type,
+                g.as_ptr(),
+                res.as_ptr(),
+                cb.as_ptr(),
+                abi::FALSE,
+                logging as i32,
+            )
         };
         let lines = cb.lines();
         ((!c.is_null()).then_some(Raw { lib, cb, c }), lines)
@@ -56,11 +69,23 @@ impl Raw {
     }
 
     fn last_error(&self) -> String {
-        self.lines().last().map(|l| l.message.clone()).unwrap_or_default()
+        self.lines()
+            .last()
+            .map(|l| l.message.clone())
+            .unwrap_or_default()
     }
 
     fn setup(&self, stop: Option<f64>) -> Status {
-        unsafe { (self.lib.setup_experiment)(self.c, 0, 0.0, 0.0, stop.is_some() as i32, stop.unwrap_or(0.0)) }
+        unsafe {
+            (self.lib.setup_experiment)(
+                self.c,
+                0,
+                0.0,
+                0.0,
+                stop.is_some() as i32,
+                stop.unwrap_or(0.0),
+            )
+        }
     }
     fn enter(&self) -> Status {
         unsafe { (self.lib.enter_initialization_mode)(self.c) }
@@ -101,7 +126,10 @@ fn assert_categories(lines: &[LogLine]) {
         .map(|c| c.name.clone())
         .collect();
     for l in lines {
-        assert!(declared.contains(&l.category), "line with undeclared category: {l:?}");
+        assert!(
+            declared.contains(&l.category),
+            "line with undeclared category: {l:?}"
+        );
     }
 }
 
@@ -124,7 +152,9 @@ fn all_calls() -> Vec<Call> {
             let mut b = 0;
             unsafe { (r.lib.get_boolean)(r.c, &vr("bench"), 1, &mut b) }
         }),
-        ("fmi2SetBoolean", |r| unsafe { (r.lib.set_boolean)(r.c, &vr("bench"), 1, &abi::TRUE) }),
+        ("fmi2SetBoolean", |r| unsafe {
+            (r.lib.set_boolean)(r.c, &vr("bench"), 1, &abi::TRUE)
+        }),
         ("fmi2GetRealStatus", |r| {
             let mut t = 0.0;
             unsafe { (r.lib.get_real_status)(r.c, abi::LAST_SUCCESSFUL_TIME, &mut t) }
@@ -141,12 +171,37 @@ fn all_calls() -> Vec<Call> {
 /// (bench).
 fn allowed_in(state: &str) -> &'static [&'static str] {
     match state {
-        "instantiated" => &["fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2SetReal", "fmi2SetBoolean"],
-        "initializationMode" => &["fmi2ExitInitializationMode", "fmi2GetReal", "fmi2SetReal", "fmi2GetBoolean", "fmi2SetBoolean"],
+        "instantiated" => &[
+            "fmi2SetupExperiment",
+            "fmi2EnterInitializationMode",
+            "fmi2SetReal",
+            "fmi2SetBoolean",
+        ],
+        "initializationMode" => &[
+            "fmi2ExitInitializationMode",
+            "fmi2GetReal",
+            "fmi2SetReal",
+            "fmi2GetBoolean",
+            "fmi2SetBoolean",
+        ],
         // SetBoolean is allowed here; that `bench` is fixed is a per-variable rule
         // (tested in bad_arguments_are_errors_naming_what_was_wrong).
-        "stepComplete" => &["fmi2Terminate", "fmi2DoStep", "fmi2GetReal", "fmi2SetReal", "fmi2GetBoolean", "fmi2SetBoolean", "fmi2GetRealStatus", "fmi2GetBooleanStatus"],
-        "terminated" => &["fmi2GetReal", "fmi2GetBoolean", "fmi2GetRealStatus", "fmi2GetBooleanStatus"],
+        "stepComplete" => &[
+            "fmi2Terminate",
+            "fmi2DoStep",
+            "fmi2GetReal",
+            "fmi2SetReal",
+            "fmi2GetBoolean",
+            "fmi2SetBoolean",
+            "fmi2GetRealStatus",
+            "fmi2GetBooleanStatus",
+        ],
+        "terminated" => &[
+            "fmi2GetReal",
+            "fmi2GetBoolean",
+            "fmi2GetRealStatus",
+            "fmi2GetBooleanStatus",
+        ],
         _ => unreachable!(),
     }
 }
@@ -172,7 +227,12 @@ fn in_state(state: &str) -> Raw {
 #[test]
 fn every_illegal_call_sequence_is_an_error_and_changes_nothing() {
     let mut refused = 0;
-    for state in ["instantiated", "initializationMode", "stepComplete", "terminated"] {
+    for state in [
+        "instantiated",
+        "initializationMode",
+        "stepComplete",
+        "terminated",
+    ] {
         for (name, call) in all_calls() {
             if allowed_in(state).contains(&name) {
                 continue;
@@ -191,7 +251,12 @@ fn every_illegal_call_sequence_is_an_error_and_changes_nothing() {
                 "stepComplete" => r.step(0.0, 0.01),
                 _ => r.get_real(&[vr("torque")]).0,
             };
-            assert_eq!(probe, Status::OK, "after {name} in {state}: {:?}", r.lines());
+            assert_eq!(
+                probe,
+                Status::OK,
+                "after {name} in {state}: {:?}",
+                r.lines()
+            );
             assert_categories(&r.lines());
             refused += 1;
         }
@@ -205,34 +270,71 @@ fn bad_arguments_are_errors_naming_what_was_wrong() {
     let r = Raw::new();
     let cases: Vec<(Status, &str)> = vec![
         (r.set_real(&[999], &[1.0]), "unknown value reference 999"),
-        (r.set_real(&[vr("e_n")], &[0.9]), "e_n = 0.9 is out of range: allowed (0, 0.75]"),
-        (r.set_real(&[vr("throttle")], &[f64::NAN]), "throttle = NaN is out of range"),
-        (r.set_real(&[vr("torque")], &[1.0]), "\"torque\" (causality Output"),
-        (r.set_real(&[vr("bench")], &[1.0]), "\"bench\", a Boolean variable"),
-        (unsafe { (r.lib.set_real)(r.c, std::ptr::null(), 1, [1.0].as_ptr()) }, "vr is NULL"),
-        (unsafe { (r.lib.set_string)(r.c, &0, 1, [c"x".as_ptr()].as_ptr()) }, "no String variables"),
+        (
+            r.set_real(&[vr("e_n")], &[0.9]),
+            "e_n = 0.9 is out of range: allowed (0, 0.75]",
+        ),
+        (
+            r.set_real(&[vr("throttle")], &[f64::NAN]),
+            "throttle = NaN is out of range",
+        ),
+        (
+            r.set_real(&[vr("torque")], &[1.0]),
+            "\"torque\" (causality Output",
+        ),
+        (
+            r.set_real(&[vr("bench")], &[1.0]),
+            "\"bench\", a Boolean variable",
+        ),
+        (
+            unsafe { (r.lib.set_real)(r.c, std::ptr::null(), 1, [1.0].as_ptr()) },
+            "vr is NULL",
+        ),
+        (
+            unsafe { (r.lib.set_string)(r.c, &0, 1, [c"x".as_ptr()].as_ptr()) },
+            "no String variables",
+        ),
     ];
     for (status, msg) in &cases {
         assert_eq!(*status, Status::ERROR, "{msg}");
-        assert!(r.lines().iter().any(|l| l.message.contains(msg)), "no line with {msg:?}: {:?}", r.lines());
+        assert!(
+            r.lines().iter().any(|l| l.message.contains(msg)),
+            "no line with {msg:?}: {:?}",
+            r.lines()
+        );
     }
     // A rejected multi-value call changes nothing, not even its valid values.
-    assert_eq!(r.set_real(&[vr("P_emax"), vr("e_n")], &[45e3, 0.9]), Status::ERROR);
+    assert_eq!(
+        r.set_real(&[vr("P_emax"), vr("e_n")], &[45e3, 0.9]),
+        Status::ERROR
+    );
     r.init(Some(1.0));
     let t_emax = r.get_real(&[vr("T_emax")]).1[0];
     let t_p = 60e3 / (6000.0 * std::f64::consts::PI / 30.0);
-    assert!((t_emax - t_p * (3.0 - 0.6) / 2.0).abs() < 1e-12 * t_emax, "P_emax was changed");
+    assert!(
+        (t_emax - t_p * (3.0 - 0.6) / 2.0).abs() < 1e-12 * t_emax,
+        "P_emax was changed"
+    );
 
     // Fixed parameters cannot change after initialisation; inputs can.
     assert_eq!(r.set_real(&[vr("P_emax")], &[50e3]), Status::ERROR);
-    assert!(r.last_error().contains("cannot be set in state StepComplete"));
+    assert!(r
+        .last_error()
+        .contains("cannot be set in state StepComplete"));
     assert_eq!(r.set_real(&[vr("throttle")], &[0.5]), Status::OK);
-    assert_eq!(unsafe { (r.lib.set_boolean)(r.c, &vr("bench"), 1, &abi::FALSE) }, Status::ERROR);
-    assert!(r.last_error().contains("\"bench\" (causality Parameter, variability Fixed) cannot be set"));
+    assert_eq!(
+        unsafe { (r.lib.set_boolean)(r.c, &vr("bench"), 1, &abi::FALSE) },
+        Status::ERROR
+    );
+    assert!(r
+        .last_error()
+        .contains("\"bench\" (causality Parameter, variability Fixed) cannot be set"));
 
     // DoStep: communication point, step size, stop time.
     assert_eq!(r.step(0.5, 0.1), Status::ERROR);
-    assert!(r.last_error().contains("currentCommunicationPoint = 0.5, but the FMU is at t = 0"));
+    assert!(r
+        .last_error()
+        .contains("currentCommunicationPoint = 0.5, but the FMU is at t = 0"));
     assert_eq!(r.step(0.0, -0.1), Status::ERROR);
     assert!(r.last_error().contains("must be positive"));
     assert_eq!(r.step(0.0, 1.5), Status::ERROR);
@@ -248,29 +350,55 @@ fn bad_arguments_are_errors_naming_what_was_wrong() {
     // An FMU state pointer that is not one of ours is refused, not dereferenced.
     let bogus = 0x1234usize as FmuState;
     assert_eq!(unsafe { (r.lib.set_fmu_state)(r.c, bogus) }, Status::ERROR);
-    assert!(r.last_error().contains("is not an FMU state of this instance"));
+    assert!(r
+        .last_error()
+        .contains("is not an FMU state of this instance"));
     // A NULL component is an error, not a crash.
-    assert_eq!(unsafe { (r.lib.do_step)(std::ptr::null_mut(), 0.0, 0.1, 1) }, Status::ERROR);
+    assert_eq!(
+        unsafe { (r.lib.do_step)(std::ptr::null_mut(), 0.0, 0.1, 1) },
+        Status::ERROR
+    );
     assert_categories(&r.lines());
 }
 
 #[test]
 fn instantiate_refuses_wrong_guid_type_and_name() {
-    let (raw, lines) = Raw::try_new("e", "{00000000-0000-0000-0000-000000000000}", abi::CO_SIMULATION, false);
+    let (raw, lines) = Raw::try_new(
+        "e",
+        "{00000000-0000-0000-0000-000000000000}",
+        abi::CO_SIMULATION,
+        false,
+    );
     assert!(raw.is_none());
     assert!(lines[0].message.contains("GUID mismatch"), "{lines:?}");
     assert!(lines[0].message.contains(engine().guid()), "{lines:?}");
     let (raw, lines) = Raw::try_new("e", engine().guid(), abi::MODEL_EXCHANGE, false);
     assert!(raw.is_none());
-    assert!(lines[0].message.contains("Model Exchange) is not supported"), "{lines:?}");
+    assert!(
+        lines[0]
+            .message
+            .contains("Model Exchange) is not supported"),
+        "{lines:?}"
+    );
     let (raw, lines) = Raw::try_new("", engine().guid(), abi::CO_SIMULATION, false);
     assert!(raw.is_none());
-    assert!(lines[0].message.contains("instance name is empty"), "{lines:?}");
+    assert!(
+        lines[0].message.contains("instance name is empty"),
+        "{lines:?}"
+    );
     // No callbacks at all: NULL, no crash.
     let lib = engine().library();
     let g = CString::new(engine().guid()).unwrap();
     let c = unsafe {
-        (lib.instantiate)(c"e".as_ptr(), abi::CO_SIMULATION, g.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0)
+        (lib.instantiate)(
+            c"e".as_ptr(),
+            abi::CO_SIMULATION,
+            g.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0,
+        )
     };
     assert!(c.is_null());
 }
@@ -282,14 +410,30 @@ fn debug_logging_is_honoured() {
     r.step(0.0, 0.01);
     assert!(r.lines().is_empty(), "logging off, yet: {:?}", r.lines());
     let cats = [c"logCalls".as_ptr()];
-    assert_eq!(unsafe { (r.lib.set_debug_logging)(r.c, abi::TRUE, 1, cats.as_ptr()) }, Status::OK);
+    assert_eq!(
+        unsafe { (r.lib.set_debug_logging)(r.c, abi::TRUE, 1, cats.as_ptr()) },
+        Status::OK
+    );
     r.step(0.01, 0.01);
     let lines = r.lines();
-    assert!(lines.iter().any(|l| l.category == "logCalls" && l.message == "fmi2DoStep"), "{lines:?}");
-    assert!(!lines.iter().any(|l| l.category == "logEvents"), "only logCalls was switched on");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.category == "logCalls" && l.message == "fmi2DoStep"),
+        "{lines:?}"
+    );
+    assert!(
+        !lines.iter().any(|l| l.category == "logEvents"),
+        "only logCalls was switched on"
+    );
     let bad = [c"logEverything".as_ptr()];
-    assert_eq!(unsafe { (r.lib.set_debug_logging)(r.c, abi::TRUE, 1, bad.as_ptr()) }, Status::ERROR);
-    assert!(r.last_error().contains("unknown log category \"logEverything\""));
+    assert_eq!(
+        unsafe { (r.lib.set_debug_logging)(r.c, abi::TRUE, 1, bad.as_ptr()) },
+        Status::ERROR
+    );
+    assert!(r
+        .last_error()
+        .contains("unknown log category \"logEverything\""));
     // A message with printf directives reaches the importer verbatim (passed as "%s").
     let (_, lines) = Raw::try_new("50%s %d %n", "{bad}", abi::CO_SIMULATION, false);
     assert_eq!(lines[0].instance, "50%s %d %n");
@@ -325,21 +469,36 @@ fn fmu_state_round_trips_continue_bit_identically() {
 
     // Serialize, free, deserialize, set: again the same.
     let mut size = 0usize;
-    assert_eq!(unsafe { (r.lib.serialized_fmu_state_size)(r.c, s, &mut size) }, Status::OK);
+    assert_eq!(
+        unsafe { (r.lib.serialized_fmu_state_size)(r.c, s, &mut size) },
+        Status::OK
+    );
     let mut bytes = vec![0 as c_char; size];
-    assert_eq!(unsafe { (r.lib.serialize_fmu_state)(r.c, s, bytes.as_mut_ptr(), size) }, Status::OK);
+    assert_eq!(
+        unsafe { (r.lib.serialize_fmu_state)(r.c, s, bytes.as_mut_ptr(), size) },
+        Status::OK
+    );
     assert_eq!(unsafe { (r.lib.free_fmu_state)(r.c, &mut s) }, Status::OK);
     assert!(s.is_null());
     let mut s2: FmuState = std::ptr::null_mut();
-    assert_eq!(unsafe { (r.lib.de_serialize_fmu_state)(r.c, bytes.as_ptr(), size, &mut s2) }, Status::OK);
+    assert_eq!(
+        unsafe { (r.lib.de_serialize_fmu_state)(r.c, bytes.as_ptr(), size, &mut s2) },
+        Status::OK
+    );
     assert_eq!(unsafe { (r.lib.set_fmu_state)(r.c, s2) }, Status::OK);
     assert_eq!(run(&r, t0, h, n), reference);
 
     // Into a fresh instance, which was never initialised itself.
     let fresh = Raw::new();
     let mut s3: FmuState = std::ptr::null_mut();
-    assert_eq!(unsafe { (fresh.lib.de_serialize_fmu_state)(fresh.c, bytes.as_ptr(), size, &mut s3) }, Status::OK);
-    assert_eq!(unsafe { (fresh.lib.set_fmu_state)(fresh.c, s3) }, Status::OK);
+    assert_eq!(
+        unsafe { (fresh.lib.de_serialize_fmu_state)(fresh.c, bytes.as_ptr(), size, &mut s3) },
+        Status::OK
+    );
+    assert_eq!(
+        unsafe { (fresh.lib.set_fmu_state)(fresh.c, s3) },
+        Status::OK
+    );
     assert_eq!(run(&fresh, t0, h, n), reference);
 
     // A corrupt state is an error with a message, not undefined behaviour.
@@ -347,10 +506,20 @@ fn fmu_state_round_trips_continue_bit_identically() {
         let mut bad = bytes.clone();
         bad[i] ^= 0x11;
         let mut s4: FmuState = std::ptr::null_mut();
-        assert_eq!(unsafe { (r.lib.de_serialize_fmu_state)(r.c, bad.as_ptr(), size, &mut s4) }, Status::ERROR);
-        assert!(r.last_error().contains("corrupt serialized FMU state"), "{}", r.last_error());
+        assert_eq!(
+            unsafe { (r.lib.de_serialize_fmu_state)(r.c, bad.as_ptr(), size, &mut s4) },
+            Status::ERROR
+        );
+        assert!(
+            r.last_error().contains("corrupt serialized FMU state"),
+            "{}",
+            r.last_error()
+        );
     }
-    assert_eq!(unsafe { (r.lib.de_serialize_fmu_state)(r.c, bytes.as_ptr(), size - 3, &mut s3) }, Status::ERROR);
+    assert_eq!(
+        unsafe { (r.lib.de_serialize_fmu_state)(r.c, bytes.as_ptr(), size - 3, &mut s3) },
+        Status::ERROR
+    );
     assert_categories(&r.lines());
 }
 

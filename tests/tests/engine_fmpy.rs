@@ -18,7 +18,10 @@ fn fmpy_finds_no_problems() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success() && stdout.contains("No problems found"), "{stdout}");
+    assert!(
+        out.status.success() && stdout.contains("No problems found"),
+        "{stdout}"
+    );
 }
 
 #[test]

@@ -44,7 +44,15 @@ impl Model for Panicky {
 fn instance(cb: &Callbacks) -> abi::Component {
     let guid = std::ffi::CString::new(fmu_export::guid::<Panicky>().unwrap()).unwrap();
     let c = unsafe {
-        ffi::instantiate::<Panicky>(c"p".as_ptr(), abi::CO_SIMULATION, guid.as_ptr(), std::ptr::null(), cb.as_ptr(), 0, 0)
+        ffi::instantiate::<Panicky>(
+            c"p".as_ptr(),
+            abi::CO_SIMULATION,
+            guid.as_ptr(),
+            std::ptr::null(),
+            cb.as_ptr(),
+            0,
+            0,
+        )
     };
     assert!(!c.is_null(), "{:?}", cb.lines());
     unsafe {
@@ -58,14 +66,26 @@ fn instance(cb: &Callbacks) -> abi::Component {
 fn a_panic_in_step_is_fatal_not_an_unwind() {
     let cb = Callbacks::new();
     let c = instance(&cb);
-    assert_eq!(unsafe { ffi::do_step::<Panicky>(c, 0.0, 0.1, 1) }, Status::FATAL);
+    assert_eq!(
+        unsafe { ffi::do_step::<Panicky>(c, 0.0, 0.1, 1) },
+        Status::FATAL
+    );
     let last = cb.lines().pop().unwrap();
     assert_eq!(last.status, Status::FATAL);
     assert_eq!(last.category, "logStatusFatal");
-    assert!(last.message.contains("fmi2DoStep: internal error (panic): model bug at t = 0"), "{last:?}");
+    assert!(
+        last.message
+            .contains("fmi2DoStep: internal error (panic): model bug at t = 0"),
+        "{last:?}"
+    );
     // Fatal: nothing but FreeInstance.
     assert_eq!(unsafe { ffi::reset::<Panicky>(c) }, Status::ERROR);
-    assert!(cb.lines().pop().unwrap().message.contains("illegal call sequence"));
+    assert!(cb
+        .lines()
+        .pop()
+        .unwrap()
+        .message
+        .contains("illegal call sequence"));
     unsafe { ffi::free_instance::<Panicky>(c) };
 }
 
@@ -74,9 +94,15 @@ fn a_panic_in_outputs_during_get_is_fatal() {
     let cb = Callbacks::new();
     let c = instance(&cb);
     let (vr_u, vr_y) = (U.0 as u32, Y.0 as u32);
-    assert_eq!(unsafe { ffi::set_real::<Panicky>(c, &vr_u, 1, &13.0) }, Status::OK);
+    assert_eq!(
+        unsafe { ffi::set_real::<Panicky>(c, &vr_u, 1, &13.0) },
+        Status::OK
+    );
     let mut y = 0.0;
-    assert_eq!(unsafe { ffi::get_real::<Panicky>(c, &vr_y, 1, &mut y) }, Status::FATAL);
+    assert_eq!(
+        unsafe { ffi::get_real::<Panicky>(c, &vr_y, 1, &mut y) },
+        Status::FATAL
+    );
     assert!(cb.lines().pop().unwrap().message.contains("unlucky input"));
     unsafe { ffi::free_instance::<Panicky>(c) };
 }

@@ -144,7 +144,11 @@ impl Variable {
 
     /// The allowed range in words, for error messages.
     pub fn range_text(&self) -> String {
-        let unit = self.unit.map(|u| format!(" {u}")).unwrap_or_default();
+        // A dimensionless "1" after a number reads as part of it: leave it out.
+        let unit = match self.unit {
+            Some(u) if u != "1" => format!(" {u}"),
+            _ => String::new(),
+        };
         match (self.min, self.max) {
             (Some(lo), Some(hi)) => {
                 let open = if self.min_exclusive { "(" } else { "[" };
@@ -319,7 +323,7 @@ mod tests {
         assert!(e_n.check(0.75).is_ok());
         assert_eq!(
             e_n.check(0.0).unwrap_err(),
-            "e_n = 0 is out of range: allowed (0, 0.75] 1"
+            "e_n = 0 is out of range: allowed (0, 0.75]"
         );
         assert!(e_n.check(0.76).is_err());
         assert!(e_n.check(f64::NAN).unwrap_err().contains("e_n = NaN"));

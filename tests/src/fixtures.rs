@@ -1,0 +1,914 @@
+//! Test fixtures for the runner: FMUs that did not come from our export kit, FMUs that
+//! are broken in one specific way each, the runner's CLI binary, and FMPy as the
+//! reference importer.
+//!
+//! Every builder writes below `target/fixtures/` and is cheap to call again: a fixture
+//! lives in a folder named after a SHA-256 of everything it is built from (sources,
+//! compiler flags, this file's format version), is built in a private temporary folder
+//! and then renamed into place in one step, so parallel tests and parallel test
+//! binaries never see a half-written FMU, and a changed source gets a new folder.
+//!
+//! | builder | what it is |
+//! |---|---|
+//! | [`lag_fmu`] | `Lag.fmu`: a first-order lag written in C (`tests/fixtures/lag/`), compiled with the system C compiler at test time |
+//! | [`lag_quirky_fmu`] | the same binary with a model description full of unknown attributes and elements |
+//! | [`python_fmu`] | `Oscillator.fmu`, built by PythonFMU from `tests/fixtures/python/Oscillator.py` |
+//! | [`bad_fmu`] | one FMU per loader error, see [`BadFmu`] |
+//! | [`runner_exe`] | the `runner` CLI, built for the profile the tests run in |
+//! | [`fmpy_simulate`] | FMPy's result for an FMU, as a [`Table`] |
+
+use std::collections::HashSet;
+use std::ffi::OsString;
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::{Mutex, OnceLock};
+
+use sha2::{Digest, Sha256};
+
+use crate::{python, run_python, target_dir, workspace_root};
+
+/// Bump when the layout of the built fixtures changes (invalidates every cached one).
+const FORMAT: &str = "fixtures-v3";
+
+const LAG_C: &str = include_str!("../fixtures/lag/lag.c");
+const LAG_H: &str = include_str!("../fixtures/lag/fmi2_min.h");
+const LAG_MD: &str = include_str!("../fixtures/lag/modelDescription.xml");
+const LAG_RESOURCE: &str = include_str!("../fixtures/lag/resources/lag.txt");
+const OSCILLATOR_PY: &str = include_str!("../fixtures/python/Oscillator.py");
+
+/// The only platform the fixtures are built for: `binaries/linux64` is x86-64 Linux.
+const TARGET: &str = "x86_64-unknown-linux-gnu";
+
+// ------------------------------------------------------------------------------------
+// The Lag model
+
+/// The C FMU `Lag` (`tests/fixtures/lag/lag.c`): `T·der(y) = k·u − y`, `y(0) = y0`,
+/// discretised exactly for an input held over each communication step.
+pub mod lag {
+    /// The GUID in `modelDescription.xml` and compiled into the binary.
+    pub const GUID: &str = "{6f1d2c3e-8b7a-4e5f-9c0d-1a2b3c4d5e6f}";
+    /// The model identifier: the binary is `binaries/linux64/Lag.so`.
+    pub const MODEL_IDENTIFIER: &str = "Lag";
+    /// The GUID the [`BadFmu::GuidMismatch`](super::BadFmu::GuidMismatch) description
+    /// declares instead of [`GUID`].
+    pub const WRONG_GUID: &str = "{00000000-0000-4000-8000-000000000000}";
+    /// The function [`BadFmu::MissingSymbol`](super::BadFmu::MissingSymbol) lacks.
+    pub const OMITTED_FUNCTION: &str = "fmi2GetRealOutputDerivatives";
+    /// The file `fmi2Instantiate` reads from the resources folder.
+    pub const RESOURCE_FILE: &str = "lag.txt";
+
+    /// Start values of the parameters, as in `modelDescription.xml`.
+    pub const T: f64 = 1.0;
+    pub const K: f64 = 1.0;
+    pub const Y0: f64 = 0.0;
+    pub const THRESHOLD: f64 = 0.5;
+
+    /// One communication step of the FMU, with the same floating-point operations in
+    /// the same order as `fmi2DoStep` in `lag.c` (both call the C library's `exp`, and
+    /// neither contracts to FMA on x86-64), so the result is bit-identical.
+    pub fn step(y: f64, u: f64, k: f64, t: f64, h: f64) -> f64 {
+        let a = (-h / t).exp();
+        let target = k * u;
+        target + (y - target) * a
+    }
+
+    /// The continuous solution for a constant input from `y(0) = y0`.
+    pub fn closed_form(time: f64, u: f64, k: f64, t: f64, y0: f64) -> f64 {
+        k * u + (y0 - k * u) * (-time / t).exp()
+    }
+}
+
+/// `target/fixtures/<name>-<hash>/`, built by `build` into a temporary folder first.
+fn cached(name: &str, key: &[&[u8]], build: impl FnOnce(&Path)) -> PathBuf {
+    static MEMO: OnceLock<Mutex<HashSet<PathBuf>>> = OnceLock::new();
+    let mut hasher = Sha256::new();
+    for part in std::iter::once(FORMAT.as_bytes())
+        .chain(std::iter::once(name.as_bytes()))
+        .chain(key.iter().copied())
+    {
+        hasher.update((part.len() as u64).to_le_bytes());
+        hasher.update(part);
+    }
+    let hash: String = hasher.finalize()[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let root = target_dir().join("fixtures");
+    let dir = root.join(format!("{name}-{hash}"));
+    // One build at a time in this process: threads wait for the first one instead of
+    // compiling the same thing twice. Other processes may race; the rename settles it.
+    let memo = MEMO.get_or_init(|| Mutex::new(HashSet::new()));
+    let mut done = memo.lock().unwrap_or_else(|e| e.into_inner());
+    if done.contains(&dir) || dir.join(".complete").is_file() {
+        done.insert(dir.clone());
+        return dir;
+    }
+    fs::create_dir_all(&root).unwrap_or_else(|e| panic!("cannot create {}: {e}", root.display()));
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".tmp-{name}-"))
+        .tempdir_in(&root)
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot create a temporary folder in {}: {e}",
+                root.display()
+            )
+        });
+    build(tmp.path());
+    fs::write(tmp.path().join(".complete"), b"")
+        .unwrap_or_else(|e| panic!("cannot write into {}: {e}", tmp.path().display()));
+    let tmp = tmp.keep();
+    if let Err(e) = fs::rename(&tmp, &dir) {
+        // Another process finished the same fixture first: use theirs.
+        let _ = fs::remove_dir_all(&tmp);
+        assert!(
+            dir.join(".complete").is_file(),
+            "cannot move fixture {} to {}: {e}",
+            tmp.display(),
+            dir.display()
+        );
+    }
+    // Remove older builds of the same fixture (same name, another 16-hex-digit hash).
+    if let Ok(entries) = fs::read_dir(&root) {
+        for e in entries.flatten() {
+            let file_name = e.file_name();
+            let Some(other) = file_name.to_str() else {
+                continue;
+            };
+            let is_sibling = other
+                .strip_prefix(name)
+                .and_then(|r| r.strip_prefix('-'))
+                .is_some_and(|h| h.len() == 16 && h.bytes().all(|b| b.is_ascii_hexdigit()));
+            if is_sibling && e.path() != dir {
+                let _ = fs::remove_dir_all(e.path());
+            }
+        }
+    }
+    done.insert(dir.clone());
+    dir
+}
+
+/// Compiles `lag.c` into a shared library at `out` with extra `-D` definitions.
+fn compile_lag(work: &Path, out: &Path, defines: &[(&str, &str)]) {
+    if !cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        panic!("the C fixtures are built for binaries/linux64 (x86-64 Linux) only");
+    }
+    let src = work.join("src");
+    fs::create_dir_all(&src).expect("create src/");
+    fs::write(src.join("lag.c"), LAG_C).expect("write lag.c");
+    fs::write(src.join("fmi2_min.h"), LAG_H).expect("write fmi2_min.h");
+    // cc finds the C compiler like a build script would (honours $CC and $CFLAGS); it
+    // only builds static libraries itself, so we take its command and link a shared
+    // object with it.
+    let mut build = cc::Build::new();
+    build
+        .target(TARGET)
+        .host(TARGET)
+        .opt_level(2)
+        .debug(false)
+        .pic(true)
+        .warnings(true)
+        .extra_warnings(true)
+        .std("c99")
+        .cargo_metadata(false)
+        .cargo_warnings(false)
+        .out_dir(work);
+    for (name, value) in defines {
+        build.define(name, Some(*value));
+    }
+    let compiler = build
+        .try_get_compiler()
+        .unwrap_or_else(|e| panic!("no C compiler for the Lag fixture: {e}"));
+    let mut cmd = compiler.to_command();
+    for (name, value) in defines {
+        cmd.arg(format!("-D{name}={value}"));
+    }
+    cmd.args(["-fvisibility=hidden", "-shared", "-o"])
+        .arg(out)
+        .arg(src.join("lag.c"))
+        .arg("-lm");
+    let output = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run the C compiler {cmd:?}: {e}"));
+    assert!(
+        output.status.success(),
+        "compiling the Lag fixture failed: {cmd:?}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    if !output.stderr.is_empty() {
+        eprintln!(
+            "C compiler warnings for the Lag fixture:\n{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+}
+
+/// Entries of a zip archive to write: name and content, or a symlink.
+enum Entry<'a> {
+    File(&'a str, &'a [u8]),
+    Symlink(&'a str, &'a str),
+}
+
+fn write_zip(path: &Path, entries: &[Entry<'_>]) {
+    use zip::write::SimpleFileOptions;
+    let file =
+        fs::File::create(path).unwrap_or_else(|e| panic!("cannot create {}: {e}", path.display()));
+    let mut zip = zip::ZipWriter::new(file);
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    for entry in entries {
+        match entry {
+            Entry::File(name, data) => {
+                zip.start_file(*name, options)
+                    .unwrap_or_else(|e| panic!("{}: cannot add {name}: {e}", path.display()));
+                zip.write_all(data).expect("write zip entry");
+            }
+            Entry::Symlink(name, target) => {
+                zip.add_symlink(*name, *target, options)
+                    .unwrap_or_else(|e| {
+                        panic!("{}: cannot add symlink {name}: {e}", path.display())
+                    });
+            }
+        }
+    }
+    zip.finish()
+        .unwrap_or_else(|e| panic!("cannot finish {}: {e}", path.display()));
+}
+
+fn read(path: &Path) -> Vec<u8> {
+    fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
+}
+
+/// The compiled `Lag.so`, normal or with one of the build switches of `lag.c`.
+fn lag_binary(variant: &str, defines: &[(&str, &str)]) -> PathBuf {
+    let flags: Vec<u8> = defines
+        .iter()
+        .flat_map(|(n, v)| format!("{n}={v};").into_bytes())
+        .collect();
+    let dir = cached(
+        &format!("lag-so-{variant}"),
+        &[LAG_C.as_bytes(), LAG_H.as_bytes(), &flags],
+        |work| compile_lag(work, &work.join("Lag.so"), defines),
+    );
+    dir.join("Lag.so")
+}
+
+fn check_lag_sources() {
+    assert!(
+        LAG_C.contains(&format!("#define LAG_GUID \"{}\"", lag::GUID)),
+        "lag.c and lag::GUID disagree"
+    );
+    assert!(
+        LAG_MD.contains(&format!("guid=\"{}\"", lag::GUID)),
+        "modelDescription.xml and lag::GUID disagree"
+    );
+}
+
+/// Replaces exactly one occurrence of `from` (panics if there is none, so a fixture
+/// cannot silently stop being broken when the description changes).
+fn replace_once(text: &str, from: &str, to: &str) -> String {
+    assert_eq!(
+        text.matches(from).count(),
+        1,
+        "fixture edit: {from:?} must occur once"
+    );
+    text.replacen(from, to, 1)
+}
+
+/// Packs a Lag FMU with the given description and binary; `with_resources` false
+/// leaves `resources/` out.
+fn pack_lag(out: &Path, md: &str, so: &Path, with_resources: bool) {
+    let so = read(so);
+    let mut entries = vec![
+        Entry::File("modelDescription.xml", md.as_bytes()),
+        Entry::File("binaries/linux64/Lag.so", &so),
+        Entry::File("sources/lag.c", LAG_C.as_bytes()),
+        Entry::File("sources/fmi2_min.h", LAG_H.as_bytes()),
+    ];
+    if with_resources {
+        entries.push(Entry::File("resources/lag.txt", LAG_RESOURCE.as_bytes()));
+    }
+    write_zip(out, &entries);
+}
+
+/// `Lag.fmu`: the C first-order lag, packed as a third-party tool would.
+///
+/// - `T·der(y) = k·u − y`, exact discretisation `y ← k·u + (y − k·u)·exp(−h/T)` per
+///   communication step (see [`lag::step`]); Real `u` (input), `y` (output), `T`, `k`,
+///   `y0` (fixed parameters), `threshold` (tunable), Integer output `n` (steps done),
+///   Boolean output `high` (`y > threshold`).
+/// - Logs through the importer's variadic logger **with format arguments**
+///   (`"fmi2DoStep: t=%g h=%g u=%g -> y=%.17g (step %d)"` when logging is on; always
+///   one message in `fmi2Instantiate`, `fmi2Terminate` (with a `%%`) and
+///   `fmi2FreeInstance`, so tests can see that those were called).
+/// - Fails on demand in `fmi2DoStep`: `u > 1e6` → `fmi2Error`; `u < −1e9` →
+///   `fmi2Discard` with `fmi2Terminated` false; `−1e9 ≤ u < −1e6` → `fmi2Discard` with
+///   `fmi2Terminated` true (the model ends the simulation).
+/// - Does not declare `canHandleVariableCommunicationStepSize`, and `fmi2DoStep`
+///   returns `fmi2Error` when the step size changes by more than 1e-9 relative.
+/// - `fmi2Instantiate` reads `resources/lag.txt` through the resource URI (accepts
+///   `file:/p`, `file:///p`, `file://localhost/p`, percent-escapes) and returns NULL
+///   with a log message naming the path when it cannot; it also needs
+///   `allocateMemory`/`freeMemory`.
+/// - The hand-written `modelDescription.xml` has vendor annotations (with unknown
+///   elements and attributes inside `<Tool>`, where the schema allows them), SourceFiles
+///   and a `sources/` folder; it is schema-valid, so `fmpy.validate_fmu` finds no
+///   problems. See [`lag_quirky_fmu`] for unknown attributes where the schema forbids
+///   them.
+pub fn lag_fmu() -> PathBuf {
+    check_lag_sources();
+    let so = lag_binary("normal", &[]);
+    let dir = cached(
+        "lag",
+        &[&read(&so), LAG_MD.as_bytes(), LAG_RESOURCE.as_bytes()],
+        |work| pack_lag(&work.join("Lag.fmu"), LAG_MD, &so, true),
+    );
+    dir.join("Lag.fmu")
+}
+
+/// The model description of [`lag_quirky_fmu`].
+fn quirky_md() -> String {
+    let md = replace_once(
+        LAG_MD,
+        "numberOfEventIndicators=\"0\">",
+        "numberOfEventIndicators=\"0\"\n  xmlns:vnd=\"urn:example:vendor\" vnd:buildNumber=\"4711\" unknownRootAttribute=\"1\">",
+    );
+    let md = replace_once(
+        &md,
+        "canBeInstantiatedOnlyOncePerProcess=\"false\">",
+        "canBeInstantiatedOnlyOncePerProcess=\"false\" vendorCanFly=\"true\">",
+    );
+    let md = replace_once(
+        &md,
+        "  <LogCategories>",
+        "  <TypeDefinitions>\n    <SimpleType name=\"Time\"><Real quantity=\"Time\" unit=\"s\"/></SimpleType>\n  </TypeDefinitions>\n  <VendorSpecificElement foo=\"bar\"><Child/></VendorSpecificElement>\n  <LogCategories>",
+    );
+    let md = replace_once(
+        &md,
+        "description=\"input\" causality=\"input\"",
+        "description=\"input\" vendorFlag=\"yes\" causality=\"input\"",
+    );
+    replace_once(
+        &md,
+        "<Real unit=\"s\" min=\"1e-9\" start=\"1\"/>",
+        "<Real declaredType=\"Time\" vendorHint=\"seconds\" min=\"1e-9\" start=\"1\"/>",
+    )
+}
+
+/// `LagQuirky.fmu`: the [`lag_fmu`] binary with a model description that a tolerant
+/// importer must accept although it is not schema-valid: unknown attributes on
+/// `fmiModelDescription` (also namespaced ones), `CoSimulation`, `ScalarVariable` and
+/// `Real`, an unknown element between `TypeDefinitions` and `LogCategories`, and a
+/// `declaredType`. FMPy runs it only with `validate=False`.
+pub fn lag_quirky_fmu() -> PathBuf {
+    check_lag_sources();
+    let so = lag_binary("normal", &[]);
+    let md = quirky_md();
+    let dir = cached(
+        "lag-quirky",
+        &[&read(&so), md.as_bytes(), LAG_RESOURCE.as_bytes()],
+        |work| pack_lag(&work.join("LagQuirky.fmu"), &md, &so, true),
+    );
+    dir.join("LagQuirky.fmu")
+}
+
+// ------------------------------------------------------------------------------------
+// Broken FMUs
+
+/// One FMU per way the loader can be handed a broken archive. All but
+/// [`BadFmu::NotAZip`] are built from the Lag sources, so each is broken in exactly
+/// one respect.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BadFmu {
+    /// A text file named `.fmu`.
+    NotAZip,
+    /// A zip with binaries and resources but no `modelDescription.xml`.
+    NoModelDescription,
+    /// An FMI 1.0 Co-Simulation description (`fmiVersion="1.0"`).
+    Fmi1,
+    /// An FMI 3.0 description (`fmiVersion="3.0"`, `instantiationToken`, no `guid`,
+    /// `binaries/x86_64-linux/`).
+    Fmi3,
+    /// A `<ModelExchange>` element and no `<CoSimulation>`.
+    ModelExchangeOnly,
+    /// Only `binaries/win64/Lag.dll`, no `binaries/linux64/Lag.so`.
+    MissingBinary,
+    /// `Lag.so` built without [`lag::OMITTED_FUNCTION`].
+    MissingSymbol,
+    /// The description declares [`lag::WRONG_GUID`]; the binary checks for
+    /// [`lag::GUID`] and `fmi2Instantiate` returns NULL.
+    GuidMismatch,
+    /// No `resources/` folder: `fmi2Instantiate` cannot read `resources/lag.txt` and
+    /// returns NULL, logging the path it tried.
+    MissingResource,
+    /// A complete, valid Lag FMU plus entries that escape the extraction folder:
+    /// `../evil-1.txt` … `../../../../evil-4.txt`, `resources/../../evil-5.txt`, the
+    /// absolute `<ZIP_SLIP_OUTSIDE>/absolute.txt`, a symlink `resources/escape` →
+    /// [`ZIP_SLIP_OUTSIDE`] and the file `resources/escape/through-symlink.txt`.
+    ZipSlip,
+}
+
+/// Where the absolute and the symlink entries of [`BadFmu::ZipSlip`] point.
+pub const ZIP_SLIP_OUTSIDE: &str = "/tmp/fmu-e2e-zip-slip";
+
+impl BadFmu {
+    pub const ALL: [BadFmu; 10] = [
+        BadFmu::NotAZip,
+        BadFmu::NoModelDescription,
+        BadFmu::Fmi1,
+        BadFmu::Fmi3,
+        BadFmu::ModelExchangeOnly,
+        BadFmu::MissingBinary,
+        BadFmu::MissingSymbol,
+        BadFmu::GuidMismatch,
+        BadFmu::MissingResource,
+        BadFmu::ZipSlip,
+    ];
+
+    /// The archive's file name (each broken FMU has its own, so that an error message
+    /// that names the file can be checked).
+    pub fn file_name(self) -> &'static str {
+        match self {
+            BadFmu::NotAZip => "NotAZip.fmu",
+            BadFmu::NoModelDescription => "NoModelDescription.fmu",
+            BadFmu::Fmi1 => "Fmi1.fmu",
+            BadFmu::Fmi3 => "Fmi3.fmu",
+            BadFmu::ModelExchangeOnly => "ModelExchangeOnly.fmu",
+            BadFmu::MissingBinary => "MissingBinary.fmu",
+            BadFmu::MissingSymbol => "MissingSymbol.fmu",
+            BadFmu::GuidMismatch => "GuidMismatch.fmu",
+            BadFmu::MissingResource => "MissingResource.fmu",
+            BadFmu::ZipSlip => "ZipSlip.fmu",
+        }
+    }
+}
+
+const FMI1_MD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="1.0" modelName="Lag" modelIdentifier="Lag"
+  guid="{6f1d2c3e-8b7a-4e5f-9c0d-1a2b3c4d5e6f}" numberOfContinuousStates="0"
+  numberOfEventIndicators="0" variableNamingConvention="flat">
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable>
+  </ModelVariables>
+  <Implementation>
+    <CoSimulation_StandAlone>
+      <Capabilities canHandleVariableCommunicationStepSize="false"/>
+    </CoSimulation_StandAlone>
+  </Implementation>
+</fmiModelDescription>
+"#;
+
+const FMI3_MD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Lag"
+  instantiationToken="{6f1d2c3e-8b7a-4e5f-9c0d-1a2b3c4d5e6f}" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="Lag" canHandleVariableCommunicationStepSize="false"/>
+  <DefaultExperiment startTime="0" stopTime="5" stepSize="0.1"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="u" valueReference="1" causality="input" start="0"/>
+    <Float64 name="y" valueReference="2" causality="output"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="2"/>
+  </ModelStructure>
+</fmiModelDescription>
+"#;
+
+/// The broken FMU `kind`, `target/fixtures/bad-<hash>/<kind.file_name()>`.
+pub fn bad_fmu(kind: BadFmu) -> PathBuf {
+    check_lag_sources();
+    let so = lag_binary("normal", &[]);
+    let so_missing = lag_binary(
+        "no-output-derivatives",
+        &[("LAG_OMIT_GET_REAL_OUTPUT_DERIVATIVES", "1")],
+    );
+    let dir = cached(
+        "bad",
+        &[
+            &read(&so),
+            &read(&so_missing),
+            LAG_MD.as_bytes(),
+            LAG_RESOURCE.as_bytes(),
+            FMI1_MD.as_bytes(),
+            FMI3_MD.as_bytes(),
+            ZIP_SLIP_OUTSIDE.as_bytes(),
+        ],
+        |work| {
+            for kind in BadFmu::ALL {
+                build_bad(work, kind, &so, &so_missing);
+            }
+        },
+    );
+    dir.join(kind.file_name())
+}
+
+fn build_bad(work: &Path, kind: BadFmu, so: &Path, so_missing: &Path) {
+    let out = work.join(kind.file_name());
+    let so_bytes = read(so);
+    match kind {
+        BadFmu::NotAZip => {
+            fs::write(&out, "This is a text file, not a zip archive.\n").expect("write")
+        }
+        BadFmu::NoModelDescription => write_zip(
+            &out,
+            &[
+                Entry::File("binaries/linux64/Lag.so", &so_bytes),
+                Entry::File("resources/lag.txt", LAG_RESOURCE.as_bytes()),
+                Entry::File("model_description.xml", LAG_MD.as_bytes()),
+            ],
+        ),
+        BadFmu::Fmi1 => write_zip(
+            &out,
+            &[
+                Entry::File("modelDescription.xml", FMI1_MD.as_bytes()),
+                Entry::File("binaries/linux64/Lag.so", &so_bytes),
+            ],
+        ),
+        BadFmu::Fmi3 => write_zip(
+            &out,
+            &[
+                Entry::File("modelDescription.xml", FMI3_MD.as_bytes()),
+                Entry::File("binaries/x86_64-linux/Lag.so", &so_bytes),
+            ],
+        ),
+        BadFmu::ModelExchangeOnly => {
+            let start = LAG_MD.find("<CoSimulation").expect("<CoSimulation");
+            let end =
+                LAG_MD.find("</CoSimulation>").expect("</CoSimulation>") + "</CoSimulation>".len();
+            let md = format!(
+                "{}<ModelExchange modelIdentifier=\"Lag\"/>{}",
+                &LAG_MD[..start],
+                &LAG_MD[end..]
+            );
+            pack_lag(&out, &md, so, true);
+        }
+        BadFmu::MissingBinary => write_zip(
+            &out,
+            &[
+                Entry::File("modelDescription.xml", LAG_MD.as_bytes()),
+                Entry::File("binaries/win64/Lag.dll", b"MZ\x90\x00 not really a DLL"),
+                Entry::File("resources/lag.txt", LAG_RESOURCE.as_bytes()),
+            ],
+        ),
+        BadFmu::MissingSymbol => pack_lag(&out, LAG_MD, so_missing, true),
+        BadFmu::GuidMismatch => {
+            let md = replace_once(
+                LAG_MD,
+                &format!("guid=\"{}\"", lag::GUID),
+                &format!("guid=\"{}\"", lag::WRONG_GUID),
+            );
+            pack_lag(&out, &md, so, true);
+        }
+        BadFmu::MissingResource => pack_lag(&out, LAG_MD, so, false),
+        BadFmu::ZipSlip => {
+            let absolute = format!("{ZIP_SLIP_OUTSIDE}/absolute.txt");
+            write_zip(
+                &out,
+                &[
+                    Entry::File("modelDescription.xml", LAG_MD.as_bytes()),
+                    Entry::File("binaries/linux64/Lag.so", &so_bytes),
+                    Entry::File("resources/lag.txt", LAG_RESOURCE.as_bytes()),
+                    Entry::File("../evil-1.txt", b"zip slip\n"),
+                    Entry::File("../../evil-2.txt", b"zip slip\n"),
+                    Entry::File("../../../evil-3.txt", b"zip slip\n"),
+                    Entry::File("../../../../evil-4.txt", b"zip slip\n"),
+                    Entry::File("resources/../../evil-5.txt", b"zip slip\n"),
+                    Entry::File(&absolute, b"zip slip\n"),
+                    Entry::Symlink("resources/escape", ZIP_SLIP_OUTSIDE),
+                    Entry::File("resources/escape/through-symlink.txt", b"zip slip\n"),
+                ],
+            );
+        }
+    }
+}
+
+// ------------------------------------------------------------------------------------
+// PythonFMU
+
+/// `Oscillator.fmu`, built by `python -m pythonfmu build -f Oscillator.py -d <dir>`
+/// (PythonFMU 0.7.0 from the venv) from `tests/fixtures/python/Oscillator.py`: a damped
+/// mass-spring (m = 1, c = 4, d = 0.4, x(0) = 1, v(0) = 0), one semi-implicit Euler
+/// step per `doStep`, input `F`, outputs `x`, `v`, `steps`.
+///
+/// How its binary finds Python (measured with PythonFMU 0.7.0 on this machine's
+/// pyenv CPython 3.11, built with `--enable-shared`):
+///
+/// - `binaries/linux64/Oscillator.so` is PythonFMU's generic C++ wrapper. It has **no
+///   `DT_NEEDED` entry for libpython** (only libstdc++, libgcc_s, libc) but leaves
+///   `Py_Initialize`, `_Py_NoneStruct`, … undefined, expecting them in the global
+///   symbol scope of the process. Inside a Python process (FMPy) they are. In any other
+///   process (the runner, a C program) `dlopen` fails with `undefined symbol:
+///   _Py_NoneStruct`, and `LD_LIBRARY_PATH` does not help since nothing asks for
+///   libpython by name. It loads when libpython is loaded first:
+///   `LD_PRELOAD=<LIBDIR>/libpython3.11.so.1.0`.
+/// - The wrapper then starts an embedded interpreter, which locates its standard
+///   library from the program name `python3` looked up on `$PATH`, not from libpython:
+///   with `/usr/bin` first it takes Debian's `/usr/lib/python3.11`, which does not match
+///   the preloaded libpython, and `fmi2Instantiate` fails with `ModuleNotFoundError: No
+///   module named 'math'`. `PYTHONHOME=<sys.base_prefix>` fixes that.
+/// - It does not see the venv's site-packages and needs no `PYTHONPATH`: it imports
+///   the model from `resources/`, where the FMU carries its own copy of the `pythonfmu`
+///   package (a model importing e.g. numpy would need `PYTHONPATH`).
+/// - It strips a literal `file://` from the resource location, so `file:///p` works but
+///   the equally valid `file:/p` makes `fmi2Instantiate` crash (SIGSEGV); importers must
+///   pass `file:///`.
+/// - It calls the logger with the message as the *format* (a `%` in a Python log
+///   message is interpreted) and with a NULL category for messages without one.
+///
+/// [`python_fmu_env`] returns the two variables.
+pub fn python_fmu() -> PathBuf {
+    let py = python();
+    let dir = cached(
+        "python-oscillator",
+        &[OSCILLATOR_PY.as_bytes(), py.as_os_str().as_encoded_bytes()],
+        |work| {
+            let src = work.join("src");
+            fs::create_dir_all(&src).expect("create src/");
+            fs::write(src.join("Oscillator.py"), OSCILLATOR_PY).expect("write Oscillator.py");
+            let out = Command::new(&py)
+                .args(["-m", "pythonfmu", "build", "-f"])
+                .arg(src.join("Oscillator.py"))
+                .arg("-d")
+                .arg(work)
+                .current_dir(work)
+                .output()
+                .expect("cannot start the venv's python");
+            assert!(
+                out.status.success() && work.join("Oscillator.fmu").is_file(),
+                "pythonfmu build failed ({}):\n{}\n{}",
+                out.status,
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let _ = fs::remove_dir_all(work.join("src").join("__pycache__"));
+        },
+    );
+    dir.join("Oscillator.fmu")
+}
+
+/// The environment a non-Python process needs to run [`python_fmu`]: `LD_PRELOAD` =
+/// the venv Python's shared libpython and `PYTHONHOME` = its `sys.base_prefix` (see
+/// [`python_fmu`] for why).
+pub fn python_fmu_env() -> Vec<(String, OsString)> {
+    static ENV: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
+    let (lib, home) = ENV.get_or_init(|| {
+        let out = run_python(
+            "import os, sys, sysconfig\n\
+             v = sysconfig.get_config_var\n\
+             assert v('Py_ENABLE_SHARED'), 'this Python has no shared libpython'\n\
+             print(os.path.join(v('LIBDIR'), v('INSTSONAME')))\n\
+             print(sys.base_prefix)",
+            &[],
+        );
+        let mut lines = out.lines();
+        let lib = PathBuf::from(lines.next().expect("libpython path").trim());
+        let home = PathBuf::from(lines.next().expect("base prefix").trim());
+        assert!(lib.is_file(), "libpython {} does not exist", lib.display());
+        (lib, home)
+    });
+    vec![
+        ("LD_PRELOAD".to_string(), lib.clone().into_os_string()),
+        ("PYTHONHOME".to_string(), home.clone().into_os_string()),
+    ]
+}
+
+// ------------------------------------------------------------------------------------
+// The runner CLI
+
+/// The `runner` executable of this workspace, for the profile the tests were built
+/// with (`target/<profile>/runner`, derived from this test binary's own path,
+/// `target/<profile>/deps/<test>-<hash>`).
+///
+/// It runs `cargo build -p runner --bin runner --profile <profile>` once per test
+/// process, so the binary is never stale; that is a no-op when it is up to date, and it
+/// works under `cargo test` because Cargo releases the build lock before it runs tests.
+pub fn runner_exe() -> PathBuf {
+    static EXE: OnceLock<PathBuf> = OnceLock::new();
+    EXE.get_or_init(|| {
+        let me = std::env::current_exe().expect("current_exe");
+        let profile_dir = me
+            .parent()
+            .filter(|d| d.file_name().is_some_and(|n| n == "deps"))
+            .and_then(Path::parent)
+            .unwrap_or_else(|| panic!("{} is not in target/<profile>/deps/", me.display()))
+            .to_path_buf();
+        let dir_name = profile_dir
+            .file_name()
+            .and_then(|n| n.to_str())
+            .expect("profile dir name");
+        let profile = if dir_name == "debug" { "dev" } else { dir_name };
+        let target = profile_dir.parent().expect("target dir").to_path_buf();
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let out = Command::new(&cargo)
+            .args([
+                "build",
+                "--quiet",
+                "-p",
+                "runner",
+                "--bin",
+                "runner",
+                "--profile",
+                profile,
+            ])
+            .arg("--manifest-path")
+            .arg(workspace_root().join("Cargo.toml"))
+            .env("CARGO_TARGET_DIR", &target)
+            .output()
+            .unwrap_or_else(|e| panic!("cannot run {cargo:?}: {e}"));
+        assert!(
+            out.status.success(),
+            "cargo build -p runner --profile {profile} failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let exe = profile_dir.join("runner");
+        assert!(exe.is_file(), "{} missing after cargo build", exe.display());
+        exe
+    })
+    .clone()
+}
+
+/// A `runner` command with `$FMU_RUNNER_CACHE` set to `target/fixtures/runner-cache`
+/// (override it for tests that inspect the cache).
+pub fn runner_cmd() -> Command {
+    let mut cmd = Command::new(runner_exe());
+    cmd.env(
+        "FMU_RUNNER_CACHE",
+        target_dir().join("fixtures").join("runner-cache"),
+    );
+    cmd
+}
+
+/// Runs `cmd` and returns its output with stdout and stderr as text.
+pub fn output_text(cmd: &mut Command) -> (Output, String, String) {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out, stdout, stderr)
+}
+
+// ------------------------------------------------------------------------------------
+// Result tables and FMPy
+
+/// A result CSV: column names (without quotes) and rows of numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// Reads a CSV with a header row; booleans may be `0/1` or `true/false`.
+    pub fn read(path: &Path) -> Table {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_path(path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+        let names = reader
+            .headers()
+            .unwrap_or_else(|e| panic!("{}: bad header: {e}", path.display()))
+            .iter()
+            .map(|s| s.trim().to_string())
+            .collect();
+        let rows = reader
+            .records()
+            .enumerate()
+            .map(|(i, r)| {
+                let r = r.unwrap_or_else(|e| panic!("{}: row {}: {e}", path.display(), i + 2));
+                r.iter()
+                    .map(|s| match s.trim() {
+                        "true" => 1.0,
+                        "false" => 0.0,
+                        s => s.parse().unwrap_or_else(|e| {
+                            panic!("{}: row {}: {s:?}: {e}", path.display(), i + 2)
+                        }),
+                    })
+                    .collect()
+            })
+            .collect();
+        Table { names, rows }
+    }
+
+    /// The index of column `name`; panics with the available names.
+    pub fn col(&self, name: &str) -> usize {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("no column {name:?} in {:?}", self.names))
+    }
+
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        let i = self.col(name);
+        self.rows.iter().map(|r| r[i]).collect()
+    }
+}
+
+/// A simulation experiment for [`fmpy_simulate`].
+#[derive(Debug, Clone, Default)]
+pub struct Experiment<'a> {
+    pub start_time: f64,
+    pub stop_time: f64,
+    /// The communication step (FMPy's `output_interval`).
+    pub step: f64,
+    pub start_values: &'a [(&'a str, f64)],
+    /// An input CSV in FMPy's format (`time` first, then input names).
+    pub input: Option<&'a Path>,
+    /// `validate=` of `simulate_fmu`.
+    pub validate: bool,
+    /// Variables to record; empty = FMPy's default (outputs).
+    pub outputs: &'a [&'a str],
+}
+
+/// Simulates `fmu` with FMPy and returns the result; values are printed with `repr`
+/// so they round-trip exactly.
+pub fn fmpy_simulate(fmu: &Path, e: &Experiment<'_>) -> Table {
+    let out = tempfile::NamedTempFile::new().expect("temp file");
+    let script = r#"
+import json, sys
+import numpy as np
+from fmpy import simulate_fmu
+from fmpy.util import read_csv
+fmu, out, cfg = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
+kwargs = dict(start_time=cfg['start'], stop_time=cfg['stop'], output_interval=cfg['step'],
+              start_values=dict(cfg['start_values']), validate=cfg['validate'], fmi_type='CoSimulation')
+if cfg['input']:
+    kwargs['input'] = read_csv(cfg['input'])
+if cfg['outputs']:
+    kwargs['output'] = cfg['outputs']
+r = simulate_fmu(fmu, **kwargs)
+names = r.dtype.names
+with open(out, 'w') as f:
+    f.write(','.join('"%s"' % n for n in names) + '\n')
+    for row in r:
+        f.write(','.join(repr(float(row[n])) for n in names) + '\n')
+"#;
+    let cfg = serde_json::json!({
+        "start": e.start_time,
+        "stop": e.stop_time,
+        "step": e.step,
+        "start_values": e.start_values.iter().map(|(n, v)| (n.to_string(), *v)).collect::<Vec<_>>(),
+        "input": e.input.map(|p| p.to_string_lossy().into_owned()),
+        "validate": e.validate,
+        "outputs": e.outputs,
+    });
+    python_with_private_tmp(
+        script,
+        &[
+            &fmu.to_string_lossy(),
+            &out.path().to_string_lossy(),
+            &cfg.to_string(),
+        ],
+    );
+    Table::read(out.path())
+}
+
+/// Like [`run_python`], with `TMPDIR` pointing at a temporary folder that is removed
+/// afterwards: FMPy extracts each FMU below `TMPDIR` and leaves the folder behind when
+/// the simulation fails.
+pub fn python_with_private_tmp(script: &str, args: &[&str]) -> Output {
+    let tmp = tempfile::tempdir().expect("temporary folder");
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .args(args)
+        .env("TMPDIR", tmp.path())
+        .output()
+        .expect("cannot start the venv's python");
+    assert!(
+        out.status.success(),
+        "python failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Runs `simulate_fmu` on an FMU that FMPy must refuse; returns FMPy's error text
+/// (stderr and stdout). Panics if FMPy accepts it.
+pub fn fmpy_error(fmu: &Path) -> String {
+    let tmp = tempfile::tempdir().expect("temporary folder");
+    let out = Command::new(python())
+        .arg("-c")
+        .arg("import sys\nfrom fmpy import simulate_fmu\nsimulate_fmu(sys.argv[1], fmi_type='CoSimulation', stop_time=1.0, output_interval=0.1)")
+        .arg(fmu)
+        .env("TMPDIR", tmp.path())
+        .output()
+        .expect("cannot start the venv's python");
+    assert!(!out.status.success(), "FMPy accepted {}", fmu.display());
+    String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout)
+}
+
+/// `fmpy.validate_fmu(fmu)`: the list of problems (empty = "No problems found").
+pub fn fmpy_validate(fmu: &Path) -> Vec<String> {
+    let out = run_python(
+        "import json, sys\nfrom fmpy.validation import validate_fmu\nprint(json.dumps(validate_fmu(sys.argv[1])))",
+        &[&fmu.to_string_lossy()],
+    );
+    serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("validate_fmu printed {out:?}: {e}"))
+}

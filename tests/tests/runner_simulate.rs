@@ -1,0 +1,987 @@
+//! `runner simulate` on FMUs that did not come from our exporter — the C FMU `Lag`
+//! and PythonFMU's `Oscillator` — compared with FMPy for the same experiment (see
+//! [`Bound`] for how closely), plus the C FMU's printf-formatted log messages, its
+//! fixed-step restriction, and what the runner does when a step fails (fmi2Error,
+//! fmi2Discard), when start values are wrong, and with odd cache paths.
+//!
+//! Needs the venv's Python with FMPy and PythonFMU; fails (never skips) without it.
+
+use std::path::{Path, PathBuf};
+
+use e2e::fixtures::{self, lag, Experiment, Table};
+
+/// Runs `runner simulate` and returns its result table and its stdout+stderr.
+fn simulate(fmu: &Path, args: &[&str], env: &[(String, std::ffi::OsString)]) -> (Table, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let mut cmd = fixtures::runner_cmd();
+    cmd.arg("simulate")
+        .arg(fmu)
+        .args(args)
+        .arg("--output")
+        .arg(&out);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let (status, stdout, stderr) = fixtures::output_text(&mut cmd);
+    let text = format!("{stdout}\n{stderr}");
+    assert!(
+        status.status.success(),
+        "runner simulate {} {args:?} failed ({}):\n{text}",
+        fmu.display(),
+        status.status
+    );
+    (Table::read(&out), text)
+}
+
+/// How closely the runner's result must equal FMPy's.
+///
+/// Both importers use the same time grid (`t_n = t0 + n·Δt`, step `t_{n+1} − t_n`),
+/// set the same values before each `fmi2DoStep`, and the FMU does all the arithmetic,
+/// so the results are **bit-identical** whenever the inputs are constant or sampled
+/// exactly on the grid (the input files below write their times with the grid's own
+/// formula, so "interpolation" there has weight 0 or 1).
+#[derive(Clone, Copy)]
+enum Bound {
+    Exact,
+    /// Inputs interpolated between samples: FMPy computes `w0·v0 + w1·v1`, the runner
+    /// may round differently (one ulp, ~2e-16, observed); the models damp such
+    /// differences (|a| < 1 for Lag), so 1e-12 relative (absolute below magnitude 1)
+    /// is 10⁴ above rounding and far below any real error.
+    Interpolated,
+}
+
+fn assert_close(what: &str, a: &[f64], b: &[f64], bound: Bound) {
+    assert_eq!(a.len(), b.len(), "{what}: {} rows vs {}", a.len(), b.len());
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        let tol = match bound {
+            Bound::Exact => 0.0,
+            Bound::Interpolated => 1e-12 * x.abs().max(y.abs()).max(1.0),
+        };
+        assert!(
+            (x - y).abs() <= tol,
+            "{what}, row {i}: runner {x} vs FMPy {y} (|Δ| = {:e} > {tol:e})",
+            (x - y).abs()
+        );
+    }
+}
+
+fn compare(what: &str, runner: &Table, fmpy: &Table, columns: &[&str], bound: Bound) {
+    assert_eq!(
+        runner.names[0], "time",
+        "{what}: time must be the first column"
+    );
+    let t = runner.column("time");
+    assert!(
+        t.windows(2).all(|w| w[1] > w[0]),
+        "{what}: time must increase"
+    );
+    // Same grid formula, so the time column is bit-identical.
+    assert_eq!(t, fmpy.column("time"), "{what}: time");
+    for c in columns {
+        assert_close(
+            &format!("{what}: {c}"),
+            &runner.column(c),
+            &fmpy.column(c),
+            bound,
+        );
+    }
+}
+
+#[test]
+fn lag_with_start_values_equals_fmpy_and_the_recursion() {
+    let fmu = fixtures::lag_fmu();
+    let starts = [("k", 2.0), ("T", 0.5), ("y0", 0.25), ("u", 1.0)];
+    let (runner, _) = simulate(
+        &fmu,
+        &[
+            "--start-time",
+            "0",
+            "--stop-time",
+            "5",
+            "--step-size",
+            "0.1",
+            "--start",
+            "k=2",
+            "--start",
+            "T=0.5",
+            "--start",
+            "y0=0.25",
+            "--start",
+            "u=1",
+        ],
+        &[],
+    );
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            start_time: 0.0,
+            stop_time: 5.0,
+            step: 0.1,
+            start_values: &starts,
+            validate: true,
+            ..Default::default()
+        },
+    );
+    compare("Lag", &runner, &fmpy, &["y", "n", "high"], Bound::Exact);
+    // With a constant input there is no interpolation at all, so the runner's y is
+    // bit-identical to the discrete recursion on its own time grid.
+    let t = runner.column("time");
+    let y = runner.column("y");
+    let mut expected = 0.25;
+    assert_eq!(y[0], expected);
+    for i in 1..t.len() {
+        expected = lag::step(expected, 1.0, 2.0, 0.5, t[i] - t[i - 1]);
+        assert_eq!(y[i], expected, "row {i}");
+    }
+    // CSV conventions: booleans as 0/1, integers without fraction, quoted names.
+    assert!(runner.column("high").iter().all(|&b| b == 0.0 || b == 1.0));
+}
+
+#[test]
+fn lag_runner_csv_follows_the_cross_check_conventions() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let (status, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(fixtures::lag_fmu())
+            .args([
+                "--stop-time",
+                "1",
+                "--step-size",
+                "0.5",
+                "--start",
+                "u=1",
+                "--output",
+            ])
+            .arg(&out),
+    );
+    assert!(status.status.success(), "{stdout}\n{stderr}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[0], r#""time","y","n","high""#,
+        "header: quoted names, outputs in model order"
+    );
+    assert_eq!(lines.len(), 4, "{text}");
+    assert!(lines[1].starts_with("0,0,0,0"), "{text}");
+    // Row 2: t = 0.5, n = 1, high = y > 0.5 with y = 1 − e^−0.5 = 0.393 → 0.
+    assert!(
+        lines[2].starts_with("0.5,") && lines[2].ends_with(",1,0"),
+        "{text}"
+    );
+    assert!(
+        lines[3].starts_with("1,") && lines[3].ends_with(",2,1"),
+        "{text}"
+    );
+}
+
+/// A smooth input sampled at every communication point, in FMPy's CSV format.
+fn write_input(path: &Path, name: &str, stop: f64, step: f64, f: impl Fn(f64) -> f64) -> PathBuf {
+    let n = (stop / step).round() as usize;
+    let mut text = format!("\"time\",\"{name}\"\n");
+    for i in 0..=n {
+        let t = i as f64 * step;
+        text.push_str(&format!("{t:?},{:?}\n", f(t)));
+    }
+    std::fs::write(path, text).unwrap();
+    path.to_path_buf()
+}
+
+#[test]
+fn lag_with_an_input_file_equals_fmpy() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_input(&dir.path().join("in.csv"), "u", 3.0, 0.05, |t| {
+        (2.0 * t).sin() + 0.5
+    });
+    let fmu = fixtures::lag_fmu();
+    let (runner, _) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "3",
+            "--step-size",
+            "0.05",
+            "--start",
+            "T=0.3",
+            "--input",
+            input.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            stop_time: 3.0,
+            step: 0.05,
+            start_values: &[("T", 0.3)],
+            input: Some(&input),
+            validate: true,
+            ..Default::default()
+        },
+    );
+    compare(
+        "Lag with input",
+        &runner,
+        &fmpy,
+        &["y", "n", "high"],
+        Bound::Exact,
+    );
+}
+
+#[test]
+fn lag_output_interval_records_every_kth_step() {
+    let fmu = fixtures::lag_fmu();
+    let (every, _) = simulate(
+        &fmu,
+        &["--stop-time", "2", "--step-size", "0.1", "--start", "u=1"],
+        &[],
+    );
+    let (sparse, _) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "2",
+            "--step-size",
+            "0.1",
+            "--output-interval",
+            "0.5",
+            "--start",
+            "u=1",
+        ],
+        &[],
+    );
+    let t = sparse.column("time");
+    assert_eq!(t, vec![0.0, 0.5, 1.0, 1.5, 2.0]);
+    // The same steps were taken: rows 0, 5, 10, 15, 20 of the full run, bit for bit.
+    for (i, row) in sparse.rows.iter().enumerate() {
+        assert_eq!(row, &every.rows[5 * i], "row at t = {}", t[i]);
+    }
+    // n counts steps, not rows.
+    assert_eq!(sparse.column("n"), vec![0.0, 5.0, 10.0, 15.0, 20.0]);
+}
+
+#[test]
+fn lag_quirky_description_is_accepted() {
+    let (quirky, _) = simulate(
+        &fixtures::lag_quirky_fmu(),
+        &["--stop-time", "1", "--step-size", "0.1", "--start", "u=1"],
+        &[],
+    );
+    let (plain, _) = simulate(
+        &fixtures::lag_fmu(),
+        &["--stop-time", "1", "--step-size", "0.1", "--start", "u=1"],
+        &[],
+    );
+    assert_eq!(quirky, plain);
+}
+
+#[test]
+fn lag_log_messages_are_formatted_with_their_arguments() {
+    let fmu = fixtures::lag_fmu();
+    let (_, text) = simulate(
+        &fmu,
+        &["--stop-time", "1", "--step-size", "0.1", "--start", "u=1"],
+        &[],
+    );
+    // fmi2Instantiate: "%s", "%s", "%s", "%d" arguments.
+    let instantiate = text
+        .lines()
+        .find(|l| l.contains("fmi2Instantiate: instance"))
+        .unwrap_or_else(|| panic!("no fmi2Instantiate message in the runner's output:\n{text}"));
+    assert!(
+        instantiate.contains("resources/lag.txt (\"Lag resource file, format 1\", 27 chars)"),
+        "{instantiate}"
+    );
+    // fmi2Terminate: "%d", "%g", "%.6f", "%.1f%%", "%g"; y(1) = 1 − e^−1.
+    assert!(
+        text.contains("fmi2Terminate: 10 steps, t=1, y=0.632121 (63.2% of k*u=1)"),
+        "no correctly formatted fmi2Terminate message:\n{text}"
+    );
+    assert!(
+        !text.contains("%d") && !text.contains("%g") && !text.contains("%s"),
+        "unformatted directives:\n{text}"
+    );
+}
+
+#[test]
+fn lag_is_not_given_a_variable_step_size() {
+    // 1.05 / 0.1 is not a whole number of steps and Lag cannot shorten its last step:
+    // the runner must refuse up front (or stop at 1.0, as FMPy does), never call
+    // fmi2DoStep with another step size.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let (status, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(fixtures::lag_fmu())
+            .args(["--stop-time", "1.05", "--step-size", "0.1", "--output"])
+            .arg(&out),
+    );
+    let text = format!("{stdout}\n{stderr}");
+    assert!(
+        !text.contains("step size changed"),
+        "the runner varied the step size:\n{text}"
+    );
+    if status.status.success() {
+        let t = Table::read(&out).column("time");
+        assert_eq!(t.last(), Some(&1.0), "{text}");
+    } else {
+        assert!(
+            text.contains("canHandleVariableCommunicationStepSize"),
+            "unclear refusal:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn python_fmu_runs_in_the_runner_and_equals_fmpy() {
+    let fmu = fixtures::python_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_input(&dir.path().join("in.csv"), "F", 2.0, 0.01, |t| {
+        if t < 1.0 {
+            0.0
+        } else {
+            1.5 * (t - 1.0)
+        }
+    });
+    let (runner, text) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "2",
+            "--step-size",
+            "0.01",
+            "--start",
+            "c=5",
+            "--input",
+            input.to_str().unwrap(),
+            // PythonFMU passes Python log messages on only with loggingOn.
+            "--debug-logging",
+        ],
+        &fixtures::python_fmu_env(),
+    );
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            stop_time: 2.0,
+            step: 0.01,
+            start_values: &[("c", 5.0)],
+            input: Some(&input),
+            validate: true,
+            ..Default::default()
+        },
+    );
+    compare(
+        "Oscillator",
+        &runner,
+        &fmpy,
+        &["x", "v", "steps"],
+        Bound::Exact,
+    );
+    // Its Python log message comes through the C++ wrapper and the runner's logger.
+    assert!(
+        text.contains("Oscillator initialised: m=1.0 c=5.0 d=0.4 x=1.0 v=0.0"),
+        "{text}"
+    );
+}
+
+#[test]
+fn python_fmu_without_libpython_fails_cleanly() {
+    // Without LD_PRELOAD the binary cannot be loaded (see fixtures::python_fmu): the
+    // runner must say so and name the binary, not crash.
+    let fmu = fixtures::python_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let (status, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(&fmu)
+            .args(["--stop-time", "0.1", "--step-size", "0.01", "--output"])
+            .arg(dir.path().join("out.csv"))
+            .env_remove("LD_PRELOAD"),
+    );
+    let text = format!("{stdout}\n{stderr}");
+    assert!(status.status.code().is_some_and(|c| c != 0), "{text}");
+    assert!(
+        stderr.contains("Oscillator.so") && stderr.contains("undefined symbol"),
+        "{text}"
+    );
+}
+
+#[test]
+fn lag_debug_logging_passes_every_step_message_formatted() {
+    let (r, text) = simulate(
+        &fixtures::lag_fmu(),
+        &[
+            "--stop-time",
+            "1",
+            "--step-size",
+            "0.1",
+            "--start",
+            "u=1",
+            "--debug-logging",
+        ],
+        &[],
+    );
+    // "fmi2DoStep: t=%g h=%g u=%g -> y=%.17g (step %d)": the %.17g value reads back
+    // as the exact double, which must be the recorded y.
+    let y = r.column("y");
+    let steps: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains("fmi2DoStep: t="))
+        .collect();
+    assert_eq!(steps.len(), 10, "one message per step:\n{text}");
+    for (i, line) in steps.iter().enumerate() {
+        let want = "h=0.1 u=1 -> y=";
+        assert!(
+            line.contains(want) && line.ends_with(&format!("(step {})", i + 1)),
+            "{line}"
+        );
+        let logged: f64 = line
+            .split("y=")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(logged, y[i + 1], "{line}");
+    }
+    assert!(steps[4].contains("fmi2DoStep: t=0.4 h=0.1"), "{}", steps[4]);
+}
+
+#[test]
+fn lag_runs_from_its_default_experiment() {
+    // No options at all: DefaultExperiment 0..5 s, step 0.1; result <stem>_out.csv in
+    // the working directory.
+    let dir = tempfile::tempdir().unwrap();
+    let (out, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(fixtures::lag_fmu())
+            .current_dir(dir.path()),
+    );
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    let r = Table::read(&dir.path().join("Lag_out.csv"));
+    let fmpy = fixtures::fmpy_simulate(
+        &fixtures::lag_fmu(),
+        &Experiment {
+            stop_time: 5.0,
+            step: 0.1,
+            validate: true,
+            ..Default::default()
+        },
+    );
+    assert_eq!(r.rows.len(), 51);
+    compare(
+        "Lag default experiment",
+        &r,
+        &fmpy,
+        &["y", "n", "high"],
+        Bound::Exact,
+    );
+}
+
+/// Runs Lag with the input `u` = 1 until t = 0.45, then `u_after`.
+fn run_with_late_input(u_after: f64) -> (std::process::Output, String, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    std::fs::write(
+        &input,
+        format!("time,u\n0,1\n0.45,1\n0.5,{u_after:e}\n1,{u_after:e}\n"),
+    )
+    .unwrap();
+    let (status, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(fixtures::lag_fmu())
+            .args(["--stop-time", "1", "--step-size", "0.1", "--input"])
+            .arg(&input)
+            .arg("--output")
+            .arg(dir.path().join("out.csv")),
+    );
+    (status, format!("{stdout}\n{stderr}"), dir)
+}
+
+#[test]
+fn a_failing_step_keeps_the_results_so_far() {
+    // From t = 0.5 the input is 2e6 and Lag's fmi2DoStep returns fmi2Error.
+    let (status, text, dir) = run_with_late_input(2e6);
+    assert!(status.status.code().is_some_and(|c| c != 0), "{text}");
+    for w in [
+        "fmi2DoStep",
+        "fmi2Error",
+        "the input u = 2e+06 is above 1e+06",
+    ] {
+        assert!(text.contains(w), "the error lacks {w:?}:\n{text}");
+    }
+    // Rows 0 … 0.5 (the step from 0.4 still reads u(0.4) = 1; the one from 0.5 fails)
+    // are on disk, in a file the message names.
+    let kept = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.to_string_lossy().contains("out.csv") && text.contains(&*p.to_string_lossy()))
+        .unwrap_or_else(|| panic!("no partial result named in the message:\n{text}"));
+    let t = Table::read(&kept).column("time");
+    assert_eq!(t.len(), 6, "kept rows {t:?}");
+    assert!((t[5] - 0.5).abs() < 1e-12, "kept rows {t:?}");
+}
+
+#[test]
+fn a_discarded_step_with_terminated_ends_the_run_early() {
+    // From t = 0.5 the input is −2e6: Lag returns fmi2Discard and reports
+    // fmi2Terminated = true, i.e. the model asks to end the simulation there. FMPy
+    // then records up to the last successful time and returns normally.
+    let (status, text, dir) = run_with_late_input(-2e6);
+    assert!(status.status.success(), "{text}");
+    assert!(
+        text.contains("the model ends the simulation at t=0.5"),
+        "the FMU's reason is not shown:\n{text}"
+    );
+    let t = Table::read(&dir.path().join("out.csv")).column("time");
+    assert!((t.last().unwrap() - 0.5).abs() < 1e-12, "rows {t:?}");
+}
+
+#[test]
+fn a_discarded_step_without_terminated_is_an_error() {
+    // From t = 0.5 the input is −2e9: Lag returns fmi2Discard with fmi2Terminated
+    // false, i.e. "this step could not be completed". A master that cannot shorten the
+    // step (Lag has a fixed step) cannot go on, and the run did not reach its stop
+    // time: FMPy raises an error here, and the runner must not report success.
+    let (status, text, _dir) = run_with_late_input(-2e9);
+    assert!(
+        status.status.code().is_some_and(|c| c != 0),
+        "an incomplete run exited 0:\n{text}"
+    );
+    assert!(
+        text.contains("cannot complete the step from t=0.5"),
+        "the FMU's reason is not shown:\n{text}"
+    );
+}
+
+#[test]
+fn bad_start_values_are_named() {
+    let cases: [(&str, &[&str]); 3] = [
+        ("yy=1", &["yy", "\"y\""]),
+        ("T=fast", &["fast"]),
+        ("n=3", &["n=3", "cannot be set"]),
+    ];
+    for (start, words) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let (out, stdout, stderr) = fixtures::output_text(
+            fixtures::runner_cmd()
+                .arg("simulate")
+                .arg(fixtures::lag_fmu())
+                .args([
+                    "--stop-time",
+                    "1",
+                    "--step-size",
+                    "0.1",
+                    "--start",
+                    start,
+                    "--output",
+                ])
+                .arg(dir.path().join("out.csv")),
+        );
+        assert!(
+            out.status.code().is_some_and(|c| c != 0),
+            "--start {start} accepted:\n{stdout}\n{stderr}"
+        );
+        for w in words {
+            assert!(
+                stderr.contains(w),
+                "--start {start}: the error lacks {w:?}:\n{stderr}"
+            );
+        }
+    }
+}
+
+#[test]
+fn resource_uris_are_percent_encoded_and_decoded() {
+    // A cache path with a space, a percent sign and non-ASCII: the runner must encode
+    // them in the file:/// URI (RFC 3986), and Lag decodes them back to open lag.txt.
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache dir 100% réel");
+    let out = dir.path().join("out.csv");
+    let (status, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(fixtures::lag_fmu())
+            .args(["--stop-time", "0.5", "--step-size", "0.1", "--output"])
+            .arg(&out)
+            .env("FMU_RUNNER_CACHE", &cache),
+    );
+    let text = format!("{stdout}\n{stderr}");
+    assert!(status.status.success(), "{text}");
+    assert!(
+        text.contains(&format!("read resource {}/", cache.display())),
+        "{text}"
+    );
+}
+
+#[test]
+fn runner_info_describes_the_third_party_fmus() {
+    let (out, stdout, stderr) =
+        fixtures::output_text(fixtures::runner_cmd().arg("info").arg(fixtures::lag_fmu()));
+    assert!(out.status.success(), "{stderr}");
+    for w in [
+        lag::GUID,
+        "hand-written C",
+        "variable communication step size  no",
+        "threshold",
+        "tunable",
+        "Boolean",
+        "Integer",
+    ] {
+        assert!(
+            stdout.contains(w),
+            "runner info Lag.fmu lacks {w:?}:\n{stdout}"
+        );
+    }
+    let (out, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("info")
+            .arg(fixtures::lag_quirky_fmu()),
+    );
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains(lag::GUID), "{stdout}");
+    let mut cmd = fixtures::runner_cmd();
+    cmd.arg("info").arg(fixtures::python_fmu());
+    for (k, v) in fixtures::python_fmu_env() {
+        cmd.env(k, v);
+    }
+    let (out, stdout, stderr) = fixtures::output_text(&mut cmd);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("PythonFMU 0.7.0") && stdout.contains("Oscillator"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn lag_with_a_coarse_off_grid_input_equals_fmpy() {
+    // Input samples every 0.35 s, so both importers interpolate linearly between
+    // samples at every communication point.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    std::fs::write(
+        &input,
+        "time,u\n0,0\n0.35,1\n0.7,-0.5\n1.05,2\n1.4,2\n2.1,0.25\n",
+    )
+    .unwrap();
+    let fmu = fixtures::lag_fmu();
+    let (runner, _) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "2",
+            "--step-size",
+            "0.1",
+            "--input",
+            input.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            stop_time: 2.0,
+            step: 0.1,
+            input: Some(&input),
+            validate: true,
+            ..Default::default()
+        },
+    );
+    compare(
+        "Lag, coarse input",
+        &runner,
+        &fmpy,
+        &["y", "n", "high"],
+        Bound::Interpolated,
+    );
+}
+
+#[test]
+fn lag_with_a_step_input_on_the_grid_equals_fmpy() {
+    // Two rows at t = 0.5 (0 then 1): a discontinuity on a communication point. FMPy
+    // applies the value after the event at t = 0.5 (`after_event=True` for
+    // Co-Simulation), so the step from 0.5 already sees u = 1.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,u\n0,0\n0.5,0\n0.5,1\n2,1\n").unwrap();
+    let fmu = fixtures::lag_fmu();
+    let (runner, _) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "1",
+            "--step-size",
+            "0.1",
+            "--input",
+            input.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            stop_time: 1.0,
+            step: 0.1,
+            input: Some(&input),
+            validate: true,
+            ..Default::default()
+        },
+    );
+    compare(
+        "Lag, step input",
+        &runner,
+        &fmpy,
+        &["y", "n", "high"],
+        Bound::Exact,
+    );
+    let y = runner.column("y");
+    assert_eq!(y[5], 0.0, "y stays 0 until t = 0.5");
+    assert!(y[6] > 0.0, "the step from t = 0.5 sees u = 1");
+}
+
+#[test]
+fn lag_from_a_later_start_time_equals_fmpy() {
+    let fmu = fixtures::lag_fmu();
+    let (runner, _) = simulate(
+        &fmu,
+        &[
+            "--start-time",
+            "1.5",
+            "--stop-time",
+            "3",
+            "--step-size",
+            "0.25",
+            "--start",
+            "u=-1",
+        ],
+        &[],
+    );
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            start_time: 1.5,
+            stop_time: 3.0,
+            step: 0.25,
+            start_values: &[("u", -1.0)],
+            validate: true,
+            ..Default::default()
+        },
+    );
+    assert_eq!(runner.column("time")[0], 1.5);
+    compare(
+        "Lag from t = 1.5",
+        &runner,
+        &fmpy,
+        &["y", "n", "high"],
+        Bound::Exact,
+    );
+}
+
+#[test]
+fn recorded_variables_can_be_chosen() {
+    let fmu = fixtures::lag_fmu();
+    let (all, _) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "0.2",
+            "--step-size",
+            "0.1",
+            "--all-variables",
+            "--start",
+            "k=3",
+        ],
+        &[],
+    );
+    assert_eq!(
+        all.names,
+        ["time", "u", "y", "T", "k", "y0", "threshold", "n", "high"]
+    );
+    assert_eq!(all.column("k"), vec![3.0; 3]);
+    let (some, _) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "0.2",
+            "--step-size",
+            "0.1",
+            "--output-variables",
+            "high,y",
+        ],
+        &[],
+    );
+    assert_eq!(some.names, ["time", "high", "y"]);
+}
+
+#[test]
+fn parallel_runners_share_one_cache() {
+    // Four processes unpack the same FMU into an empty cache at once: each must get a
+    // complete folder (the runner extracts into a temporary folder and renames it).
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let fmu = fixtures::lag_fmu();
+    let children: Vec<_> = (0..4)
+        .map(|i| {
+            fixtures::runner_cmd()
+                .arg("simulate")
+                .arg(&fmu)
+                .args(["--stop-time", "0.5", "--step-size", "0.1", "--output"])
+                .arg(dir.path().join(format!("out{i}.csv")))
+                .env("FMU_RUNNER_CACHE", &cache)
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for child in children {
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let first = Table::read(&dir.path().join("out0.csv"));
+    for i in 1..4 {
+        assert_eq!(Table::read(&dir.path().join(format!("out{i}.csv"))), first);
+    }
+    let entries: Vec<_> = std::fs::read_dir(&cache)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(
+        entries.len(),
+        1,
+        "one cache entry, no leftovers: {entries:?}"
+    );
+}
+
+#[test]
+fn every_instance_is_freed_whatever_the_outcome() {
+    // Lag logs from fmi2FreeInstance, so the message proves the call.
+    let (_, text) = simulate(
+        &fixtures::lag_fmu(),
+        &["--stop-time", "1", "--step-size", "0.1"],
+        &[],
+    );
+    assert!(
+        text.contains("fmi2FreeInstance: instance \"Lag\" freed after 10 steps"),
+        "{text}"
+    );
+    for (u, steps) in [(2e6, 5), (-2e6, 5), (-2e9, 5)] {
+        let (_, text, _dir) = run_with_late_input(u);
+        assert!(
+            text.contains(&format!(
+                "fmi2FreeInstance: instance \"Lag\" freed after {steps} steps"
+            )),
+            "u = {u:e}: the instance was not freed:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn fmi2_terminate_is_not_called_after_an_error() {
+    // FMI 2.0: after fmi2Error only fmi2FreeInstance, fmi2Reset and the getters are
+    // allowed. Lag logs its fmi2Terminate.
+    let (_, text, _dir) = run_with_late_input(2e6);
+    assert!(!text.contains("fmi2Terminate:"), "{text}");
+    let (_, text) = simulate(
+        &fixtures::lag_fmu(),
+        &["--stop-time", "1", "--step-size", "0.1"],
+        &[],
+    );
+    assert!(
+        text.contains("fmi2Terminate: 10 steps"),
+        "a normal run terminates:\n{text}"
+    );
+}
+
+#[test]
+fn a_tunable_parameter_in_the_input_file_is_applied_like_fmpy() {
+    // FMI 2.0 lets a master set tunable parameters in stepComplete, and FMPy takes
+    // them from the input file like discrete inputs (held between rows). Lag's
+    // `threshold` is tunable; `high = y > threshold` shows when it changed.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,threshold\n0,0.1\n0.55,0.9\n1,0.9\n").unwrap();
+    let fmu = fixtures::lag_fmu();
+    let (runner, _) = simulate(
+        &fmu,
+        &[
+            "--stop-time",
+            "1",
+            "--step-size",
+            "0.1",
+            "--start",
+            "u=1",
+            "--input",
+            input.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            stop_time: 1.0,
+            step: 0.1,
+            start_values: &[("u", 1.0)],
+            input: Some(&input),
+            validate: true,
+            ..Default::default()
+        },
+    );
+    compare(
+        "Lag, tunable threshold from the input",
+        &runner,
+        &fmpy,
+        &["y", "n", "high"],
+        Bound::Exact,
+    );
+    // high switches on at 0.2 (y > 0.1) and off at 0.7 (threshold 0.9 from t = 0.6).
+    let high = runner.column("high");
+    assert_eq!(high, [0., 0., 1., 1., 1., 1., 1., 0., 0., 0., 0.]);
+}
+
+#[test]
+fn long_log_messages_are_formatted_in_full() {
+    // A cache path of ~700 characters makes Lag's fmi2Instantiate message longer than
+    // any small fixed buffer an importer's logger might format into.
+    let dir = tempfile::tempdir().unwrap();
+    let mut cache = dir.path().to_path_buf();
+    for c in ['a', 'b', 'c'] {
+        cache.push(std::iter::repeat_n(c, 230).collect::<String>());
+    }
+    let out = dir.path().join("out.csv");
+    let (status, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(fixtures::lag_fmu())
+            .args(["--stop-time", "0.1", "--step-size", "0.1", "--output"])
+            .arg(&out)
+            .env("FMU_RUNNER_CACHE", &cache),
+    );
+    assert!(status.status.success(), "{stdout}\n{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("fmi2Instantiate: instance"))
+        .unwrap_or_else(|| panic!("no fmi2Instantiate message:\n{stderr}"));
+    assert!(line.len() > 800, "{} chars", line.len());
+    assert!(
+        line.contains(&format!("read resource {}/", cache.display())),
+        "{line}"
+    );
+    assert!(
+        line.ends_with("(\"Lag resource file, format 1\", 27 chars)"),
+        "truncated: {line}"
+    );
+}

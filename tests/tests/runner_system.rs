@@ -1,0 +1,224 @@
+//! `runner system sys.json`: two instances of the C FMU `Lag` in one process,
+//! connected, stepped with Gauss–Seidel and with Jacobi, against the sequences the two
+//! definitions predict, computed here from the model's discrete recursion.
+//!
+//! All comparisons are exact (`==` on f64): the runner only moves values between the
+//! instances and the CSV writes the shortest round-trip text, and [`lag::step`] does
+//! the FMU's arithmetic bit for bit, so any difference is a master-algorithm error.
+
+use std::path::Path;
+
+use e2e::fixtures::{self, lag, Table};
+
+/// Lag parameters (T, k, y0) of the two instances.
+const A: (f64, f64, f64) = (0.5, 2.0, 0.0);
+const B: (f64, f64, f64) = (0.2, 1.0, 0.1);
+const U: f64 = 1.0;
+
+fn instance(
+    name: &str,
+    fmu: &Path,
+    (t, k, y0): (f64, f64, f64),
+    u: Option<f64>,
+) -> serde_json::Value {
+    let mut start = serde_json::json!({"T": t, "k": k, "y0": y0});
+    if let Some(u) = u {
+        start["u"] = u.into();
+    }
+    serde_json::json!({"name": name, "fmu": fmu, "start": start})
+}
+
+/// Writes `sys.json`, runs `runner system`, returns the results.
+fn run_system(
+    dir: &Path,
+    instances: Vec<serde_json::Value>,
+    connections: &[&str],
+    algorithm: &str,
+) -> Table {
+    let file = serde_json::json!({
+        "instances": instances,
+        "connections": connections,
+        "algorithm": algorithm,
+        "start": 0.0, "stop": 2.0, "step": 0.1,
+        "record": ["a.y", "b.y", "a.n", "b.n"],
+        "output": "out.csv",
+    });
+    let sys = dir.join(format!("{algorithm}.json"));
+    std::fs::write(&sys, serde_json::to_string_pretty(&file).unwrap()).unwrap();
+    let (out, stdout, stderr) =
+        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
+    assert!(
+        out.status.success(),
+        "runner system {algorithm} failed:\n{stdout}\n{stderr}"
+    );
+    // Two instances of one binary in one process, each created and freed on its own.
+    for name in ["a", "b"] {
+        let freed = format!("fmi2FreeInstance: instance \"{name}\" freed after 20 steps");
+        assert!(
+            stderr.contains(&freed),
+            "{algorithm}: no {freed:?}:\n{stderr}"
+        );
+    }
+    Table::read(&dir.join("out.csv"))
+}
+
+/// The step sizes of the runner's grid, `t[i+1] − t[i]`, as it passed them.
+fn steps(t: &[f64]) -> Vec<f64> {
+    t.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
+/// `a.y → b.u`, `a.u = U`. Gauss–Seidel steps `a` first and gives `b` the output
+/// `a` has at the end of the step (`ya[n+1]`); Jacobi gives `b` the output of the
+/// previous communication point (`ya[n]`): a one-step delay.
+fn series_expected(t: &[f64], jacobi: bool) -> (Vec<f64>, Vec<f64>) {
+    let (mut ya, mut yb) = (vec![A.2], vec![B.2]);
+    for (n, h) in steps(t).into_iter().enumerate() {
+        ya.push(lag::step(ya[n], U, A.1, A.0, h));
+        let ub = if jacobi { ya[n] } else { ya[n + 1] };
+        yb.push(lag::step(yb[n], ub, B.1, B.0, h));
+    }
+    (ya, yb)
+}
+
+fn check(what: &str, r: &Table, (ya, yb): (Vec<f64>, Vec<f64>)) {
+    assert_eq!(r.names, ["time", "a.y", "b.y", "a.n", "b.n"], "{what}");
+    assert_eq!(r.rows.len(), 21, "{what}");
+    assert_eq!(r.column("a.y"), ya, "{what}: a.y");
+    assert_eq!(r.column("b.y"), yb, "{what}: b.y");
+    let n: Vec<f64> = (0..21).map(f64::from).collect();
+    assert_eq!(r.column("a.n"), n, "{what}: a.n");
+    assert_eq!(r.column("b.n"), n, "{what}: b.n");
+}
+
+#[test]
+fn two_lags_in_series_gauss_seidel_and_jacobi() {
+    let fmu = fixtures::lag_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let instances = || {
+        vec![
+            instance("a", &fmu, A, Some(U)),
+            instance("b", &fmu, B, None),
+        ]
+    };
+    let gs = run_system(dir.path(), instances(), &["a.y -> b.u"], "gauss-seidel");
+    let jacobi = run_system(dir.path(), instances(), &["a.y -> b.u"], "jacobi");
+    let t = gs.column("time");
+    assert_eq!(jacobi.column("time"), t);
+    for (i, ti) in t.iter().enumerate() {
+        assert!(
+            (ti - 0.1 * i as f64).abs() < 1e-12,
+            "time grid row {i}: {ti}"
+        );
+    }
+    check("gauss-seidel", &gs, series_expected(&t, false));
+    check("jacobi", &jacobi, series_expected(&t, true));
+    // The upstream lag is the same in both; the downstream one differs.
+    assert_eq!(gs.column("a.y"), jacobi.column("a.y"));
+    assert_ne!(gs.column("b.y"), jacobi.column("b.y"));
+}
+
+#[test]
+fn gauss_seidel_follows_the_connections_not_the_file_order() {
+    // "b" is listed first but consumes "a": Gauss–Seidel must still step "a" first.
+    let fmu = fixtures::lag_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let gs = run_system(
+        dir.path(),
+        vec![
+            instance("b", &fmu, B, None),
+            instance("a", &fmu, A, Some(U)),
+        ],
+        &["a.y -> b.u"],
+        "gauss-seidel",
+    );
+    let t = gs.column("time");
+    check(
+        "gauss-seidel, reversed file order",
+        &gs,
+        series_expected(&t, false),
+    );
+}
+
+#[test]
+fn two_lags_in_a_feedback_loop() {
+    // a.y → b.u and b.y → a.u: no direct feedthrough, so no algebraic loop. Jacobi
+    // is fully determined; Gauss–Seidel must pick one order and keep it.
+    let fmu = fixtures::lag_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let a = (0.5, -0.8, 1.0);
+    let b = (0.3, 1.5, 0.5);
+    let instances = || vec![instance("a", &fmu, a, None), instance("b", &fmu, b, None)];
+    let connections = ["a.y -> b.u", "b.y -> a.u"];
+    let jacobi = run_system(dir.path(), instances(), &connections, "jacobi");
+    let gs = run_system(dir.path(), instances(), &connections, "gauss-seidel");
+    let t = jacobi.column("time");
+
+    // Either instance may go first in Gauss–Seidel; the other sees its new output.
+    let simulate = |order: Option<bool>| {
+        let (mut ya, mut yb) = (vec![a.2], vec![b.2]);
+        for (n, h) in steps(&t).into_iter().enumerate() {
+            match order {
+                None => {
+                    ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
+                    yb.push(lag::step(yb[n], ya[n], b.1, b.0, h));
+                }
+                Some(true) => {
+                    ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
+                    yb.push(lag::step(yb[n], ya[n + 1], b.1, b.0, h));
+                }
+                Some(false) => {
+                    yb.push(lag::step(yb[n], ya[n], b.1, b.0, h));
+                    ya.push(lag::step(ya[n], yb[n + 1], a.1, a.0, h));
+                }
+            }
+        }
+        (ya, yb)
+    };
+    check("jacobi loop", &jacobi, simulate(None));
+    let (a_first, b_first) = (simulate(Some(true)), simulate(Some(false)));
+    let got = (gs.column("a.y"), gs.column("b.y"));
+    assert!(
+        got == a_first || got == b_first,
+        "Gauss–Seidel loop matches neither order:\n{got:?}"
+    );
+}
+
+#[test]
+fn a_bad_connection_is_named() {
+    let fmu = fixtures::lag_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = dir.path().join("sys.json");
+    let file = serde_json::json!({
+        "instances": [instance("a", &fmu, A, Some(U)), instance("b", &fmu, B, None)],
+        "connections": ["a.yy -> b.u"],
+        "stop": 1.0, "step": 0.1,
+    });
+    std::fs::write(&sys, file.to_string()).unwrap();
+    let (out, stdout, stderr) =
+        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
+    assert!(
+        out.status.code().is_some_and(|c| c != 0),
+        "{stdout}\n{stderr}"
+    );
+    assert!(
+        stderr.contains("a.yy") && stderr.contains("\"a.y\""),
+        "no suggestion of a.y for a.yy:\n{stderr}"
+    );
+    // An output into an output is no connection either.
+    let file = serde_json::json!({
+        "instances": [instance("a", &fmu, A, Some(U)), instance("b", &fmu, B, None)],
+        "connections": ["a.y -> b.y"],
+        "stop": 1.0, "step": 0.1,
+    });
+    std::fs::write(&sys, file.to_string()).unwrap();
+    let (out, stdout, stderr) =
+        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
+    assert!(
+        out.status.code().is_some_and(|c| c != 0),
+        "{stdout}\n{stderr}"
+    );
+    assert!(
+        stderr.contains("b.y") && stderr.contains("input"),
+        "{stderr}"
+    );
+}
