@@ -72,7 +72,8 @@ def check_fig9(fmu):
     """Paper Fig. 9: P_emax = 60 kW, n_P = 6000 rpm, e_n = 0.1 ... 0.75, full throttle.
 
     The engine is driven by a speed ramp (0 to 680 rad/s over 6.8 s, step 1 ms, i.e.
-    0.1 rad/s = 0.95 rpm between samples); n_idle = 0 shows the bare polynomial.
+    0.1 rad/s = 0.95 rpm between samples); n_idle = 0 and the droop above the ramp
+    (n_max = 7000 rpm) show the bare polynomial.
     """
     t = np.array([0.0, 6.8])
     ramp = np.array(list(zip(t, [0.0, 680.0], [1.0, 1.0])),
@@ -80,7 +81,7 @@ def check_fig9(fmu):
     for e_n in [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75]:
         r = fmpy.simulate_fmu(
             fmu, stop_time=6.8, step_size=1e-3, output_interval=1e-3, input=ramp,
-            start_values={"bench": False, "n_idle": 0.0, "e_n": e_n, "n_max": 6500.0},
+            start_values={"bench": False, "n_idle": 0.0, "e_n": e_n, "n_max": 7000.0},
             output=["crank_speed", "torque", "power", "T_emax", "e_T", "n_T"])
         a, b, c, t_p = coefficients(60e3, 6000.0, e_n)
         w = r["crank_speed"]
@@ -144,7 +145,8 @@ def check_rejects(fmu):
              ({"e_n": 0.0}, "e_n = 0 is out of range: allowed (0, 0.75]"),
              ({"P_emax": 0.0}, "P_emax = 0 is out of range"),
              ({"n_P": -100.0}, "n_P = -100 is out of range"),
-             ({"n_idle": 2000.0, "n_max": 1500.0}, "n_idle = 2000 rpm must be below n_max = 1500 rpm")]
+             ({"n_idle": 2000.0, "n_max": 1500.0}, "n_idle = 2000 rpm must be below n_max - n_droop = 1500 - 100 rpm"),
+             ({"J_e": 1e-3, "h_max": 0.05}, "h_max = 0.05 s is too large for J_e = 0.001 kg.m2")]
     for start, message in cases:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):

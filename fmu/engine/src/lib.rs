@@ -12,9 +12,13 @@
 //! - **Below idle** (n < n_idle): the torque falls linearly from T_full(n_idle) to zero
 //!   at standstill — a stalled engine gives no torque, and the ramp keeps the
 //!   characteristic continuous for integrators and iterating masters. n_idle = 0
-//!   turns the ramp off (the pure polynomial, as in the paper's Fig. 9).
-//! - **Above n_max**: fuel cut-off, T = 0 (MODELS.md's suggestion). n_max may not lie
-//!   beyond the speed where T_full itself reaches zero.
+//!   turns the ramp off (the pure polynomial, as in the paper's Fig. 9). So a stopped
+//!   engine stays stopped on the bench (it would need a starter).
+//! - **Cut-off at n_max**: no torque at and above n_max (MODELS.md's suggestion). The
+//!   governor cuts the fuel over the `n_droop` below n_max: the torque falls linearly
+//!   to zero there, so a bench whose brake cannot hold the engine below n_max still
+//!   has a steady state (in the droop) instead of a rev-limiter saw-tooth. n_max may
+//!   not lie beyond the speed where T_full itself reaches zero.
 //!
 //! Two ways to run, chosen by the Boolean parameter `bench`:
 //! - driven (`bench = false`): the crank speed is the input `speed`, e.g. from a
@@ -40,6 +44,7 @@ const STEADY: &[&str] = &[
     "e_n",
     "n_idle",
     "n_max",
+    "n_droop",
     "bench",
     "k_brake",
     "bench_step_time",
@@ -52,25 +57,28 @@ variables! {
         .describe("Throttle demand K_th from the pedal (0 closed, 1 = 100 % open, alpha_th = 0-90 deg)");
     SPEED = Variable::real("speed", "rad/s").input(0.0).range(0.0, 2000.0)
         .describe("Crank speed omega imposed by the driveline (used when bench = false)");
-    P_EMAX = Variable::real("P_emax", "W").parameter(60e3).range_above(0.0, 2e6)
+    P_EMAX = Variable::real("P_emax", "W").parameter(60e3).range(1e3, 2e6)
         .describe("Maximum engine power P_emax, reached at n_P")
-        .source("paper 1, Fig. 9 (60 kW); bound: more than any road vehicle engine");
-    N_P = Variable::real("n_P", "rpm").parameter(6000.0).range_above(0.0, 20000.0)
+        .source("paper 1, Fig. 9 (60 kW); bounds: from a moped's to above any road vehicle's engine");
+    N_P = Variable::real("n_P", "rpm").parameter(6000.0).range(1000.0, 20000.0)
         .describe("Engine speed n_P of maximum power")
-        .source("paper 1, Fig. 9 (6000 rpm)");
+        .source("paper 1, Fig. 9 (6000 rpm); bounds: from large diesels to motorcycle engines");
     E_N = Variable::real("e_n", "1").parameter(0.6).range_above(0.0, 0.75)
         .describe("Speed elasticity e_n = n_T / n_P (eq. 7); e_n <= 0.75 keeps T_e(0) = c >= 0")
         .source("range: paper 1, eq. 8 and Fig. 9 (0.1-0.75); value: typical value for petrol engines, whose torque peak lies at 0.5-0.7 n_P");
     N_IDLE = Variable::real("n_idle", "rpm").parameter(800.0).range(0.0, 3000.0)
         .describe("Idle speed: below it the torque falls linearly to zero at standstill (0 turns the ramp off)")
         .source("typical value: passenger-car petrol engines idle at 700-900 rpm");
-    N_MAX = Variable::real("n_max", "rpm").parameter(6500.0).range_above(0.0, 30000.0)
-        .describe("Fuel cut-off speed: no torque above it")
+    N_MAX = Variable::real("n_max", "rpm").parameter(6500.0).range(1000.0, 30000.0)
+        .describe("Fuel cut-off speed: no torque at and above it")
         .source("typical value: petrol engines cut fuel some 5-10 % above n_P");
+    N_DROOP = Variable::real("n_droop", "rpm").parameter(100.0).range(1.0, 2000.0)
+        .describe("Governor droop: the full-load torque falls linearly to zero over this band below n_max")
+        .source("typical value: fuel cut-off governors act over some 100-200 rpm");
     BENCH = Variable::boolean("bench").parameter(1.0)
         .describe("true: engine on the hydraulic-brake test bench (speed integrated); false: driven (speed is the input)")
         .source("paper 1, Figs. 10-11 (bench); true by default so that the default experiment is the bench run");
-    J_E = Variable::real("J_e", "kg.m2").parameter(0.2).range_above(0.0, 100.0)
+    J_E = Variable::real("J_e", "kg.m2").parameter(0.2).range(1e-3, 100.0)
         .describe("Inertia of crank, flywheel and brake rotor on the bench")
         .source("typical value: crank and flywheel of a 1.4 l engine are about 0.1-0.15 kg.m2, plus the brake rotor");
     K_BRAKE = Variable::real("k_brake", "N.m.s2").parameter(2.5e-4).range(0.0, 1.0)
@@ -85,8 +93,8 @@ variables! {
     BENCH_STEP_HEIGHT = Variable::real("bench_step_height", "1").parameter(0.4).range(-1.0, 1.0)
         .describe("Bench program: throttle step added to the demand from bench_step_time on (0 = no step)")
         .source("paper 1, Figs. 5 and 11 (20 % to 60 %)");
-    H_MAX = Variable::real("h_max", "s").parameter(1e-3).range_above(0.0, 1.0)
-        .describe("Largest internal RK4 step on the bench (independent of the communication step)")
+    H_MAX = Variable::real("h_max", "s").parameter(1e-3).range(1e-6, 0.1)
+        .describe("Largest internal RK4 step on the bench (independent of the communication step); must be below 2.5 times the bench's fastest time constant")
         .source("typical value: far below the bench time constant J_e / (2 k omega), about 0.7 s");
     TORQUE = Variable::real("torque", "N.m").output(&["speed"], STEADY)
         .describe("Engine torque T_e = K_th T_full(n)");
@@ -142,9 +150,10 @@ impl Characteristic {
         (self.a * omega + self.b) * omega + self.c
     }
 
-    /// The speed above ω_T where the polynomial torque reaches zero.
-    pub fn zero_torque_speed(&self) -> f64 {
-        (-self.b - (self.b * self.b - 4.0 * self.a * self.c).sqrt()) / (2.0 * self.a)
+    /// The speed above ω_T where the polynomial torque reaches zero:
+    /// `T ∝ −x² + 2 e_n x + 3 − 4 e_n` with `x = ω/ω_P`, whatever P_emax is.
+    pub fn zero_torque_speed(e_n: f64, omega_p: f64) -> f64 {
+        omega_p * (e_n + (e_n * e_n - 4.0 * e_n + 3.0).sqrt())
     }
 }
 
@@ -152,6 +161,8 @@ impl Characteristic {
 pub struct Engine {
     ch: Characteristic,
     omega_idle: f64,
+    /// Where the droop begins, n_max − n_droop.
+    omega_droop: f64,
     omega_max: f64,
     bench: bool,
     j_e: f64,
@@ -166,10 +177,13 @@ pub struct Engine {
 }
 
 impl Engine {
-    /// Full-load torque with the idle ramp and the cut-off.
+    /// Full-load torque with the idle ramp and the governor's cut-off.
     pub fn full_load(&self, omega: f64) -> f64 {
-        if omega < 0.0 || omega > self.omega_max {
+        if !(0.0..self.omega_max).contains(&omega) {
             0.0
+        } else if omega > self.omega_droop {
+            self.ch.torque(self.omega_droop) * (self.omega_max - omega)
+                / (self.omega_max - self.omega_droop)
         } else if omega < self.omega_idle {
             // ω_idle > 0 here, since ω >= 0.
             self.ch.torque(self.omega_idle) * omega / self.omega_idle
@@ -187,33 +201,53 @@ impl Engine {
         (v[THROTTLE] + step).clamp(0.0, 1.0)
     }
 
-    /// The bench's equilibrium K T_full(ω) = k ω² for a throttle position K.
+    /// The bench's equilibrium K T_full(ω) = k ω² for a throttle position K: the
+    /// highest one, which is where a running engine settles. The balance
+    /// f(ω) = K T_full(ω) − k ω² falls with ω above the torque peak and is ≤ 0 at
+    /// n_max, so it is found region by region from the top, each by a quadratic.
     pub fn steady_speed(&self, k_th: f64) -> f64 {
         if k_th == 0.0 {
             return 0.0;
         }
-        let (a, b, c) = (
-            k_th * self.ch.a - self.k_brake,
-            k_th * self.ch.b,
-            k_th * self.ch.c,
-        );
-        // a < 0 and c >= 0: one non-negative root.
-        let omega = (-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
-        if omega > self.omega_max {
-            // The polynomial balance lies beyond the cut-off: the engine runs at it.
-            self.omega_max
-        } else if omega >= self.omega_idle {
-            omega
-        } else {
-            // On the idle ramp K T(ω_i) ω / ω_i = k ω²; k > 0 here, as k = 0 would
-            // have put the balance at the torque's zero, beyond n_max.
-            k_th * self.ch.torque(self.omega_idle) / (self.k_brake * self.omega_idle)
+        let k = self.k_brake;
+        // Droop (ω_d, ω_max): K T_d (ω_max − ω)/Δ = k ω², if f(ω_d) > 0.
+        let t_d = k_th * self.ch.torque(self.omega_droop);
+        if t_d > k * self.omega_droop * self.omega_droop {
+            if k == 0.0 {
+                return self.omega_max;
+            }
+            let s = t_d / (self.omega_max - self.omega_droop);
+            return (-s + (s * s + 4.0 * k * s * self.omega_max).sqrt()) / (2.0 * k);
         }
+        // Polynomial [ω_i, ω_d]: (K a − k) ω² + K b ω + K c = 0; a < 0 and c >= 0 give
+        // one non-negative root.
+        let (a, b, c) = (k_th * self.ch.a - k, k_th * self.ch.b, k_th * self.ch.c);
+        let omega = (-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
+        if omega >= self.omega_idle {
+            return omega;
+        }
+        // Idle ramp: K T(ω_i) ω / ω_i = k ω² (k > 0 here: k = 0 ended in the droop).
+        k_th * self.ch.torque(self.omega_idle) / (k * self.omega_idle)
+    }
+
+    /// The largest |dT_full/dω| over the characteristic, for the RK4 step limit.
+    fn steepest_slope(&self) -> f64 {
+        let poly = |w: f64| (2.0 * self.ch.a * w + self.ch.b).abs();
+        let ramp = if self.omega_idle > 0.0 {
+            self.ch.torque(self.omega_idle) / self.omega_idle
+        } else {
+            0.0
+        };
+        let droop = self.ch.torque(self.omega_droop) / (self.omega_max - self.omega_droop);
+        poly(self.omega_idle)
+            .max(poly(self.omega_droop))
+            .max(ramp)
+            .max(droop)
     }
 
     /// Advances throttle position (exactly) and, on the bench, the crank speed (RK4)
     /// over `dt` with a constant throttle demand.
-    fn advance(&self, v: &mut Values, dt: f64, demand: f64) {
+    fn advance(&self, v: &mut Values, dt: f64, demand: f64) -> Result<(), String> {
         let k0 = v[THROTTLE_POSITION];
         let rate = self.rate;
         let k_th = |tau: f64| k0 + (demand - k0).clamp(-rate * tau, rate * tau);
@@ -222,6 +256,12 @@ impl Engine {
                 (k_th(tau) * self.full_load(w) - self.k_brake * w * w) / self.j_e
             };
             let n = (dt / self.h_max).ceil().max(1.0);
+            if n > 1e9 {
+                return Err(format!(
+                    "a step of {dt} s would take {n:e} RK4 steps of h_max = {} s",
+                    self.h_max
+                ));
+            }
             let hs = dt / n;
             let mut w = v[CRANK_SPEED];
             for i in 0..n as usize {
@@ -232,9 +272,17 @@ impl Engine {
                 let k4 = f(tau + hs, w + hs * k3);
                 w += hs / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
             }
-            v[CRANK_SPEED] = w.max(0.0);
+            // Never clamp a failure away: with the step limit of `new` this cannot
+            // happen, and if it does the importer must hear of it.
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(format!(
+                    "the bench integration failed: crank speed {w} rad/s"
+                ));
+            }
+            v[CRANK_SPEED] = w;
         }
         v[THROTTLE_POSITION] = k_th(dt);
+        Ok(())
     }
 }
 
@@ -253,13 +301,13 @@ impl Model for Engine {
 
     fn new(v: &Values) -> Result<Self, String> {
         let ch = Characteristic::new(v[P_EMAX], v[N_P], v[E_N]);
-        let (n_idle, n_max) = (v[N_IDLE], v[N_MAX]);
-        if n_idle >= n_max {
+        let (n_idle, n_max, n_droop) = (v[N_IDLE], v[N_MAX], v[N_DROOP]);
+        if n_idle >= n_max - n_droop {
             return Err(format!(
-                "n_idle = {n_idle} rpm must be below n_max = {n_max} rpm"
+                "n_idle = {n_idle} rpm must be below n_max - n_droop = {n_max} - {n_droop} rpm"
             ));
         }
-        let n_zero = ch.zero_torque_speed() / RPM;
+        let n_zero = Characteristic::zero_torque_speed(v[E_N], ch.omega_p) / RPM;
         if n_max > n_zero {
             return Err(format!(
                 "n_max = {n_max} rpm lies beyond {n_zero:.0} rpm, where the full-load torque of \
@@ -268,9 +316,10 @@ impl Model for Engine {
             ));
         }
         let e_n = v[E_N];
-        Ok(Engine {
+        let engine = Engine {
             ch,
             omega_idle: n_idle * RPM,
+            omega_droop: (n_max - n_droop) * RPM,
             omega_max: n_max * RPM,
             bench: v.bool(BENCH),
             j_e: v[J_E],
@@ -282,7 +331,23 @@ impl Model for Engine {
             t_emax: ch.t_p * (3.0 - e_n) / 2.0,
             e_t: 1.5 - 0.5 * e_n,
             n_t: e_n * v[N_P],
-        })
+        };
+        if engine.bench {
+            // Explicit RK4 is stable for h·λ up to 2.78 on the negative real axis; the
+            // bench's stiffest mode is λ = (|dT/dω|max + 2 k ω_max) / J_e.
+            let lambda =
+                (engine.steepest_slope() + 2.0 * engine.k_brake * engine.omega_max) / engine.j_e;
+            if engine.h_max * lambda > 2.5 {
+                return Err(format!(
+                    "h_max = {} s is too large for J_e = {} kg.m2: the bench's fastest time constant is \
+                     {:.3e} s and RK4 needs h_max <= 2.5 times it (lower h_max or raise J_e)",
+                    engine.h_max,
+                    engine.j_e,
+                    1.0 / lambda
+                ));
+            }
+        }
+        Ok(engine)
     }
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
@@ -319,12 +384,11 @@ impl Model for Engine {
         let end = time + h;
         // The programmed step changes the demand inside this interval: split there.
         if self.bench && time < self.step_time && self.step_time < end {
-            self.advance(v, self.step_time - time, self.demand(v, time));
-            self.advance(v, end - self.step_time, self.demand(v, self.step_time));
+            self.advance(v, self.step_time - time, self.demand(v, time))?;
+            self.advance(v, end - self.step_time, self.demand(v, self.step_time))
         } else {
-            self.advance(v, h, self.demand(v, time));
+            self.advance(v, h, self.demand(v, time))
         }
-        Ok(())
     }
 }
 
@@ -373,8 +437,12 @@ mod tests {
         let wi = 800.0 * RPM;
         assert_eq!(e.full_load(0.0), 0.0);
         assert!((e.full_load(wi / 2.0) - e.ch.torque(wi) / 2.0).abs() < 1e-12);
-        assert_eq!(e.full_load(6500.0 * RPM + 1e-9), 0.0);
-        assert!(e.full_load(6500.0 * RPM) > 0.0);
+        // The droop: linear from T(6400 rpm) to zero at 6500 rpm, zero beyond.
+        let (wd, wm) = (6400.0 * RPM, 6500.0 * RPM);
+        assert_eq!(e.full_load(wd), e.ch.torque(wd));
+        assert!((e.full_load((wd + wm) / 2.0) - e.ch.torque(wd) / 2.0).abs() < 1e-12);
+        assert_eq!(e.full_load(wm), 0.0);
+        assert_eq!(e.full_load(wm + 1.0), 0.0);
     }
 
     #[test]
@@ -384,8 +452,84 @@ mod tests {
         v[N_MAX] = 2000.0;
         assert!(Engine::new(&v).unwrap_err().contains("n_idle = 3000 rpm"));
         v[N_IDLE] = 800.0;
+        v[N_MAX] = 6500.0;
+        v[J_E] = 1e-3;
+        v[H_MAX] = 0.1;
+        assert!(Engine::new(&v)
+            .unwrap_err()
+            .contains("h_max = 0.1 s is too large"));
+        v[H_MAX] = 1e-3;
+        v[N_IDLE] = 800.0;
         v[N_MAX] = 11000.0;
         assert!(Engine::new(&v).unwrap_err().contains("n_max = 11000 rpm"));
+    }
+
+    /// Initialises and runs the bench for `t_end` with communication step `h`.
+    fn run_bench(changes: &[(fmu_export::Var, f64)], t_end: f64, h: f64) -> (Engine, Values) {
+        let (mut e, mut v) = engine(changes);
+        e.initialize(&mut v, 0.0).unwrap();
+        e.outputs(&mut v, 0.0);
+        let n = (t_end / h).round() as usize;
+        for i in 0..n {
+            e.step(&mut v, i as f64 * h, h).unwrap();
+            e.outputs(&mut v, (i + 1) as f64 * h);
+        }
+        (e, v)
+    }
+
+    #[test]
+    fn bench_settles_in_every_region_of_the_characteristic() {
+        // Brakes from "holds it at idle" to "cannot hold it" (k = 0: the balance lies
+        // in the governor's droop), the paper's k in the middle; e_n at both ends and
+        // the bare polynomial (n_idle = 0). The run starts steady at 20 %, steps to
+        // 60 % at 2 s, and must end at the balance for 60 %: 1e-9 relative after 40 s,
+        // where the slowest of these transients (tau about 2 s) has long died out.
+        for k_brake in [0.0, 1e-6, 2.5e-4, 5e-3] {
+            for (e_n, n_idle) in [(0.1, 800.0), (0.6, 800.0), (0.75, 0.0)] {
+                let c = [(K_BRAKE, k_brake), (E_N, e_n), (N_IDLE, n_idle)];
+                let (e, v) = run_bench(&c, 40.0, 0.01);
+                let w = e.steady_speed(0.6);
+                let residual = 0.6 * e.full_load(w) - k_brake * w * w;
+                assert!(
+                    residual.abs() < 1e-9 * e.ch.t_p,
+                    "k={k_brake} e_n={e_n}: residual {residual}"
+                );
+                let got = v[CRANK_SPEED];
+                assert!(
+                    (got - w).abs() <= 1e-9 * w,
+                    "k={k_brake} e_n={e_n}: {got} vs steady {w}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_stiff_bench_at_the_step_limit_stays_stable() {
+        // J_e at its minimum: h_max must be below 2.5 / lambda; just under it the RK4
+        // run stays finite and still settles (1e-9: exponential decay, lambda large).
+        let mut v = Values::start(VARIABLES);
+        v[J_E] = 1e-3;
+        v[H_MAX] = 1e-5;
+        let e = Engine::new(&v).unwrap();
+        let lambda = (e.steepest_slope() + 2.0 * e.k_brake * e.omega_max) / e.j_e;
+        let h_ok = 2.4 / lambda;
+        let (e, v) = run_bench(&[(J_E, 1e-3), (H_MAX, h_ok)], 10.0, 0.01);
+        assert!((v[CRANK_SPEED] - e.steady_speed(0.6)).abs() <= 1e-9 * v[CRANK_SPEED]);
+        let mut bad = Values::start(VARIABLES);
+        bad[J_E] = 1e-3;
+        bad[H_MAX] = 2.6 / lambda;
+        assert!(Engine::new(&bad).unwrap_err().contains("too large"));
+    }
+
+    #[test]
+    fn a_closed_throttle_stops_the_bench_and_it_stays_stopped() {
+        let (e, v) = run_bench(&[(THROTTLE, 0.0), (BENCH_STEP_HEIGHT, 0.5)], 5.0, 0.01);
+        assert_eq!(e.steady_speed(0.0), 0.0);
+        assert_eq!(
+            v[CRANK_SPEED], 0.0,
+            "a stopped engine has no torque to start itself"
+        );
+        assert_eq!(v[THROTTLE_POSITION], 0.5);
     }
 
     #[test]
