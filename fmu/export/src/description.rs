@@ -43,12 +43,10 @@ fn description_without_guid<M: Model>() -> Result<ModelDescription, String> {
                 causality: Some(v.causality),
                 variability: Some(v.variability),
                 // `initial` is written only where it is not the default of the
-                // causality/variability pair, as the standard's tables have it.
-                initial: match (v.causality, v.initial) {
-                    (Causality::Output, Some(Initial::Calculated)) => None,
-                    (Causality::Parameter, Some(Initial::Exact)) => None,
-                    (_, i) => i,
-                },
+                // causality/variability pair.
+                initial: v
+                    .initial
+                    .filter(|&i| md::default_initial(v.causality, v.variability) != Some(i)),
                 ..Default::default()
             };
             match v.kind {

@@ -85,24 +85,34 @@ impl Variable {
         self
     }
 
-    /// A continuous input with its start value.
+    /// Only Reals can be continuous; Integers and Booleans change at communication
+    /// points only.
+    const fn time_variability(&self) -> Variability {
+        match self.kind {
+            Kind::Real => Variability::Continuous,
+            Kind::Integer | Kind::Boolean => Variability::Discrete,
+        }
+    }
+
+    /// An input (continuous if Real, else discrete) with its start value.
     pub const fn input(mut self, start: f64) -> Self {
         self.causality = Causality::Input;
-        self.variability = Variability::Continuous;
+        self.variability = self.time_variability();
         self.initial = None;
         self.start = Some(start);
         self
     }
 
-    /// A continuous output computed by the model (`initial="calculated"`), with the
-    /// inputs it depends on directly while stepping and at initialisation.
+    /// An output computed by the model (`initial="calculated"`; continuous if Real,
+    /// else discrete), with the inputs it depends on directly while stepping and the
+    /// inputs and parameters it depends on at initialisation.
     pub const fn output(
         mut self,
         depends_on: &'static [&'static str],
         initial_depends_on: &'static [&'static str],
     ) -> Self {
         self.causality = Causality::Output;
-        self.variability = Variability::Continuous;
+        self.variability = self.time_variability();
         self.initial = Some(Initial::Calculated);
         self.depends_on = depends_on;
         self.initial_depends_on = initial_depends_on;
@@ -133,13 +143,17 @@ impl Variable {
         self
     }
 
-    /// The description as written to modelDescription.xml: text, then the source.
+    /// The description as written to modelDescription.xml: text, the range where the
+    /// XML's inclusive `min` cannot say it, then the source.
     pub fn full_description(&self) -> String {
-        if self.source.is_empty() {
-            self.description.to_string()
-        } else {
-            format!("{} [source: {}]", self.description, self.source)
+        let mut d = self.description.to_string();
+        if self.min_exclusive {
+            d += &format!(" (allowed: {}, the minimum excluded)", self.range_text());
         }
+        if !self.source.is_empty() {
+            d += &format!(" [source: {}]", self.source);
+        }
+        d
     }
 
     /// The allowed range in words, for error messages.
@@ -243,6 +257,15 @@ pub fn check_table(vars: &[Variable]) -> Result<(), String> {
         }
         if v.description.is_empty() {
             return Err(format!("{at} has no description"));
+        }
+        let initial = v
+            .initial
+            .or_else(|| fmi2::md::default_initial(v.causality, v.variability));
+        if !fmi2::md::is_legal(v.causality, v.variability, initial, v.kind == Kind::Real) {
+            return Err(format!(
+                "{at}: causality {:?}, variability {:?}, initial {initial:?} is not a legal FMI 2.0 combination for a {:?}",
+                v.causality, v.variability, v.kind
+            ));
         }
         match (v.kind, v.unit) {
             (Kind::Real, Some(u)) if unit(u).is_none() => {
@@ -348,5 +371,16 @@ mod tests {
             .range(0.0, 1.0)
             .describe("u")];
         assert!(check_table(&bad_start).unwrap_err().contains("start value"));
+        // A Boolean input or output is discrete, never continuous.
+        let flags = [
+            Variable::boolean("b").input(0.0).describe("b"),
+            Variable::integer("g").output(&["b"], &["b"]).describe("g"),
+        ];
+        assert!(flags.iter().all(|v| v.variability == Variability::Discrete));
+        check_table(&flags).unwrap();
+        let mut continuous_flag = Variable::boolean("c").input(0.0).describe("c");
+        continuous_flag.variability = Variability::Continuous;
+        let e = check_table(&[continuous_flag]).unwrap_err();
+        assert!(e.contains("not a legal FMI 2.0 combination"), "{e}");
     }
 }

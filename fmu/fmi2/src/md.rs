@@ -17,10 +17,6 @@ pub enum Error {
     Version(String),
 }
 
-fn is_false(b: &Option<bool>) -> bool {
-    b.is_none()
-}
-
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(rename = "fmiModelDescription")]
 pub struct ModelDescription {
@@ -113,19 +109,19 @@ pub struct CoSimulation {
     #[serde(
         rename = "@needsExecutionTool",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub needs_execution_tool: Option<bool>,
     #[serde(
         rename = "@canHandleVariableCommunicationStepSize",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub can_handle_variable_communication_step_size: Option<bool>,
     #[serde(
         rename = "@canInterpolateInputs",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub can_interpolate_inputs: Option<bool>,
     #[serde(
@@ -137,37 +133,37 @@ pub struct CoSimulation {
     #[serde(
         rename = "@canRunAsynchronuously",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub can_run_asynchronuously: Option<bool>,
     #[serde(
         rename = "@canBeInstantiatedOnlyOncePerProcess",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub can_be_instantiated_only_once_per_process: Option<bool>,
     #[serde(
         rename = "@canNotUseMemoryManagementFunctions",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub can_not_use_memory_management_functions: Option<bool>,
     #[serde(
         rename = "@canGetAndSetFMUstate",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub can_get_and_set_fmu_state: Option<bool>,
     #[serde(
         rename = "@canSerializeFMUstate",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub can_serialize_fmu_state: Option<bool>,
     #[serde(
         rename = "@providesDirectionalDerivative",
         default,
-        skip_serializing_if = "is_false"
+        skip_serializing_if = "Option::is_none"
     )]
     pub provides_directional_derivative: Option<bool>,
 }
@@ -297,6 +293,39 @@ pub enum Initial {
     Exact,
     Approx,
     Calculated,
+}
+
+/// The default of `initial` for a causality and variability (FMI 2.0, section 2.2.7);
+/// `None` where the attribute does not apply (inputs, the independent variable).
+pub fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
+    match (c, v) {
+        (Causality::Input | Causality::Independent, _) => None,
+        (_, Variability::Constant) | (Causality::Parameter, _) => Some(Initial::Exact),
+        _ => Some(Initial::Calculated),
+    }
+}
+
+/// Whether FMI 2.0 allows this combination (the tables of section 2.2.7); `initial`
+/// is the effective one, defaults applied. `real` says whether the variable is a Real:
+/// only Reals may be continuous.
+pub fn is_legal(c: Causality, v: Variability, initial: Option<Initial>, real: bool) -> bool {
+    use Causality as C;
+    use Initial as I;
+    use Variability as V;
+    if v == V::Continuous && !real {
+        return false;
+    }
+    let calc_or_approx = matches!(initial, Some(I::Calculated | I::Approx));
+    match (c, v) {
+        (C::Parameter, V::Fixed | V::Tunable) => initial == Some(I::Exact),
+        (C::CalculatedParameter, V::Fixed | V::Tunable) => calc_or_approx,
+        (C::Input, V::Discrete | V::Continuous) => initial.is_none(),
+        (C::Output | C::Local, V::Constant) => initial == Some(I::Exact),
+        (C::Local, V::Fixed | V::Tunable) => calc_or_approx,
+        (C::Output | C::Local, V::Discrete | V::Continuous) => initial.is_some(),
+        (C::Independent, V::Continuous) => initial.is_none(),
+        _ => false,
+    }
 }
 
 /// The type of a variable, which selects the `fmi2Get*`/`fmi2Set*` family.
@@ -442,11 +471,7 @@ impl ScalarVariable {
         if self.initial.is_some() {
             return self.initial;
         }
-        match (self.causality(), self.variability()) {
-            (Causality::Input | Causality::Independent, _) => None,
-            (_, Variability::Constant) | (Causality::Parameter, _) => Some(Initial::Exact),
-            _ => Some(Initial::Calculated),
-        }
+        default_initial(self.causality(), self.variability())
     }
 
     /// The type element, or `None` for a variable without one (malformed).
