@@ -363,14 +363,22 @@ impl Core {
         }
     }
 
+    /// Inlined into every get/set (called at every step); the error is built out of line.
+    #[inline]
     fn same_length(&self, function: &'static str, vrs: usize, values: usize) -> Result<()> {
         if vrs == values {
             return Ok(());
         }
-        Err(Error::Setup(format!(
+        Err(self.length_mismatch(function, vrs, values))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn length_mismatch(&self, function: &'static str, vrs: usize, values: usize) -> Error {
+        Error::Setup(format!(
             "instance \"{}\": {function} with {vrs} value references but {values} values",
             self.name
-        )))
+        ))
     }
 
     /// OK and Warning pass (the FMU's warning is in the log); anything else is an

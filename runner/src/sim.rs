@@ -463,13 +463,17 @@ impl Plan {
         let mut external: Vec<_> = inputs.into_iter().map(|(n, s)| (n, s, None)).collect();
         for (path, table) in csv_inputs {
             for (name, values) in table.names.into_iter().zip(table.columns) {
-                let real = names
-                    .resolve(&name)
-                    .is_ok_and(|p| Kind::of(var_type(names.variable(p))) == Some(Kind::Real));
+                // Continuous Reals are interpolated; discrete inputs and tunable
+                // parameters hold their value until the next row (as FMPy does).
+                let continuous = names.resolve(&name).is_ok_and(|p| {
+                    let v = names.variable(p);
+                    Kind::of(var_type(v)) == Some(Kind::Real)
+                        && v.variability() == fmi2::md::Variability::Continuous
+                });
                 let signal = Signal::Table {
                     times: table.times.clone(),
                     values,
-                    interpolation: if real {
+                    interpolation: if continuous {
                         Interpolation::Linear
                     } else {
                         Interpolation::Hold
@@ -536,10 +540,15 @@ impl Plan {
             text: name.to_string(),
             reason,
         };
-        if var.causality() != Causality::Input {
+        // FMI 2.0 lets a master set inputs and tunable parameters between steps (as
+        // FMPy does for input-file columns of either).
+        let tunable = var.causality() == Causality::Parameter
+            && var.variability() == fmi2::md::Variability::Tunable;
+        if var.causality() != Causality::Input && !tunable {
             return Err(bad(format!(
-                "an external input must drive a variable of causality input, not {}",
-                xml_name(var.causality())
+                "an external input must drive an input or a tunable parameter, not a variable of causality {} and variability {}",
+                xml_name(var.causality()),
+                xml_name(var.variability())
             )));
         }
         let Some(kind) = Kind::of(var_type(var)) else {
@@ -881,13 +890,17 @@ pub struct Simulation {
     order: Vec<usize>,
     algorithm: Algorithm,
     columns: Vec<String>,
-    column_slots: Vec<Slot>,
+    /// Where the row's values come from, as runs of consecutive buffer values.
+    column_runs: Vec<Run>,
     row: Vec<f64>,
     start: f64,
     stop: f64,
     step: f64,
     steps: u64,
     steps_per_output: u64,
+    /// Steps left until the next row is due (a countdown rather than
+    /// `taken % steps_per_output`: no division per step).
+    until_row: u64,
     taken: u64,
     time: f64,
     ended: Option<Option<Stop>>,
@@ -960,12 +973,13 @@ impl Simulation {
             algorithm,
             row: vec![0.0; columns.len()],
             columns,
-            column_slots,
+            column_runs: Run::of(&column_slots),
             start: e.start,
             stop: e.stop,
             step: e.step,
             steps,
             steps_per_output,
+            until_row: steps_per_output,
             taken: 0,
             time: e.start,
             ended: None,
@@ -1021,46 +1035,50 @@ impl Simulation {
             self.start + (self.taken + 1) as f64 * self.step
         };
         let h = next - t;
-        let stopped = match self.algorithm {
+        let completed = match self.algorithm {
             Algorithm::GaussSeidel => {
-                let mut stopped = None;
+                let mut completed = true;
                 for k in 0..self.order.len() {
                     let j = self.order[k];
                     self.set_inputs(j, t)?;
-                    stopped = self.do_step(j, t, h)?;
-                    if stopped.is_some() {
+                    completed = self.do_step(j, t, h)?;
+                    if !completed {
                         break;
                     }
                     self.outputs[j].read(&mut self.instances[j])?;
                 }
-                stopped
+                completed
             }
             Algorithm::Jacobi => {
                 for j in 0..self.instances.len() {
                     self.set_inputs(j, t)?;
                 }
-                let mut stopped = None;
+                let mut completed = true;
                 for j in 0..self.instances.len() {
-                    stopped = self.do_step(j, t, h)?;
-                    if stopped.is_some() {
+                    completed = self.do_step(j, t, h)?;
+                    if !completed {
                         break;
                     }
                 }
-                if stopped.is_none() {
+                if completed {
                     for (buffers, instance) in self.outputs.iter_mut().zip(&mut self.instances) {
                         buffers.read(instance)?;
                     }
                 }
-                stopped
+                completed
             }
         };
-        if let Some(stop) = stopped {
-            self.ended = Some(Some(stop.clone()));
-            return Ok(Progress::Ended(Some(stop)));
+        if !completed {
+            let stop = self.ended.clone().expect("set by do_step");
+            return Ok(Progress::Ended(stop));
         }
         self.taken += 1;
         self.time = next;
-        if self.taken % self.steps_per_output == 0 || self.taken == self.steps {
+        self.until_row -= 1;
+        if self.until_row == 0 || self.taken == self.steps {
+            if self.until_row == 0 {
+                self.until_row = self.steps_per_output;
+            }
             self.fill_row();
             return Ok(Progress::Record);
         }
@@ -1080,42 +1098,112 @@ impl Simulation {
         }
     }
 
-    #[inline]
+    /// The check is inlined into `step`; the work, if any, is not.
+    #[inline(always)]
     fn set_inputs(&mut self, j: usize, t: f64) -> Result<()> {
-        let inputs = &mut self.inputs[j];
-        if inputs.sources.is_empty() {
+        if self.inputs[j].sources.is_empty() {
             return Ok(());
         }
+        self.write_inputs(j, t)
+    }
+
+    #[inline(never)]
+    fn write_inputs(&mut self, j: usize, t: f64) -> Result<()> {
+        let inputs = &mut self.inputs[j];
         inputs.fill(&self.outputs, &mut self.signals, t);
         inputs.buffers.write(&mut self.instances[j])
     }
 
+    /// `fmi2DoStep` of instance `j`; false if it discarded the step, and then
+    /// `self.ended` says why. (A bool rather than an `Option<Stop>`, which the hot
+    /// path would move around at every step.)
     #[inline]
-    fn do_step(&mut self, j: usize, t: f64, h: f64) -> Result<Option<Stop>> {
-        let instance = &mut self.instances[j];
-        match instance.do_step(t, h)? {
-            StepOutcome::Complete => Ok(None),
+    fn do_step(&mut self, j: usize, t: f64, h: f64) -> Result<bool> {
+        match self.instances[j].do_step(t, h)? {
+            StepOutcome::Complete => Ok(true),
             StepOutcome::Discarded {
                 terminated,
                 last_successful_time,
-            } => Ok(Some(Stop {
-                instance: instance.name().to_string(),
-                time: t,
-                terminated,
-                last_successful_time,
-                reason: instance
-                    .log()
-                    .last()
-                    .map(|l| l.message.clone())
-                    .unwrap_or_default(),
-            })),
+            } => {
+                self.discarded(j, t, terminated, last_successful_time);
+                Ok(false)
+            }
         }
     }
 
+    #[cold]
+    fn discarded(&mut self, j: usize, t: f64, terminated: bool, last_successful_time: Option<f64>) {
+        let instance = &self.instances[j];
+        self.ended = Some(Some(Stop {
+            instance: instance.name().to_string(),
+            time: t,
+            terminated,
+            last_successful_time,
+            reason: instance
+                .log()
+                .last()
+                .map(|l| l.message.clone())
+                .unwrap_or_default(),
+        }));
+    }
+
     fn fill_row(&mut self) {
-        for (value, slot) in self.row.iter_mut().zip(&self.column_slots) {
-            *value = self.outputs[slot.unit].get(slot.kind, slot.index);
+        for run in &self.column_runs {
+            let row = &mut self.row[run.column..run.column + run.len];
+            let buffers = &self.outputs[run.unit];
+            let from = run.index..run.index + run.len;
+            match run.kind {
+                Kind::Real => row.copy_from_slice(&buffers.real.1[from]),
+                Kind::Integer => {
+                    for (value, &x) in row.iter_mut().zip(&buffers.integer.1[from]) {
+                        *value = f64::from(x);
+                    }
+                }
+                Kind::Boolean => {
+                    for (value, &x) in row.iter_mut().zip(&buffers.boolean.1[from]) {
+                        *value = f64::from(x);
+                    }
+                }
+            }
         }
+    }
+}
+
+/// Recorded columns `column..column + len` are the values `index..index + len` of
+/// one kind of one instance's output buffers. Outputs recorded in the order of the
+/// model description are one run per instance and kind, so a row is a few slice
+/// copies instead of a lookup per value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Run {
+    column: usize,
+    unit: usize,
+    kind: Kind,
+    index: usize,
+    len: usize,
+}
+
+impl Run {
+    fn of(slots: &[Slot]) -> Vec<Run> {
+        let mut runs: Vec<Run> = Vec::new();
+        for (column, slot) in slots.iter().enumerate() {
+            match runs.last_mut() {
+                Some(run)
+                    if run.unit == slot.unit
+                        && run.kind == slot.kind
+                        && run.index + run.len == slot.index =>
+                {
+                    run.len += 1
+                }
+                _ => runs.push(Run {
+                    column,
+                    unit: slot.unit,
+                    kind: slot.kind,
+                    index: slot.index,
+                    len: 1,
+                }),
+            }
+        }
+        runs
     }
 }
 
@@ -1185,6 +1273,39 @@ mod tests {
     fn a_simulation_can_move_to_another_thread() {
         fn assert_send<T: Send>() {}
         assert_send::<Simulation>();
+    }
+
+    #[test]
+    fn row_runs_merge_consecutive_values() {
+        let slot = |unit, kind, index| Slot { unit, kind, index };
+        let run = |column, unit, kind, index, len| Run {
+            column,
+            unit,
+            kind,
+            index,
+            len,
+        };
+        let slots = [
+            slot(0, Kind::Real, 0),
+            slot(0, Kind::Real, 1),
+            slot(0, Kind::Integer, 2),
+            slot(0, Kind::Integer, 3),
+            slot(1, Kind::Real, 0),
+            slot(0, Kind::Real, 1),
+            slot(0, Kind::Real, 5),
+            slot(0, Kind::Real, 6),
+        ];
+        assert_eq!(
+            Run::of(&slots),
+            [
+                run(0, 0, Kind::Real, 0, 2),
+                run(2, 0, Kind::Integer, 2, 2),
+                run(4, 1, Kind::Real, 0, 1),
+                run(5, 0, Kind::Real, 1, 1),
+                run(6, 0, Kind::Real, 5, 2),
+            ]
+        );
+        assert!(Run::of(&[]).is_empty());
     }
 
     #[test]

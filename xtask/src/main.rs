@@ -6,6 +6,9 @@
 //!   the runner and print the transient; the CSV goes to `target/demo/`.
 //! - `venv`: create `target/venv` with the Python tools of `tests/requirements.txt`.
 //! - `test`: pack, venv, then `cargo test --workspace --release` with `FMPY_PYTHON` set.
+//! - `bench`: pack, venv, then `cargo bench -p runner --bench step_overhead` with
+//!   `FMPY_PYTHON` set: time per communication step of the Engine called directly,
+//!   through the runner and through FMPy.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -255,6 +258,17 @@ fn test(extra: &[String]) -> Result<()> {
         .env("FMPY_PYTHON", python))
 }
 
+/// The step-overhead benchmark (runner/benches/step_overhead.rs; its options are
+/// environment variables, e.g. `STEP_OVERHEAD_REPS`).
+fn bench() -> Result<()> {
+    pack()?;
+    let python = venv()?;
+    run(cargo()
+        .args(["bench", "-p", "runner", "--bench", "step_overhead"])
+        .current_dir(root())
+        .env("FMPY_PYTHON", python))
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
@@ -262,7 +276,8 @@ fn main() -> ExitCode {
         Some("demo") => demo(),
         Some("venv") => venv().map(|p| println!("{}", p.display())),
         Some("test") => test(&args[1..]),
-        _ => Err("usage: cargo xtask <demo|pack|venv|test> [cargo test args]".into()),
+        Some("bench") => bench(),
+        _ => Err("usage: cargo xtask <demo|pack|venv|test|bench> [cargo test args]".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -193,20 +193,34 @@ mod tests {
     use super::*;
     use crate::{ModelInfo, Values, Variable};
 
-    crate::variables! {
-        static TABLE_A;
-        U = Variable::real("u", "1").input(0.0).describe("input");
-        K = Variable::real("k", "1").parameter(2.0).range(0.0, 10.0).describe("gain").source("typical value: test");
-        Y = Variable::real("y", "1").output(&["u"], &["u", "k"]).describe("y = k u");
-        Z = Variable::real("z", "1").output(&[], &[]).describe("state-like output");
-    }
-    crate::variables! {
-        static TABLE_B;
-        U_B = Variable::real("u", "1").input(0.0).describe("input");
-        K_B = Variable::real("k", "1").parameter(3.0).range(0.0, 10.0).describe("gain").source("typical value: test");
-        Y_B = Variable::real("y", "1").output(&["u"], &["u", "k"]).describe("y = k u");
-        Z_B = Variable::real("z", "1").output(&[], &[]).describe("state-like output");
-    }
+    static TABLE_A: &[Variable] = &[
+        Variable::real("u", "1").input(0.0).describe("input"),
+        Variable::real("k", "1")
+            .parameter(2.0)
+            .range(0.0, 10.0)
+            .describe("gain")
+            .source("typical value: test"),
+        Variable::real("y", "1")
+            .output(&["u"], &["u", "k"])
+            .describe("y = k u"),
+        Variable::real("z", "1")
+            .output(&[], &[])
+            .describe("state-like output"),
+    ];
+    static TABLE_B: &[Variable] = &[
+        Variable::real("u", "1").input(0.0).describe("input"),
+        Variable::real("k", "1")
+            .parameter(3.0)
+            .range(0.0, 10.0)
+            .describe("gain")
+            .source("typical value: test"),
+        Variable::real("y", "1")
+            .output(&["u"], &["u", "k"])
+            .describe("y = k u"),
+        Variable::real("z", "1")
+            .output(&[], &[])
+            .describe("state-like output"),
+    ];
 
     macro_rules! model {
         ($name:ident, $table:ident) => {

@@ -300,13 +300,14 @@ unsafe fn get<M: Model, T>(
     vr: *const ValueReference,
     n: usize,
     out: *mut T,
-    conv: fn(f64) -> T,
+    // Generic rather than a fn pointer, so that the conversion is inlined into the loop.
+    conv: impl Fn(f64) -> T,
 ) -> Status {
     unsafe {
         call::<M>(c, function, allowed::GET, |i| {
             let vrs = slice(vr, n, "vr")?;
             let out = slice_mut(out, n, "value")?;
-            ok(i.get(vrs, kind, function, |k, x| out[k] = conv(x)))
+            ok(i.get(vrs, kind, function, out, &conv))
         })
     }
 }
@@ -318,13 +319,14 @@ unsafe fn set<M: Model, T: Copy>(
     vr: *const ValueReference,
     n: usize,
     value: *const T,
-    conv: fn(T) -> f64,
+    conv: impl Fn(T) -> f64,
 ) -> Status {
     unsafe {
         call::<M>(c, function, allowed::SET, |i| {
             let vrs = slice(vr, n, "vr")?;
-            let vals: Vec<f64> = slice(value, n, "value")?.iter().map(|&x| conv(x)).collect();
-            ok(i.set(vrs, kind, &vals, function))
+            // Converted as read: no Vec allocated per call.
+            let vals = slice(value, n, "value")?;
+            ok(i.set(vrs, kind, |k| conv(vals[k]), function))
         })
     }
 }

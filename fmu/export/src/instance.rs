@@ -232,54 +232,73 @@ impl<M: Model> Instance<M> {
         self.log(Status::OK, CAT_EVENTS, "reset to the instantiated state");
     }
 
-    fn variable(
-        &self,
-        vr: u32,
-        kind: Kind,
-        function: &str,
-    ) -> Result<&'static crate::Variable, String> {
+    /// The variable of a value reference, if it is of `kind`. Inlined into the
+    /// fmi2Get/fmi2Set loops; the message of a bad reference is built out of line.
+    #[inline]
+    fn variable(vr: u32, kind: Kind, function: &str) -> Result<&'static crate::Variable, String> {
+        match M::VARIABLES.get(vr as usize) {
+            Some(v) if v.kind == kind => Ok(v),
+            _ => Err(Self::bad_reference(vr, function)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn bad_reference(vr: u32, function: &str) -> String {
         let table = M::VARIABLES;
-        let v = table.get(vr as usize).ok_or_else(|| {
-            format!(
+        match table.get(vr as usize) {
+            None => format!(
                 "unknown value reference {vr}: {} has value references 0 to {}",
                 M::INFO.model_identifier,
                 table.len() - 1
-            )
-        })?;
-        if v.kind != kind {
-            return Err(format!(
+            ),
+            // Called only when the kind does not match.
+            Some(v) => format!(
                 "value reference {vr} is \"{}\", a {:?} variable: use fmi2Get{:?}/fmi2Set{:?}, not {function}",
                 v.name, v.kind, v.kind, v.kind
-            ));
+            ),
         }
-        Ok(v)
     }
 
-    /// Reads variables, recomputing outputs first when an input changed.
-    pub(crate) fn get(
+    /// Recomputes the outputs after an input changed. Out of line, so that the
+    /// common case of `get` (outputs current after a step) stays a small function.
+    #[inline(never)]
+    fn refresh_outputs(&mut self) -> Result<(), String> {
+        match self.state {
+            State::InitializationMode => {
+                self.initialized_model()?;
+            }
+            State::StepComplete => {
+                if let Some(m) = &self.model {
+                    m.outputs(&mut self.values, self.time);
+                }
+                self.outputs_stale = false;
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Reads variables into `out` (as long as `vrs`), converted by `conv`,
+    /// recomputing outputs first when an input changed.
+    pub(crate) fn get<T>(
         &mut self,
         vrs: &[u32],
         kind: Kind,
         function: &str,
-        mut put: impl FnMut(usize, f64),
+        out: &mut [T],
+        conv: impl Fn(f64) -> T,
     ) -> Result<(), String> {
         if self.outputs_stale {
-            match self.state {
-                State::InitializationMode => {
-                    self.initialized_model()?;
-                }
-                State::StepComplete => {
-                    if let Some(m) = &self.model {
-                        m.outputs(&mut self.values, self.time);
-                    }
-                    self.outputs_stale = false;
-                }
-                _ => {}
-            }
+            self.refresh_outputs()?;
         }
-        for (i, &vr) in vrs.iter().enumerate() {
-            self.variable(vr, kind, function)?;
-            put(i, self.values.0[vr as usize]);
+        // This loop runs at every communication step. `values` has one entry per table
+        // row; slicing it to the table's (constant) length lets the compiler drop the
+        // second bounds check, `variable` having checked `vr` against the table.
+        let values = &self.values.0[..M::VARIABLES.len()];
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            Self::variable(vr, kind, function)?;
+            *o = conv(values[vr as usize]);
         }
         Ok(())
     }
@@ -304,16 +323,19 @@ impl<M: Model> Instance<M> {
     }
 
     /// Sets variables: all are checked (value reference, type, whether settable now,
-    /// range) before any is changed, so a rejected call changes nothing.
+    /// range) before any is changed, so a rejected call changes nothing. `value(i)` is
+    /// the new value of `vrs[i]` (converted by the caller, without a buffer: this runs
+    /// at every communication step of a master that sets inputs).
     pub(crate) fn set(
         &mut self,
         vrs: &[u32],
         kind: Kind,
-        values: &[f64],
+        value: impl Fn(usize) -> f64,
         function: &str,
     ) -> Result<(), String> {
-        for (&vr, &x) in vrs.iter().zip(values) {
-            let v = self.variable(vr, kind, function)?;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let x = value(i);
+            let v = Self::variable(vr, kind, function)?;
             if !self.settable(v) {
                 return Err(format!(
                     "\"{}\" (causality {:?}, variability {:?}) cannot be set in state {:?}",
@@ -322,8 +344,8 @@ impl<M: Model> Instance<M> {
             }
             v.check(x)?;
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            self.values.0[vr as usize] = x;
+        for (i, &vr) in vrs.iter().enumerate() {
+            self.values.0[vr as usize] = value(i);
         }
         self.outputs_stale = true;
         Ok(())

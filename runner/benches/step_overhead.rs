@@ -1,0 +1,417 @@
+//! Time per communication step of the Engine model, three ways, in one run:
+//!
+//! - **direct**: `engine::Engine` called in Rust through the `fmu_export::Model`
+//!   trait (`step` + `outputs`, then the outputs read) — the physical limit;
+//! - **runner**: `target/fmu/Engine.fmu` stepped by the runner, through
+//!   `sim::Simulation` (the master path: doStep, get the outputs, record them into a
+//!   recorder that does no I/O) and through the thinner `runner::Instance`
+//!   (`do_step` + `get_real`);
+//! - **FMPy**: the same FMU in `fmpy.fmi2.FMU2Slave`, a plain `doStep` + `getReal`
+//!   loop timed inside Python (`benches/fmpy_step.py`), with the python of
+//!   `$FMPY_PYTHON`, else `target/venv/bin/python`.
+//!
+//! All of them run the Engine's default experiment (0 to 10 s, default parameters:
+//! the bench run with its throttle step at 2 s) and read all its outputs after every
+//! step, at two communication steps: 0.01 s (the default stepSize, 10 RK4 substeps of
+//! h_max = 1 ms) and 0.001 s (one substep, where per-call overhead shows most). Only
+//! the stepping loops are timed; instantiation and initialisation are not. Each
+//! repetition runs every variant once, interleaved, so that a noisy machine slows
+//! all of them alike; the figure is the median over the repetitions, with the spread.
+//!
+//! Run it with `cargo xtask bench` (packs the FMU and makes the venv first), or
+//! `cargo bench -p runner --bench step_overhead` once both exist. Nothing here
+//! asserts the ratios; it only prints them. `STEP_OVERHEAD_REPS` overrides the number
+//! of repetitions (default 7); `STEP_OVERHEAD_STEP=0.001` runs one of the two
+//! communication steps only (for profiling).
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Arc;
+use std::time::Instant;
+
+use engine::Engine;
+use fmi2::md::Causality;
+use fmu_export::{Model, Values, Var};
+use runner::results::Recorder;
+use runner::sim::{Algorithm, Experiment, Record, System};
+use runner::{Fmu, Instance, InstanceOptions};
+
+/// Runs of the default experiment per repetition and variant: some 0.2 s of each
+/// Rust variant and 0.1-0.2 s of FMPy (some 5 µs per step) on a 2020s x86 core.
+const CASES: &[Case] = &[
+    Case {
+        step: 0.01,
+        runs: 400,
+        fmpy_runs: 20,
+    },
+    Case {
+        step: 0.001,
+        runs: 200,
+        fmpy_runs: 4,
+    },
+];
+
+struct Case {
+    step: f64,
+    /// Runs of the default experiment per repetition (Rust variants).
+    runs: usize,
+    fmpy_runs: usize,
+}
+
+/// One repetition of one variant: the time of the stepping loops, the steps taken
+/// and the outputs after the last step.
+struct Sample {
+    ns: f64,
+    steps: u64,
+    last: Vec<f64>,
+}
+
+impl Sample {
+    fn per_step(&self) -> f64 {
+        self.ns / self.steps as f64
+    }
+}
+
+/// The default experiment's grid, as the runner computes it.
+struct Grid {
+    start: f64,
+    stop: f64,
+    step: f64,
+    n: u64,
+}
+
+impl Grid {
+    fn new(step: f64) -> Grid {
+        let (start, stop) = (Engine::INFO.start_time, Engine::INFO.stop_time);
+        let n = ((stop - start) / step).round() as u64;
+        Grid {
+            start,
+            stop,
+            step,
+            n,
+        }
+    }
+
+    /// The communication point after step `i` (0-based), as `Simulation::step` has it.
+    #[inline]
+    fn next(&self, i: u64) -> f64 {
+        if i + 1 == self.n {
+            self.stop
+        } else {
+            self.start + (i + 1) as f64 * self.step
+        }
+    }
+}
+
+/// The outputs every variant reads: all variables of causality output, in table
+/// (value reference) order.
+fn outputs() -> Vec<(Var, &'static str)> {
+    Engine::VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| (Var(i), v.name))
+        .collect()
+}
+
+fn direct(grid: &Grid, runs: usize, vars: &[Var]) -> Sample {
+    let mut ns = 0.0;
+    let mut out = vec![0.0; vars.len()];
+    for _ in 0..runs {
+        // Opaque to the optimiser, like the FMU's parameters are to its code.
+        let mut v = black_box(Values::start(Engine::VARIABLES));
+        let mut m = Engine::new(&v).expect("default parameters");
+        m.initialize(&mut v, grid.start).expect("initialize");
+        m.outputs(&mut v, grid.start);
+        let mut t = grid.start;
+        let clock = Instant::now();
+        for i in 0..grid.n {
+            let next = grid.next(i);
+            m.step(&mut v, t, next - t).expect("step");
+            m.outputs(&mut v, next);
+            for (o, &var) in out.iter_mut().zip(vars) {
+                *o = v[var];
+            }
+            black_box(&mut out);
+            t = next;
+        }
+        ns += clock.elapsed().as_nanos() as f64;
+    }
+    Sample {
+        ns,
+        steps: runs as u64 * grid.n,
+        last: out,
+    }
+}
+
+fn instance(fmu: &Fmu, grid: &Grid, runs: usize, vrs: &[u32]) -> Sample {
+    let mut ns = 0.0;
+    let mut out = vec![0.0; vrs.len()];
+    for _ in 0..runs {
+        let mut i0 =
+            Instance::instantiate(fmu, "bench", InstanceOptions::default()).expect("instantiate");
+        i0.setup_experiment(None, grid.start, Some(grid.stop))
+            .expect("setup");
+        let mut inst = i0
+            .enter_initialization_mode()
+            .and_then(Instance::exit_initialization_mode)
+            .expect("initialize");
+        let mut t = grid.start;
+        let clock = Instant::now();
+        for i in 0..grid.n {
+            let next = grid.next(i);
+            inst.do_step(t, next - t).expect("doStep");
+            inst.get_real(vrs, &mut out).expect("getReal");
+            black_box(&mut out);
+            t = next;
+        }
+        ns += clock.elapsed().as_nanos() as f64;
+    }
+    Sample {
+        ns,
+        steps: runs as u64 * grid.n,
+        last: out,
+    }
+}
+
+/// Keeps the last row in a preallocated buffer: recording without I/O.
+struct LastRow {
+    rows: u64,
+    row: Vec<f64>,
+}
+
+impl Recorder for LastRow {
+    fn header(&mut self, names: &[String]) -> runner::Result<()> {
+        self.row = vec![0.0; names.len()];
+        Ok(())
+    }
+    fn row(&mut self, time: f64, values: &[f64]) -> runner::Result<()> {
+        self.rows += 1;
+        self.row.copy_from_slice(values);
+        black_box((time, &mut self.row));
+        Ok(())
+    }
+}
+
+fn simulation(fmu: &Arc<Fmu>, grid: &Grid, runs: usize, names: &[&str]) -> Sample {
+    let mut ns = 0.0;
+    let mut recorder = LastRow {
+        rows: 0,
+        row: Vec::new(),
+    };
+    for _ in 0..runs {
+        let mut system = System::new();
+        system.add("engine", fmu.clone()).record(Record::Outputs);
+        let experiment = Experiment::from_default(fmu, None, None, Some(grid.step));
+        let mut sim = system
+            .start(&experiment, Algorithm::GaussSeidel)
+            .expect("start");
+        assert_eq!(sim.columns(), names, "the recorded outputs");
+        recorder.rows = 0;
+        let clock = Instant::now();
+        let stop = sim.run(&mut recorder).expect("run");
+        ns += clock.elapsed().as_nanos() as f64;
+        assert!(stop.is_none(), "the run ended early: {stop:?}");
+        assert_eq!(recorder.rows, grid.n + 1, "a row per step and the start");
+    }
+    Sample {
+        ns,
+        steps: runs as u64 * grid.n,
+        last: recorder.row,
+    }
+}
+
+fn fmpy(python: &Path, fmu: &Path, grid: &Grid, runs: usize, names: &[&str]) -> Sample {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/fmpy_step.py");
+    let out = Command::new(python)
+        .arg(&script)
+        .arg(fmu)
+        .arg(grid.step.to_string())
+        .arg(runs.to_string())
+        .arg(names.join(","))
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
+    if !out.status.success() {
+        panic!(
+            "{} {} failed ({}):\n{}",
+            python.display(),
+            script.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let json: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("fmpy_step.py prints one JSON object");
+    let last = json["last"]
+        .as_array()
+        .expect("last")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect();
+    let steps = json["steps"].as_u64().expect("steps");
+    assert_eq!(steps, runs as u64 * grid.n, "FMPy's number of steps");
+    Sample {
+        ns: json["ns"].as_f64().expect("ns"),
+        steps,
+        last,
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("runner/ has a parent")
+        .to_path_buf()
+}
+
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"))
+}
+
+fn python() -> PathBuf {
+    let python = std::env::var_os("FMPY_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| target_dir().join("venv/bin/python"));
+    if !python.is_file() {
+        eprintln!(
+            "step_overhead: no python at {} (set FMPY_PYTHON, or run `cargo xtask bench`, which makes target/venv with FMPy)",
+            python.display()
+        );
+        std::process::exit(2);
+    }
+    python
+}
+
+/// Median, min and max.
+fn stats(mut xs: Vec<f64>) -> (f64, f64, f64) {
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    let median = if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        (xs[n / 2 - 1] + xs[n / 2]) / 2.0
+    };
+    (median, xs[0], xs[n - 1])
+}
+
+/// The largest relative difference of two output vectors (the FMU's must equal the
+/// direct call's: same code, same parameters, same grid).
+fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / x.abs().max(y.abs()).max(1e-300))
+        .fold(0.0, f64::max)
+}
+
+fn main() {
+    let fmu_path = target_dir().join("fmu/Engine.fmu");
+    if !fmu_path.is_file() {
+        eprintln!(
+            "step_overhead: {} is missing: run `cargo xtask pack` (or `cargo xtask bench`)",
+            fmu_path.display()
+        );
+        std::process::exit(2);
+    }
+    let python = python();
+    let reps: usize = std::env::var("STEP_OVERHEAD_REPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(7)
+        .max(1);
+    let fmu = Arc::new(Fmu::load(&fmu_path).expect("load Engine.fmu"));
+    let outs = outputs();
+    let vars: Vec<Var> = outs.iter().map(|o| o.0).collect();
+    let names: Vec<&str> = outs.iter().map(|o| o.1).collect();
+    let md = fmu.model_description();
+    let vrs: Vec<u32> = names
+        .iter()
+        .map(|n| {
+            md.variables()
+                .iter()
+                .find(|v| v.name == *n)
+                .unwrap_or_else(|| panic!("Engine.fmu has no variable {n}"))
+                .value_reference
+        })
+        .collect();
+
+    println!(
+        "Engine default experiment ({} to {} s, default parameters), {} outputs read per step: {}",
+        Engine::INFO.start_time,
+        Engine::INFO.stop_time,
+        names.len(),
+        names.join(", ")
+    );
+    println!(
+        "{reps} repetitions, variants interleaved; median ns per communication step [min - max]"
+    );
+    println!("fmu: {}\npython: {}", fmu_path.display(), python.display());
+
+    const VARIANTS: [&str; 4] = [
+        "direct (Model trait)",
+        "runner sim::Simulation",
+        "runner Instance",
+        "FMPy FMU2Slave",
+    ];
+    let only: Option<f64> = std::env::var("STEP_OVERHEAD_STEP")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    for case in CASES.iter().filter(|c| only.is_none_or(|s| s == c.step)) {
+        let grid = Grid::new(case.step);
+        // Warm up caches, the page cache and the FMU cache folder.
+        direct(&grid, 1, &vars);
+        instance(&fmu, &grid, 1, &vrs);
+        simulation(&fmu, &grid, 1, &names);
+        let mut per_step: [Vec<f64>; 4] = Default::default();
+        let mut last: [Vec<f64>; 4] = Default::default();
+        for _ in 0..reps {
+            let samples = [
+                direct(&grid, case.runs, &vars),
+                simulation(&fmu, &grid, case.runs, &names),
+                instance(&fmu, &grid, case.runs, &vrs),
+                fmpy(&python, &fmu_path, &grid, case.fmpy_runs, &names),
+            ];
+            for (k, s) in samples.into_iter().enumerate() {
+                per_step[k].push(s.per_step());
+                last[k] = s.last;
+            }
+        }
+        let substeps = (case.step / 1e-3).round();
+        println!(
+            "\ncommunication step {} s ({} RK4 substeps), {} steps per run; {} runs per repetition ({} for FMPy)",
+            case.step, substeps, grid.n, case.runs, case.fmpy_runs
+        );
+        let mut medians = [0.0; 4];
+        for (k, name) in VARIANTS.iter().enumerate() {
+            let (median, min, max) = stats(per_step[k].clone());
+            medians[k] = median;
+            println!(
+                "  {name:<24} {median:>10.1} ns/step  [{min:.1} - {max:.1}]  spread {:.1} %",
+                100.0 * (max - min) / median
+            );
+        }
+        println!(
+            "  runner/direct: Simulation {:.3}, Instance {:.3}   (goal <= 1.25)",
+            medians[1] / medians[0],
+            medians[2] / medians[0]
+        );
+        println!(
+            "  FMPy/runner:   Simulation {:.1}, Instance {:.1}   (goal >= 50)",
+            medians[3] / medians[1],
+            medians[3] / medians[2]
+        );
+        let agree = (1..4)
+            .map(|k| max_rel_diff(&last[0], &last[k]))
+            .fold(0.0, f64::max);
+        println!("  final outputs agree across the variants to {agree:.1e} (relative)");
+        if agree > 1e-9 {
+            println!(
+                "  WARNING: the variants do not compute the same outputs:\n    {:?}",
+                last
+            );
+        }
+    }
+}
