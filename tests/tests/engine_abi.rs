@@ -155,6 +155,20 @@ fn all_calls() -> Vec<Call> {
         ("fmi2SetBoolean", |r| unsafe {
             (r.lib.set_boolean)(r.c, &vr("bench"), 1, &abi::TRUE)
         }),
+        // Integer and String with no variables (Engine has none): legal where the
+        // function is, so only the state decides.
+        ("fmi2GetInteger", |r| unsafe {
+            (r.lib.get_integer)(r.c, std::ptr::null(), 0, std::ptr::null_mut())
+        }),
+        ("fmi2SetInteger", |r| unsafe {
+            (r.lib.set_integer)(r.c, std::ptr::null(), 0, std::ptr::null())
+        }),
+        ("fmi2GetString", |r| unsafe {
+            (r.lib.get_string)(r.c, std::ptr::null(), 0, std::ptr::null_mut())
+        }),
+        ("fmi2SetString", |r| unsafe {
+            (r.lib.set_string)(r.c, std::ptr::null(), 0, std::ptr::null())
+        }),
         ("fmi2GetRealStatus", |r| {
             let mut t = 0.0;
             unsafe { (r.lib.get_real_status)(r.c, abi::LAST_SUCCESSFUL_TIME, &mut t) }
@@ -169,39 +183,31 @@ fn all_calls() -> Vec<Call> {
 /// The functions of `all_calls` that FMI 2.0 allows in each state (its state table for
 /// Co-Simulation), for a variable that is an input (throttle) or a fixed parameter
 /// (bench).
-fn allowed_in(state: &str) -> &'static [&'static str] {
+fn allowed_in(state: &str) -> Vec<&'static str> {
+    const GET: [&str; 4] = [
+        "fmi2GetReal",
+        "fmi2GetBoolean",
+        "fmi2GetInteger",
+        "fmi2GetString",
+    ];
+    const SET: [&str; 4] = [
+        "fmi2SetReal",
+        "fmi2SetBoolean",
+        "fmi2SetInteger",
+        "fmi2SetString",
+    ];
+    const STATUS: [&str; 2] = ["fmi2GetRealStatus", "fmi2GetBooleanStatus"];
     match state {
-        "instantiated" => &[
-            "fmi2SetupExperiment",
-            "fmi2EnterInitializationMode",
-            "fmi2SetReal",
-            "fmi2SetBoolean",
-        ],
-        "initializationMode" => &[
-            "fmi2ExitInitializationMode",
-            "fmi2GetReal",
-            "fmi2SetReal",
-            "fmi2GetBoolean",
-            "fmi2SetBoolean",
-        ],
+        "instantiated" => [
+            &["fmi2SetupExperiment", "fmi2EnterInitializationMode"][..],
+            &SET,
+        ]
+        .concat(),
+        "initializationMode" => [&["fmi2ExitInitializationMode"][..], &GET, &SET].concat(),
         // SetBoolean is allowed here; that `bench` is fixed is a per-variable rule
         // (tested in bad_arguments_are_errors_naming_what_was_wrong).
-        "stepComplete" => &[
-            "fmi2Terminate",
-            "fmi2DoStep",
-            "fmi2GetReal",
-            "fmi2SetReal",
-            "fmi2GetBoolean",
-            "fmi2SetBoolean",
-            "fmi2GetRealStatus",
-            "fmi2GetBooleanStatus",
-        ],
-        "terminated" => &[
-            "fmi2GetReal",
-            "fmi2GetBoolean",
-            "fmi2GetRealStatus",
-            "fmi2GetBooleanStatus",
-        ],
+        "stepComplete" => [&["fmi2Terminate", "fmi2DoStep"][..], &GET, &SET, &STATUS].concat(),
+        "terminated" | "error" => [&GET[..], &STATUS].concat(),
         _ => unreachable!(),
     }
 }
@@ -219,6 +225,14 @@ fn in_state(state: &str) -> Raw {
             r.init(None);
             assert_eq!(r.terminate(), Status::OK);
         }
+        "error" => {
+            // A step the model refuses (2000 s at h_max = 1 µs would be 2e9 RK4
+            // steps) puts the instance in the error state.
+            assert_eq!(r.set_real(&[vr("h_max")], &[1e-6]), Status::OK);
+            r.init(None);
+            assert_eq!(r.step(0.0, 2000.0), Status::ERROR);
+            assert!(r.last_error().contains("RK4 steps"), "{}", r.last_error());
+        }
         _ => unreachable!(),
     }
     r
@@ -232,6 +246,7 @@ fn every_illegal_call_sequence_is_an_error_and_changes_nothing() {
         "initializationMode",
         "stepComplete",
         "terminated",
+        "error",
     ] {
         for (name, call) in all_calls() {
             if allowed_in(state).contains(&name) {
@@ -261,8 +276,8 @@ fn every_illegal_call_sequence_is_an_error_and_changes_nothing() {
             refused += 1;
         }
     }
-    // 11 calls in 4 states minus the 21 allowed pairs above.
-    assert_eq!(refused, 4 * 11 - 21);
+    // 15 calls in 5 states minus the 6 + 9 + 12 + 6 + 6 allowed pairs above.
+    assert_eq!(refused, 5 * 15 - 39);
 }
 
 #[test]
@@ -434,10 +449,120 @@ fn debug_logging_is_honoured() {
     assert!(r
         .last_error()
         .contains("unknown log category \"logEverything\""));
-    // A message with printf directives reaches the importer verbatim (passed as "%s").
-    let (_, lines) = Raw::try_new("50%s %d %n", "{bad}", abi::CO_SIMULATION, false);
-    assert_eq!(lines[0].instance, "50%s %d %n");
+    // Text with printf directives inside a *message* (here the GUID the importer
+    // passed, quoted back in the refusal) arrives verbatim: the FMU passes messages
+    // as the argument of "%s", never as the format. Were it the format, the C shim's
+    // vsnprintf would substitute "%s%x" and the text would not survive.
+    let (_, lines) = Raw::try_new("e", "{50%s%x%d}", abi::CO_SIMULATION, false);
+    assert!(lines[0].message.contains("\"{50%s%x%d}\""), "{lines:?}");
     assert_categories(&lines);
+}
+
+#[test]
+fn fmu_state_handles_are_checked() {
+    let (a, b) = (Raw::new(), Raw::new());
+    a.init(None);
+    b.init(None);
+    let get = |r: &Raw, s: &mut FmuState| unsafe { (r.lib.get_fmu_state)(r.c, s) };
+    let mut s: FmuState = std::ptr::null_mut();
+    assert_eq!(get(&a, &mut s), Status::OK);
+    let first = s;
+    // Into an existing handle: the same handle, now holding the newer state.
+    run(&a, 0.0, 0.01, 10);
+    assert_eq!(get(&a, &mut s), Status::OK);
+    assert_eq!(s, first);
+    run(&a, 0.1, 0.01, 10);
+    assert_eq!(unsafe { (a.lib.set_fmu_state)(a.c, s) }, Status::OK);
+    let mut t = 0.0;
+    unsafe { (a.lib.get_real_status)(a.c, abi::LAST_SUCCESSFUL_TIME, &mut t) };
+    assert!(
+        (t - 0.1).abs() < 1e-12,
+        "restored to t = {t}, expected the overwritten 0.1"
+    );
+    // Another instance's handle is unknown to this one.
+    let mut sb: FmuState = std::ptr::null_mut();
+    assert_eq!(get(&b, &mut sb), Status::OK);
+    assert_eq!(unsafe { (a.lib.set_fmu_state)(a.c, sb) }, Status::ERROR);
+    assert!(a
+        .last_error()
+        .contains("is not an FMU state of this instance"));
+    // A double free is an error, not a double free.
+    let mut copy = s;
+    assert_eq!(unsafe { (a.lib.free_fmu_state)(a.c, &mut s) }, Status::OK);
+    assert!(s.is_null());
+    assert_eq!(
+        unsafe { (a.lib.free_fmu_state)(a.c, &mut copy) },
+        Status::ERROR
+    );
+    // A new state never reuses a freed handle, so the stale copy stays invalid.
+    let mut fresh: FmuState = std::ptr::null_mut();
+    assert_eq!(get(&a, &mut fresh), Status::OK);
+    assert_ne!(fresh, copy);
+    assert_eq!(unsafe { (a.lib.set_fmu_state)(a.c, copy) }, Status::ERROR);
+}
+
+/// FNV-1a 64, the checksum of the exporter's serialized state (its doc comment gives
+/// the layout), written here from the algorithm's definition.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3)
+    })
+}
+
+#[test]
+fn a_forged_state_with_a_well_formed_checksum_still_gets_the_range_checks() {
+    let r = Raw::new();
+    r.init(None);
+    let mut s: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { (r.lib.get_fmu_state)(r.c, &mut s) }, Status::OK);
+    let mut size = 0usize;
+    unsafe { (r.lib.serialized_fmu_state_size)(r.c, s, &mut size) };
+    let mut bytes = vec![0u8; size];
+    unsafe { (r.lib.serialize_fmu_state)(r.c, s, bytes.as_mut_ptr() as *mut c_char, size) };
+    // Values start after magic (8), GUID length (2) and GUID, state (1), time and start
+    // time (16), stop flag (1) and stop time (8), count (4).
+    let guid_len = engine().guid().len();
+    let values = 8 + 2 + guid_len + 1 + 16 + 1 + 8 + 4;
+    let at = values + 8 * vr("e_n") as usize;
+    assert_eq!(
+        f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()),
+        0.6,
+        "layout"
+    );
+    bytes[at..at + 8].copy_from_slice(&5.0f64.to_le_bytes());
+    let n = bytes.len() - 8;
+    let sum = fnv1a(&bytes[..n]);
+    bytes[n..].copy_from_slice(&sum.to_le_bytes());
+    let mut forged: FmuState = std::ptr::null_mut();
+    let ok = unsafe {
+        (r.lib.de_serialize_fmu_state)(r.c, bytes.as_ptr() as *const c_char, size, &mut forged)
+    };
+    assert_eq!(
+        ok,
+        Status::OK,
+        "well-formed bytes deserialize: {:?}",
+        r.lines()
+    );
+    assert_eq!(unsafe { (r.lib.set_fmu_state)(r.c, forged) }, Status::ERROR);
+    assert!(
+        r.last_error()
+            .contains("FMU state: e_n = 5 is out of range"),
+        "{}",
+        r.last_error()
+    );
+    // The instance is untouched and runs on.
+    assert_eq!(r.step(0.0, 0.01), Status::OK);
+}
+
+#[test]
+fn reset_from_the_error_state_gives_a_fresh_instance() {
+    let r = in_state("error");
+    assert_eq!(unsafe { (r.lib.reset)(r.c) }, Status::OK);
+    // h_max is back at its start value: a normal run, equal to a fresh instance's.
+    r.init(Some(10.0));
+    let fresh = Raw::new();
+    fresh.init(Some(10.0));
+    assert_eq!(run(&r, 0.0, 0.01, 300), run(&fresh, 0.0, 0.01, 300));
 }
 
 const OUT: [&str; 4] = ["crank_speed", "torque", "throttle_position", "power"];

@@ -126,18 +126,21 @@ fn guid<M: Model>() -> &'static CStr {
 }
 
 pub unsafe fn get_types_platform() -> *const c_char {
-    c"default".as_ptr()
+    TYPES_PLATFORM.as_ptr()
 }
 
 pub unsafe fn get_version() -> *const c_char {
-    c"2.0".as_ptr()
+    VERSION.as_ptr()
 }
 
 pub unsafe fn model_description<M: Model>() -> *const c_char {
-    per_model::<M>(1, || {
-        crate::model_description_xml::<M>().unwrap_or_else(|e| format!("ERROR: {e}"))
+    catch_unwind(|| {
+        per_model::<M>(1, || {
+            crate::model_description_xml::<M>().unwrap_or_else(|e| format!("ERROR: {e}"))
+        })
+        .as_ptr()
     })
-    .as_ptr()
+    .unwrap_or(c"ERROR: panic while writing the model description".as_ptr())
 }
 
 pub unsafe fn instantiate<M: Model>(
@@ -447,9 +450,9 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Sta
             let slot = state.as_mut().ok_or("FMUstate is NULL")?;
             let snap = i.snapshot();
             if slot.is_null() {
-                *slot = i.keep(snap) as FmuState;
+                *slot = i.keep(snap);
             } else {
-                *i.snapshot_mut(*slot as *mut Snapshot)? = snap;
+                *i.snapshot_mut(*slot)? = snap;
             }
             Ok(Status::OK)
         })
@@ -459,7 +462,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Sta
 pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
     unsafe {
         call::<M>(c, "fmi2SetFMUstate", allowed::ANY_BUT_FATAL, |i| {
-            let s = i.snapshot_mut(state as *mut Snapshot)?.clone();
+            let s = i.snapshot_mut(state)?.clone();
             ok(i.restore(s))
         })
     }
@@ -470,7 +473,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> St
         call::<M>(c, "fmi2FreeFMUstate", allowed::ANY_BUT_FATAL, |i| {
             let slot = state.as_mut().ok_or("FMUstate is NULL")?;
             if !slot.is_null() {
-                i.free_snapshot(*slot as *mut Snapshot)?;
+                i.free_snapshot(*slot)?;
                 *slot = std::ptr::null_mut();
             }
             Ok(Status::OK)
@@ -491,7 +494,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
             |i| {
                 let size = size.as_mut().ok_or("size is NULL")?;
                 *size = i
-                    .snapshot_mut(state as *mut Snapshot)?
+                    .snapshot_mut(state)?
                     .serialize(guid::<M>().to_str().unwrap())
                     .len();
                 Ok(Status::OK)
@@ -509,7 +512,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     unsafe {
         call::<M>(c, "fmi2SerializeFMUstate", allowed::ANY_BUT_FATAL, |i| {
             let data = i
-                .snapshot_mut(state as *mut Snapshot)?
+                .snapshot_mut(state)?
                 .serialize(guid::<M>().to_str().unwrap());
             if data.len() != size {
                 return Err(format!(
@@ -537,9 +540,9 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
             let snap =
                 Snapshot::deserialize(data, guid::<M>().to_str().unwrap(), M::VARIABLES.len())?;
             if slot.is_null() {
-                *slot = i.keep(snap) as FmuState;
+                *slot = i.keep(snap);
             } else {
-                *i.snapshot_mut(*slot as *mut Snapshot)? = snap;
+                *i.snapshot_mut(*slot)? = snap;
             }
             Ok(Status::OK)
         })

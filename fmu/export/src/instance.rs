@@ -2,9 +2,10 @@
 
 use crate::snapshot::Snapshot;
 use crate::{Kind, Model, Values, LOG_CATEGORIES};
-use fmi2::abi::{CallbackLogger, ComponentEnvironment, Status};
+use fmi2::abi::{CallbackLogger, ComponentEnvironment, FmuState, Status};
 use fmi2::md::{Causality, Initial, Variability};
-use std::collections::HashSet;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::ffi::CString;
 
 /// The states of the FMI 2.0 Co-Simulation state machine that a synchronous FMU can
@@ -20,6 +21,8 @@ pub(crate) enum State {
 }
 
 impl State {
+    /// The state of a serialized FMU state. Never Fatal: fmi2GetFMUstate is not
+    /// allowed there, so a stored Fatal can only be a forgery.
     pub(crate) fn from_code(code: u8) -> Option<State> {
         [
             State::Instantiated,
@@ -27,7 +30,6 @@ impl State {
             State::StepComplete,
             State::Terminated,
             State::Error,
-            State::Fatal,
         ]
         .into_iter()
         .find(|s| *s as u8 == code)
@@ -79,17 +81,14 @@ pub struct Instance<M: Model> {
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
     outputs_stale: bool,
-    snapshots: HashSet<*mut Snapshot>,
+    /// FMU states by handle. A handle is a token, not a pointer: numbered from one
+    /// process-wide counter, so it is never reused (a stale handle cannot alias a new
+    /// state) and another instance's handle is unknown here.
+    snapshots: HashMap<usize, Snapshot>,
 }
 
-impl<M: Model> Drop for Instance<M> {
-    fn drop(&mut self) {
-        for s in self.snapshots.drain() {
-            // SAFETY: every pointer in the set came from Box::into_raw and was not freed.
-            drop(unsafe { Box::from_raw(s) });
-        }
-    }
-}
+/// The source of FMU-state handles; 0 is never handed out (it reads as NULL).
+static NEXT_HANDLE: AtomicUsize = AtomicUsize::new(1);
 
 impl<M: Model> Instance<M> {
     pub(crate) fn new(
@@ -110,7 +109,7 @@ impl<M: Model> Instance<M> {
             start_time: 0.0,
             stop_time: None,
             outputs_stale: true,
-            snapshots: HashSet::new(),
+            snapshots: HashMap::new(),
         }
     }
 
@@ -312,7 +311,9 @@ impl<M: Model> Instance<M> {
                 v.variability != Variability::Constant
                     && (input || matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
             }
-            State::InitializationMode => input || v.initial == Some(Initial::Exact),
+            State::InitializationMode => {
+                v.variability != Variability::Constant && (input || v.initial == Some(Initial::Exact))
+            }
             State::StepComplete => {
                 input
                     || (v.causality == Causality::Parameter
@@ -397,34 +398,39 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Registers a new snapshot and returns its handle for the importer.
-    pub(crate) fn keep(&mut self, s: Snapshot) -> *mut Snapshot {
-        let p = Box::into_raw(Box::new(s));
-        self.snapshots.insert(p);
-        p
+    /// Keeps a new snapshot and returns its handle for the importer.
+    pub(crate) fn keep(&mut self, s: Snapshot) -> FmuState {
+        let handle = NEXT_HANDLE.fetch_add(1, Ordering::Relaxed);
+        self.snapshots.insert(handle, s);
+        handle as FmuState
     }
 
-    /// A snapshot of this instance from its handle; unknown handles are an error, not
-    /// undefined behaviour.
-    pub(crate) fn snapshot_mut(&mut self, p: *mut Snapshot) -> Result<&mut Snapshot, String> {
-        if !self.snapshots.contains(&p) {
-            return Err(format!(
-                "{p:?} is not an FMU state of this instance (or was freed)"
-            ));
-        }
-        // SAFETY: registered pointers are live boxes owned by this instance.
-        Ok(unsafe { &mut *p })
+    /// A snapshot of this instance from its handle; unknown, freed or foreign
+    /// handles are an error, never dereferenced.
+    pub(crate) fn snapshot_mut(&mut self, handle: FmuState) -> Result<&mut Snapshot, String> {
+        self.snapshots
+            .get_mut(&(handle as usize))
+            .ok_or_else(|| format!("{handle:?} is not an FMU state of this instance (or was freed)"))
     }
 
-    pub(crate) fn free_snapshot(&mut self, p: *mut Snapshot) -> Result<(), String> {
-        self.snapshot_mut(p)?;
-        self.snapshots.remove(&p);
-        // SAFETY: registered, hence a live box; removed from the set, so freed once.
-        drop(unsafe { Box::from_raw(p) });
-        Ok(())
+    pub(crate) fn free_snapshot(&mut self, handle: FmuState) -> Result<(), String> {
+        self.snapshots
+            .remove(&(handle as usize))
+            .map(drop)
+            .ok_or_else(|| format!("{handle:?} is not an FMU state of this instance (or was freed)"))
     }
 
     pub(crate) fn restore(&mut self, s: Snapshot) -> Result<(), String> {
+        // A deserialized state comes from outside: its parameters and inputs get the
+        // same checks as fmi2Set*, so Model::new sees only values in range.
+        for (v, &x) in M::VARIABLES.iter().zip(&s.values) {
+            if matches!(v.causality, Causality::Parameter | Causality::Input) {
+                v.check(x).map_err(|e| format!("FMU state: {e}"))?;
+            }
+        }
+        if !(s.time.is_finite() && s.start_time.is_finite()) {
+            return Err(format!("FMU state: time {} / start time {} is not finite", s.time, s.start_time));
+        }
         let model = if s.state.initialized() {
             Some(M::new(&Values(s.values.clone()))?)
         } else {

@@ -18,9 +18,10 @@ pub type Byte = c_char;
 pub const TRUE: Boolean = 1;
 pub const FALSE: Boolean = 0;
 
-/// `fmi2TypesPlatform` for the standard 64-bit platform.
-pub const TYPES_PLATFORM: &str = "default";
-pub const VERSION: &str = "2.0";
+/// What `fmi2GetTypesPlatform` returns for the standard types of this header.
+pub const TYPES_PLATFORM: &std::ffi::CStr = c"default";
+/// What `fmi2GetVersion` returns.
+pub const VERSION: &std::ffi::CStr = c"2.0";
 
 /// `fmi2Status`. A transparent `int` rather than a Rust enum: a value that comes back
 /// from foreign code outside 0..=5 must not be undefined behaviour.
