@@ -47,6 +47,12 @@ pub enum Error {
         entry: String,
         why: &'static str,
     },
+    #[error(
+        "{}: refusing to use this folder as the FMU cache: {why} (set {} to a folder of your own)",
+        path.display(),
+        crate::fmu::CACHE_ENV
+    )]
+    UnsafeCache { path: PathBuf, why: String },
     #[error("{} is not an FMU: the archive has no modelDescription.xml at its root", path.display())]
     NoModelDescription { path: PathBuf },
     #[error(
@@ -95,9 +101,11 @@ pub enum Error {
         guid: String,
         log: Log,
     },
-    #[error("instance \"{instance}\": {function} returned {status}{log}")]
+    #[error("instance \"{instance}\" of {}: {function} returned {status}{log}", fmu.display())]
     Call {
         instance: String,
+        /// The `.fmu` the instance was made from.
+        fmu: PathBuf,
         function: &'static str,
         status: Status,
         log: Log,

@@ -128,9 +128,7 @@ unsafe extern "C" fn forward(
         if target.echo && line.status != Status::ERROR && line.status != Status::FATAL {
             eprintln!("{}: {line}", line.instance);
         }
-        // A poisoned sink still takes lines: the data is a plain Vec.
-        let mut sink = target.sink.lock().unwrap_or_else(|e| e.into_inner());
-        sink.push(line);
+        lock(&target.sink).push(line);
     });
 }
 
@@ -200,6 +198,7 @@ impl Default for Callbacks {
     }
 }
 
+/// Locks a sink; a poisoned one still takes and gives lines: the data is a plain Vec.
 pub(crate) fn lock(sink: &LogSink) -> std::sync::MutexGuard<'_, Vec<LogLine>> {
     sink.lock().unwrap_or_else(|e| e.into_inner())
 }

@@ -133,11 +133,101 @@ impl Fmu {
     }
 }
 
-/// The cache root: `$FMU_RUNNER_CACHE`, else `<temp dir>/fmu-runner-cache`.
+/// The cache root, private to the user: `$FMU_RUNNER_CACHE`, else
+/// `$XDG_CACHE_HOME/fmu-runner`, else `$HOME/.cache/fmu-runner`, else
+/// `<temp dir>/fmu-runner-<uid>`.
+///
+/// Per user, because [`unpack`] trusts what it finds there: an FMU already unpacked
+/// under its hash is loaded without being extracted again, so whoever can write into
+/// the cache can plant a binary that the next run executes. [`unpack`] creates the
+/// root with mode 0700 and refuses one that is a symbolic link, not owned by the
+/// current user, or writable by others.
 pub fn cache_root() -> PathBuf {
-    std::env::var_os(CACHE_ENV)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| std::env::temp_dir().join("fmu-runner-cache"))
+    cache_root_from(|name| std::env::var_os(name), current_uid())
+}
+
+/// [`cache_root`] with the environment and the user id given.
+fn cache_root_from(env: impl Fn(&str) -> Option<std::ffi::OsString>, uid: u32) -> PathBuf {
+    // XDG: relative or empty values are invalid and are to be ignored.
+    let absolute = |name| env(name).map(PathBuf::from).filter(|p| p.is_absolute());
+    if let Some(dir) = env(CACHE_ENV).filter(|v| !v.is_empty()) {
+        return PathBuf::from(dir);
+    }
+    if let Some(xdg) = absolute("XDG_CACHE_HOME") {
+        return xdg.join("fmu-runner");
+    }
+    if let Some(home) = absolute("HOME") {
+        return home.join(".cache").join("fmu-runner");
+    }
+    std::env::temp_dir().join(format!("fmu-runner-{uid}"))
+}
+
+#[cfg(unix)]
+fn current_uid() -> u32 {
+    extern "C" {
+        fn geteuid() -> u32;
+    }
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    unsafe { geteuid() }
+}
+
+#[cfg(not(unix))]
+fn current_uid() -> u32 {
+    0
+}
+
+/// Creates the cache root (mode 0700, with its missing parents) unless it exists, and
+/// checks that nobody else can write into it.
+fn prepare_cache_root(root: &Path) -> Result<()> {
+    let mut builder = fs::DirBuilder::new();
+    builder.recursive(true);
+    #[cfg(unix)]
+    std::os::unix::fs::DirBuilderExt::mode(&mut builder, 0o700);
+    // Not when it exists: the mode of an existing folder is the user's choice, and
+    // a symbolic link must be refused below, not followed.
+    if fs::symlink_metadata(root).is_err() {
+        builder
+            .create(root)
+            .map_err(Error::io(root, "create the FMU cache folder"))?;
+    }
+    check_cache_root(root, current_uid())
+}
+
+/// Refuses a cache root that another user could have planted or could write into.
+fn check_cache_root(root: &Path, uid: u32) -> Result<()> {
+    let refuse = |why: String| {
+        Err(Error::UnsafeCache {
+            path: root.to_path_buf(),
+            why,
+        })
+    };
+    let meta =
+        fs::symlink_metadata(root).map_err(Error::io(root, "inspect the FMU cache folder"))?;
+    if meta.file_type().is_symlink() {
+        return refuse("it is a symbolic link".into());
+    }
+    if !meta.is_dir() {
+        return refuse("it is not a folder".into());
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if meta.uid() != uid {
+            return refuse(format!(
+                "it is owned by user id {}, not by the current user ({uid})",
+                meta.uid()
+            ));
+        }
+        if meta.mode() & 0o022 != 0 {
+            return refuse(format!(
+                "others can write into it (mode {:o}); `chmod go-w` it",
+                meta.mode() & 0o777
+            ));
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = uid;
+    Ok(())
 }
 
 /// Unpacks a `.fmu` into `<cache root>/<sha256 of the file>/` unless it is there
@@ -148,17 +238,22 @@ pub fn cache_root() -> PathBuf {
 /// Entries that would escape the folder (`..`, absolute paths, symbolic links) are
 /// refused before anything is written.
 pub fn unpack(fmu: &Path) -> Result<PathBuf> {
+    unpack_into(fmu, &cache_root())
+}
+
+/// [`unpack`] into the cache at `root`.
+fn unpack_into(fmu: &Path, root: &Path) -> Result<PathBuf> {
     let hash = sha256_hex(fmu)?;
-    let root = cache_root();
+    // Before anything in it is trusted.
+    prepare_cache_root(root)?;
     let target = root.join(&hash);
     if target.join("modelDescription.xml").is_file() {
         return Ok(target);
     }
-    fs::create_dir_all(&root).map_err(Error::io(&root, "create the FMU cache folder"))?;
     let staging = tempfile::Builder::new()
         .prefix(&format!(".{hash}-"))
-        .tempdir_in(&root)
-        .map_err(Error::io(&root, "create a folder in the FMU cache"))?;
+        .tempdir_in(root)
+        .map_err(Error::io(root, "create a folder in the FMU cache"))?;
     extract(fmu, staging.path())?;
     match fs::rename(staging.path(), &target) {
         Ok(()) => Ok(target),
@@ -444,13 +539,80 @@ mod tests {
         // Not through CACHE_ENV: tests run in parallel and the environment is shared.
         let hash = sha256_hex(&fmu).unwrap();
         assert_eq!(hash.len(), 64);
-        let dir = unpack(&fmu).unwrap();
+        let root = tmp.path().join("new/cache");
+        let dir = unpack_into(&fmu, &root).unwrap();
         assert!(dir.ends_with(&hash));
         assert_eq!(
             fs::read_to_string(dir.join("resources/data/a.txt")).unwrap(),
             "a"
         );
-        assert_eq!(unpack(&fmu).unwrap(), dir);
+        assert_eq!(unpack_into(&fmu, &root).unwrap(), dir);
+        // Created private: nobody else can plant an unpacked FMU in it.
+        use std::os::unix::fs::PermissionsExt;
+        let mode = fs::metadata(&root).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o700, "{mode:o}");
+    }
+
+    #[test]
+    fn the_default_cache_is_per_user() {
+        fn env<'a>(vars: &'a [(&str, &str)]) -> impl Fn(&str) -> Option<std::ffi::OsString> + 'a {
+            move |name: &str| {
+                vars.iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, v)| std::ffi::OsString::from(v))
+            }
+        }
+        let all = [
+            (CACHE_ENV, "/c/own"),
+            ("XDG_CACHE_HOME", "/x"),
+            ("HOME", "/h"),
+        ];
+        assert_eq!(cache_root_from(env(&all[..]), 7), Path::new("/c/own"));
+        assert_eq!(
+            cache_root_from(env(&all[1..]), 7),
+            Path::new("/x/fmu-runner")
+        );
+        // A relative XDG_CACHE_HOME is invalid (XDG base directory spec): ignored.
+        assert_eq!(
+            cache_root_from(env(&[("XDG_CACHE_HOME", "rel"), ("HOME", "/h")]), 7),
+            Path::new("/h/.cache/fmu-runner")
+        );
+        assert_eq!(
+            cache_root_from(env(&[(CACHE_ENV, ""), ("HOME", "")]), 1234),
+            std::env::temp_dir().join("fmu-runner-1234")
+        );
+    }
+
+    #[test]
+    fn a_cache_root_others_control_is_refused() {
+        use std::os::unix::fs::PermissionsExt;
+        let tmp = tempfile::tempdir().unwrap();
+        let real = tmp.path().join("real");
+        prepare_cache_root(&real).unwrap();
+        let uid = current_uid();
+        check_cache_root(&real, uid).unwrap();
+
+        let refused = |path: &Path, uid: u32, why: &str| {
+            let e = check_cache_root(path, uid).unwrap_err().to_string();
+            assert!(
+                e.contains(&path.display().to_string()) && e.contains(why),
+                "{e}"
+            );
+            assert!(e.contains(CACHE_ENV), "{e}");
+        };
+        // Another user's folder (as if planted in /tmp before us).
+        refused(&real, uid.wrapping_add(1), "owned by user id");
+        // A symbolic link, even to a folder of ours.
+        let link = tmp.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        refused(&link, uid, "symbolic link");
+        assert!(prepare_cache_root(&link).is_err(), "not followed either");
+        // Ours, but others may write into it.
+        fs::set_permissions(&real, fs::Permissions::from_mode(0o777)).unwrap();
+        refused(&real, uid, "others can write");
+        let file = tmp.path().join("file");
+        fs::write(&file, "").unwrap();
+        refused(&file, uid, "not a folder");
     }
 
     #[test]

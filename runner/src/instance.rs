@@ -5,10 +5,31 @@
 //!     Instance<Initializing> ─exit_initialization_mode─▶ Instance<Stepping> ⟲ do_step
 //! ```
 //!
-//! A call the standard does not allow in a state does not exist on that state's type.
-//! Dropping an instance calls `fmi2Terminate` (once initialization was entered and no
-//! error happened) and `fmi2FreeInstance`; after `fmi2Fatal` it calls nothing, as the
-//! standard demands.
+//! A call the standard does not allow in a state does not exist on that state's type:
+//! the setters exist in every state, the getters only from initialization mode on
+//! ([`Readable`]), `fmi2DoStep` and `fmi2Terminate` only once initialized. Dropping an
+//! instance calls `fmi2Terminate` (only if `fmi2ExitInitializationMode` succeeded and
+//! no error happened since: FMI 2.0 allows it in stepComplete, stepFailed and
+//! stepCanceled only) and then `fmi2FreeInstance`; after `fmi2Fatal` it calls nothing,
+//! as the standard demands.
+//!
+//! Reading a variable before initialization mode does not compile:
+//!
+//! ```compile_fail
+//! # fn f(i: &mut runner::Instance<runner::Instantiated>) -> runner::Result<()> {
+//! let mut y = [0.0];
+//! i.get_real(&[1], &mut y)?; // fmi2GetReal is illegal in state instantiated
+//! # Ok(()) }
+//! ```
+//!
+//! from initialization mode on it does:
+//!
+//! ```
+//! # fn f(i: &mut runner::Instance<runner::Initializing>) -> runner::Result<()> {
+//! let mut y = [0.0];
+//! i.get_real(&[1], &mut y)?;
+//! # Ok(()) }
+//! ```
 
 use std::ffi::{CStr, CString};
 use std::marker::PhantomData;
@@ -29,6 +50,18 @@ pub enum Initializing {}
 /// State marker: initialized; `fmi2DoStep` may be called.
 #[derive(Debug)]
 pub enum Stepping {}
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for super::Initializing {}
+    impl Sealed for super::Stepping {}
+}
+
+/// The states in which FMI 2.0 allows `fmi2Get*`: initialization mode and after (not
+/// instantiated, where outputs are not computed yet).
+pub trait Readable: sealed::Sealed {}
+impl Readable for Initializing {}
+impl Readable for Stepping {}
 
 /// How to instantiate.
 #[derive(Debug, Clone, Copy, Default)]
@@ -67,7 +100,11 @@ struct Core {
     /// Boxed inside; the FMU may keep the pointer until fmi2FreeInstance.
     callbacks: Callbacks,
     name: String,
-    initializing_entered: bool,
+    /// The `.fmu` (or folder) it was instantiated from, for error messages.
+    fmu: std::path::PathBuf,
+    /// fmi2ExitInitializationMode succeeded: from here on, fmi2Terminate is due
+    /// before fmi2FreeInstance (and not before: it is illegal in initialization mode).
+    initialized: bool,
     terminated: bool,
     /// The first call that failed: after it only the standard's few calls are made.
     failed: Option<(&'static str, Status)>,
@@ -110,7 +147,8 @@ impl Instance<Instantiated> {
             component,
             callbacks,
             name: name.to_string(),
-            initializing_entered: false,
+            fmu: fmu.path().to_path_buf(),
+            initialized: false,
             terminated: false,
             failed: None,
         }))
@@ -141,8 +179,6 @@ impl Instance<Instantiated> {
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(mut self) -> Result<Instance<Initializing>> {
         self.core.usable("fmi2EnterInitializationMode")?;
-        // From here on, fmi2Terminate is due before fmi2FreeInstance.
-        self.core.initializing_entered = true;
         // SAFETY: a live component in state instantiated.
         let status = unsafe { (self.core.library.enter_initialization_mode)(self.core.component) };
         self.core.check("fmi2EnterInitializationMode", status)?;
@@ -157,6 +193,7 @@ impl Instance<Initializing> {
         // SAFETY: a live component in initialization mode.
         let status = unsafe { (self.core.library.exit_initialization_mode)(self.core.component) };
         self.core.check("fmi2ExitInitializationMode", status)?;
+        self.core.initialized = true;
         Ok(Instance::wrap(self.core))
     }
 }
@@ -211,18 +248,18 @@ impl Instance<Stepping> {
         // SAFETY: a live component; reset is allowed in every state but after fmi2Fatal.
         let status = unsafe { (self.core.library.reset)(self.core.component) };
         self.core.check("fmi2Reset", status)?;
-        self.core.initializing_entered = false;
+        self.core.initialized = false;
         self.core.terminated = false;
         self.core.failed = None;
         Ok(Instance::wrap(self.core))
     }
 }
 
-macro_rules! get_set {
-    ($get:ident, $set:ident, $t:ty, $get_name:literal, $set_name:literal) => {
-        #[doc = concat!("`", $get_name, "` of `vrs` into `values` (of the same length).")]
+macro_rules! getter {
+    ($get:ident, $t:ty, $name:literal) => {
+        #[doc = concat!("`", $name, "` of `vrs` into `values` (of the same length).")]
         pub fn $get(&mut self, vrs: &[ValueReference], values: &mut [$t]) -> Result<()> {
-            self.core.same_length($get_name, vrs.len(), values.len())?;
+            self.core.same_length($name, vrs.len(), values.len())?;
             // SAFETY: both slices have vrs.len() elements.
             let status = unsafe {
                 (self.core.library.$get)(
@@ -232,13 +269,17 @@ macro_rules! get_set {
                     values.as_mut_ptr(),
                 )
             };
-            self.core.check($get_name, status)
+            self.core.check($name, status)
         }
+    };
+}
 
-        #[doc = concat!("`", $set_name, "` of `vrs` to `values` (of the same length).")]
+macro_rules! setter {
+    ($set:ident, $t:ty, $name:literal) => {
+        #[doc = concat!("`", $name, "` of `vrs` to `values` (of the same length).")]
         pub fn $set(&mut self, vrs: &[ValueReference], values: &[$t]) -> Result<()> {
-            self.core.usable($set_name)?;
-            self.core.same_length($set_name, vrs.len(), values.len())?;
+            self.core.usable($name)?;
+            self.core.same_length($name, vrs.len(), values.len())?;
             // SAFETY: both slices have vrs.len() elements.
             let status = unsafe {
                 (self.core.library.$set)(
@@ -248,13 +289,47 @@ macro_rules! get_set {
                     values.as_ptr(),
                 )
             };
-            self.core.check($set_name, status)
+            self.core.check($name, status)
         }
     };
 }
 
-/// Calls allowed in every state (the FMU checks the finer rules of which variable may
-/// be set when, and answers fmi2Error with a log line).
+/// The getters: FMI 2.0 allows `fmi2Get*` from initialization mode on, not in state
+/// instantiated.
+impl<S: Readable> Instance<S> {
+    getter!(get_real, abi::Real, "fmi2GetReal");
+    getter!(get_integer, abi::Integer, "fmi2GetInteger");
+    getter!(get_boolean, abi::Boolean, "fmi2GetBoolean");
+
+    /// `fmi2GetString`; the strings are copied before the FMU may reuse its buffers.
+    pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
+        let mut ptrs = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: ptrs has vrs.len() elements.
+        let status = unsafe {
+            (self.core.library.get_string)(
+                self.core.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                ptrs.as_mut_ptr(),
+            )
+        };
+        self.core.check("fmi2GetString", status)?;
+        Ok(ptrs
+            .into_iter()
+            .map(|p| {
+                if p.is_null() {
+                    String::new()
+                } else {
+                    // SAFETY: the FMU returned NUL-terminated strings valid until its next call.
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                }
+            })
+            .collect())
+    }
+}
+
+/// Calls allowed in every state before termination (the FMU checks the finer rules of
+/// which variable may be set when, and answers fmi2Error with a log line).
 impl<S> Instance<S> {
     fn wrap(core: Core) -> Self {
         Instance {
@@ -286,47 +361,9 @@ impl<S> Instance<S> {
         &self.core.library
     }
 
-    get_set!(get_real, set_real, abi::Real, "fmi2GetReal", "fmi2SetReal");
-    get_set!(
-        get_integer,
-        set_integer,
-        abi::Integer,
-        "fmi2GetInteger",
-        "fmi2SetInteger"
-    );
-    get_set!(
-        get_boolean,
-        set_boolean,
-        abi::Boolean,
-        "fmi2GetBoolean",
-        "fmi2SetBoolean"
-    );
-
-    /// `fmi2GetString`; the strings are copied before the FMU may reuse its buffers.
-    pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
-        let mut ptrs = vec![std::ptr::null(); vrs.len()];
-        // SAFETY: ptrs has vrs.len() elements.
-        let status = unsafe {
-            (self.core.library.get_string)(
-                self.core.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                ptrs.as_mut_ptr(),
-            )
-        };
-        self.core.check("fmi2GetString", status)?;
-        Ok(ptrs
-            .into_iter()
-            .map(|p| {
-                if p.is_null() {
-                    String::new()
-                } else {
-                    // SAFETY: the FMU returned NUL-terminated strings valid until its next call.
-                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-                }
-            })
-            .collect())
-    }
+    setter!(set_real, abi::Real, "fmi2SetReal");
+    setter!(set_integer, abi::Integer, "fmi2SetInteger");
+    setter!(set_boolean, abi::Boolean, "fmi2SetBoolean");
 
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
@@ -394,6 +431,7 @@ impl Core {
         }
         Err(Error::Call {
             instance: self.name.clone(),
+            fmu: self.fmu.clone(),
             function,
             status,
             log: self.recent_log(),
@@ -430,7 +468,9 @@ impl Drop for Core {
             // "It is not possible to call any other function" (FMI 2.0, fmi2Fatal).
             return;
         }
-        if self.initializing_entered && !self.terminated && self.usable_for_terminate().is_ok() {
+        // Not in initialization mode (fmi2Terminate is illegal there: it is allowed in
+        // stepComplete, stepFailed and stepCanceled only), nor after an error.
+        if self.initialized && !self.terminated && self.usable_for_terminate().is_ok() {
             // The result cannot be reported from drop; the FMU logs its own reasons.
             let _ = self.terminate();
         }

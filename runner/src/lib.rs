@@ -1,7 +1,11 @@
 //! FMI 2.0 Co-Simulation importer and master.
 //!
 //! - [`Fmu::load`] unpacks a `.fmu` into a content-addressed cache ([`fmu::unpack`]),
-//!   reads its `modelDescription.xml` and resolves all 34 functions of its binary.
+//!   reads its `modelDescription.xml` and resolves all 34 functions of its binary. The
+//!   cache is the user's own ([`fmu::cache_root`]: `$FMU_RUNNER_CACHE`, else
+//!   `$XDG_CACHE_HOME/fmu-runner`, else `~/.cache/fmu-runner`), created with mode 0700;
+//!   a cache folder that is a symbolic link, another user's, or writable by others is
+//!   refused, since the runner executes the binaries it finds there.
 //! - [`fmi`] is the raw C ABI: [`fmi::Library`] (public function pointers) and
 //!   [`fmi::Callbacks`] (the C logger shim writing into a per-instance log sink), for
 //!   driving an FMU in ways the safe layer forbids.
@@ -20,7 +24,9 @@ pub mod suggest;
 pub use error::{Error, Result};
 pub use fmu::Fmu;
 pub mod instance;
-pub use instance::{Initializing, Instance, InstanceOptions, Instantiated, StepOutcome, Stepping};
+pub use instance::{
+    Initializing, Instance, InstanceOptions, Instantiated, Readable, StepOutcome, Stepping,
+};
 pub mod input;
 pub mod results;
 pub mod sim;

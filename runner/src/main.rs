@@ -35,8 +35,9 @@ enum Command {
         /// Default: DefaultExperiment stopTime, else start + 1.
         #[arg(long)]
         stop_time: Option<f64>,
-        /// The communication step. Default: DefaultExperiment stepSize, else 1/500 of
-        /// the interval.
+        /// The communication step. Default: as FMPy's (its output interval): the
+        /// DefaultExperiment stepSize, doubled while it makes more than 1000 steps, else
+        /// 500 to 1000 steps of a round size (FMPy's auto_interval).
         #[arg(long)]
         step_size: Option<f64>,
         /// A multiple of the step size. Default: the step size.

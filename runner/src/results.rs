@@ -65,10 +65,22 @@ pub struct CsvWriter {
 
 impl CsvWriter {
     /// Creates `<path>.partial`; [`CsvWriter::finish`] renames it to `path`.
+    ///
+    /// Removes an earlier run's `path` and `<path>.partial` first: otherwise, if this
+    /// run fails, the old complete-looking `path` would sit beside this run's partial
+    /// file and pass for its result.
     pub fn create(path: &Path) -> Result<CsvWriter> {
         let mut partial = path.as_os_str().to_owned();
         partial.push(".partial");
         let partial = PathBuf::from(partial);
+        for stale in [path, &partial] {
+            match std::fs::remove_file(stale) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(Error::io(stale, "remove the previous result file")(e))
+                }
+                _ => {}
+            }
+        }
         let file = File::create(&partial).map_err(Error::io(&partial, "create the result file"))?;
         Ok(CsvWriter {
             path: path.to_path_buf(),
@@ -203,5 +215,20 @@ mod tests {
             "\"time\",\"x\"\n0,1\n"
         );
         assert!(!failed.exists());
+    }
+
+    #[test]
+    fn a_new_run_removes_the_previous_results() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("out.csv");
+        let partial = tmp.path().join("out.csv.partial");
+        std::fs::write(&path, "\"time\"\n0\n").unwrap();
+        std::fs::write(&partial, "\"time\"\nold rows\n").unwrap();
+        let mut w = CsvWriter::create(&path).unwrap();
+        // The run fails: only its own partial rows remain, no stale out.csv beside them.
+        w.header(&["x".into()]).unwrap();
+        let kept = w.abandon();
+        assert!(!path.exists(), "the previous out.csv was left in place");
+        assert_eq!(std::fs::read_to_string(kept).unwrap(), "\"time\",\"x\"\n");
     }
 }

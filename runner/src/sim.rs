@@ -7,11 +7,13 @@
 //! use runner::sim::{Algorithm, Experiment, System};
 //! use runner::{results::Table, Fmu};
 //!
+//! // e1 runs on the test bench; e2 (bench = false) is driven at e1's crank speed.
 //! let engine = Arc::new(Fmu::load("Engine.fmu")?);
 //! let mut system = System::new();
 //! system.add("e1", engine.clone()).add("e2", engine);
-//! system.start_value("e1.throttle", "0.5").connect("e1.omega", "e2.omega_in");
-//! system.input_fn("e2.throttle", |t| if t < 1.0 { 0.0 } else { 1.0 });
+//! system.start_value("e1.throttle", "0.5").start_value("e2.bench", "false");
+//! system.connect("e1.crank_speed", "e2.speed");
+//! system.input_fn("e2.throttle", |t| if t < 1.0 { 0.2 } else { 0.6 });
 //! let mut sim = system.start(&Experiment::new(0.0, 10.0, 1e-3), Algorithm::GaussSeidel)?;
 //! let mut table = Table::default();
 //! sim.run(&mut table)?;
@@ -36,12 +38,12 @@ use std::path::Path;
 use std::sync::Arc;
 
 use fmi2::abi::ValueReference;
-use fmi2::md::{Causality, Initial, ScalarVariable, VarType, Variability};
+use fmi2::md::{Causality, Initial, ModelDescription, ScalarVariable, VarType, Variability};
 
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
 use crate::input::{CsvInput, Interpolation, Signal};
-use crate::instance::{Instance, InstanceOptions, StepOutcome, Stepping};
+use crate::instance::{Instance, InstanceOptions, Readable, StepOutcome, Stepping};
 use crate::results::Recorder;
 use crate::suggest::nearest;
 use crate::value::Value;
@@ -93,9 +95,16 @@ impl Experiment {
         }
     }
 
-    /// The FMU's `DefaultExperiment`, each value overridable, completed as FMPy does:
-    /// start 0, stop = start + 1, and a step of the default `stepSize`, else 1/500 of
-    /// the interval.
+    /// The FMU's `DefaultExperiment`, each value overridable, completed as FMPy 0.3's
+    /// `simulate_fmu` does for a Co-Simulation FMU (`fmpy/simulation.py`), so that the
+    /// same options give the same grid in both:
+    ///
+    /// - start: `startTime`, else 0; stop: `stopTime`, else start + 1;
+    /// - the communication step (FMPy's `output_interval`): the DefaultExperiment
+    ///   `stepSize`, doubled while it makes more than 1000 steps; without a `stepSize`,
+    ///   `auto_interval(stop − start)` of `fmpy/util.py` (see [`auto_interval`]).
+    ///
+    /// (FMPy's own `step_size` option is for its Model Exchange solvers only.)
     pub fn from_default(
         fmu: &Fmu,
         start: Option<f64>,
@@ -109,7 +118,7 @@ impl Experiment {
             .unwrap_or_default();
         let start = start.or(default.start_time).unwrap_or(0.0);
         let stop = stop.or(default.stop_time).unwrap_or(start + 1.0);
-        let step = step.or(default.step_size).unwrap_or((stop - start) / 500.0);
+        let step = step.unwrap_or_else(|| default_step(start, stop, default.step_size));
         Experiment {
             start,
             stop,
@@ -117,6 +126,48 @@ impl Experiment {
             output_interval: None,
             tolerance: default.tolerance,
         }
+    }
+}
+
+/// FMPy's default communication step from `start` to `stop` given the
+/// DefaultExperiment `stepSize` (`simulate_fmu`: `while (stop_time - start_time) /
+/// output_interval > 1000: output_interval *= 2`, else `auto_interval`).
+fn default_step(start: f64, stop: f64, step_size: Option<f64>) -> f64 {
+    let total = stop - start;
+    match step_size {
+        Some(mut h) if h > 0.0 && h.is_finite() => {
+            while total / h > 1000.0 {
+                h *= 2.0;
+            }
+            h
+        }
+        // FMPy would fail on a zero interval (log10(0)); any positive step then
+        // makes the one row at the start time.
+        _ if total <= 0.0 => 1.0,
+        _ => auto_interval(total),
+    }
+}
+
+/// FMPy's `fmpy.util.auto_interval(t)`: "a nice interval that divides t into 500 -
+/// 1000 steps": `h = 10^(round(log10 t) − 3)`, then scaled by 5, 4, 2, 1/5, 1/4 or 1/2
+/// by the number of samples `t / h` (numpy rounds half to even).
+pub fn auto_interval(t: f64) -> f64 {
+    let h = 10f64.powf(t.log10().round_ties_even() - 3.0);
+    let n = t / h;
+    if n >= 2500.0 {
+        h * 5.0
+    } else if n >= 2000.0 {
+        h * 4.0
+    } else if n >= 1000.0 {
+        h * 2.0
+    } else if n <= 200.0 {
+        h / 5.0
+    } else if n <= 250.0 {
+        h / 4.0
+    } else if n <= 500.0 {
+        h / 2.0
+    } else {
+        h
     }
 }
 
@@ -285,7 +336,7 @@ impl Buffers {
         }
     }
 
-    fn read<S>(&mut self, instance: &mut Instance<S>) -> Result<()> {
+    fn read<S: Readable>(&mut self, instance: &mut Instance<S>) -> Result<()> {
         if !self.real.0.is_empty() {
             instance.get_real(&self.real.0, &mut self.real.1)?;
         }
@@ -454,7 +505,7 @@ impl Plan {
             let slot = plan.read_slot(src, names.variable(src), kind);
             plan.add_input(dst, dv, kind, Source::Output(slot));
             plan.edges.push((src.unit, dst.unit));
-            if has_feedthrough(&members[dst.unit].1, dst.var) {
+            if has_feedthrough(members[dst.unit].1.model_description(), dst.var) {
                 plan.feedthrough.push((src.unit, dst.unit));
             }
         }
@@ -657,11 +708,19 @@ fn settable_in_initialization_mode(v: &ScalarVariable) -> bool {
         || (v.variability() != Variability::Constant && v.initial() == Some(Initial::Exact))
 }
 
-/// Whether some output of `fmu` depends directly on the variable at index `var`
-/// (0-based). A missing `dependencies` attribute means "depends on everything", and
-/// so does a description without `<Outputs>` or with an unreadable list.
-fn has_feedthrough(fmu: &Fmu, var: usize) -> bool {
-    let outputs = fmu.model_description().outputs();
+/// Whether some output of `md` depends directly on the variable at index `var`
+/// (0-based). No outputs, no feedthrough. A missing `dependencies` attribute means
+/// "depends on everything", and so does a description whose outputs are not listed in
+/// `<ModelStructure><Outputs>` or with an unreadable list.
+fn has_feedthrough(md: &ModelDescription, var: usize) -> bool {
+    if !md
+        .variables()
+        .iter()
+        .any(|v| v.causality() == Causality::Output)
+    {
+        return false;
+    }
+    let outputs = md.outputs();
     if outputs.is_empty() {
         return true;
     }
@@ -767,20 +826,27 @@ fn steps_per_output(e: &Experiment) -> Result<u64> {
     Ok(whole as u64)
 }
 
-/// Orders nodes `0..n` so that each comes after its predecessors along `edges`;
-/// ties go to the lower index, and a cycle is broken at its lowest-index node.
-pub fn topological_order(n: usize, edges: &[(usize, usize)]) -> Vec<usize> {
+/// Orders nodes `0..n` so that each comes after its predecessors along `edges`
+/// (Kahn's algorithm); ties go to the lower index, and a cycle is broken at its
+/// lowest-index node. The flag says whether a cycle had to be broken: the graph is
+/// acyclic exactly when repeatedly taking nodes without unplaced predecessors takes
+/// them all.
+pub fn topological_order(n: usize, edges: &[(usize, usize)]) -> (Vec<usize>, bool) {
     let mut placed = vec![false; n];
     let mut order = Vec::with_capacity(n);
+    let mut cyclic = false;
     while order.len() < n {
         let ready = (0..n)
             .find(|&v| !placed[v] && !edges.iter().any(|&(a, b)| b == v && a != v && !placed[a]));
         // No node is free of unplaced predecessors: break the cycle.
-        let v = ready.unwrap_or_else(|| (0..n).find(|&v| !placed[v]).expect("order.len() < n"));
+        let v = ready.unwrap_or_else(|| {
+            cyclic = true;
+            (0..n).find(|&v| !placed[v]).expect("order.len() < n")
+        });
         placed[v] = true;
         order.push(v);
     }
-    order
+    (order, cyclic)
 }
 
 /// The Gauss–Seidel order: the strongly connected components of the connection
@@ -819,6 +885,7 @@ pub fn gauss_seidel_order(
         .collect();
     let mut order = Vec::with_capacity(n);
     for c in topological_order(n, &between)
+        .0
         .into_iter()
         .filter(|&c| component[c] == c)
     {
@@ -830,6 +897,7 @@ pub fn gauss_seidel_order(
             .collect();
         order.extend(
             topological_order(members.len(), &inner)
+                .0
                 .into_iter()
                 .map(|i| members[i]),
         );
@@ -925,8 +993,8 @@ impl Simulation {
         } = plan;
         let n = members.len();
         let mut warnings = Vec::new();
-        let init_order = topological_order(n, &feedthrough);
-        if has_cycle(n, &feedthrough) {
+        let (init_order, algebraic_loop) = topological_order(n, &feedthrough);
+        if algebraic_loop {
             warnings.push(
                 "the connections form an algebraic loop (a cycle of direct feedthrough); it is broken by using the previous values"
                     .to_string(),
@@ -1207,21 +1275,6 @@ impl Run {
     }
 }
 
-fn has_cycle(n: usize, edges: &[(usize, usize)]) -> bool {
-    // Kahn: a graph is acyclic iff repeatedly removing nodes without predecessors
-    // removes them all.
-    let mut removed = vec![false; n];
-    for _ in 0..n {
-        let Some(v) =
-            (0..n).find(|&v| !removed[v] && !edges.iter().any(|&(a, b)| b == v && !removed[a]))
-        else {
-            return true;
-        };
-        removed[v] = true;
-    }
-    false
-}
-
 fn apply_starts<S>(
     instance: &mut Instance<S>,
     fmu: &Fmu,
@@ -1249,11 +1302,22 @@ mod tests {
 
     #[test]
     fn topological_orders() {
-        assert_eq!(topological_order(3, &[]), [0, 1, 2]);
-        assert_eq!(topological_order(3, &[(2, 0), (1, 0)]), [1, 2, 0]);
-        assert_eq!(topological_order(3, &[(0, 1), (1, 0), (2, 0)]), [2, 0, 1]);
-        assert!(has_cycle(2, &[(0, 1), (1, 0)]));
-        assert!(!has_cycle(3, &[(0, 1), (1, 2), (0, 2)]));
+        assert_eq!(topological_order(3, &[]), (vec![0, 1, 2], false));
+        assert_eq!(
+            topological_order(3, &[(2, 0), (1, 0)]),
+            (vec![1, 2, 0], false)
+        );
+        assert_eq!(
+            topological_order(3, &[(0, 1), (1, 0), (2, 0)]),
+            (vec![2, 0, 1], true)
+        );
+        assert!(topological_order(2, &[(0, 1), (1, 0)]).1);
+        assert!(!topological_order(3, &[(0, 1), (1, 2), (0, 2)]).1);
+        // A cycle behind an acyclic part is still found.
+        assert_eq!(
+            topological_order(4, &[(0, 1), (1, 2), (2, 3), (3, 2)]),
+            (vec![0, 1, 2, 3], true)
+        );
     }
 
     #[test]
@@ -1267,6 +1331,58 @@ mod tests {
         assert_eq!(gauss_seidel_order(3, &edges, &[]), [2, 0, 1]);
         // A chain.
         assert_eq!(gauss_seidel_order(3, &[(2, 1), (1, 0)], &[]), [2, 1, 0]);
+    }
+
+    fn md(structure: &str) -> ModelDescription {
+        ModelDescription::from_xml(&format!(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">
+  <CoSimulation modelIdentifier="M"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="p" valueReference="1" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>
+    {structure}"#
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn feedthrough_follows_the_dependencies() {
+        let y = r#"<ScalarVariable name="y" valueReference="2" causality="output"><Real/></ScalarVariable>
+  </ModelVariables>"#;
+        let with = |outputs: &str| {
+            md(&format!(
+                "{y}<ModelStructure><Outputs>{outputs}</Outputs></ModelStructure></fmiModelDescription>"
+            ))
+        };
+        // An FMU without outputs has nothing to feed through (a sink, a logger).
+        let sink = md("</ModelVariables></fmiModelDescription>");
+        assert!(!has_feedthrough(&sink, 0));
+        assert!(!has_feedthrough(
+            &with(r#"<Unknown index="3" dependencies=""/>"#),
+            0
+        ));
+        let on_u = with(r#"<Unknown index="3" dependencies="1"/>"#);
+        assert!(has_feedthrough(&on_u, 0));
+        assert!(!has_feedthrough(&on_u, 1));
+        // No dependencies attribute, or outputs not listed: on everything.
+        assert!(has_feedthrough(&with(r#"<Unknown index="3"/>"#), 0));
+        let unlisted = md(&format!("{y}</fmiModelDescription>"));
+        assert!(has_feedthrough(&unlisted, 0));
+    }
+
+    #[test]
+    fn default_steps_are_fmpys() {
+        // fmpy.util.auto_interval, worked by hand: 10^(round(log10 t) − 3), scaled.
+        assert_eq!(auto_interval(1.0), 0.002);
+        assert_eq!(auto_interval(5.0), 0.005);
+        assert_eq!(auto_interval(30.0), 0.05);
+        assert_eq!(auto_interval(100.0), 0.2);
+        // The DefaultExperiment stepSize, doubled while there are more than 1000 steps.
+        assert_eq!(default_step(0.0, 10.0, Some(0.01)), 0.01);
+        assert_eq!(default_step(0.0, 30.0, Some(0.01)), 0.04);
+        assert_eq!(default_step(10.0, 40.0, Some(0.01)), 0.04);
+        assert_eq!(default_step(0.0, 300.0, Some(0.1)), 0.4);
+        assert_eq!(default_step(0.0, 30.0, None), 0.05);
     }
 
     #[test]

@@ -4,12 +4,12 @@
 //! {
 //!   "instances": [
 //!     {"name": "e1", "fmu": "Engine.fmu", "start": {"throttle": 0.5}},
-//!     {"name": "e2", "fmu": "Engine.fmu"}
+//!     {"name": "e2", "fmu": "Engine.fmu", "start": {"bench": false}}
 //!   ],
-//!   "connections": ["e1.omega -> e2.omega_in"],
+//!   "connections": ["e1.crank_speed -> e2.speed"],
 //!   "algorithm": "gauss-seidel",
 //!   "start": 0, "stop": 10, "step": 0.001, "output_interval": 0.01,
-//!   "input": "in.csv", "record": ["e1.omega"],
+//!   "input": "in.csv", "record": ["e1.crank_speed", "e2.torque"],
 //!   "output": "out.csv"
 //! }
 //! ```

@@ -12,6 +12,7 @@
 //! |---|---|
 //! | [`lag_fmu`] | `Lag.fmu`: a first-order lag written in C (`tests/fixtures/lag/`), compiled with the system C compiler at test time |
 //! | [`lag_quirky_fmu`] | the same binary with a model description full of unknown attributes and elements |
+//! | [`gain_fmu`] | `Gain.fmu`: `lag.c` built as a static gain `y = k·u`, with direct feedthrough |
 //! | [`python_fmu`] | `Oscillator.fmu`, built by PythonFMU from `tests/fixtures/python/Oscillator.py` |
 //! | [`bad_fmu`] | one FMU per loader error, see [`BadFmu`] |
 //! | [`runner_exe`] | the `runner` CLI, built for the profile the tests run in |
@@ -58,6 +59,11 @@ pub mod lag {
     pub const OMITTED_FUNCTION: &str = "fmi2GetRealOutputDerivatives";
     /// The file `fmi2Instantiate` reads from the resources folder.
     pub const RESOURCE_FILE: &str = "lag.txt";
+    /// What `fmi2FreeInstance` logs (as a warning) when the instance received a call
+    /// in a state that does not allow it.
+    pub const ILLEGAL_CALLS: &str = "illegal call(s)";
+    /// The GUID of [`gain_fmu`](super::gain_fmu) (`lag.c` built with `-DLAG_GAIN`).
+    pub const GAIN_GUID: &str = "{9a8b7c6d-5e4f-4a3b-8c2d-1e0f9a8b7c6d}";
 
     /// Start values of the parameters, as in `modelDescription.xml`.
     pub const T: f64 = 1.0;
@@ -299,6 +305,10 @@ fn pack_lag(out: &Path, md: &str, so: &Path, with_resources: bool) {
 ///   communication step (see [`lag::step`]); Real `u` (input), `y` (output), `T`, `k`,
 ///   `y0` (fixed parameters), `threshold` (tunable), Integer output `n` (steps done),
 ///   Boolean output `high` (`y > threshold`).
+/// - Counts calls made in a state that does not allow them (each also returns
+///   `fmi2Error` with an "illegal call sequence" message), and `fmi2FreeInstance` then
+///   logs a warning with [`lag::ILLEGAL_CALLS`] and the first such call: a test can
+///   check that the importer never made one, also where it ignores the status.
 /// - Logs through the importer's variadic logger **with format arguments**
 ///   (`"fmi2DoStep: t=%g h=%g u=%g -> y=%.17g (step %d)"` when logging is on; always
 ///   one message in `fmi2Instantiate`, `fmi2Terminate` (with a `%%`) and
@@ -374,6 +384,63 @@ pub fn lag_quirky_fmu() -> PathBuf {
     dir.join("LagQuirky.fmu")
 }
 
+/// The model description of [`gain_fmu`]: Lag's, with y (and `high`) depending
+/// directly on u (and k).
+fn gain_md() -> String {
+    let md = replace_once(LAG_MD, "modelName=\"Lag\"", "modelName=\"Gain\"");
+    let md = replace_once(
+        &md,
+        &format!("guid=\"{}\"", lag::GUID),
+        &format!("guid=\"{}\"", lag::GAIN_GUID),
+    );
+    let md = replace_once(
+        &md,
+        "description=\"First-order lag T*der(y) = k*u - y, exact discretisation per communication step\"",
+        "description=\"Static gain y = k*u (lag.c built with -DLAG_GAIN)\"",
+    );
+    let md = replace_once(
+        &md,
+        "description=\"output, y = y0 at the start\"",
+        "description=\"output, y = k*u\"",
+    );
+    let md = replace_once(
+        &md,
+        "<Unknown index=\"2\" dependencies=\"\"/>",
+        "<Unknown index=\"2\" dependencies=\"1\"/>",
+    );
+    let md = replace_once(
+        &md,
+        "<Unknown index=\"8\" dependencies=\"\"/>",
+        "<Unknown index=\"8\" dependencies=\"1\"/>",
+    );
+    let md = replace_once(
+        &md,
+        "<Unknown index=\"2\" dependencies=\"5\"/>",
+        "<Unknown index=\"2\" dependencies=\"1 4\"/>",
+    );
+    replace_once(
+        &md,
+        "<Unknown index=\"8\" dependencies=\"5 6\"/>",
+        "<Unknown index=\"8\" dependencies=\"1 4 6\"/>",
+    )
+}
+
+/// `Gain.fmu`: `lag.c` compiled with `-DLAG_GAIN`, a static gain `y = k·u` at any time
+/// (model identifier still `Lag`, its own GUID [`lag::GAIN_GUID`]), whose
+/// `<ModelStructure>` declares the direct feedthrough from `u` to `y` and `high`. The
+/// same variables, logging and failure modes as [`lag_fmu`]; `T` and `y0` are ignored.
+pub fn gain_fmu() -> PathBuf {
+    let guid = format!("\"{}\"", lag::GAIN_GUID);
+    let so = lag_binary("gain", &[("LAG_GAIN", "1"), ("LAG_GUID", &guid)]);
+    let md = gain_md();
+    let dir = cached(
+        "gain",
+        &[&read(&so), md.as_bytes(), LAG_RESOURCE.as_bytes()],
+        |work| pack_lag(&work.join("Gain.fmu"), &md, &so, true),
+    );
+    dir.join("Gain.fmu")
+}
+
 // ------------------------------------------------------------------------------------
 // Broken FMUs
 
@@ -403,18 +470,31 @@ pub enum BadFmu {
     /// No `resources/` folder: `fmi2Instantiate` cannot read `resources/lag.txt` and
     /// returns NULL, logging the path it tried.
     MissingResource,
-    /// A complete, valid Lag FMU plus entries that escape the extraction folder:
-    /// `../evil-1.txt` … `../../../../evil-4.txt`, `resources/../../evil-5.txt`, the
-    /// absolute `<ZIP_SLIP_OUTSIDE>/absolute.txt`, a symlink `resources/escape` →
-    /// [`ZIP_SLIP_OUTSIDE`] and the file `resources/escape/through-symlink.txt`.
-    ZipSlip,
+    /// A complete, valid Lag FMU plus one entry that climbs out of the extraction
+    /// folder, [`ZIP_SLIP_PARENT`] (inside `resources/`, so a check of the first
+    /// component alone would miss it). Each zip-slip FMU has one kind of malicious
+    /// entry only, so each check of the loader is tested on its own: the loader stops
+    /// at the first refused entry.
+    ZipSlipParent,
+    /// A complete, valid Lag FMU plus the absolute entry [`ZIP_SLIP_ABSOLUTE`].
+    ZipSlipAbsolute,
+    /// A complete, valid Lag FMU plus the symlink [`ZIP_SLIP_SYMLINK`] →
+    /// [`ZIP_SLIP_OUTSIDE`] and the file `resources/escape/through-symlink.txt`
+    /// (which would be written through the link).
+    ZipSlipSymlink,
 }
 
-/// Where the absolute and the symlink entries of [`BadFmu::ZipSlip`] point.
+/// Where the absolute and the symlink entries of the zip-slip FMUs point.
 pub const ZIP_SLIP_OUTSIDE: &str = "/tmp/fmu-e2e-zip-slip";
+/// The malicious entry of [`BadFmu::ZipSlipParent`].
+pub const ZIP_SLIP_PARENT: &str = "resources/../../../../evil.txt";
+/// The malicious entry of [`BadFmu::ZipSlipAbsolute`] (`<ZIP_SLIP_OUTSIDE>/absolute.txt`).
+pub const ZIP_SLIP_ABSOLUTE: &str = "/tmp/fmu-e2e-zip-slip/absolute.txt";
+/// The symlink entry of [`BadFmu::ZipSlipSymlink`].
+pub const ZIP_SLIP_SYMLINK: &str = "resources/escape";
 
 impl BadFmu {
-    pub const ALL: [BadFmu; 10] = [
+    pub const ALL: [BadFmu; 12] = [
         BadFmu::NotAZip,
         BadFmu::NoModelDescription,
         BadFmu::Fmi1,
@@ -424,8 +504,27 @@ impl BadFmu {
         BadFmu::MissingSymbol,
         BadFmu::GuidMismatch,
         BadFmu::MissingResource,
-        BadFmu::ZipSlip,
+        BadFmu::ZipSlipParent,
+        BadFmu::ZipSlipAbsolute,
+        BadFmu::ZipSlipSymlink,
     ];
+
+    /// The three zip-slip FMUs.
+    pub const ZIP_SLIP: [BadFmu; 3] = [
+        BadFmu::ZipSlipParent,
+        BadFmu::ZipSlipAbsolute,
+        BadFmu::ZipSlipSymlink,
+    ];
+
+    /// The entry a zip-slip FMU must be refused for (`None` for the others).
+    pub fn malicious_entry(self) -> Option<&'static str> {
+        match self {
+            BadFmu::ZipSlipParent => Some(ZIP_SLIP_PARENT),
+            BadFmu::ZipSlipAbsolute => Some(ZIP_SLIP_ABSOLUTE),
+            BadFmu::ZipSlipSymlink => Some(ZIP_SLIP_SYMLINK),
+            _ => None,
+        }
+    }
 
     /// The archive's file name (each broken FMU has its own, so that an error message
     /// that names the file can be checked).
@@ -440,7 +539,9 @@ impl BadFmu {
             BadFmu::MissingSymbol => "MissingSymbol.fmu",
             BadFmu::GuidMismatch => "GuidMismatch.fmu",
             BadFmu::MissingResource => "MissingResource.fmu",
-            BadFmu::ZipSlip => "ZipSlip.fmu",
+            BadFmu::ZipSlipParent => "ZipSlipParent.fmu",
+            BadFmu::ZipSlipAbsolute => "ZipSlipAbsolute.fmu",
+            BadFmu::ZipSlipSymlink => "ZipSlipSymlink.fmu",
         }
     }
 }
@@ -495,6 +596,9 @@ pub fn bad_fmu(kind: BadFmu) -> PathBuf {
             FMI1_MD.as_bytes(),
             FMI3_MD.as_bytes(),
             ZIP_SLIP_OUTSIDE.as_bytes(),
+            ZIP_SLIP_PARENT.as_bytes(),
+            ZIP_SLIP_ABSOLUTE.as_bytes(),
+            ZIP_SLIP_SYMLINK.as_bytes(),
         ],
         |work| {
             for kind in BadFmu::ALL {
@@ -563,24 +667,23 @@ fn build_bad(work: &Path, kind: BadFmu, so: &Path, so_missing: &Path) {
             pack_lag(&out, &md, so, true);
         }
         BadFmu::MissingResource => pack_lag(&out, LAG_MD, so, false),
-        BadFmu::ZipSlip => {
-            let absolute = format!("{ZIP_SLIP_OUTSIDE}/absolute.txt");
-            write_zip(
-                &out,
-                &[
-                    Entry::File("modelDescription.xml", LAG_MD.as_bytes()),
-                    Entry::File("binaries/linux64/Lag.so", &so_bytes),
-                    Entry::File("resources/lag.txt", LAG_RESOURCE.as_bytes()),
-                    Entry::File("../evil-1.txt", b"zip slip\n"),
-                    Entry::File("../../evil-2.txt", b"zip slip\n"),
-                    Entry::File("../../../evil-3.txt", b"zip slip\n"),
-                    Entry::File("../../../../evil-4.txt", b"zip slip\n"),
-                    Entry::File("resources/../../evil-5.txt", b"zip slip\n"),
-                    Entry::File(&absolute, b"zip slip\n"),
-                    Entry::Symlink("resources/escape", ZIP_SLIP_OUTSIDE),
+        BadFmu::ZipSlipParent | BadFmu::ZipSlipAbsolute | BadFmu::ZipSlipSymlink => {
+            let mut entries = vec![
+                Entry::File("modelDescription.xml", LAG_MD.as_bytes()),
+                Entry::File("binaries/linux64/Lag.so", &so_bytes),
+                Entry::File("resources/lag.txt", LAG_RESOURCE.as_bytes()),
+            ];
+            match kind {
+                BadFmu::ZipSlipParent => entries.push(Entry::File(ZIP_SLIP_PARENT, b"zip slip\n")),
+                BadFmu::ZipSlipAbsolute => {
+                    entries.push(Entry::File(ZIP_SLIP_ABSOLUTE, b"zip slip\n"))
+                }
+                _ => entries.extend([
+                    Entry::Symlink(ZIP_SLIP_SYMLINK, ZIP_SLIP_OUTSIDE),
                     Entry::File("resources/escape/through-symlink.txt", b"zip slip\n"),
-                ],
-            );
+                ]),
+            }
+            write_zip(&out, &entries);
         }
     }
 }
@@ -813,8 +916,9 @@ impl Table {
 pub struct Experiment<'a> {
     pub start_time: f64,
     pub stop_time: f64,
-    /// The communication step (FMPy's `output_interval`).
-    pub step: f64,
+    /// The communication step (FMPy's `output_interval`); `None` leaves it to FMPy's
+    /// own default (from the DefaultExperiment).
+    pub step: Option<f64>,
     pub start_values: &'a [(&'a str, f64)],
     /// An input CSV in FMPy's format (`time` first, then input names).
     pub input: Option<&'a Path>,

@@ -62,7 +62,7 @@ fn default_bench_run_is_bit_identical_to_fmpy() {
         &e2e::fmu("Engine"),
         &Experiment {
             stop_time: 10.0,
-            step: 0.01,
+            step: Some(0.01),
             validate: true,
             ..Default::default()
         },
@@ -97,7 +97,7 @@ fn start_values_give_the_same_run_as_in_fmpy() {
         &e2e::fmu("Engine"),
         &Experiment {
             stop_time: 5.0,
-            step: 0.005,
+            step: Some(0.005),
             start_values: &starts,
             validate: true,
             ..Default::default()
@@ -131,7 +131,7 @@ fn driven_engine_with_an_input_file_matches_fmpy() {
         &e2e::fmu("Engine"),
         &Experiment {
             stop_time: 5.0,
-            step: 0.01,
+            step: Some(0.01),
             start_values: &[("bench", 0.0)],
             input: Some(Path::new(&input)),
             validate: true,
@@ -150,4 +150,23 @@ fn driven_engine_with_an_input_file_matches_fmpy() {
         at(0.99)
     );
     compare("driven engine with input file", &ours, &fmpy, 1e-12);
+}
+
+#[test]
+fn default_step_for_another_stop_time_is_fmpys() {
+    // `--stop-time 30` alone: FMPy doubles the DefaultExperiment's 0.01 s while it
+    // makes more than 1000 steps, to 0.04 s (750 steps); 1/500 of the interval or
+    // the plain stepSize would give other grids.
+    let ours = runner(&["--stop-time", "30"]);
+    let fmpy = fixtures::fmpy_simulate(
+        &e2e::fmu("Engine"),
+        &Experiment {
+            stop_time: 30.0,
+            step: None,
+            validate: true,
+            ..Default::default()
+        },
+    );
+    assert_eq!(ours.rows.len(), 751);
+    compare("stop 30, default step", &ours, &fmpy, 0.0);
 }

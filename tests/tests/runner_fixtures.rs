@@ -33,7 +33,7 @@ fn lag_fmu_in_fmpy_matches_its_closed_form_and_its_recursion() {
         &Experiment {
             start_time: 0.0,
             stop_time: 5.0,
-            step: 0.1,
+            step: Some(0.1),
             start_values: &[("k", k), ("T", t_const), ("y0", y0), ("u", u)],
             validate: true,
             ..Default::default()
@@ -88,7 +88,7 @@ fn lag_fmu_refuses_a_variable_step_size_in_fmpy() {
         &Experiment {
             start_time: 0.0,
             stop_time: 1.05,
-            step: 0.1,
+            step: Some(0.1),
             validate: true,
             ..Default::default()
         },
@@ -114,7 +114,7 @@ fn lag_quirky_fmu_runs_in_fmpy_without_validation() {
         &Experiment {
             start_time: 0.0,
             stop_time: 1.0,
-            step: 0.1,
+            step: Some(0.1),
             start_values: &[("u", 1.0)],
             validate: false,
             ..Default::default()
@@ -152,7 +152,7 @@ fn python_fmu_simulates_in_fmpy() {
         &Experiment {
             start_time: 0.0,
             stop_time: 2.0,
-            step: 0.01,
+            step: Some(0.01),
             validate: true,
             ..Default::default()
         },
@@ -213,25 +213,38 @@ fn entry_names(fmu: &Path) -> Vec<String> {
 
 #[test]
 fn broken_fmus_contain_what_they_claim() {
-    let names = entry_names(&fixtures::bad_fmu(BadFmu::ZipSlip));
-    for want in [
-        "modelDescription.xml",
-        "binaries/linux64/Lag.so",
-        "../evil-1.txt",
-        "../../../../evil-4.txt",
-        "resources/../../evil-5.txt",
-        "resources/escape",
-        "resources/escape/through-symlink.txt",
-    ] {
-        assert!(
-            names.iter().any(|n| n == want),
-            "ZipSlip.fmu lacks {want:?}: {names:?}"
-        );
+    // Each zip-slip FMU: a complete Lag FMU plus its one kind of malicious entry.
+    let escaping = |n: &str| n.starts_with('/') || n.split('/').any(|p| p == "..");
+    for kind in BadFmu::ZIP_SLIP {
+        let names = entry_names(&fixtures::bad_fmu(kind));
+        let entry = kind.malicious_entry().unwrap();
+        for want in [
+            "modelDescription.xml",
+            "binaries/linux64/Lag.so",
+            "resources/lag.txt",
+            entry,
+        ] {
+            assert!(
+                names.iter().any(|n| n == want),
+                "{kind:?} lacks {want:?}: {names:?}"
+            );
+        }
+        let bad: Vec<_> = names.iter().filter(|n| escaping(n)).collect();
+        match kind {
+            BadFmu::ZipSlipSymlink => assert!(bad.is_empty(), "{names:?}"),
+            _ => assert_eq!(bad, [entry], "{kind:?}: one escaping entry only"),
+        }
     }
-    assert!(
-        names.contains(&format!("{}/absolute.txt", fixtures::ZIP_SLIP_OUTSIDE)),
-        "{names:?}"
-    );
+    let f = std::fs::File::open(fixtures::bad_fmu(BadFmu::ZipSlipSymlink)).unwrap();
+    let mut zip = zip::ZipArchive::new(f).unwrap();
+    let mut links = Vec::new();
+    for i in 0..zip.len() {
+        let entry = zip.by_index(i).unwrap();
+        if entry.is_symlink() {
+            links.push(entry.name().unwrap().into_owned());
+        }
+    }
+    assert_eq!(links, [fixtures::ZIP_SLIP_SYMLINK]);
 
     let names = entry_names(&fixtures::bad_fmu(BadFmu::MissingBinary));
     assert!(names.iter().all(|n| !n.ends_with(".so")), "{names:?}");
@@ -245,7 +258,7 @@ fn broken_fmus_contain_what_they_claim() {
     assert!(md(BadFmu::Fmi3).contains("fmiVersion=\"3.0\""));
     assert!(!md(BadFmu::ModelExchangeOnly).contains("<CoSimulation"));
 
-    // All ten exist, with distinct names.
+    // All exist, with distinct names.
     let mut seen = std::collections::HashSet::new();
     for kind in BadFmu::ALL {
         let p = fixtures::bad_fmu(kind);

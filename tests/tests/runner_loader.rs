@@ -31,9 +31,11 @@ fn expected_words(kind: BadFmu) -> Vec<String> {
             "cannot read the resource file",
             "resources/lag.txt",
         ],
-        BadFmu::ZipSlip => vec!["../evil-1.txt"],
+        BadFmu::ZipSlipParent | BadFmu::ZipSlipAbsolute | BadFmu::ZipSlipSymlink => vec![],
     };
-    words.into_iter().map(str::to_string).collect()
+    // A zip-slip FMU is refused for its one malicious entry, named in quotes.
+    let entry = kind.malicious_entry().map(|e| format!("\"{e}\""));
+    words.into_iter().map(str::to_string).chain(entry).collect()
 }
 
 /// Whether `runner info` can see the problem: everything up to loading the binary.
@@ -123,13 +125,17 @@ fn files_below(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-#[test]
-fn zip_slip_writes_nothing_outside_the_cache() {
+/// Runs `runner info` and `runner simulate` on one zip-slip FMU with the cache four
+/// levels below a fresh folder, so that every `../` of the archive would land inside
+/// that folder (where we can see it) if the runner followed it; checks that both
+/// refuse it for `why`, naming its malicious entry, and that nothing was written
+/// anywhere: not beside the cache, not in it (all entries are checked before any is
+/// written), not at the absolute path nor through the symlink.
+fn check_zip_slip(kind: BadFmu, why: &str) {
     let outside = Path::new(fixtures::ZIP_SLIP_OUTSIDE);
     let _ = std::fs::remove_dir_all(outside);
-    let fmu = fixtures::bad_fmu(BadFmu::ZipSlip);
-    // The cache four levels down, so that every "../" entry of the archive would land
-    // inside `root` (where we can see it) if the runner followed it.
+    let fmu = fixtures::bad_fmu(kind);
+    let entry = kind.malicious_entry().expect("a zip-slip FMU");
     let root = tempfile::tempdir().unwrap();
     let cache = root.path().join("a/b/c/d/cache");
     std::fs::create_dir_all(&cache).unwrap();
@@ -142,17 +148,15 @@ fn zip_slip_writes_nothing_outside_the_cache() {
         );
         assert!(
             out.status.code().is_some_and(|c| c != 0),
-            "runner {command} accepted ZipSlip.fmu:\n{stderr}"
+            "runner {command} accepted {kind:?}:\n{stderr}"
         );
         assert!(
-            stderr.contains("../evil-1.txt"),
-            "runner {command}: the error names no entry:\n{stderr}"
+            stderr.contains(&format!("entry \"{entry}\": {why}")),
+            "runner {command} {kind:?}: not refused for {entry:?} ({why}):\n{stderr}"
         );
     }
-    // Nothing beside the cache, nothing in it (the runner checks all entries before it
-    // writes any), nothing at the absolute path or through the symlink.
     let all = files_below(root.path());
-    assert!(all.is_empty(), "files written: {all:#?}");
+    assert!(all.is_empty(), "{kind:?}: files written: {all:#?}");
     let mut d = cache.clone();
     while d != root.path() {
         let parent = d.parent().unwrap().to_path_buf();
@@ -164,10 +168,79 @@ fn zip_slip_writes_nothing_outside_the_cache() {
         assert_eq!(
             entries,
             vec![d.file_name().unwrap().to_owned()],
-            "stray entries in {}",
+            "{kind:?}: stray entries in {}",
             parent.display()
         );
         d = parent;
     }
-    assert!(!outside.exists(), "{} was created", outside.display());
+    assert!(
+        std::fs::read_dir(&cache).unwrap().next().is_none(),
+        "{kind:?}: the cache is not empty"
+    );
+    assert!(
+        !outside.exists(),
+        "{kind:?}: {} was created",
+        outside.display()
+    );
+}
+
+// One test: all three use ZIP_SLIP_OUTSIDE, and it must not exist before each run.
+#[test]
+fn zip_slip_fmus_are_each_refused_for_their_entry_and_write_nothing() {
+    check_zip_slip(BadFmu::ZipSlipParent, "it contains a \"..\" component");
+    check_zip_slip(BadFmu::ZipSlipAbsolute, "it is an absolute path");
+    check_zip_slip(BadFmu::ZipSlipSymlink, "it is a symbolic link");
+}
+
+#[test]
+fn the_default_cache_is_private_and_a_foreign_one_is_refused() {
+    let home = tempfile::tempdir().unwrap();
+    let fmu = fixtures::lag_fmu();
+    let info = |env: &[(&str, &Path)]| {
+        let mut cmd = fixtures::runner_cmd();
+        cmd.arg("info").arg(&fmu).env_remove("FMU_RUNNER_CACHE");
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        fixtures::output_text(&mut cmd)
+    };
+    // Without $FMU_RUNNER_CACHE: $XDG_CACHE_HOME/fmu-runner, created private (0700),
+    // not a folder in the shared temp dir.
+    let xdg = home.path().join("xdg");
+    let (out, stdout, stderr) = info(&[("XDG_CACHE_HOME", &xdg), ("HOME", home.path())]);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    let cache = xdg.join("fmu-runner");
+    use std::os::unix::fs::PermissionsExt;
+    let mode = std::fs::metadata(&cache).unwrap().permissions().mode();
+    assert_eq!(mode & 0o777, 0o700, "{}: mode {mode:o}", cache.display());
+    assert_eq!(
+        std::fs::read_dir(&cache).unwrap().count(),
+        1,
+        "one unpacked FMU"
+    );
+    // Else $HOME/.cache/fmu-runner.
+    let (out, _, stderr) = info(&[("HOME", home.path())]);
+    assert!(out.status.success(), "{stderr}");
+    assert!(home.path().join(".cache/fmu-runner").is_dir(), "{stderr}");
+
+    // A cache root that is a symbolic link (someone else may own its target, or
+    // swap it) or that others can write into is refused, naming it.
+    let link = home.path().join("link");
+    std::os::unix::fs::symlink(&cache, &link).unwrap();
+    let shared = home.path().join("shared");
+    std::fs::create_dir(&shared).unwrap();
+    std::fs::set_permissions(&shared, std::fs::Permissions::from_mode(0o777)).unwrap();
+    for (root, why) in [(&link, "symbolic link"), (&shared, "others can write")] {
+        let (out, stdout, stderr) = info(&[("FMU_RUNNER_CACHE", root)]);
+        assert!(
+            out.status.code().is_some_and(|c| c != 0),
+            "{} accepted:\n{stdout}\n{stderr}",
+            root.display()
+        );
+        assert!(
+            stderr.contains(&root.display().to_string()) && stderr.contains(why),
+            "{stderr}"
+        );
+        assert_eq!(std::fs::read_dir(&shared).unwrap().count(), 0);
+    }
 }

@@ -31,6 +31,11 @@ fn simulate(fmu: &Path, args: &[&str], env: &[(String, std::ffi::OsString)]) -> 
         fmu.display(),
         status.status
     );
+    // Lag counts calls made in a state that forbids them and reports them when freed.
+    assert!(
+        !text.contains(lag::ILLEGAL_CALLS),
+        "the runner made an illegal call:\n{text}"
+    );
     (Table::read(&out), text)
 }
 
@@ -117,7 +122,7 @@ fn lag_with_start_values_equals_fmpy_and_the_recursion() {
         &Experiment {
             start_time: 0.0,
             stop_time: 5.0,
-            step: 0.1,
+            step: Some(0.1),
             start_values: &starts,
             validate: true,
             ..Default::default()
@@ -214,7 +219,7 @@ fn lag_with_an_input_file_equals_fmpy() {
         &fmu,
         &Experiment {
             stop_time: 3.0,
-            step: 0.05,
+            step: Some(0.05),
             start_values: &[("T", 0.3)],
             input: Some(&input),
             validate: true,
@@ -366,7 +371,7 @@ fn python_fmu_runs_in_the_runner_and_equals_fmpy() {
         &fmu,
         &Experiment {
             stop_time: 2.0,
-            step: 0.01,
+            step: Some(0.01),
             start_values: &[("c", 5.0)],
             input: Some(&input),
             validate: true,
@@ -469,7 +474,7 @@ fn lag_runs_from_its_default_experiment() {
         &fixtures::lag_fmu(),
         &Experiment {
             stop_time: 5.0,
-            step: 0.1,
+            step: Some(0.1),
             validate: true,
             ..Default::default()
         },
@@ -689,7 +694,7 @@ fn lag_with_a_coarse_off_grid_input_equals_fmpy() {
         &fmu,
         &Experiment {
             stop_time: 2.0,
-            step: 0.1,
+            step: Some(0.1),
             input: Some(&input),
             validate: true,
             ..Default::default()
@@ -729,7 +734,7 @@ fn lag_with_a_step_input_on_the_grid_equals_fmpy() {
         &fmu,
         &Experiment {
             stop_time: 1.0,
-            step: 0.1,
+            step: Some(0.1),
             input: Some(&input),
             validate: true,
             ..Default::default()
@@ -769,7 +774,7 @@ fn lag_from_a_later_start_time_equals_fmpy() {
         &Experiment {
             start_time: 1.5,
             stop_time: 3.0,
-            step: 0.25,
+            step: Some(0.25),
             start_values: &[("u", -1.0)],
             validate: true,
             ..Default::default()
@@ -933,7 +938,7 @@ fn a_tunable_parameter_in_the_input_file_is_applied_like_fmpy() {
         &fmu,
         &Experiment {
             stop_time: 1.0,
-            step: 0.1,
+            step: Some(0.1),
             start_values: &[("u", 1.0)],
             input: Some(&input),
             validate: true,
@@ -984,4 +989,82 @@ fn long_log_messages_are_formatted_in_full() {
         line.ends_with("(\"Lag resource file, format 1\", 27 chars)"),
         "truncated: {line}"
     );
+}
+
+#[test]
+fn a_failed_run_leaves_no_stale_result_beside_its_partial_one() {
+    // A run that succeeds, then one into the same file that fails (u = 2e6 from
+    // t = 0.5 makes fmi2DoStep fail): the first run's out.csv must not survive to
+    // pass for the second's result.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let run = |args: &[&str]| {
+        fixtures::output_text(
+            fixtures::runner_cmd()
+                .arg("simulate")
+                .arg(fixtures::lag_fmu())
+                .args(["--stop-time", "1", "--step-size", "0.1"])
+                .args(args)
+                .arg("--output")
+                .arg(&out),
+        )
+    };
+    let (status, stdout, stderr) = run(&[]);
+    assert!(status.status.success(), "{stdout}\n{stderr}");
+    assert!(out.is_file());
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,u\n0,1\n0.45,1\n0.5,2e6\n1,2e6\n").unwrap();
+    let (status, _, stderr) = run(&["--input", input.to_str().unwrap()]);
+    assert!(!status.status.success(), "{stderr}");
+    assert!(!out.exists(), "the previous run's out.csv is still there");
+    let partial = dir.path().join("out.csv.partial");
+    assert_eq!(Table::read(&partial).rows.len(), 6, "rows 0 … 0.5");
+}
+
+#[test]
+fn lag_default_step_is_fmpys_for_a_long_stop_time() {
+    // --stop-time 300 without a step: the DefaultExperiment's 0.1 s would make 3000
+    // steps; FMPy doubles it while there are more than 1000: 0.4 s, 750 steps. (Lag
+    // cannot change its step, so a different grid would also fail in FMPy's loop.)
+    let fmu = fixtures::lag_fmu();
+    let (r, _) = simulate(&fmu, &["--stop-time", "300", "--start", "u=1"], &[]);
+    let fmpy = fixtures::fmpy_simulate(
+        &fmu,
+        &Experiment {
+            stop_time: 300.0,
+            step: None,
+            start_values: &[("u", 1.0)],
+            validate: true,
+            ..Default::default()
+        },
+    );
+    assert_eq!(r.rows.len(), 751);
+    compare(
+        "Lag, stop 300, default step",
+        &r,
+        &fmpy,
+        &["y", "n", "high"],
+        Bound::Exact,
+    );
+}
+
+#[test]
+fn auto_interval_equals_fmpys() {
+    // The default step of an FMU without a DefaultExperiment stepSize, for intervals
+    // on both sides of every threshold of FMPy's rule (and of round(log10 t)).
+    let totals = [
+        1e-3, 0.05, 0.2, 0.25, 0.3, 0.5, 1.0, 2.0, 2.5, 3.0, 3.2, 3.17, 3.16, 4.0, 5.0, 7.0, 10.0,
+        12.0, 20.0, 25.0, 30.0, 31.6, 50.0, 99.0, 100.0, 250.0, 316.3, 1000.0, 86400.0,
+    ];
+    let list = serde_json::to_string(&totals).unwrap();
+    let out = e2e::run_python(
+        "import json, sys\nfrom fmpy.util import auto_interval\nprint(json.dumps([float(auto_interval(t)) for t in json.loads(sys.argv[1])]))",
+        &[&list],
+    );
+    let fmpy: Vec<f64> = serde_json::from_str(out.trim()).unwrap();
+    let ours: Vec<f64> = totals
+        .iter()
+        .map(|&t| runner::sim::auto_interval(t))
+        .collect();
+    assert_eq!(ours, fmpy, "for {totals:?}");
 }

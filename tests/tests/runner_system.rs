@@ -51,6 +51,11 @@ fn run_system(
         out.status.success(),
         "runner system {algorithm} failed:\n{stdout}\n{stderr}"
     );
+    // Lag counts calls made in a state that forbids them and reports them when freed.
+    assert!(
+        !stderr.contains(lag::ILLEGAL_CALLS),
+        "{algorithm}: the runner made an illegal call:\n{stderr}"
+    );
     // Two instances of one binary in one process, each created and freed on its own.
     for name in ["a", "b"] {
         let freed = format!("fmi2FreeInstance: instance \"{name}\" freed after 20 steps");
@@ -141,8 +146,8 @@ fn gauss_seidel_follows_the_connections_not_the_file_order() {
 
 #[test]
 fn two_lags_in_a_feedback_loop() {
-    // a.y → b.u and b.y → a.u: no direct feedthrough, so no algebraic loop. Jacobi
-    // is fully determined; Gauss–Seidel must pick one order and keep it.
+    // a.y → b.u and b.y → a.u: no direct feedthrough, so no algebraic loop, and
+    // nothing but the file order to choose the Gauss–Seidel order by.
     let fmu = fixtures::lag_fmu();
     let dir = tempfile::tempdir().unwrap();
     let a = (0.5, -0.8, 1.0);
@@ -153,34 +158,95 @@ fn two_lags_in_a_feedback_loop() {
     let gs = run_system(dir.path(), instances(), &connections, "gauss-seidel");
     let t = jacobi.column("time");
 
-    // Either instance may go first in Gauss–Seidel; the other sees its new output.
-    let simulate = |order: Option<bool>| {
+    let simulate = |jacobi: bool| {
         let (mut ya, mut yb) = (vec![a.2], vec![b.2]);
         for (n, h) in steps(&t).into_iter().enumerate() {
-            match order {
-                None => {
-                    ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
-                    yb.push(lag::step(yb[n], ya[n], b.1, b.0, h));
-                }
-                Some(true) => {
-                    ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
-                    yb.push(lag::step(yb[n], ya[n + 1], b.1, b.0, h));
-                }
-                Some(false) => {
-                    yb.push(lag::step(yb[n], ya[n], b.1, b.0, h));
-                    ya.push(lag::step(ya[n], yb[n + 1], a.1, a.0, h));
-                }
-            }
+            ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
+            // Gauss–Seidel: neither has direct feedthrough, so the file order decides
+            // (ties go to the earlier instance): `a` first, and `b` sees its new output.
+            let ub = if jacobi { ya[n] } else { ya[n + 1] };
+            yb.push(lag::step(yb[n], ub, b.1, b.0, h));
         }
         (ya, yb)
     };
-    check("jacobi loop", &jacobi, simulate(None));
-    let (a_first, b_first) = (simulate(Some(true)), simulate(Some(false)));
-    let got = (gs.column("a.y"), gs.column("b.y"));
+    check("jacobi loop", &jacobi, simulate(true));
+    check("gauss-seidel loop", &gs, simulate(false));
+}
+
+#[test]
+fn gauss_seidel_steps_the_feedthrough_instance_after_its_feeder() {
+    // A loop of a Lag `a` (no feedthrough) and a Gain `b` (y = k·u: its output depends
+    // directly on its input, per its ModelStructure). The master's rule: an instance
+    // with direct feedthrough steps after the instances feeding it, so `a` steps first
+    // and `b` passes on a's new output at once, whatever the file order.
+    let (lag_fmu, gain_fmu) = (fixtures::lag_fmu(), fixtures::gain_fmu());
+    let dir = tempfile::tempdir().unwrap();
+    let a = (0.5, -0.8, 1.0);
+    let b = (1.0, 0.5, 0.0); // only k matters for the gain
+    let connections = ["a.y -> b.u", "b.y -> a.u"];
+    for b_listed_first in [false, true] {
+        let mut instances = vec![
+            instance("a", &lag_fmu, a, None),
+            instance("b", &gain_fmu, b, None),
+        ];
+        if b_listed_first {
+            instances.reverse();
+        }
+        let gs = run_system(dir.path(), instances, &connections, "gauss-seidel");
+        let t = gs.column("time");
+        // Initialization follows the feedthrough too: b's input is a's start output,
+        // so the first row already has yb = k·ya.
+        let (mut ya, mut yb) = (vec![a.2], vec![b.1 * a.2]);
+        for (n, h) in steps(&t).into_iter().enumerate() {
+            ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
+            yb.push(b.1 * ya[n + 1]);
+        }
+        // (b first would give yb[n+1] = k·ya[n]: the same ya, a delayed yb.)
+        check(
+            &format!("lag-gain loop, b listed first: {b_listed_first}"),
+            &gs,
+            (ya, yb),
+        );
+    }
+}
+
+#[test]
+fn an_instance_in_initialization_mode_is_freed_without_fmi2_terminate() {
+    // `b` (listed first) refuses to leave initialization mode (T = −1 < 0), while `a`
+    // is still in it. FMI 2.0 allows fmi2Terminate only in stepComplete, stepFailed
+    // and stepCanceled: `a` must get fmi2FreeInstance alone, and `b` (after its
+    // fmi2Error) too. Lag reports any call made in a forbidden state when freed.
+    let fmu = fixtures::lag_fmu();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = dir.path().join("sys.json");
+    let file = serde_json::json!({
+        "instances": [instance("b", &fmu, (-1.0, 1.0, 0.0), None), instance("a", &fmu, A, Some(U))],
+        "stop": 1.0, "step": 0.1,
+    });
+    std::fs::write(&sys, file.to_string()).unwrap();
+    let (out, stdout, stderr) =
+        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
     assert!(
-        got == a_first || got == b_first,
-        "Gauss–Seidel loop matches neither order:\n{got:?}"
+        out.status.code().is_some_and(|c| c != 0),
+        "{stdout}\n{stderr}"
     );
+    // The error names the instance, the call, the FMU file and the FMU's reason.
+    for w in [
+        "instance \"b\"",
+        "fmi2ExitInitializationMode returned fmi2Error",
+        &fmu.display().to_string(),
+        "the time constant T = -1 must be > 0",
+    ] {
+        assert!(stderr.contains(w), "the error lacks {w:?}:\n{stderr}");
+    }
+    assert!(
+        !stderr.contains(lag::ILLEGAL_CALLS) && !stderr.contains("fmi2Terminate"),
+        "an illegal fmi2Terminate:\n{stderr}"
+    );
+    for name in ["a", "b"] {
+        let freed = format!("fmi2FreeInstance: instance \"{name}\" freed after 0 steps");
+        assert!(stderr.contains(&freed), "no {freed:?}:\n{stderr}");
+    }
 }
 
 #[test]

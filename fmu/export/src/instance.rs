@@ -5,8 +5,8 @@ use crate::{Kind, Model, Values, LOG_CATEGORIES};
 use fmi2::abi::{CallbackLogger, ComponentEnvironment, FmuState, Status};
 use fmi2::md::{Causality, Initial, Variability};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::ffi::CString;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The states of the FMI 2.0 Co-Simulation state machine that a synchronous FMU can
 /// be in (no StepInProgress/StepCanceled: `fmi2DoStep` never returns fmi2Pending).
@@ -312,7 +312,8 @@ impl<M: Model> Instance<M> {
                     && (input || matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
             }
             State::InitializationMode => {
-                v.variability != Variability::Constant && (input || v.initial == Some(Initial::Exact))
+                v.variability != Variability::Constant
+                    && (input || v.initial == Some(Initial::Exact))
             }
             State::StepComplete => {
                 input
@@ -408,16 +409,18 @@ impl<M: Model> Instance<M> {
     /// A snapshot of this instance from its handle; unknown, freed or foreign
     /// handles are an error, never dereferenced.
     pub(crate) fn snapshot_mut(&mut self, handle: FmuState) -> Result<&mut Snapshot, String> {
-        self.snapshots
-            .get_mut(&(handle as usize))
-            .ok_or_else(|| format!("{handle:?} is not an FMU state of this instance (or was freed)"))
+        self.snapshots.get_mut(&(handle as usize)).ok_or_else(|| {
+            format!("{handle:?} is not an FMU state of this instance (or was freed)")
+        })
     }
 
     pub(crate) fn free_snapshot(&mut self, handle: FmuState) -> Result<(), String> {
         self.snapshots
             .remove(&(handle as usize))
             .map(drop)
-            .ok_or_else(|| format!("{handle:?} is not an FMU state of this instance (or was freed)"))
+            .ok_or_else(|| {
+                format!("{handle:?} is not an FMU state of this instance (or was freed)")
+            })
     }
 
     pub(crate) fn restore(&mut self, s: Snapshot) -> Result<(), String> {
@@ -429,7 +432,10 @@ impl<M: Model> Instance<M> {
             }
         }
         if !(s.time.is_finite() && s.start_time.is_finite()) {
-            return Err(format!("FMU state: time {} / start time {} is not finite", s.time, s.start_time));
+            return Err(format!(
+                "FMU state: time {} / start time {} is not finite",
+                s.time, s.start_time
+            ));
         }
         let model = if s.state.initialized() {
             Some(M::new(&Values(s.values.clone()))?)
