@@ -17,9 +17,11 @@
 //! | [`bad_fmu`] | one FMU per loader error, see [`BadFmu`] |
 //! | [`runner_exe`] | the `runner` CLI, built for the profile the tests run in |
 //! | [`fmpy_simulate`] | FMPy's result for an FMU, as a [`Table`] |
+//! | [`runner_simulate`] | the runner's result for an FMU, as a [`Table`] |
+//! | [`simulate_both`] | both for one [`Experiment`], to [`compare`] under a [`Bound`] |
 
 use std::collections::HashSet;
-use std::ffi::OsString;
+use std::ffi::{OsStr, OsString};
 use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -854,6 +856,45 @@ pub fn output_text(cmd: &mut Command) -> (Output, String, String) {
     (out, stdout, stderr)
 }
 
+/// `runner simulate <fmu> <args> --output <out>`, as a [`runner_cmd`].
+pub fn simulate_cmd(fmu: &Path, args: &[impl AsRef<OsStr>], out: &Path) -> Command {
+    let mut cmd = runner_cmd();
+    cmd.arg("simulate")
+        .arg(fmu)
+        .args(args)
+        .arg("--output")
+        .arg(out);
+    cmd
+}
+
+/// Runs `runner simulate <fmu> <args>` with `env` added, into a temporary CSV, and
+/// returns its result table and its stdout + stderr. Panics unless it exits 0, and if
+/// it made a call Lag counts as illegal.
+pub fn runner_simulate(
+    fmu: &Path,
+    args: &[impl AsRef<OsStr> + std::fmt::Debug],
+    env: &[(String, OsString)],
+) -> (Table, String) {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let out = dir.path().join("out.csv");
+    let mut cmd = simulate_cmd(fmu, args, &out);
+    cmd.envs(env.iter().map(|(k, v)| (k, v)));
+    let (status, stdout, stderr) = output_text(&mut cmd);
+    let text = format!("{stdout}\n{stderr}");
+    assert!(
+        status.status.success(),
+        "runner simulate {} {args:?} failed ({}):\n{text}",
+        fmu.display(),
+        status.status
+    );
+    // Lag counts calls made in a state that forbids them and reports them when freed.
+    assert!(
+        !text.contains(lag::ILLEGAL_CALLS),
+        "the runner made an illegal call:\n{text}"
+    );
+    (Table::read(&out), text)
+}
+
 // ------------------------------------------------------------------------------------
 // Result tables and FMPy
 
@@ -911,14 +952,17 @@ impl Table {
     }
 }
 
-/// A simulation experiment for [`fmpy_simulate`].
+/// A simulation experiment for [`fmpy_simulate`] and, through
+/// [`runner_args`](Experiment::runner_args), for `runner simulate`.
 #[derive(Debug, Clone, Default)]
 pub struct Experiment<'a> {
     pub start_time: f64,
     pub stop_time: f64,
-    /// The communication step (FMPy's `output_interval`); `None` leaves it to FMPy's
-    /// own default (from the DefaultExperiment).
+    /// The communication step (FMPy's `output_interval`, the runner's `--step-size`);
+    /// `None` leaves it to the importer's default (from the DefaultExperiment).
     pub step: Option<f64>,
+    /// Start values; the runner gets them as `name=value` with Rust's shortest
+    /// round-trip text (a Boolean as `0` or `1`).
     pub start_values: &'a [(&'a str, f64)],
     /// An input CSV in FMPy's format (`time` first, then input names).
     pub input: Option<&'a Path>,
@@ -926,6 +970,114 @@ pub struct Experiment<'a> {
     pub validate: bool,
     /// Variables to record; empty = FMPy's default (outputs).
     pub outputs: &'a [&'a str],
+}
+
+impl Experiment<'_> {
+    /// The same experiment as `runner simulate` options: `--start-time`,
+    /// `--stop-time`, `--step-size` (if given), `--start name=value` for each start
+    /// value, `--input` and `--output-variables` (if given).
+    pub fn runner_args(&self) -> Vec<OsString> {
+        let mut args: Vec<OsString> = vec![
+            "--start-time".into(),
+            self.start_time.to_string().into(),
+            "--stop-time".into(),
+            self.stop_time.to_string().into(),
+        ];
+        if let Some(step) = self.step {
+            args.extend(["--step-size".into(), step.to_string().into()]);
+        }
+        for (name, value) in self.start_values {
+            args.extend(["--start".into(), format!("{name}={value}").into()]);
+        }
+        if let Some(input) = self.input {
+            args.extend(["--input".into(), input.into()]);
+        }
+        if !self.outputs.is_empty() {
+            args.extend(["--output-variables".into(), self.outputs.join(",").into()]);
+        }
+        args
+    }
+}
+
+/// Runs the experiment `e` on `fmu` with `runner simulate` (as [`runner_simulate`])
+/// and with FMPy (as [`fmpy_simulate`]); returns the runner's table and FMPy's.
+pub fn simulate_both(fmu: &Path, e: &Experiment<'_>) -> (Table, Table) {
+    let (runner, _) = runner_simulate(fmu, &e.runner_args(), &[]);
+    (runner, fmpy_simulate(fmu, e))
+}
+
+/// How closely a runner result must equal FMPy's, in [`compare`].
+///
+/// Both importers use the same time grid (`t_n = t0 + n·Δt`, step `t_{n+1} − t_n`),
+/// set the same values before each `fmi2DoStep`, and the FMU does all the arithmetic,
+/// so the results are **bit-identical** whenever the inputs are constant or sampled
+/// exactly on the grid (an input file that writes its times with the grid's own
+/// formula makes "interpolation" weigh 0 or 1).
+#[derive(Debug, Clone, Copy)]
+pub enum Bound {
+    /// Identical bits.
+    Exact,
+    /// `|runner − FMPy| ≤ rel·max(|runner|, |FMPy|, 1)`: relative, absolute below
+    /// magnitude 1. For inputs both importers interpolate; the test that chooses
+    /// `rel` says why it is enough.
+    Relative(f64),
+}
+
+/// Asserts that `runner`'s time column comes first and increases, that it equals
+/// FMPy's bit for bit (same grid formula), and that `columns` agree within `bound`.
+pub fn compare(what: &str, runner: &Table, fmpy: &Table, columns: &[&str], bound: Bound) {
+    assert_eq!(
+        runner.names[0], "time",
+        "{what}: time must be the first column"
+    );
+    let t = runner.column("time");
+    assert!(
+        t.windows(2).all(|w| w[1] > w[0]),
+        "{what}: time must increase"
+    );
+    assert_eq!(t, fmpy.column("time"), "{what}: time");
+    for c in columns {
+        let (a, b) = (runner.column(c), fmpy.column(c));
+        assert_eq!(
+            a.len(),
+            b.len(),
+            "{what}: {c}: {} rows vs {}",
+            a.len(),
+            b.len()
+        );
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            let ok = match bound {
+                Bound::Exact => x.to_bits() == y.to_bits(),
+                Bound::Relative(rel) => (x - y).abs() <= rel * x.abs().max(y.abs()).max(1.0),
+            };
+            assert!(
+                ok,
+                "{what}: {c}, row {i}: runner {x:e} vs FMPy {y:e} (|Δ| = {:e}, {bound:?})",
+                (x - y).abs()
+            );
+        }
+    }
+}
+
+/// Communication step sizes exactly as an importer passed them: `t[i+1] − t[i]` of
+/// its own time grid (FMPy and the runner compute `t_n = t0 + n·Δt` and step by the
+/// difference, so the steps differ from Δt in the last bits; the recorded times
+/// round-trip exactly).
+pub fn steps(time: &[f64]) -> Vec<f64> {
+    time.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
+/// An input file in FMPy's CSV format (`time` first, then input names) with the
+/// content `text`, as a temporary file that is removed when the result is dropped.
+pub fn input_csv(text: &str) -> tempfile::TempPath {
+    let file = tempfile::Builder::new()
+        .prefix("in")
+        .suffix(".csv")
+        .tempfile()
+        .expect("temporary input file");
+    fs::write(file.path(), text)
+        .unwrap_or_else(|e| panic!("cannot write {}: {e}", file.path().display()));
+    file.into_temp_path()
 }
 
 /// Simulates `fmu` with FMPy and returns the result; values are printed with `repr`

@@ -2,9 +2,9 @@
 //! experiment: bit for bit where no input is interpolated, to 1e-12 where both
 //! importers interpolate an input file (their formulas differ by an ulp or so).
 
-use e2e::fixtures::{self, Experiment, Table};
-use std::path::Path;
+use e2e::fixtures::{self, compare, Bound, Experiment};
 
+/// The outputs compared in every run.
 const OUTPUTS: [&str; 10] = [
     "torque",
     "power",
@@ -18,48 +18,12 @@ const OUTPUTS: [&str; 10] = [
     "n_T",
 ];
 
-fn runner(args: &[&str]) -> Table {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out.csv");
-    let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("simulate")
-            .arg(e2e::fmu("Engine"))
-            .args(args)
-            .arg("--output")
-            .arg(&out),
-    );
-    assert!(
-        status.status.success(),
-        "runner {args:?} failed:\n{stdout}\n{stderr}"
-    );
-    Table::read(&out)
-}
-
-/// Compares every output column; `rel = 0` demands identical bits.
-fn compare(what: &str, ours: &Table, fmpy: &Table, rel: f64) {
-    assert_eq!(
-        ours.column("time"),
-        fmpy.column("time"),
-        "{what}: time grid"
-    );
-    for c in OUTPUTS {
-        for (i, (a, b)) in ours.column(c).iter().zip(fmpy.column(c)).enumerate() {
-            let ok = if rel == 0.0 {
-                a.to_bits() == b.to_bits()
-            } else {
-                (a - b).abs() <= rel * a.abs().max(b.abs()).max(1.0)
-            };
-            assert!(ok, "{what}: {c} row {i}: runner {a:e} vs FMPy {b:e}");
-        }
-    }
-}
-
 #[test]
 fn default_bench_run_is_bit_identical_to_fmpy() {
-    let ours = runner(&[]);
+    let fmu = e2e::fmu("Engine");
+    let (ours, _) = fixtures::runner_simulate(&fmu, &[] as &[&str], &[]);
     let fmpy = fixtures::fmpy_simulate(
-        &e2e::fmu("Engine"),
+        &fmu,
         &Experiment {
             stop_time: 10.0,
             step: Some(0.01),
@@ -68,72 +32,43 @@ fn default_bench_run_is_bit_identical_to_fmpy() {
         },
     );
     assert_eq!(ours.rows.len(), 1001);
-    compare("default bench run", &ours, &fmpy, 0.0);
+    compare("default bench run", &ours, &fmpy, &OUTPUTS, Bound::Exact);
 }
 
 #[test]
 fn start_values_give_the_same_run_as_in_fmpy() {
-    let starts = [
-        ("P_emax", 45e3),
-        ("n_P", 5500.0),
-        ("e_n", 0.45),
-        ("throttle_rate", 2.0),
-    ];
-    let ours = runner(&[
-        "--stop-time",
-        "5",
-        "--step-size",
-        "0.005",
-        "--start",
-        "P_emax=45000",
-        "--start",
-        "n_P=5500",
-        "--start",
-        "e_n=0.45",
-        "--start",
-        "throttle_rate=2",
-    ]);
-    let fmpy = fixtures::fmpy_simulate(
+    let (ours, fmpy) = fixtures::simulate_both(
         &e2e::fmu("Engine"),
         &Experiment {
             stop_time: 5.0,
             step: Some(0.005),
-            start_values: &starts,
+            start_values: &[
+                ("P_emax", 45e3),
+                ("n_P", 5500.0),
+                ("e_n", 0.45),
+                ("throttle_rate", 2.0),
+            ],
             validate: true,
             ..Default::default()
         },
     );
-    compare("start values", &ours, &fmpy, 0.0);
+    compare("start values", &ours, &fmpy, &OUTPUTS, Bound::Exact);
 }
 
 #[test]
 fn driven_engine_with_an_input_file_matches_fmpy() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
     // A speed sweep with a pedal blip; rows off the 0.01 s grid, so both importers
     // interpolate linearly between them.
-    std::fs::write(
-        &input,
+    let input = fixtures::input_csv(
         "time,speed,throttle\n0,80,0.3\n1.005,300,0.3\n1.5,320,1\n3.333,650,1\n4,500,0.1\n5,90,0\n",
-    )
-    .unwrap();
-    let ours = runner(&[
-        "--stop-time",
-        "5",
-        "--step-size",
-        "0.01",
-        "--start",
-        "bench=false",
-        "--input",
-        input.to_str().unwrap(),
-    ]);
-    let fmpy = fixtures::fmpy_simulate(
+    );
+    let (ours, fmpy) = fixtures::simulate_both(
         &e2e::fmu("Engine"),
         &Experiment {
             stop_time: 5.0,
             step: Some(0.01),
             start_values: &[("bench", 0.0)],
-            input: Some(Path::new(&input)),
+            input: Some(&input),
             validate: true,
             ..Default::default()
         },
@@ -149,16 +84,22 @@ fn driven_engine_with_an_input_file_matches_fmpy() {
         w[100],
         at(0.99)
     );
-    compare("driven engine with input file", &ours, &fmpy, 1e-12);
+    // Interpolated inputs: the two importers' formulas differ by an ulp or so.
+    compare(
+        "driven engine with input file",
+        &ours,
+        &fmpy,
+        &OUTPUTS,
+        Bound::Relative(1e-12),
+    );
 }
 
 #[test]
 fn default_step_for_another_stop_time_is_fmpys() {
-    // `--stop-time 30` alone: FMPy doubles the DefaultExperiment's 0.01 s while it
-    // makes more than 1000 steps, to 0.04 s (750 steps); 1/500 of the interval or
-    // the plain stepSize would give other grids.
-    let ours = runner(&["--stop-time", "30"]);
-    let fmpy = fixtures::fmpy_simulate(
+    // `--stop-time 30` without a step: FMPy doubles the DefaultExperiment's 0.01 s
+    // while it makes more than 1000 steps, to 0.04 s (750 steps); 1/500 of the
+    // interval or the plain stepSize would give other grids.
+    let (ours, fmpy) = fixtures::simulate_both(
         &e2e::fmu("Engine"),
         &Experiment {
             stop_time: 30.0,
@@ -168,5 +109,11 @@ fn default_step_for_another_stop_time_is_fmpys() {
         },
     );
     assert_eq!(ours.rows.len(), 751);
-    compare("stop 30, default step", &ours, &fmpy, 0.0);
+    compare(
+        "stop 30, default step",
+        &ours,
+        &fmpy,
+        &OUTPUTS,
+        Bound::Exact,
+    );
 }

@@ -8,14 +8,6 @@ use std::path::Path;
 
 use e2e::fixtures::{self, lag, BadFmu, Experiment, Table};
 
-/// Communication step sizes exactly as FMPy passed them: `t[i+1] − t[i]` of its own
-/// time grid (FMPy computes `t_n = t0 + n·Δt` and steps by the difference, so the steps
-/// differ from Δt in the last bits; the recorded times are printed with `repr` and
-/// round-trip exactly).
-fn steps(time: &[f64]) -> Vec<f64> {
-    time.windows(2).map(|w| w[1] - w[0]).collect()
-}
-
 #[test]
 fn lag_fmu_is_valid_for_fmpy() {
     let problems = fixtures::fmpy_validate(&fixtures::lag_fmu());
@@ -60,7 +52,7 @@ fn lag_fmu_in_fmpy_matches_its_closed_form_and_its_recursion() {
     // 2. The discrete recursion with FMPy's own step sizes: bit for bit (same IEEE
     // operations in the same order, same libm exp).
     let mut expected = y0;
-    for (i, h) in steps(&time).into_iter().enumerate() {
+    for (i, h) in fixtures::steps(&time).into_iter().enumerate() {
         expected = lag::step(expected, u, k, t_const, h);
         assert_eq!(y[i + 1], expected, "row {}: y", i + 1);
     }
@@ -135,7 +127,7 @@ fn oscillator(time: &[f64], force: impl Fn(usize) -> f64) -> (Vec<f64>, Vec<f64>
     let (m, c, d) = (1.0_f64, 4.0_f64, 0.4_f64);
     let (mut x, mut v) = (1.0_f64, 0.0_f64);
     let (mut xs, mut vs) = (vec![x], vec![v]);
-    for (i, h) in steps(time).into_iter().enumerate() {
+    for (i, h) in fixtures::steps(time).into_iter().enumerate() {
         v += h * (force(i) - c * x - d * v) / m;
         x += h * v;
         xs.push(x);

@@ -97,11 +97,7 @@ fn runner_simulate_refuses_each_broken_fmu_with_a_clear_error() {
         check_failure(
             &format!("runner simulate {}", kind.file_name()),
             &fmu,
-            fixtures::runner_cmd()
-                .args(["simulate"])
-                .arg(&fmu)
-                .args(["--stop-time", "1", "--step-size", "0.1", "--output"])
-                .arg(&out_csv)
+            fixtures::simulate_cmd(&fmu, &["--stop-time", "1", "--step-size", "0.1"], &out_csv)
                 .env("FMU_RUNNER_CACHE", dir.path().join("cache")),
             &expected_words(kind),
         );

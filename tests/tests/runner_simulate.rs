@@ -6,129 +6,31 @@
 //!
 //! Needs the venv's Python with FMPy and PythonFMU; fails (never skips) without it.
 
-use std::path::{Path, PathBuf};
+use e2e::fixtures::{self, compare, lag, Bound, Experiment, Table};
 
-use e2e::fixtures::{self, lag, Experiment, Table};
+/// Lag's outputs, compared in every Lag run.
+const LAG_OUTPUTS: [&str; 3] = ["y", "n", "high"];
 
-/// Runs `runner simulate` and returns its result table and its stdout+stderr.
-fn simulate(fmu: &Path, args: &[&str], env: &[(String, std::ffi::OsString)]) -> (Table, String) {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out.csv");
-    let mut cmd = fixtures::runner_cmd();
-    cmd.arg("simulate")
-        .arg(fmu)
-        .args(args)
-        .arg("--output")
-        .arg(&out);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let (status, stdout, stderr) = fixtures::output_text(&mut cmd);
-    let text = format!("{stdout}\n{stderr}");
-    assert!(
-        status.status.success(),
-        "runner simulate {} {args:?} failed ({}):\n{text}",
-        fmu.display(),
-        status.status
-    );
-    // Lag counts calls made in a state that forbids them and reports them when freed.
-    assert!(
-        !text.contains(lag::ILLEGAL_CALLS),
-        "the runner made an illegal call:\n{text}"
-    );
-    (Table::read(&out), text)
-}
-
-/// How closely the runner's result must equal FMPy's.
-///
-/// Both importers use the same time grid (`t_n = t0 + n·Δt`, step `t_{n+1} − t_n`),
-/// set the same values before each `fmi2DoStep`, and the FMU does all the arithmetic,
-/// so the results are **bit-identical** whenever the inputs are constant or sampled
-/// exactly on the grid (the input files below write their times with the grid's own
-/// formula, so "interpolation" there has weight 0 or 1).
-#[derive(Clone, Copy)]
-enum Bound {
-    Exact,
-    /// Inputs interpolated between samples: FMPy computes `w0·v0 + w1·v1`, the runner
-    /// may round differently (one ulp, ~2e-16, observed); the models damp such
-    /// differences (|a| < 1 for Lag), so 1e-12 relative (absolute below magnitude 1)
-    /// is 10⁴ above rounding and far below any real error.
-    Interpolated,
-}
-
-fn assert_close(what: &str, a: &[f64], b: &[f64], bound: Bound) {
-    assert_eq!(a.len(), b.len(), "{what}: {} rows vs {}", a.len(), b.len());
-    for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        let tol = match bound {
-            Bound::Exact => 0.0,
-            Bound::Interpolated => 1e-12 * x.abs().max(y.abs()).max(1.0),
-        };
-        assert!(
-            (x - y).abs() <= tol,
-            "{what}, row {i}: runner {x} vs FMPy {y} (|Δ| = {:e} > {tol:e})",
-            (x - y).abs()
-        );
-    }
-}
-
-fn compare(what: &str, runner: &Table, fmpy: &Table, columns: &[&str], bound: Bound) {
-    assert_eq!(
-        runner.names[0], "time",
-        "{what}: time must be the first column"
-    );
-    let t = runner.column("time");
-    assert!(
-        t.windows(2).all(|w| w[1] > w[0]),
-        "{what}: time must increase"
-    );
-    // Same grid formula, so the time column is bit-identical.
-    assert_eq!(t, fmpy.column("time"), "{what}: time");
-    for c in columns {
-        assert_close(
-            &format!("{what}: {c}"),
-            &runner.column(c),
-            &fmpy.column(c),
-            bound,
-        );
-    }
-}
+/// The bound for inputs interpolated between samples: FMPy computes `w0·v0 + w1·v1`,
+/// the runner may round differently (one ulp, ~2e-16, observed); the models damp such
+/// differences (|a| < 1 for Lag), so 1e-12 relative (absolute below magnitude 1) is
+/// 10⁴ above rounding and far below any real error.
+const INTERPOLATED: Bound = Bound::Relative(1e-12);
 
 #[test]
 fn lag_with_start_values_equals_fmpy_and_the_recursion() {
-    let fmu = fixtures::lag_fmu();
-    let starts = [("k", 2.0), ("T", 0.5), ("y0", 0.25), ("u", 1.0)];
-    let (runner, _) = simulate(
-        &fmu,
-        &[
-            "--start-time",
-            "0",
-            "--stop-time",
-            "5",
-            "--step-size",
-            "0.1",
-            "--start",
-            "k=2",
-            "--start",
-            "T=0.5",
-            "--start",
-            "y0=0.25",
-            "--start",
-            "u=1",
-        ],
-        &[],
-    );
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
+    let (runner, fmpy) = fixtures::simulate_both(
+        &fixtures::lag_fmu(),
         &Experiment {
             start_time: 0.0,
             stop_time: 5.0,
             step: Some(0.1),
-            start_values: &starts,
+            start_values: &[("k", 2.0), ("T", 0.5), ("y0", 0.25), ("u", 1.0)],
             validate: true,
             ..Default::default()
         },
     );
-    compare("Lag", &runner, &fmpy, &["y", "n", "high"], Bound::Exact);
+    compare("Lag", &runner, &fmpy, &LAG_OUTPUTS, Bound::Exact);
     // With a constant input there is no interpolation at all, so the runner's y is
     // bit-identical to the discrete recursion on its own time grid.
     let t = runner.column("time");
@@ -147,21 +49,11 @@ fn lag_with_start_values_equals_fmpy_and_the_recursion() {
 fn lag_runner_csv_follows_the_cross_check_conventions() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
-    let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("simulate")
-            .arg(fixtures::lag_fmu())
-            .args([
-                "--stop-time",
-                "1",
-                "--step-size",
-                "0.5",
-                "--start",
-                "u=1",
-                "--output",
-            ])
-            .arg(&out),
-    );
+    let (status, stdout, stderr) = fixtures::output_text(&mut fixtures::simulate_cmd(
+        &fixtures::lag_fmu(),
+        &["--stop-time", "1", "--step-size", "0.5", "--start", "u=1"],
+        &out,
+    ));
     assert!(status.status.success(), "{stdout}\n{stderr}");
     let text = std::fs::read_to_string(&out).unwrap();
     let lines: Vec<&str> = text.lines().collect();
@@ -182,41 +74,23 @@ fn lag_runner_csv_follows_the_cross_check_conventions() {
     );
 }
 
-/// A smooth input sampled at every communication point, in FMPy's CSV format.
-fn write_input(path: &Path, name: &str, stop: f64, step: f64, f: impl Fn(f64) -> f64) -> PathBuf {
+/// A smooth input sampled at every communication point, its times written with the
+/// grid's own formula, in FMPy's CSV format.
+fn sampled_input(name: &str, stop: f64, step: f64, f: impl Fn(f64) -> f64) -> tempfile::TempPath {
     let n = (stop / step).round() as usize;
     let mut text = format!("\"time\",\"{name}\"\n");
     for i in 0..=n {
         let t = i as f64 * step;
         text.push_str(&format!("{t:?},{:?}\n", f(t)));
     }
-    std::fs::write(path, text).unwrap();
-    path.to_path_buf()
+    fixtures::input_csv(&text)
 }
 
 #[test]
 fn lag_with_an_input_file_equals_fmpy() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = write_input(&dir.path().join("in.csv"), "u", 3.0, 0.05, |t| {
-        (2.0 * t).sin() + 0.5
-    });
-    let fmu = fixtures::lag_fmu();
-    let (runner, _) = simulate(
-        &fmu,
-        &[
-            "--stop-time",
-            "3",
-            "--step-size",
-            "0.05",
-            "--start",
-            "T=0.3",
-            "--input",
-            input.to_str().unwrap(),
-        ],
-        &[],
-    );
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
+    let input = sampled_input("u", 3.0, 0.05, |t| (2.0 * t).sin() + 0.5);
+    let (runner, fmpy) = fixtures::simulate_both(
+        &fixtures::lag_fmu(),
         &Experiment {
             stop_time: 3.0,
             step: Some(0.05),
@@ -226,24 +100,18 @@ fn lag_with_an_input_file_equals_fmpy() {
             ..Default::default()
         },
     );
-    compare(
-        "Lag with input",
-        &runner,
-        &fmpy,
-        &["y", "n", "high"],
-        Bound::Exact,
-    );
+    compare("Lag with input", &runner, &fmpy, &LAG_OUTPUTS, Bound::Exact);
 }
 
 #[test]
 fn lag_output_interval_records_every_kth_step() {
     let fmu = fixtures::lag_fmu();
-    let (every, _) = simulate(
+    let (every, _) = fixtures::runner_simulate(
         &fmu,
         &["--stop-time", "2", "--step-size", "0.1", "--start", "u=1"],
         &[],
     );
-    let (sparse, _) = simulate(
+    let (sparse, _) = fixtures::runner_simulate(
         &fmu,
         &[
             "--stop-time",
@@ -269,12 +137,12 @@ fn lag_output_interval_records_every_kth_step() {
 
 #[test]
 fn lag_quirky_description_is_accepted() {
-    let (quirky, _) = simulate(
+    let (quirky, _) = fixtures::runner_simulate(
         &fixtures::lag_quirky_fmu(),
         &["--stop-time", "1", "--step-size", "0.1", "--start", "u=1"],
         &[],
     );
-    let (plain, _) = simulate(
+    let (plain, _) = fixtures::runner_simulate(
         &fixtures::lag_fmu(),
         &["--stop-time", "1", "--step-size", "0.1", "--start", "u=1"],
         &[],
@@ -285,7 +153,7 @@ fn lag_quirky_description_is_accepted() {
 #[test]
 fn lag_log_messages_are_formatted_with_their_arguments() {
     let fmu = fixtures::lag_fmu();
-    let (_, text) = simulate(
+    let (_, text) = fixtures::runner_simulate(
         &fmu,
         &["--stop-time", "1", "--step-size", "0.1", "--start", "u=1"],
         &[],
@@ -317,13 +185,11 @@ fn lag_is_not_given_a_variable_step_size() {
     // fmi2DoStep with another step size.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
-    let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("simulate")
-            .arg(fixtures::lag_fmu())
-            .args(["--stop-time", "1.05", "--step-size", "0.1", "--output"])
-            .arg(&out),
-    );
+    let (status, stdout, stderr) = fixtures::output_text(&mut fixtures::simulate_cmd(
+        &fixtures::lag_fmu(),
+        &["--stop-time", "1.05", "--step-size", "0.1"],
+        &out,
+    ));
     let text = format!("{stdout}\n{stderr}");
     assert!(
         !text.contains("step size changed"),
@@ -343,41 +209,31 @@ fn lag_is_not_given_a_variable_step_size() {
 #[test]
 fn python_fmu_runs_in_the_runner_and_equals_fmpy() {
     let fmu = fixtures::python_fmu();
-    let dir = tempfile::tempdir().unwrap();
-    let input = write_input(&dir.path().join("in.csv"), "F", 2.0, 0.01, |t| {
-        if t < 1.0 {
-            0.0
-        } else {
-            1.5 * (t - 1.0)
-        }
-    });
-    let (runner, text) = simulate(
-        &fmu,
-        &[
-            "--stop-time",
-            "2",
-            "--step-size",
-            "0.01",
-            "--start",
-            "c=5",
-            "--input",
-            input.to_str().unwrap(),
-            // PythonFMU passes Python log messages on only with loggingOn.
-            "--debug-logging",
-        ],
-        &fixtures::python_fmu_env(),
-    );
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
-        &Experiment {
-            stop_time: 2.0,
-            step: Some(0.01),
-            start_values: &[("c", 5.0)],
-            input: Some(&input),
-            validate: true,
-            ..Default::default()
+    let input = sampled_input(
+        "F",
+        2.0,
+        0.01,
+        |t| {
+            if t < 1.0 {
+                0.0
+            } else {
+                1.5 * (t - 1.0)
+            }
         },
     );
+    let experiment = Experiment {
+        stop_time: 2.0,
+        step: Some(0.01),
+        start_values: &[("c", 5.0)],
+        input: Some(&input),
+        validate: true,
+        ..Default::default()
+    };
+    let mut args = experiment.runner_args();
+    // PythonFMU passes Python log messages on only with loggingOn.
+    args.push("--debug-logging".into());
+    let (runner, text) = fixtures::runner_simulate(&fmu, &args, &fixtures::python_fmu_env());
+    let fmpy = fixtures::fmpy_simulate(&fmu, &experiment);
     compare(
         "Oscillator",
         &runner,
@@ -399,12 +255,12 @@ fn python_fmu_without_libpython_fails_cleanly() {
     let fmu = fixtures::python_fmu();
     let dir = tempfile::tempdir().unwrap();
     let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("simulate")
-            .arg(&fmu)
-            .args(["--stop-time", "0.1", "--step-size", "0.01", "--output"])
-            .arg(dir.path().join("out.csv"))
-            .env_remove("LD_PRELOAD"),
+        fixtures::simulate_cmd(
+            &fmu,
+            &["--stop-time", "0.1", "--step-size", "0.01"],
+            &dir.path().join("out.csv"),
+        )
+        .env_remove("LD_PRELOAD"),
     );
     let text = format!("{stdout}\n{stderr}");
     assert!(status.status.code().is_some_and(|c| c != 0), "{text}");
@@ -416,7 +272,7 @@ fn python_fmu_without_libpython_fails_cleanly() {
 
 #[test]
 fn lag_debug_logging_passes_every_step_message_formatted() {
-    let (r, text) = simulate(
+    let (r, text) = fixtures::runner_simulate(
         &fixtures::lag_fmu(),
         &[
             "--stop-time",
@@ -484,7 +340,7 @@ fn lag_runs_from_its_default_experiment() {
         "Lag default experiment",
         &r,
         &fmpy,
-        &["y", "n", "high"],
+        &LAG_OUTPUTS,
         Bound::Exact,
     );
 }
@@ -492,21 +348,21 @@ fn lag_runs_from_its_default_experiment() {
 /// Runs Lag with the input `u` = 1 until t = 0.45, then `u_after`.
 fn run_with_late_input(u_after: f64) -> (std::process::Output, String, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
-    std::fs::write(
-        &input,
-        format!("time,u\n0,1\n0.45,1\n0.5,{u_after:e}\n1,{u_after:e}\n"),
-    )
-    .unwrap();
-    let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("simulate")
-            .arg(fixtures::lag_fmu())
-            .args(["--stop-time", "1", "--step-size", "0.1", "--input"])
-            .arg(&input)
-            .arg("--output")
-            .arg(dir.path().join("out.csv")),
-    );
+    let input = fixtures::input_csv(&format!(
+        "time,u\n0,1\n0.45,1\n0.5,{u_after:e}\n1,{u_after:e}\n"
+    ));
+    let (status, stdout, stderr) = fixtures::output_text(&mut fixtures::simulate_cmd(
+        &fixtures::lag_fmu(),
+        &[
+            "--stop-time",
+            "1",
+            "--step-size",
+            "0.1",
+            "--input",
+            input.to_str().unwrap(),
+        ],
+        &dir.path().join("out.csv"),
+    ));
     (status, format!("{stdout}\n{stderr}"), dir)
 }
 
@@ -576,21 +432,11 @@ fn bad_start_values_are_named() {
     ];
     for (start, words) in cases {
         let dir = tempfile::tempdir().unwrap();
-        let (out, stdout, stderr) = fixtures::output_text(
-            fixtures::runner_cmd()
-                .arg("simulate")
-                .arg(fixtures::lag_fmu())
-                .args([
-                    "--stop-time",
-                    "1",
-                    "--step-size",
-                    "0.1",
-                    "--start",
-                    start,
-                    "--output",
-                ])
-                .arg(dir.path().join("out.csv")),
-        );
+        let (out, stdout, stderr) = fixtures::output_text(&mut fixtures::simulate_cmd(
+            &fixtures::lag_fmu(),
+            &["--stop-time", "1", "--step-size", "0.1", "--start", start],
+            &dir.path().join("out.csv"),
+        ));
         assert!(
             out.status.code().is_some_and(|c| c != 0),
             "--start {start} accepted:\n{stdout}\n{stderr}"
@@ -612,12 +458,12 @@ fn resource_uris_are_percent_encoded_and_decoded() {
     let cache = dir.path().join("cache dir 100% réel");
     let out = dir.path().join("out.csv");
     let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("simulate")
-            .arg(fixtures::lag_fmu())
-            .args(["--stop-time", "0.5", "--step-size", "0.1", "--output"])
-            .arg(&out)
-            .env("FMU_RUNNER_CACHE", &cache),
+        fixtures::simulate_cmd(
+            &fixtures::lag_fmu(),
+            &["--stop-time", "0.5", "--step-size", "0.1"],
+            &out,
+        )
+        .env("FMU_RUNNER_CACHE", &cache),
     );
     let text = format!("{stdout}\n{stderr}");
     assert!(status.status.success(), "{text}");
@@ -670,28 +516,9 @@ fn runner_info_describes_the_third_party_fmus() {
 fn lag_with_a_coarse_off_grid_input_equals_fmpy() {
     // Input samples every 0.35 s, so both importers interpolate linearly between
     // samples at every communication point.
-    let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
-    std::fs::write(
-        &input,
-        "time,u\n0,0\n0.35,1\n0.7,-0.5\n1.05,2\n1.4,2\n2.1,0.25\n",
-    )
-    .unwrap();
-    let fmu = fixtures::lag_fmu();
-    let (runner, _) = simulate(
-        &fmu,
-        &[
-            "--stop-time",
-            "2",
-            "--step-size",
-            "0.1",
-            "--input",
-            input.to_str().unwrap(),
-        ],
-        &[],
-    );
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
+    let input = fixtures::input_csv("time,u\n0,0\n0.35,1\n0.7,-0.5\n1.05,2\n1.4,2\n2.1,0.25\n");
+    let (runner, fmpy) = fixtures::simulate_both(
+        &fixtures::lag_fmu(),
         &Experiment {
             stop_time: 2.0,
             step: Some(0.1),
@@ -704,8 +531,8 @@ fn lag_with_a_coarse_off_grid_input_equals_fmpy() {
         "Lag, coarse input",
         &runner,
         &fmpy,
-        &["y", "n", "high"],
-        Bound::Interpolated,
+        &LAG_OUTPUTS,
+        INTERPOLATED,
     );
 }
 
@@ -714,24 +541,9 @@ fn lag_with_a_step_input_on_the_grid_equals_fmpy() {
     // Two rows at t = 0.5 (0 then 1): a discontinuity on a communication point. FMPy
     // applies the value after the event at t = 0.5 (`after_event=True` for
     // Co-Simulation), so the step from 0.5 already sees u = 1.
-    let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
-    std::fs::write(&input, "time,u\n0,0\n0.5,0\n0.5,1\n2,1\n").unwrap();
-    let fmu = fixtures::lag_fmu();
-    let (runner, _) = simulate(
-        &fmu,
-        &[
-            "--stop-time",
-            "1",
-            "--step-size",
-            "0.1",
-            "--input",
-            input.to_str().unwrap(),
-        ],
-        &[],
-    );
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
+    let input = fixtures::input_csv("time,u\n0,0\n0.5,0\n0.5,1\n2,1\n");
+    let (runner, fmpy) = fixtures::simulate_both(
+        &fixtures::lag_fmu(),
         &Experiment {
             stop_time: 1.0,
             step: Some(0.1),
@@ -744,7 +556,7 @@ fn lag_with_a_step_input_on_the_grid_equals_fmpy() {
         "Lag, step input",
         &runner,
         &fmpy,
-        &["y", "n", "high"],
+        &LAG_OUTPUTS,
         Bound::Exact,
     );
     let y = runner.column("y");
@@ -754,23 +566,8 @@ fn lag_with_a_step_input_on_the_grid_equals_fmpy() {
 
 #[test]
 fn lag_from_a_later_start_time_equals_fmpy() {
-    let fmu = fixtures::lag_fmu();
-    let (runner, _) = simulate(
-        &fmu,
-        &[
-            "--start-time",
-            "1.5",
-            "--stop-time",
-            "3",
-            "--step-size",
-            "0.25",
-            "--start",
-            "u=-1",
-        ],
-        &[],
-    );
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
+    let (runner, fmpy) = fixtures::simulate_both(
+        &fixtures::lag_fmu(),
         &Experiment {
             start_time: 1.5,
             stop_time: 3.0,
@@ -785,7 +582,7 @@ fn lag_from_a_later_start_time_equals_fmpy() {
         "Lag from t = 1.5",
         &runner,
         &fmpy,
-        &["y", "n", "high"],
+        &LAG_OUTPUTS,
         Bound::Exact,
     );
 }
@@ -793,7 +590,7 @@ fn lag_from_a_later_start_time_equals_fmpy() {
 #[test]
 fn recorded_variables_can_be_chosen() {
     let fmu = fixtures::lag_fmu();
-    let (all, _) = simulate(
+    let (all, _) = fixtures::runner_simulate(
         &fmu,
         &[
             "--stop-time",
@@ -811,7 +608,7 @@ fn recorded_variables_can_be_chosen() {
         ["time", "u", "y", "T", "k", "y0", "threshold", "n", "high"]
     );
     assert_eq!(all.column("k"), vec![3.0; 3]);
-    let (some, _) = simulate(
+    let (some, _) = fixtures::runner_simulate(
         &fmu,
         &[
             "--stop-time",
@@ -835,16 +632,16 @@ fn parallel_runners_share_one_cache() {
     let fmu = fixtures::lag_fmu();
     let children: Vec<_> = (0..4)
         .map(|i| {
-            fixtures::runner_cmd()
-                .arg("simulate")
-                .arg(&fmu)
-                .args(["--stop-time", "0.5", "--step-size", "0.1", "--output"])
-                .arg(dir.path().join(format!("out{i}.csv")))
-                .env("FMU_RUNNER_CACHE", &cache)
-                .stdout(std::process::Stdio::piped())
-                .stderr(std::process::Stdio::piped())
-                .spawn()
-                .unwrap()
+            fixtures::simulate_cmd(
+                &fmu,
+                &["--stop-time", "0.5", "--step-size", "0.1"],
+                &dir.path().join(format!("out{i}.csv")),
+            )
+            .env("FMU_RUNNER_CACHE", &cache)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
         })
         .collect();
     for child in children {
@@ -874,7 +671,7 @@ fn parallel_runners_share_one_cache() {
 #[test]
 fn every_instance_is_freed_whatever_the_outcome() {
     // Lag logs from fmi2FreeInstance, so the message proves the call.
-    let (_, text) = simulate(
+    let (_, text) = fixtures::runner_simulate(
         &fixtures::lag_fmu(),
         &["--stop-time", "1", "--step-size", "0.1"],
         &[],
@@ -900,7 +697,7 @@ fn fmi2_terminate_is_not_called_after_an_error() {
     // allowed. Lag logs its fmi2Terminate.
     let (_, text, _dir) = run_with_late_input(2e6);
     assert!(!text.contains("fmi2Terminate:"), "{text}");
-    let (_, text) = simulate(
+    let (_, text) = fixtures::runner_simulate(
         &fixtures::lag_fmu(),
         &["--stop-time", "1", "--step-size", "0.1"],
         &[],
@@ -916,26 +713,9 @@ fn a_tunable_parameter_in_the_input_file_is_applied_like_fmpy() {
     // FMI 2.0 lets a master set tunable parameters in stepComplete, and FMPy takes
     // them from the input file like discrete inputs (held between rows). Lag's
     // `threshold` is tunable; `high = y > threshold` shows when it changed.
-    let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
-    std::fs::write(&input, "time,threshold\n0,0.1\n0.55,0.9\n1,0.9\n").unwrap();
-    let fmu = fixtures::lag_fmu();
-    let (runner, _) = simulate(
-        &fmu,
-        &[
-            "--stop-time",
-            "1",
-            "--step-size",
-            "0.1",
-            "--start",
-            "u=1",
-            "--input",
-            input.to_str().unwrap(),
-        ],
-        &[],
-    );
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
+    let input = fixtures::input_csv("time,threshold\n0,0.1\n0.55,0.9\n1,0.9\n");
+    let (runner, fmpy) = fixtures::simulate_both(
+        &fixtures::lag_fmu(),
         &Experiment {
             stop_time: 1.0,
             step: Some(0.1),
@@ -949,7 +729,7 @@ fn a_tunable_parameter_in_the_input_file_is_applied_like_fmpy() {
         "Lag, tunable threshold from the input",
         &runner,
         &fmpy,
-        &["y", "n", "high"],
+        &LAG_OUTPUTS,
         Bound::Exact,
     );
     // high switches on at 0.2 (y > 0.1) and off at 0.7 (threshold 0.9 from t = 0.6).
@@ -968,12 +748,12 @@ fn long_log_messages_are_formatted_in_full() {
     }
     let out = dir.path().join("out.csv");
     let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("simulate")
-            .arg(fixtures::lag_fmu())
-            .args(["--stop-time", "0.1", "--step-size", "0.1", "--output"])
-            .arg(&out)
-            .env("FMU_RUNNER_CACHE", &cache),
+        fixtures::simulate_cmd(
+            &fixtures::lag_fmu(),
+            &["--stop-time", "0.1", "--step-size", "0.1"],
+            &out,
+        )
+        .env("FMU_RUNNER_CACHE", &cache),
     );
     assert!(status.status.success(), "{stdout}\n{stderr}");
     let line = stderr
@@ -999,21 +779,17 @@ fn a_failed_run_leaves_no_stale_result_beside_its_partial_one() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
     let run = |args: &[&str]| {
-        fixtures::output_text(
-            fixtures::runner_cmd()
-                .arg("simulate")
-                .arg(fixtures::lag_fmu())
-                .args(["--stop-time", "1", "--step-size", "0.1"])
-                .args(args)
-                .arg("--output")
-                .arg(&out),
-        )
+        let args = [&["--stop-time", "1", "--step-size", "0.1"], args].concat();
+        fixtures::output_text(&mut fixtures::simulate_cmd(
+            &fixtures::lag_fmu(),
+            &args,
+            &out,
+        ))
     };
     let (status, stdout, stderr) = run(&[]);
     assert!(status.status.success(), "{stdout}\n{stderr}");
     assert!(out.is_file());
-    let input = dir.path().join("in.csv");
-    std::fs::write(&input, "time,u\n0,1\n0.45,1\n0.5,2e6\n1,2e6\n").unwrap();
+    let input = fixtures::input_csv("time,u\n0,1\n0.45,1\n0.5,2e6\n1,2e6\n");
     let (status, _, stderr) = run(&["--input", input.to_str().unwrap()]);
     assert!(!status.status.success(), "{stderr}");
     assert!(!out.exists(), "the previous run's out.csv is still there");
@@ -1026,10 +802,8 @@ fn lag_default_step_is_fmpys_for_a_long_stop_time() {
     // --stop-time 300 without a step: the DefaultExperiment's 0.1 s would make 3000
     // steps; FMPy doubles it while there are more than 1000: 0.4 s, 750 steps. (Lag
     // cannot change its step, so a different grid would also fail in FMPy's loop.)
-    let fmu = fixtures::lag_fmu();
-    let (r, _) = simulate(&fmu, &["--stop-time", "300", "--start", "u=1"], &[]);
-    let fmpy = fixtures::fmpy_simulate(
-        &fmu,
+    let (r, fmpy) = fixtures::simulate_both(
+        &fixtures::lag_fmu(),
         &Experiment {
             stop_time: 300.0,
             step: None,
@@ -1043,7 +817,7 @@ fn lag_default_step_is_fmpys_for_a_long_stop_time() {
         "Lag, stop 300, default step",
         &r,
         &fmpy,
-        &["y", "n", "high"],
+        &LAG_OUTPUTS,
         Bound::Exact,
     );
 }

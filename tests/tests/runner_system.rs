@@ -28,7 +28,29 @@ fn instance(
     serde_json::json!({"name": name, "fmu": fmu, "start": start})
 }
 
-/// Writes `sys.json`, runs `runner system`, returns the results.
+/// Writes `file` to `<dir>/<name>.json` and runs `runner system` on it.
+fn system(
+    dir: &Path,
+    name: &str,
+    file: &serde_json::Value,
+) -> (std::process::Output, String, String) {
+    let sys = dir.join(format!("{name}.json"));
+    std::fs::write(&sys, serde_json::to_string_pretty(file).unwrap()).unwrap();
+    fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys))
+}
+
+/// Runs `runner system` on `file`, which it must refuse (a non-zero exit); returns
+/// its stderr.
+fn system_error(dir: &Path, file: &serde_json::Value) -> String {
+    let (out, stdout, stderr) = system(dir, "sys", file);
+    assert!(
+        out.status.code().is_some_and(|c| c != 0),
+        "{stdout}\n{stderr}"
+    );
+    stderr
+}
+
+/// Writes the system to `<algorithm>.json`, runs `runner system`, returns the results.
 fn run_system(
     dir: &Path,
     instances: Vec<serde_json::Value>,
@@ -43,10 +65,7 @@ fn run_system(
         "record": ["a.y", "b.y", "a.n", "b.n"],
         "output": "out.csv",
     });
-    let sys = dir.join(format!("{algorithm}.json"));
-    std::fs::write(&sys, serde_json::to_string_pretty(&file).unwrap()).unwrap();
-    let (out, stdout, stderr) =
-        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
+    let (out, stdout, stderr) = system(dir, algorithm, &file);
     assert!(
         out.status.success(),
         "runner system {algorithm} failed:\n{stdout}\n{stderr}"
@@ -67,17 +86,12 @@ fn run_system(
     Table::read(&dir.join("out.csv"))
 }
 
-/// The step sizes of the runner's grid, `t[i+1] − t[i]`, as it passed them.
-fn steps(t: &[f64]) -> Vec<f64> {
-    t.windows(2).map(|w| w[1] - w[0]).collect()
-}
-
 /// `a.y → b.u`, `a.u = U`. Gauss–Seidel steps `a` first and gives `b` the output
 /// `a` has at the end of the step (`ya[n+1]`); Jacobi gives `b` the output of the
 /// previous communication point (`ya[n]`): a one-step delay.
 fn series_expected(t: &[f64], jacobi: bool) -> (Vec<f64>, Vec<f64>) {
     let (mut ya, mut yb) = (vec![A.2], vec![B.2]);
-    for (n, h) in steps(t).into_iter().enumerate() {
+    for (n, h) in fixtures::steps(t).into_iter().enumerate() {
         ya.push(lag::step(ya[n], U, A.1, A.0, h));
         let ub = if jacobi { ya[n] } else { ya[n + 1] };
         yb.push(lag::step(yb[n], ub, B.1, B.0, h));
@@ -160,7 +174,7 @@ fn two_lags_in_a_feedback_loop() {
 
     let simulate = |jacobi: bool| {
         let (mut ya, mut yb) = (vec![a.2], vec![b.2]);
-        for (n, h) in steps(&t).into_iter().enumerate() {
+        for (n, h) in fixtures::steps(&t).into_iter().enumerate() {
             ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
             // Gauss–Seidel: neither has direct feedthrough, so the file order decides
             // (ties go to the earlier instance): `a` first, and `b` sees its new output.
@@ -197,7 +211,7 @@ fn gauss_seidel_steps_the_feedthrough_instance_after_its_feeder() {
         // Initialization follows the feedthrough too: b's input is a's start output,
         // so the first row already has yb = k·ya.
         let (mut ya, mut yb) = (vec![a.2], vec![b.1 * a.2]);
-        for (n, h) in steps(&t).into_iter().enumerate() {
+        for (n, h) in fixtures::steps(&t).into_iter().enumerate() {
             ya.push(lag::step(ya[n], yb[n], a.1, a.0, h));
             yb.push(b.1 * ya[n + 1]);
         }
@@ -218,18 +232,11 @@ fn an_instance_in_initialization_mode_is_freed_without_fmi2_terminate() {
     // fmi2Error) too. Lag reports any call made in a forbidden state when freed.
     let fmu = fixtures::lag_fmu();
     let dir = tempfile::tempdir().unwrap();
-    let sys = dir.path().join("sys.json");
     let file = serde_json::json!({
         "instances": [instance("b", &fmu, (-1.0, 1.0, 0.0), None), instance("a", &fmu, A, Some(U))],
         "stop": 1.0, "step": 0.1,
     });
-    std::fs::write(&sys, file.to_string()).unwrap();
-    let (out, stdout, stderr) =
-        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
-    assert!(
-        out.status.code().is_some_and(|c| c != 0),
-        "{stdout}\n{stderr}"
-    );
+    let stderr = system_error(dir.path(), &file);
     // The error names the instance, the call, the FMU file and the FMU's reason.
     for w in [
         "instance \"b\"",
@@ -253,36 +260,20 @@ fn an_instance_in_initialization_mode_is_freed_without_fmi2_terminate() {
 fn a_bad_connection_is_named() {
     let fmu = fixtures::lag_fmu();
     let dir = tempfile::tempdir().unwrap();
-    let sys = dir.path().join("sys.json");
-    let file = serde_json::json!({
-        "instances": [instance("a", &fmu, A, Some(U)), instance("b", &fmu, B, None)],
-        "connections": ["a.yy -> b.u"],
-        "stop": 1.0, "step": 0.1,
-    });
-    std::fs::write(&sys, file.to_string()).unwrap();
-    let (out, stdout, stderr) =
-        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
-    assert!(
-        out.status.code().is_some_and(|c| c != 0),
-        "{stdout}\n{stderr}"
-    );
+    let with_connection = |connection: &str| {
+        serde_json::json!({
+            "instances": [instance("a", &fmu, A, Some(U)), instance("b", &fmu, B, None)],
+            "connections": [connection],
+            "stop": 1.0, "step": 0.1,
+        })
+    };
+    let stderr = system_error(dir.path(), &with_connection("a.yy -> b.u"));
     assert!(
         stderr.contains("a.yy") && stderr.contains("\"a.y\""),
         "no suggestion of a.y for a.yy:\n{stderr}"
     );
     // An output into an output is no connection either.
-    let file = serde_json::json!({
-        "instances": [instance("a", &fmu, A, Some(U)), instance("b", &fmu, B, None)],
-        "connections": ["a.y -> b.y"],
-        "stop": 1.0, "step": 0.1,
-    });
-    std::fs::write(&sys, file.to_string()).unwrap();
-    let (out, stdout, stderr) =
-        fixtures::output_text(fixtures::runner_cmd().arg("system").arg(&sys));
-    assert!(
-        out.status.code().is_some_and(|c| c != 0),
-        "{stdout}\n{stderr}"
-    );
+    let stderr = system_error(dir.path(), &with_connection("a.y -> b.y"));
     assert!(
         stderr.contains("b.y") && stderr.contains("input"),
         "{stderr}"
