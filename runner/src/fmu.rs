@@ -2,7 +2,7 @@
 //! `modelDescription.xml` and opening the binary for this platform.
 
 use std::fs::{self, File};
-use std::io::{self, Read};
+use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -233,8 +233,10 @@ fn check_cache_root(root: &Path, uid: u32) -> Result<()> {
 /// Unpacks a `.fmu` into `<cache root>/<sha256 of the file>/` unless it is there
 /// already, and returns that folder.
 ///
-/// The archive is extracted into a temporary sibling folder that is renamed into
-/// place only when complete, so a crash never leaves a half-extracted cache entry.
+/// The archive is read once and both hashed and extracted from those bytes, so a
+/// file changed on disk meanwhile cannot land under another content's hash. It is
+/// extracted into a temporary sibling folder that is renamed into place only when
+/// complete, so a crash never leaves a half-extracted cache entry.
 /// Entries that would escape the folder (`..`, absolute paths, symbolic links) are
 /// refused before anything is written.
 pub fn unpack(fmu: &Path) -> Result<PathBuf> {
@@ -243,7 +245,8 @@ pub fn unpack(fmu: &Path) -> Result<PathBuf> {
 
 /// [`unpack`] into the cache at `root`.
 fn unpack_into(fmu: &Path, root: &Path) -> Result<PathBuf> {
-    let hash = sha256_hex(fmu)?;
+    let bytes = fs::read(fmu).map_err(Error::io(fmu, "read the FMU"))?;
+    let hash = sha256_hex(&bytes);
     // Before anything in it is trusted.
     prepare_cache_root(root)?;
     let target = root.join(&hash);
@@ -254,7 +257,7 @@ fn unpack_into(fmu: &Path, root: &Path) -> Result<PathBuf> {
         .prefix(&format!(".{hash}-"))
         .tempdir_in(root)
         .map_err(Error::io(root, "create a folder in the FMU cache"))?;
-    extract(fmu, staging.path())?;
+    extract(fmu, &bytes, staging.path())?;
     match fs::rename(staging.path(), &target) {
         Ok(()) => Ok(target),
         // Another process finished the same extraction first: use theirs.
@@ -267,24 +270,11 @@ fn unpack_into(fmu: &Path, root: &Path) -> Result<PathBuf> {
     }
 }
 
-fn sha256_hex(path: &Path) -> Result<String> {
-    let mut file = File::open(path).map_err(Error::io(path, "open the FMU"))?;
-    let mut hasher = Sha256::new();
-    let mut buf = vec![0u8; 1 << 16];
-    loop {
-        let n = file
-            .read(&mut buf)
-            .map_err(Error::io(path, "read the FMU"))?;
-        if n == 0 {
-            break;
-        }
-        hasher.update(&buf[..n]);
-    }
-    Ok(hasher
-        .finalize()
+fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
-        .collect())
+        .collect()
 }
 
 /// Why an archive entry name would escape the extraction folder, if it would.
@@ -303,13 +293,13 @@ fn unsafe_entry(name: &str) -> Option<&'static str> {
 }
 
 /// Extracts every entry of `fmu` into `dir`, after checking all of them.
-fn extract(fmu: &Path, dir: &Path) -> Result<()> {
-    let file = File::open(fmu).map_err(Error::io(fmu, "open the FMU"))?;
+/// Extracts the archive `bytes` (read from `fmu`, which names it in errors).
+fn extract(fmu: &Path, bytes: &[u8], dir: &Path) -> Result<()> {
     let not_a_zip = |e: zip::result::ZipError| Error::NotAZip {
         path: fmu.to_path_buf(),
         reason: e.to_string(),
     };
-    let mut archive = zip::ZipArchive::new(io::BufReader::new(file)).map_err(not_a_zip)?;
+    let mut archive = zip::ZipArchive::new(io::Cursor::new(bytes)).map_err(not_a_zip)?;
     let mut has_model_description = false;
     let mut entries = Vec::with_capacity(archive.len());
     for i in 0..archive.len() {
@@ -479,7 +469,9 @@ mod tests {
         );
         let out = tmp.path().join("out");
         fs::create_dir(&out).unwrap();
-        let e = extract(&fmu, &out).unwrap_err().to_string();
+        let e = extract(&fmu, &fs::read(&fmu).unwrap(), &out)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("\"resources/../../evil.txt\""), "{e}");
         assert!(e.contains("slip.fmu"), "{e}");
         assert!(!tmp.path().join("evil.txt").exists());
@@ -504,7 +496,9 @@ mod tests {
         )
         .unwrap();
         zip.finish().unwrap();
-        let e = extract(&fmu, tmp.path()).unwrap_err().to_string();
+        let e = extract(&fmu, &fs::read(&fmu).unwrap(), tmp.path())
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("\"resources/passwd\"") && e.contains("symbolic link"),
             "{e}"
@@ -516,12 +510,12 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let not_zip = tmp.path().join("text.fmu");
         fs::write(&not_zip, "hello").unwrap();
-        let e = extract(&not_zip, tmp.path()).unwrap_err();
+        let e = extract(&not_zip, b"hello", tmp.path()).unwrap_err();
         assert!(matches!(e, Error::NotAZip { .. }), "{e}");
 
         let empty = tmp.path().join("empty.fmu");
         write_zip(&empty, &[("resources/a.txt", "a")]);
-        let e = extract(&empty, tmp.path()).unwrap_err();
+        let e = extract(&empty, &fs::read(&empty).unwrap(), tmp.path()).unwrap_err();
         assert!(matches!(e, Error::NoModelDescription { .. }), "{e}");
     }
 
@@ -537,7 +531,7 @@ mod tests {
             ],
         );
         // Not through CACHE_ENV: tests run in parallel and the environment is shared.
-        let hash = sha256_hex(&fmu).unwrap();
+        let hash = sha256_hex(&fs::read(&fmu).unwrap());
         assert_eq!(hash.len(), 64);
         let root = tmp.path().join("new/cache");
         let dir = unpack_into(&fmu, &root).unwrap();

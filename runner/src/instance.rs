@@ -259,6 +259,7 @@ macro_rules! getter {
     ($get:ident, $t:ty, $name:literal) => {
         #[doc = concat!("`", $name, "` of `vrs` into `values` (of the same length).")]
         pub fn $get(&mut self, vrs: &[ValueReference], values: &mut [$t]) -> Result<()> {
+            self.core.readable($name)?;
             self.core.same_length($name, vrs.len(), values.len())?;
             // SAFETY: both slices have vrs.len() elements.
             let status = unsafe {
@@ -303,6 +304,7 @@ impl<S: Readable> Instance<S> {
 
     /// `fmi2GetString`; the strings are copied before the FMU may reuse its buffers.
     pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
+        self.core.readable("fmi2GetString")?;
         let mut ptrs = vec![std::ptr::null(); vrs.len()];
         // SAFETY: ptrs has vrs.len() elements.
         let status = unsafe {
@@ -397,6 +399,16 @@ impl Core {
                 "instance \"{}\": cannot call {function}: {failed} returned {status} before",
                 self.name
             ))),
+        }
+    }
+
+    /// Reads stay allowed after fmi2Error (FMI 2.0 allows fmi2Get* in the error
+    /// state, which is how one inspects a failure), not after fmi2Fatal.
+    #[inline]
+    fn readable(&self, function: &'static str) -> Result<()> {
+        match self.failed {
+            Some((_, Status::FATAL)) => self.usable(function),
+            _ => Ok(()),
         }
     }
 

@@ -210,14 +210,13 @@ impl Engine {
             return 0.0;
         }
         let k = self.k_brake;
-        // Droop (ω_d, ω_max): K T_d (ω_max − ω)/Δ = k ω², if f(ω_d) > 0.
+        // Droop (ω_d, ω_max): K T_d (ω_max − ω)/Δ = k ω², if f(ω_d) > 0. The root of
+        // k ω² + s ω − s ω_max = 0 in its cancellation-free form, exact for k → 0
+        // (where (−s + √(s² + 4ksω_max))/2k loses every digit) and for k = 0 itself.
         let t_d = k_th * self.ch.torque(self.omega_droop);
         if t_d > k * self.omega_droop * self.omega_droop {
-            if k == 0.0 {
-                return self.omega_max;
-            }
             let s = t_d / (self.omega_max - self.omega_droop);
-            return (-s + (s * s + 4.0 * k * s * self.omega_max).sqrt()) / (2.0 * k);
+            return 2.0 * s * self.omega_max / (s + (s * s + 4.0 * k * s * self.omega_max).sqrt());
         }
         // Polynomial [ω_i, ω_d]: (K a − k) ω² + K b ω + K c = 0; a < 0 and c >= 0 give
         // one non-negative root.
@@ -381,6 +380,14 @@ impl Model for Engine {
     }
 
     fn step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
+        // Refuse an impossible step before anything changes (`advance` checks each
+        // part too, but the first part of a split step would already have run).
+        if self.bench && h / self.h_max > 1e9 {
+            return Err(format!(
+                "a step of {h} s would take more than 1e9 RK4 steps of h_max = {} s",
+                self.h_max
+            ));
+        }
         let end = time + h;
         // The programmed step changes the demand inside this interval: split there.
         if self.bench && time < self.step_time && self.step_time < end {
@@ -484,7 +491,7 @@ mod tests {
         // the bare polynomial (n_idle = 0). The run starts steady at 20 %, steps to
         // 60 % at 2 s, and must end at the balance for 60 %: 1e-9 relative after 40 s,
         // where the slowest of these transients (tau about 2 s) has long died out.
-        for k_brake in [0.0, 1e-6, 2.5e-4, 5e-3] {
+        for k_brake in [0.0, 1e-20, 1e-12, 1e-6, 2.5e-4, 5e-3] {
             for (e_n, n_idle) in [(0.1, 800.0), (0.6, 800.0), (0.75, 0.0)] {
                 let c = [(K_BRAKE, k_brake), (E_N, e_n), (N_IDLE, n_idle)];
                 let (e, v) = run_bench(&c, 40.0, 0.01);
@@ -494,6 +501,19 @@ mod tests {
                     residual.abs() < 1e-9 * e.ch.t_p,
                     "k={k_brake} e_n={e_n}: residual {residual}"
                 );
+                // A zero-torque "balance" (standstill, or exactly n_max with a brake)
+                // would pass the residual check trivially: the engine must run.
+                assert!(
+                    w > 0.0 && w <= e.omega_max,
+                    "k={k_brake} e_n={e_n}: w = {w}"
+                );
+                // A brake holds it below n_max (at k = 1e-20 by less than an ulp).
+                if k_brake >= 1e-12 {
+                    assert!(
+                        w < e.omega_max,
+                        "k={k_brake} e_n={e_n}: w = {w} is not below n_max"
+                    );
+                }
                 let got = v[CRANK_SPEED];
                 assert!(
                     (got - w).abs() <= 1e-9 * w,
@@ -519,6 +539,31 @@ mod tests {
         bad[J_E] = 1e-3;
         bad[H_MAX] = 2.6 / lambda;
         assert!(Engine::new(&bad).unwrap_err().contains("too large"));
+
+        // The steepest slope is the droop's: a run that settles in it (no brake, a
+        // 1 rpm droop) at just under the bound must stay stable too. An RK4 stage may
+        // cross n_max (no torque there) and the step then lands a little beyond the
+        // balance: 1e-5 relative bounds that overshoot, seen at about 3e-6.
+        let stiff = [(J_E, 1e-3), (K_BRAKE, 0.0), (N_DROOP, 1.0), (H_MAX, 1e-6)];
+        let (e, _) = engine(&stiff);
+        let lambda = (e.steepest_slope() + 2.0 * e.k_brake * e.omega_max) / e.j_e;
+        let droop_slope = e.ch.torque(e.omega_droop) / (e.omega_max - e.omega_droop);
+        assert_eq!(
+            e.steepest_slope(),
+            droop_slope,
+            "the droop sets the bound here"
+        );
+        let h_ok = (2.4 / lambda).max(1e-6);
+        let (e, v) = run_bench(
+            &[(J_E, 1e-3), (K_BRAKE, 0.0), (N_DROOP, 1.0), (H_MAX, h_ok)],
+            10.0,
+            0.01,
+        );
+        let w = v[CRANK_SPEED];
+        assert!(
+            w.is_finite() && (w - e.omega_max).abs() <= 1e-5 * e.omega_max,
+            "w = {w}"
+        );
     }
 
     #[test]

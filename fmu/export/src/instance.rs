@@ -431,10 +431,11 @@ impl<M: Model> Instance<M> {
                 v.check(x).map_err(|e| format!("FMU state: {e}"))?;
             }
         }
-        if !(s.time.is_finite() && s.start_time.is_finite()) {
+        let stop_ok = s.stop_time.is_none_or(|stop| stop >= s.start_time);
+        if !(s.start_time.is_finite() && s.time.is_finite() && s.time >= s.start_time && stop_ok) {
             return Err(format!(
-                "FMU state: time {} / start time {} is not finite",
-                s.time, s.start_time
+                "FMU state: times are inconsistent (start {}, now {}, stop {:?})",
+                s.start_time, s.time, s.stop_time
             ));
         }
         let model = if s.state.initialized() {

@@ -184,7 +184,8 @@ impl Variable {
                 .min
                 .is_some_and(|lo| value < lo || (self.min_exclusive && value == lo))
             || self.max.is_some_and(|hi| value > hi)
-            || (self.kind == Kind::Integer && value.fract() != 0.0);
+            || (self.kind == Kind::Integer && value.fract() != 0.0)
+            || (self.kind == Kind::Boolean && value != 0.0 && value != 1.0);
         if bad {
             Err(format!(
                 "{} = {value} is out of range: allowed {}",
@@ -352,6 +353,8 @@ mod tests {
         assert!(e_n.check(f64::NAN).unwrap_err().contains("e_n = NaN"));
         let n = Variable::integer("n").parameter(1.0).range(0.0, 3.0);
         assert!(n.check(1.5).is_err());
+        let b = Variable::boolean("b").parameter(1.0);
+        assert!(b.check(0.0).is_ok() && b.check(1.0).is_ok() && b.check(0.5).is_err());
     }
 
     #[test]
