@@ -124,8 +124,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 ..echo
             });
             let output = output.unwrap_or_else(|| default_output(&fmu));
-            let sim = system.start(&experiment, Algorithm::GaussSeidel)?;
-            simulate(sim, &output)
+            simulate(&output, || {
+                system.start(&experiment, Algorithm::GaussSeidel)
+            })
         }
         Command::System { file, output } => {
             let mut sys = SystemFile::load(&file)?;
@@ -133,8 +134,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let output = output
                 .or(sys.output)
                 .unwrap_or_else(|| default_output(&file));
-            let sim = sys.system.start(&sys.experiment, sys.algorithm)?;
-            simulate(sim, &output)
+            simulate(&output, || sys.system.start(&sys.experiment, sys.algorithm))
         }
     }
 }
@@ -144,12 +144,24 @@ fn default_output(input: &Path) -> PathBuf {
     PathBuf::from(format!("{stem}_out.csv"))
 }
 
-/// Runs to the end, writing rows as they come; a failed run keeps `<out>.partial`.
-fn simulate(mut sim: Simulation, output: &Path) -> anyhow::Result<()> {
+/// Starts the system and runs it to the end, writing rows as they come; a failed run
+/// keeps `<out>.partial`. The result file is created first, so an unwritable output
+/// is reported before any FMU is instantiated.
+fn simulate(
+    output: &Path,
+    start: impl FnOnce() -> runner::Result<Simulation>,
+) -> anyhow::Result<()> {
+    let mut writer = CsvWriter::create(output)?;
+    let mut sim = match start() {
+        Ok(sim) => sim,
+        Err(e) => {
+            writer.discard();
+            return Err(e.into());
+        }
+    };
     for w in sim.warnings() {
         eprintln!("warning: {w}");
     }
-    let mut writer = CsvWriter::create(output)?;
     match sim.run(&mut writer) {
         // A discarded step that the FMU did not mark as terminated could not be
         // completed, and a fixed-step master cannot retry it: the experiment did not

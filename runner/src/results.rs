@@ -103,6 +103,11 @@ impl CsvWriter {
         Ok(self.path.clone())
     }
 
+    /// Removes the result file: for a run that never started, nothing to keep.
+    pub fn discard(self) {
+        let _ = std::fs::remove_file(&self.partial);
+    }
+
     /// Flushes what was written so far, keeping the `.partial` name; returns it.
     pub fn abandon(mut self) -> PathBuf {
         let _ = self.flush();

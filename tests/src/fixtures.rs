@@ -67,6 +67,67 @@ pub mod lag {
     /// The GUID of [`gain_fmu`](super::gain_fmu) (`lag.c` built with `-DLAG_GAIN`).
     pub const GAIN_GUID: &str = "{9a8b7c6d-5e4f-4a3b-8c2d-1e0f9a8b7c6d}";
 
+    /// `fmi2DoStep` returns `fmi2Error` for an input `u` above this (and the instance
+    /// is then in state error: getters allowed, setters and `fmi2Terminate` not).
+    pub const U_ERROR: f64 = 1e6;
+    /// `fmi2DoStep` returns `fmi2Fatal` for an input `u` above this.
+    pub const U_FATAL: f64 = 1e12;
+    /// What Lag writes to stderr (and to [`AFTER_FATAL_ENV`]'s file) for each call it
+    /// receives after it returned `fmi2Fatal`: `Lag: instance "NAME": FUNCTION called
+    /// after fmi2Fatal`. It calls no logger then: FMI 2.0 allows no call at all.
+    pub const CALLED_AFTER_FATAL: &str = "called after fmi2Fatal";
+    /// The environment variable naming a file Lag appends [`CALLED_AFTER_FATAL`] lines
+    /// to (read at each such call).
+    pub const AFTER_FATAL_ENV: &str = "LAG_AFTER_FATAL_LOG";
+
+    /// How many calls the Lag instance `component` received after it returned
+    /// `fmi2Fatal`, and the first one, through `lagCallsAfterFatal` (an extra export of
+    /// `lag.c`, not an FMI function; it calls nothing on the importer's side). Lag never
+    /// frees an instance that returned `fmi2Fatal`, so this stays valid after the
+    /// importer dropped it.
+    ///
+    /// # Safety
+    /// `library` is the path of a Lag binary loaded in this process (kept loaded, e.g.
+    /// by a live `runner::Fmu`), and `component` an instance it created that is either
+    /// live or returned `fmi2Fatal`.
+    pub unsafe fn calls_after_fatal(
+        library: &std::path::Path,
+        component: fmi2::abi::Component,
+    ) -> (i32, Option<String>) {
+        use std::ffi::{c_char, c_int, c_void, CStr, CString};
+        use std::os::unix::ffi::OsStrExt as _;
+        extern "C" {
+            fn dlopen(filename: *const c_char, flags: c_int) -> *mut c_void;
+            fn dlsym(handle: *mut c_void, symbol: *const c_char) -> *mut c_void;
+            fn dlclose(handle: *mut c_void) -> c_int;
+        }
+        // glibc's values (x86-64 Linux, the only platform of the fixtures).
+        const RTLD_NOW: c_int = 2;
+        const RTLD_NOLOAD: c_int = 4;
+        type Query = unsafe extern "C" fn(fmi2::abi::Component, *mut *const c_char) -> c_int;
+        let path = CString::new(library.as_os_str().as_bytes()).expect("no NUL in the path");
+        // SAFETY: RTLD_NOLOAD only finds the library already loaded (no initialisers
+        // run); the symbol has the type of `Query` in lag.c; the caller guarantees
+        // that `component` is readable; dlclose drops the reference dlopen added.
+        unsafe {
+            let handle = dlopen(path.as_ptr(), RTLD_NOW | RTLD_NOLOAD);
+            assert!(!handle.is_null(), "{} is not loaded", library.display());
+            let sym = dlsym(handle, c"lagCallsAfterFatal".as_ptr());
+            assert!(
+                !sym.is_null(),
+                "{} lacks lagCallsAfterFatal",
+                library.display()
+            );
+            let query: Query = std::mem::transmute::<*mut c_void, Query>(sym);
+            let mut first: *const c_char = std::ptr::null();
+            let n = query(component, &mut first);
+            let first =
+                (!first.is_null()).then(|| CStr::from_ptr(first).to_string_lossy().into_owned());
+            dlclose(handle);
+            (n, first)
+        }
+    }
+
     /// Start values of the parameters, as in `modelDescription.xml`.
     pub const T: f64 = 1.0;
     pub const K: f64 = 1.0;
@@ -315,7 +376,11 @@ fn pack_lag(out: &Path, md: &str, so: &Path, with_resources: bool) {
 ///   (`"fmi2DoStep: t=%g h=%g u=%g -> y=%.17g (step %d)"` when logging is on; always
 ///   one message in `fmi2Instantiate`, `fmi2Terminate` (with a `%%`) and
 ///   `fmi2FreeInstance`, so tests can see that those were called).
-/// - Fails on demand in `fmi2DoStep`: `u > 1e6` → `fmi2Error`; `u < −1e9` →
+/// - Fails on demand in `fmi2DoStep`: `u > 1e12` → `fmi2Fatal` (logged with category
+///   `logStatusFatal`; every later call of that instance, `fmi2FreeInstance` included,
+///   is reported as [`lag::CALLED_AFTER_FATAL`] on stderr, in the file named by
+///   [`lag::AFTER_FATAL_ENV`] and by [`lag::calls_after_fatal`]); `u > 1e6` →
+///   `fmi2Error` (state error: the getters still answer); `u < −1e9` →
 ///   `fmi2Discard` with `fmi2Terminated` false; `−1e9 ≤ u < −1e6` → `fmi2Discard` with
 ///   `fmi2Terminated` true (the model ends the simulation).
 /// - Does not declare `canHandleVariableCommunicationStepSize`, and `fmi2DoStep`
@@ -889,7 +954,7 @@ pub fn runner_simulate(
     );
     // Lag counts calls made in a state that forbids them and reports them when freed.
     assert!(
-        !text.contains(lag::ILLEGAL_CALLS),
+        !text.contains(lag::ILLEGAL_CALLS) && !text.contains(lag::CALLED_AFTER_FATAL),
         "the runner made an illegal call:\n{text}"
     );
     (Table::read(&out), text)

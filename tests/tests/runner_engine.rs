@@ -117,3 +117,22 @@ fn default_step_for_another_stop_time_is_fmpys() {
         Bound::Exact,
     );
 }
+
+#[test]
+fn an_unwritable_output_is_reported_before_any_fmu_call() {
+    let (out, stdout, stderr) = fixtures::output_text(
+        fixtures::runner_cmd()
+            .arg("simulate")
+            .arg(e2e::fmu("Engine"))
+            .args(["--debug-logging", "--output", "/nonexistent-dir/out.csv"]),
+    );
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("/nonexistent-dir/out.csv.partial: cannot create the result file"),
+        "{stderr}"
+    );
+    // With debug logging on, every fmi2 call the Engine receives is logged (logCalls);
+    // none was.
+    let text = format!("{stdout}{stderr}");
+    assert!(!text.contains("logCalls"), "the FMU was called:\n{text}");
+}
