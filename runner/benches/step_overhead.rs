@@ -3,8 +3,8 @@
 //! - **direct**: `engine::Engine` called in Rust through the `fmu_export::Model`
 //!   trait (`step` + `outputs`, then the outputs read) — the physical limit;
 //! - **runner**: `target/fmu/Engine.fmu` stepped by the runner, through
-//!   `sim::Simulation` (the master path: doStep, get the outputs, record them into a
-//!   recorder that does no I/O) and through the thinner `runner::Instance`
+//!   `sim::Simulation` (the master path: doStep, get the outputs, hand each row to a
+//!   recorder that does nothing with it) and through the thinner `runner::Instance`
 //!   (`do_step` + `get_real`);
 //! - **FMPy**: the same FMU in `fmpy.fmi2.FMU2Slave`, a plain `doStep` + `getReal`
 //!   loop timed inside Python (`benches/fmpy_step.py`), with the python of
@@ -22,7 +22,8 @@
 //! `cargo bench -p runner --bench step_overhead` once both exist. Nothing here
 //! asserts the ratios; it only prints them. `STEP_OVERHEAD_REPS` overrides the number
 //! of repetitions (default 7); `STEP_OVERHEAD_STEP=0.001` runs one of the two
-//! communication steps only (for profiling).
+//! communication steps only, and `STEP_OVERHEAD_RUNS=1` one run per repetition and
+//! variant (for profiling, e.g. instruction counts under callgrind).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -175,31 +176,31 @@ fn instance(fmu: &Fmu, grid: &Grid, runs: usize, vrs: &[u32]) -> Sample {
     }
 }
 
-/// Keeps the last row in a preallocated buffer: recording without I/O.
-struct LastRow {
+/// Counts the rows and lets each one escape to the optimiser, as the other variants
+/// do with their outputs: a recorder that costs nothing, so that the figure is the
+/// master's. (Copying every row out with `copy_from_slice` instead added some 30 ns
+/// per step on the reference machine: a wide `memcpy` load of values the FMU has
+/// just stored waits for those stores to commit, a cost neither the direct nor the
+/// `Instance` variant pays. The last row is read from `Simulation::row` instead.)
+struct CountRows {
     rows: u64,
-    row: Vec<f64>,
 }
 
-impl Recorder for LastRow {
-    fn header(&mut self, names: &[String]) -> runner::Result<()> {
-        self.row = vec![0.0; names.len()];
+impl Recorder for CountRows {
+    fn header(&mut self, _: &[String]) -> runner::Result<()> {
         Ok(())
     }
     fn row(&mut self, time: f64, values: &[f64]) -> runner::Result<()> {
         self.rows += 1;
-        self.row.copy_from_slice(values);
-        black_box((time, &mut self.row));
+        black_box((time, values));
         Ok(())
     }
 }
 
 fn simulation(fmu: &Arc<Fmu>, grid: &Grid, runs: usize, names: &[&str]) -> Sample {
     let mut ns = 0.0;
-    let mut recorder = LastRow {
-        rows: 0,
-        row: Vec::new(),
-    };
+    let mut recorder = CountRows { rows: 0 };
+    let mut last = Vec::new();
     for _ in 0..runs {
         let mut system = System::new();
         system.add("engine", fmu.clone()).record(Record::Outputs);
@@ -214,11 +215,12 @@ fn simulation(fmu: &Arc<Fmu>, grid: &Grid, runs: usize, names: &[&str]) -> Sampl
         ns += clock.elapsed().as_nanos() as f64;
         assert!(stop.is_none(), "the run ended early: {stop:?}");
         assert_eq!(recorder.rows, grid.n + 1, "a row per step and the start");
+        last = sim.row().to_vec();
     }
     Sample {
         ns,
         steps: runs as u64 * grid.n,
-        last: recorder.row,
+        last,
     }
 }
 
@@ -359,8 +361,13 @@ fn main() {
     let only: Option<f64> = std::env::var("STEP_OVERHEAD_STEP")
         .ok()
         .and_then(|s| s.parse().ok());
+    let runs_override: Option<usize> = std::env::var("STEP_OVERHEAD_RUNS")
+        .ok()
+        .and_then(|s| s.parse().ok());
     for case in CASES.iter().filter(|c| only.is_none_or(|s| s == c.step)) {
         let grid = Grid::new(case.step);
+        let (runs, fmpy_runs) =
+            runs_override.map_or((case.runs, case.fmpy_runs), |r| (r.max(1), 1));
         // Warm up caches, the page cache and the FMU cache folder.
         direct(&grid, 1, &vars);
         instance(&fmu, &grid, 1, &vrs);
@@ -369,10 +376,10 @@ fn main() {
         let mut last: [Vec<f64>; 4] = Default::default();
         for _ in 0..reps {
             let samples = [
-                direct(&grid, case.runs, &vars),
-                simulation(&fmu, &grid, case.runs, &names),
-                instance(&fmu, &grid, case.runs, &vrs),
-                fmpy(&python, &fmu_path, &grid, case.fmpy_runs, &names),
+                direct(&grid, runs, &vars),
+                simulation(&fmu, &grid, runs, &names),
+                instance(&fmu, &grid, runs, &vrs),
+                fmpy(&python, &fmu_path, &grid, fmpy_runs, &names),
             ];
             for (k, s) in samples.into_iter().enumerate() {
                 per_step[k].push(s.per_step());
@@ -382,7 +389,7 @@ fn main() {
         let substeps = (case.step / 1e-3).round();
         println!(
             "\ncommunication step {} s ({} RK4 substeps), {} steps per run; {} runs per repetition ({} for FMPy)",
-            case.step, substeps, grid.n, case.runs, case.fmpy_runs
+            case.step, substeps, grid.n, runs, fmpy_runs
         );
         let mut medians = [0.0; 4];
         for (k, name) in VARIANTS.iter().enumerate() {

@@ -201,6 +201,9 @@ impl Instance<Initializing> {
 impl Instance<Stepping> {
     /// `fmi2DoStep` from `time` over `step`. `fmi2Discard` is an outcome, not an
     /// error: the caller decides how to end the run.
+    // Called at every step, from other crates too: `#[inline]` lets the checks fold
+    // into the caller's loop; the failure paths stay out of line.
+    #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
         self.core.usable("fmi2DoStep")?;
         // SAFETY: a live, initialized component. We never restore an earlier state.
@@ -215,6 +218,8 @@ impl Instance<Stepping> {
     }
 
     /// What the FMU says after a discarded step, as FMPy asks it.
+    #[cold]
+    #[inline(never)]
     fn discarded(&mut self) -> StepOutcome {
         let (lib, c) = (&self.core.library, self.core.component);
         let mut terminated = abi::FALSE;
@@ -258,6 +263,8 @@ impl Instance<Stepping> {
 macro_rules! getter {
     ($get:ident, $t:ty, $name:literal) => {
         #[doc = concat!("`", $name, "` of `vrs` into `values` (of the same length).")]
+        // Called at every step: see `do_step`.
+        #[inline]
         pub fn $get(&mut self, vrs: &[ValueReference], values: &mut [$t]) -> Result<()> {
             self.core.readable($name)?;
             self.core.same_length($name, vrs.len(), values.len())?;
@@ -278,6 +285,8 @@ macro_rules! getter {
 macro_rules! setter {
     ($set:ident, $t:ty, $name:literal) => {
         #[doc = concat!("`", $name, "` of `vrs` to `values` (of the same length).")]
+        // Called at every step: see `do_step`.
+        #[inline]
         pub fn $set(&mut self, vrs: &[ValueReference], values: &[$t]) -> Result<()> {
             self.core.usable($name)?;
             self.core.same_length($name, vrs.len(), values.len())?;
@@ -392,22 +401,40 @@ impl<S> Instance<S> {
 
 impl Core {
     /// Refuses a call after a failure: the standard allows only a few calls then.
+    /// Inlined into every call (some at every step); the refusal is built out of line.
+    #[inline]
     fn usable(&self, function: &'static str) -> Result<()> {
         match self.failed {
             None => Ok(()),
-            Some((failed, status)) => Err(Error::Setup(format!(
-                "instance \"{}\": cannot call {function}: {failed} returned {status} before",
-                self.name
-            ))),
+            Some(failed) => Err(self.refused(function, failed)),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refused(&self, function: &'static str, (failed, status): (&'static str, Status)) -> Error {
+        Error::Setup(format!(
+            "instance \"{}\": cannot call {function}: {failed} returned {status} before",
+            self.name
+        ))
     }
 
     /// Reads stay allowed after fmi2Error (FMI 2.0 allows fmi2Get* in the error
     /// state, which is how one inspects a failure), not after fmi2Fatal.
+    /// (The usual case, no failure, is one test; the rest is out of line.)
     #[inline]
     fn readable(&self, function: &'static str) -> Result<()> {
         match self.failed {
-            Some((_, Status::FATAL)) => self.usable(function),
+            None => Ok(()),
+            Some(failed) => self.readable_after(function, failed),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn readable_after(&self, function: &'static str, failed: (&'static str, Status)) -> Result<()> {
+        match failed {
+            (_, Status::FATAL) => Err(self.refused(function, failed)),
             _ => Ok(()),
         }
     }
@@ -431,23 +458,29 @@ impl Core {
     }
 
     /// OK and Warning pass (the FMU's warning is in the log); anything else is an
-    /// error carrying the FMU's last log lines.
+    /// error carrying the FMU's last log lines (built out of line, like `usable`'s).
     #[inline]
     fn check(&mut self, function: &'static str, status: Status) -> Result<()> {
         if status == Status::OK || status == Status::WARNING {
             return Ok(());
         }
+        Err(self.failure(function, status))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn failure(&mut self, function: &'static str, status: Status) -> Error {
         // Discard outside fmi2DoStep leaves the instance usable (e.g. a rejected value).
         if status != Status::DISCARD {
             self.failed = Some((function, status));
         }
-        Err(Error::Call {
+        Error::Call {
             instance: self.name.clone(),
             fmu: self.fmu.clone(),
             function,
             status,
             log: self.recent_log(),
-        })
+        }
     }
 
     fn recent_log(&self) -> Log {

@@ -336,6 +336,9 @@ impl Buffers {
         }
     }
 
+    /// Inlined into the step loop, with the getters: the call would cost more than
+    /// the checks.
+    #[inline(always)]
     fn read<S: Readable>(&mut self, instance: &mut Instance<S>) -> Result<()> {
         if !self.real.0.is_empty() {
             instance.get_real(&self.real.0, &mut self.real.1)?;
@@ -949,6 +952,16 @@ pub enum Progress {
     Ended(Option<Stop>),
 }
 
+/// What one [`Simulation::advance`] did: [`Progress`] without the `Stop`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Advance {
+    Stepped,
+    /// A row is due; it is not filled yet.
+    Row,
+    /// `Simulation::ended` says why.
+    Ended,
+}
+
 /// A started system; call [`Simulation::step`] in a loop, or [`Simulation::run`].
 pub struct Simulation {
     instances: Vec<Instance<Stepping>>,
@@ -960,6 +973,12 @@ pub struct Simulation {
     columns: Vec<String>,
     /// Where the row's values come from, as runs of consecutive buffer values.
     column_runs: Vec<Run>,
+    /// The instance whose Real output buffer holds exactly the recorded columns, in
+    /// order, and feeds no input (one FMU recording its outputs, the usual case). A
+    /// due row is then that buffer, and `fill_row` swaps it with `row` rather than
+    /// copying it: the swapped-in stale buffer is overwritten by the next
+    /// `fmi2GetReal` before anything reads it.
+    row_is_buffer: Option<usize>,
     row: Vec<f64>,
     start: f64,
     stop: f64,
@@ -1032,6 +1051,8 @@ impl Simulation {
             Algorithm::GaussSeidel => gauss_seidel_order(n, &edges, &feedthrough),
             Algorithm::Jacobi => (0..n).collect(),
         };
+        let column_runs = Run::of(&column_slots);
+        let row_is_buffer = row_is_buffer(&column_runs, &outputs, &inputs);
         let mut sim = Simulation {
             instances,
             outputs,
@@ -1041,7 +1062,8 @@ impl Simulation {
             algorithm,
             row: vec![0.0; columns.len()],
             columns,
-            column_runs: Run::of(&column_slots),
+            row_is_buffer,
+            column_runs,
             start: e.start,
             stop: e.stop,
             step: e.step,
@@ -1089,12 +1111,39 @@ impl Simulation {
 
     /// One communication step of every instance.
     pub fn step(&mut self) -> Result<Progress> {
-        if let Some(stop) = &self.ended {
-            return Ok(Progress::Ended(stop.clone()));
+        Ok(match self.advance()? {
+            Advance::Stepped => Progress::Stepped,
+            Advance::Row => {
+                self.fill_row();
+                Progress::Record
+            }
+            Advance::Ended => Progress::Ended(self.stop_reason()),
+        })
+    }
+
+    /// Records the current row, then steps to the end; returns why it ended.
+    pub fn run(&mut self, recorder: &mut dyn Recorder) -> Result<Option<Stop>> {
+        recorder.header(&self.columns)?;
+        recorder.row(self.time, &self.row)?;
+        loop {
+            match self.advance()? {
+                Advance::Stepped => {}
+                Advance::Row => {
+                    self.fill_row();
+                    recorder.row(self.time, &self.row)?;
+                }
+                Advance::Ended => return Ok(self.stop_reason()),
+            }
         }
-        if self.taken == self.steps {
-            self.ended = Some(None);
-            return Ok(Progress::Ended(None));
+    }
+
+    /// [`Simulation::step`] without building a [`Progress`] or the row: `run` calls
+    /// it in its loop, so the hot path moves a one-byte [`Advance`] instead of an
+    /// `Option<Stop>`, and everything rare is out of line.
+    #[inline(always)]
+    fn advance(&mut self) -> Result<Advance> {
+        if self.taken == self.steps || self.ended.is_some() {
+            return Ok(self.end());
         }
         let t = self.time;
         let next = if self.taken + 1 == self.steps {
@@ -1103,42 +1152,30 @@ impl Simulation {
             self.start + (self.taken + 1) as f64 * self.step
         };
         let h = next - t;
-        let completed = match self.algorithm {
+        match self.algorithm {
             Algorithm::GaussSeidel => {
-                let mut completed = true;
                 for k in 0..self.order.len() {
                     let j = self.order[k];
                     self.set_inputs(j, t)?;
-                    completed = self.do_step(j, t, h)?;
-                    if !completed {
-                        break;
+                    if !self.do_step(j, t, h)? {
+                        return Ok(Advance::Ended);
                     }
                     self.outputs[j].read(&mut self.instances[j])?;
                 }
-                completed
             }
             Algorithm::Jacobi => {
                 for j in 0..self.instances.len() {
                     self.set_inputs(j, t)?;
                 }
-                let mut completed = true;
                 for j in 0..self.instances.len() {
-                    completed = self.do_step(j, t, h)?;
-                    if !completed {
-                        break;
+                    if !self.do_step(j, t, h)? {
+                        return Ok(Advance::Ended);
                     }
                 }
-                if completed {
-                    for (buffers, instance) in self.outputs.iter_mut().zip(&mut self.instances) {
-                        buffers.read(instance)?;
-                    }
+                for (buffers, instance) in self.outputs.iter_mut().zip(&mut self.instances) {
+                    buffers.read(instance)?;
                 }
-                completed
             }
-        };
-        if !completed {
-            let stop = self.ended.clone().expect("set by do_step");
-            return Ok(Progress::Ended(stop));
         }
         self.taken += 1;
         self.time = next;
@@ -1147,23 +1184,24 @@ impl Simulation {
             if self.until_row == 0 {
                 self.until_row = self.steps_per_output;
             }
-            self.fill_row();
-            return Ok(Progress::Record);
+            return Ok(Advance::Row);
         }
-        Ok(Progress::Stepped)
+        Ok(Advance::Stepped)
     }
 
-    /// Records the current row, then steps to the end; returns why it ended.
-    pub fn run(&mut self, recorder: &mut dyn Recorder) -> Result<Option<Stop>> {
-        recorder.header(&self.columns)?;
-        recorder.row(self.time, &self.row)?;
-        loop {
-            match self.step()? {
-                Progress::Stepped => {}
-                Progress::Record => recorder.row(self.time, &self.row)?,
-                Progress::Ended(stop) => return Ok(stop),
-            }
+    /// The run is over: the stop time was reached now, or it ended before.
+    #[cold]
+    fn end(&mut self) -> Advance {
+        if self.ended.is_none() {
+            self.ended = Some(None);
         }
+        Advance::Ended
+    }
+
+    /// Why the run ended, once [`Simulation::advance`] said it did.
+    #[cold]
+    fn stop_reason(&self) -> Option<Stop> {
+        self.ended.clone().expect("set when the run ended")
     }
 
     /// The check is inlined into `step`; the work, if any, is not.
@@ -1185,7 +1223,7 @@ impl Simulation {
     /// `fmi2DoStep` of instance `j`; false if it discarded the step, and then
     /// `self.ended` says why. (A bool rather than an `Option<Stop>`, which the hot
     /// path would move around at every step.)
-    #[inline]
+    #[inline(always)]
     fn do_step(&mut self, j: usize, t: f64, h: f64) -> Result<bool> {
         match self.instances[j].do_step(t, h)? {
             StepOutcome::Complete => Ok(true),
@@ -1215,7 +1253,15 @@ impl Simulation {
         }));
     }
 
+    #[inline(always)]
     fn fill_row(&mut self) {
+        match self.row_is_buffer {
+            Some(unit) => std::mem::swap(&mut self.row, &mut self.outputs[unit].real.1),
+            None => self.copy_row(),
+        }
+    }
+
+    fn copy_row(&mut self) {
         for run in &self.column_runs {
             let row = &mut self.row[run.column..run.column + run.len];
             let buffers = &self.outputs[run.unit];
@@ -1273,6 +1319,19 @@ impl Run {
         }
         runs
     }
+}
+
+/// See `Simulation::row_is_buffer`.
+fn row_is_buffer(runs: &[Run], outputs: &[Buffers], inputs: &[Inputs]) -> Option<usize> {
+    let [run] = runs else { return None };
+    let feeds_an_input = inputs.iter().any(|i| {
+        i.sources
+            .iter()
+            .any(|&(_, _, source)| matches!(source, Source::Output(s) if s.unit == run.unit))
+    });
+    let whole_buffer =
+        run.kind == Kind::Real && run.index == 0 && run.len == outputs[run.unit].real.1.len();
+    (whole_buffer && !feeds_an_input).then_some(run.unit)
 }
 
 fn apply_starts<S>(
