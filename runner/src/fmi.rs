@@ -212,6 +212,8 @@ macro_rules! library {
         pub struct Library {
             $(#[doc = concat!("`", $name, "`")] pub $field: abi::$ty,)*
             path: PathBuf,
+            /// Set when any instance returned fmi2Fatal: see [`Library::is_fatal`].
+            fatal: std::sync::atomic::AtomicBool,
             _library: libloading::Library,
         }
 
@@ -239,7 +241,12 @@ macro_rules! library {
                     let $field = *unsafe { library.get::<abi::$ty>(concat!($name, "\0").as_bytes()) }
                         .map_err(|_| Error::MissingSymbol { library: path.to_path_buf(), symbol: $name })?;
                 )*
-                Ok(Library { $($field,)* path: path.to_path_buf(), _library: library })
+                Ok(Library {
+                    $($field,)*
+                    path: path.to_path_buf(),
+                    fatal: std::sync::atomic::AtomicBool::new(false),
+                    _library: library,
+                })
             }
         }
     };
@@ -286,6 +293,17 @@ impl Library {
     /// The shared library's path.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Whether an instance of this binary returned fmi2Fatal: "the model computations
+    /// are irreparably corrupted for all FMU instances" (FMI 2.0), so no function of
+    /// any of its instances may be called again, not even fmi2FreeInstance.
+    pub fn is_fatal(&self) -> bool {
+        self.fatal.load(std::sync::atomic::Ordering::Acquire)
+    }
+
+    pub(crate) fn mark_fatal(&self) {
+        self.fatal.store(true, std::sync::atomic::Ordering::Release);
     }
 }
 

@@ -122,6 +122,13 @@ impl Instance<Instantiated> {
         let resources = c_string(&fmu.resource_uri(), "resource location")?;
         let callbacks = Callbacks::with_sink(LogSink::default(), options.echo);
         let library = Arc::clone(fmu.library());
+        if library.is_fatal() {
+            return Err(Error::Setup(format!(
+                "instance \"{name}\" of {}: cannot call fmi2Instantiate: another instance \
+                 of this FMU returned fmi2Fatal before (load the FMU anew to start over)",
+                fmu.path().display()
+            )));
+        }
         // SAFETY: the strings and callbacks outlive the call; callbacks live on in Core.
         let component = unsafe {
             (library.instantiate)(
@@ -404,9 +411,21 @@ impl Core {
     /// Inlined into every call (some at every step); the refusal is built out of line.
     #[inline]
     fn usable(&self, function: &'static str) -> Result<()> {
-        match self.failed {
+        match self.failure_so_far() {
             None => Ok(()),
             Some(failed) => Err(self.refused(function, failed)),
+        }
+    }
+
+    /// This instance's first failure, or a fmi2Fatal of another instance of the same
+    /// binary, which ends every instance of it.
+    #[inline]
+    fn failure_so_far(&self) -> Option<(&'static str, Status)> {
+        match self.failed {
+            None if self.library.is_fatal() => {
+                Some(("another instance of this FMU", Status::FATAL))
+            }
+            failed => failed,
         }
     }
 
@@ -424,7 +443,7 @@ impl Core {
     /// (The usual case, no failure, is one test; the rest is out of line.)
     #[inline]
     fn readable(&self, function: &'static str) -> Result<()> {
-        match self.failed {
+        match self.failure_so_far() {
             None => Ok(()),
             Some(failed) => self.readable_after(function, failed),
         }
@@ -474,6 +493,9 @@ impl Core {
         if status != Status::DISCARD {
             self.failed = Some((function, status));
         }
+        if status == Status::FATAL {
+            self.library.mark_fatal();
+        }
         Error::Call {
             instance: self.name.clone(),
             fmu: self.fmu.clone(),
@@ -500,7 +522,7 @@ impl Core {
     /// fmi2Terminate is allowed after a discarded step (state stepFailed), not after
     /// an error.
     fn usable_for_terminate(&self) -> Result<()> {
-        match self.failed {
+        match self.failure_so_far() {
             Some((_, Status::DISCARD)) => Ok(()),
             _ => self.usable("fmi2Terminate"),
         }
@@ -509,8 +531,9 @@ impl Core {
 
 impl Drop for Core {
     fn drop(&mut self) {
-        if matches!(self.failed, Some((_, Status::FATAL))) {
-            // "It is not possible to call any other function" (FMI 2.0, fmi2Fatal).
+        if matches!(self.failure_so_far(), Some((_, Status::FATAL))) {
+            // "It is not possible to call any other function" (FMI 2.0, fmi2Fatal),
+            // for this instance or any other of the same binary.
             return;
         }
         // Not in initialization mode (fmi2Terminate is illegal there: it is allowed in

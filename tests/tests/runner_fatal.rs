@@ -199,9 +199,10 @@ fn fatal(fmu: &Fmu, name: &str) -> (Instance<Stepping>, abi::Component, PathBuf)
 
 #[test]
 fn after_fatal_the_library_refuses_every_call_and_frees_nothing() {
-    let fmu = lag();
-    // Ended three ways: dropped, terminate (refused, then dropped), reset (same).
+    // Ended three ways: dropped, terminate (refused, then dropped), reset (same). A
+    // fmi2Fatal ends every instance of the loaded FMU, so each way loads it anew.
     for end in ["drop", "terminate", "reset"] {
+        let fmu = lag();
         let name = format!("fatal-{end}");
         let (mut i, c, library) = fatal(&fmu, &name);
         let mut y = [f64::NAN];
@@ -238,6 +239,13 @@ fn after_fatal_the_library_refuses_every_call_and_frees_nothing() {
         );
         let log = sink.lock().unwrap();
         assert_eq!(log.len(), lines_before, "{name}: logged after: {log:?}");
+        // Nor can a new instance of the same loaded FMU be made.
+        let e = Instance::instantiate(&fmu, "after", InstanceOptions::default()).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("another instance of this FMU returned fmi2Fatal"),
+            "{e}"
+        );
     }
 }
 
@@ -350,4 +358,58 @@ fn after_an_error_the_getters_still_return_the_last_values() {
     );
     assert!(!log.contains(lag::ILLEGAL_CALLS), "{log}");
     assert!(!log.contains("fmi2Terminate:"), "{log}");
+}
+
+#[test]
+fn a_fatal_instance_ends_every_instance_of_its_fmu() {
+    // FMI 2.0: after fmi2Fatal "the model computations are irreparably corrupted for
+    // all FMU instances". Two Lags from one binary; `a` returns fmi2Fatal at its first
+    // step, with $LAG_FATAL_ENDS_ALL set, so Lag reports any later call of `a` *or* `b`.
+    // Both orderings: under Jacobi `b`'s inputs are set before `a` steps.
+    for algorithm in ["gauss-seidel", "jacobi"] {
+        let dir = tempfile::tempdir().unwrap();
+        let fmu = fixtures::lag_fmu();
+        let sys = serde_json::json!({
+            "instances": [
+                {"name": "a", "fmu": fmu, "start": {"u": 2e12}},
+                {"name": "b", "fmu": fmu, "start": {"u": 1.0}},
+            ],
+            "algorithm": algorithm,
+            "start": 0.0, "stop": 1.0, "step": H,
+            "output": dir.path().join("out.csv"),
+        });
+        let file = dir.path().join("sys.json");
+        std::fs::write(&file, sys.to_string()).unwrap();
+        let log = dir.path().join("after-fatal.log");
+        let (out, stdout, stderr) = fixtures::output_text(
+            fixtures::runner_cmd()
+                .arg("system")
+                .arg(&file)
+                .env(lag::AFTER_FATAL_ENV, &log)
+                .env("LAG_FATAL_ENDS_ALL", "1"),
+        );
+        let text = format!("{stdout}\n{stderr}");
+        assert!(
+            out.status.code().is_some_and(|c| c != 0),
+            "{algorithm}: {text}"
+        );
+        assert!(
+            text.contains("fmi2Fatal") && text.contains("instance \"a\""),
+            "{algorithm}: {text}"
+        );
+        assert!(
+            !text.contains(lag::CALLED_AFTER_FATAL),
+            "{algorithm}: {text}"
+        );
+        assert!(
+            !log.exists(),
+            "{algorithm}: {}",
+            std::fs::read_to_string(&log).unwrap_or_default()
+        );
+        // `b` was never terminated nor freed: both would have been calls after Fatal.
+        assert!(
+            !text.contains("instance \"b\" freed"),
+            "{algorithm}: {text}"
+        );
+    }
 }
