@@ -921,6 +921,28 @@ pub fn output_text(cmd: &mut Command) -> (Output, String, String) {
     (out, stdout, stderr)
 }
 
+/// `runner simulate Lag.fmu` until t = 1 (step 0.1) with u = 1 up to t = 0.45 and
+/// `u_after` from t = 0.5, with `$LAG_AFTER_FATAL_LOG` set to `<dir>/after-fatal.log`;
+/// returns the result, stdout + stderr, and the folder holding `out.csv` and the log.
+pub fn lag_with_late_input(u_after: f64) -> (Output, String, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let input = input_csv(&format!(
+        "time,u\n0,1\n0.45,1\n0.5,{u_after:e}\n1,{u_after:e}\n"
+    ));
+    let args = [
+        "--stop-time",
+        "1",
+        "--step-size",
+        "0.1",
+        "--input",
+        input.to_str().unwrap(),
+    ];
+    let mut cmd = simulate_cmd(&lag_fmu(), &args, &dir.path().join("out.csv"));
+    cmd.env(lag::AFTER_FATAL_ENV, dir.path().join("after-fatal.log"));
+    let (status, stdout, stderr) = output_text(&mut cmd);
+    (status, format!("{stdout}\n{stderr}"), dir)
+}
+
 /// `runner simulate <fmu> <args> --output <out>`, as a [`runner_cmd`].
 pub fn simulate_cmd(fmu: &Path, args: &[impl AsRef<OsStr>], out: &Path) -> Command {
     let mut cmd = runner_cmd();

@@ -33,36 +33,11 @@ const H: f64 = 0.1;
 // ------------------------------------------------------------------------------------
 // The CLI
 
-/// `runner simulate Lag.fmu` until t = 1 with u = 1 up to t = 0.45 and `u_after` from
-/// t = 0.5, with `$LAG_AFTER_FATAL_LOG` set to `<dir>/after-fatal.log`; returns the
-/// result, stdout + stderr, and the folder holding `out.csv` and the log.
-fn run_with_late_input(u_after: f64) -> (std::process::Output, String, tempfile::TempDir) {
-    let dir = tempfile::tempdir().unwrap();
-    let input = fixtures::input_csv(&format!(
-        "time,u\n0,1\n0.45,1\n0.5,{u_after:e}\n1,{u_after:e}\n"
-    ));
-    let mut cmd = fixtures::simulate_cmd(
-        &fixtures::lag_fmu(),
-        &[
-            "--stop-time",
-            "1",
-            "--step-size",
-            "0.1",
-            "--input",
-            input.to_str().unwrap(),
-        ],
-        &dir.path().join("out.csv"),
-    );
-    cmd.env(lag::AFTER_FATAL_ENV, dir.path().join("after-fatal.log"));
-    let (status, stdout, stderr) = fixtures::output_text(&mut cmd);
-    (status, format!("{stdout}\n{stderr}"), dir)
-}
-
 #[test]
 fn a_fatal_step_fails_the_run_keeps_its_rows_and_calls_nothing_after() {
     // From t = 0.5 the input is 2e12: the step from 0.5 returns fmi2Fatal (the one
     // from 0.4 still reads u(0.4) = 1).
-    let (status, text, dir) = run_with_late_input(2e12);
+    let (status, text, dir) = fixtures::lag_with_late_input(2e12);
     assert!(
         status.status.code().is_some_and(|c| c != 0),
         "a fatal run must exit non-zero (and not by a signal): {:?}\n{text}",
@@ -117,7 +92,7 @@ fn an_error_step_still_frees_the_instance_and_makes_no_illegal_call() {
     // The counterpart: after fmi2Error the runner must call fmi2FreeInstance (Lag logs
     // it), but neither fmi2Terminate nor a setter (Lag is in state error and counts
     // them as illegal, reported by fmi2FreeInstance).
-    let (status, text, dir) = run_with_late_input(2e6);
+    let (status, text, dir) = fixtures::lag_with_late_input(2e6);
     assert!(status.status.code().is_some_and(|c| c != 0), "{text}");
     assert!(
         text.contains("fmi2FreeInstance: instance \"Lag\" freed after 5 steps"),

@@ -345,31 +345,10 @@ fn lag_runs_from_its_default_experiment() {
     );
 }
 
-/// Runs Lag with the input `u` = 1 until t = 0.45, then `u_after`.
-fn run_with_late_input(u_after: f64) -> (std::process::Output, String, tempfile::TempDir) {
-    let dir = tempfile::tempdir().unwrap();
-    let input = fixtures::input_csv(&format!(
-        "time,u\n0,1\n0.45,1\n0.5,{u_after:e}\n1,{u_after:e}\n"
-    ));
-    let (status, stdout, stderr) = fixtures::output_text(&mut fixtures::simulate_cmd(
-        &fixtures::lag_fmu(),
-        &[
-            "--stop-time",
-            "1",
-            "--step-size",
-            "0.1",
-            "--input",
-            input.to_str().unwrap(),
-        ],
-        &dir.path().join("out.csv"),
-    ));
-    (status, format!("{stdout}\n{stderr}"), dir)
-}
-
 #[test]
 fn a_failing_step_keeps_the_results_so_far() {
     // From t = 0.5 the input is 2e6 and Lag's fmi2DoStep returns fmi2Error.
-    let (status, text, dir) = run_with_late_input(2e6);
+    let (status, text, dir) = fixtures::lag_with_late_input(2e6);
     assert!(status.status.code().is_some_and(|c| c != 0), "{text}");
     for w in [
         "fmi2DoStep",
@@ -396,7 +375,7 @@ fn a_discarded_step_with_terminated_ends_the_run_early() {
     // From t = 0.5 the input is −2e6: Lag returns fmi2Discard and reports
     // fmi2Terminated = true, i.e. the model asks to end the simulation there. FMPy
     // then records up to the last successful time and returns normally.
-    let (status, text, dir) = run_with_late_input(-2e6);
+    let (status, text, dir) = fixtures::lag_with_late_input(-2e6);
     assert!(status.status.success(), "{text}");
     assert!(
         text.contains("the model ends the simulation at t=0.5"),
@@ -412,7 +391,7 @@ fn a_discarded_step_without_terminated_is_an_error() {
     // false, i.e. "this step could not be completed". A master that cannot shorten the
     // step (Lag has a fixed step) cannot go on, and the run did not reach its stop
     // time: FMPy raises an error here, and the runner must not report success.
-    let (status, text, _dir) = run_with_late_input(-2e9);
+    let (status, text, _dir) = fixtures::lag_with_late_input(-2e9);
     assert!(
         status.status.code().is_some_and(|c| c != 0),
         "an incomplete run exited 0:\n{text}"
@@ -681,7 +660,7 @@ fn every_instance_is_freed_whatever_the_outcome() {
         "{text}"
     );
     for (u, steps) in [(2e6, 5), (-2e6, 5), (-2e9, 5)] {
-        let (_, text, _dir) = run_with_late_input(u);
+        let (_, text, _dir) = fixtures::lag_with_late_input(u);
         assert!(
             text.contains(&format!(
                 "fmi2FreeInstance: instance \"Lag\" freed after {steps} steps"
@@ -695,7 +674,7 @@ fn every_instance_is_freed_whatever_the_outcome() {
 fn fmi2_terminate_is_not_called_after_an_error() {
     // FMI 2.0: after fmi2Error only fmi2FreeInstance, fmi2Reset and the getters are
     // allowed. Lag logs its fmi2Terminate.
-    let (_, text, _dir) = run_with_late_input(2e6);
+    let (_, text, _dir) = fixtures::lag_with_late_input(2e6);
     assert!(!text.contains("fmi2Terminate:"), "{text}");
     let (_, text) = fixtures::runner_simulate(
         &fixtures::lag_fmu(),
