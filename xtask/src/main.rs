@@ -191,7 +191,7 @@ fn demo() -> Result<()> {
             "simulate",
         ])
         .arg(engine)
-        .args(["--stop-time", "12", "--output"])
+        .args(["--stop-time", "12", "--step-size", "0.01", "--output"])
         .arg(&csv)
         .current_dir(root()))?;
     let text = std::fs::read_to_string(&csv).map_err(|e| format!("{}: {e}", csv.display()))?;
