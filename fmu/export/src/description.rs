@@ -193,34 +193,25 @@ mod tests {
     use super::*;
     use crate::{ModelInfo, Values, Variable};
 
-    static TABLE_A: &[Variable] = &[
-        Variable::real("u", "1").input(0.0).describe("input"),
-        Variable::real("k", "1")
-            .parameter(2.0)
-            .range(0.0, 10.0)
-            .describe("gain")
-            .source("typical value: test"),
-        Variable::real("y", "1")
-            .output(&["u"], &["u", "k"])
-            .describe("y = k u"),
-        Variable::real("z", "1")
-            .output(&[], &[])
-            .describe("state-like output"),
-    ];
-    static TABLE_B: &[Variable] = &[
-        Variable::real("u", "1").input(0.0).describe("input"),
-        Variable::real("k", "1")
-            .parameter(3.0)
-            .range(0.0, 10.0)
-            .describe("gain")
-            .source("typical value: test"),
-        Variable::real("y", "1")
-            .output(&["u"], &["u", "k"])
-            .describe("y = k u"),
-        Variable::real("z", "1")
-            .output(&[], &[])
-            .describe("state-like output"),
-    ];
+    /// A small table; the two test models differ only in k's start value.
+    const fn table(k_start: f64) -> [Variable; 4] {
+        [
+            Variable::real("u", "1").input(0.0).describe("input"),
+            Variable::real("k", "1")
+                .parameter(k_start)
+                .range(0.0, 10.0)
+                .describe("gain")
+                .source("typical value: test"),
+            Variable::real("y", "1")
+                .output(&["u"], &["u", "k"])
+                .describe("y = k u"),
+            Variable::real("z", "1")
+                .output(&[], &[])
+                .describe("state-like output"),
+        ]
+    }
+    static TABLE_A: [Variable; 4] = table(2.0);
+    static TABLE_B: [Variable; 4] = table(3.0);
 
     macro_rules! model {
         ($name:ident, $table:ident) => {
@@ -235,7 +226,7 @@ mod tests {
                     stop_time: 1.0,
                     step_size: 0.1,
                 };
-                const VARIABLES: &'static [Variable] = $table;
+                const VARIABLES: &'static [Variable] = &$table;
                 fn new(_: &Values) -> Result<Self, String> {
                     Ok($name)
                 }
