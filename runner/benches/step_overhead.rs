@@ -116,6 +116,19 @@ fn outputs() -> Vec<(Var, &'static str)> {
         .collect()
 }
 
+/// Times `grid.n` calls of `step(t, t_next)` on the grid; returns the nanoseconds.
+/// Generic, so each variant's loop body is inlined and timed as it would run.
+fn timed_steps(grid: &Grid, mut step: impl FnMut(f64, f64)) -> f64 {
+    let mut t = grid.start;
+    let clock = Instant::now();
+    for i in 0..grid.n {
+        let next = grid.next(i);
+        step(t, next);
+        t = next;
+    }
+    clock.elapsed().as_nanos() as f64
+}
+
 fn direct(grid: &Grid, runs: usize, vars: &[Var]) -> Sample {
     let mut ns = 0.0;
     let mut out = vec![0.0; vars.len()];
@@ -125,19 +138,14 @@ fn direct(grid: &Grid, runs: usize, vars: &[Var]) -> Sample {
         let mut m = Engine::new(&v).expect("default parameters");
         m.initialize(&mut v, grid.start).expect("initialize");
         m.outputs(&mut v, grid.start);
-        let mut t = grid.start;
-        let clock = Instant::now();
-        for i in 0..grid.n {
-            let next = grid.next(i);
+        ns += timed_steps(grid, |t, next| {
             m.step(&mut v, t, next - t).expect("step");
             m.outputs(&mut v, next);
             for (o, &var) in out.iter_mut().zip(vars) {
                 *o = v[var];
             }
             black_box(&mut out);
-            t = next;
-        }
-        ns += clock.elapsed().as_nanos() as f64;
+        });
     }
     Sample {
         ns,
@@ -158,16 +166,11 @@ fn instance(fmu: &Fmu, grid: &Grid, runs: usize, vrs: &[u32]) -> Sample {
             .enter_initialization_mode()
             .and_then(Instance::exit_initialization_mode)
             .expect("initialize");
-        let mut t = grid.start;
-        let clock = Instant::now();
-        for i in 0..grid.n {
-            let next = grid.next(i);
+        ns += timed_steps(grid, |t, next| {
             inst.do_step(t, next - t).expect("doStep");
             inst.get_real(vrs, &mut out).expect("getReal");
             black_box(&mut out);
-            t = next;
-        }
-        ns += clock.elapsed().as_nanos() as f64;
+        });
     }
     Sample {
         ns,

@@ -257,24 +257,18 @@ mod tests {
     fn model_structure_is_exact() {
         let md = model_description::<A>().unwrap();
         let s = &md.model_structure;
-        let outs: Vec<_> = s
-            .outputs
-            .as_ref()
-            .unwrap()
-            .unknowns
-            .iter()
-            .map(|u| (u.index, u.dependencies.clone()))
-            .collect();
+        let pairs = |u: &Option<Unknowns>| -> Vec<(u32, Option<String>)> {
+            u.as_ref()
+                .unwrap()
+                .unknowns
+                .iter()
+                .map(|u| (u.index, u.dependencies.clone()))
+                .collect()
+        };
+        let outs = pairs(&s.outputs);
         // y (index 3) depends on u (1); z (4) on nothing: dependencies="" (not absent).
         assert_eq!(outs, vec![(3, Some("1".into())), (4, Some(String::new()))]);
-        let init: Vec<_> = s
-            .initial_unknowns
-            .as_ref()
-            .unwrap()
-            .unknowns
-            .iter()
-            .map(|u| (u.index, u.dependencies.clone()))
-            .collect();
+        let init = pairs(&s.initial_unknowns);
         assert_eq!(
             init,
             vec![(3, Some("1 2".into())), (4, Some(String::new()))]
