@@ -4,7 +4,7 @@
 //! effects).
 
 use std::cell::Cell;
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -65,6 +65,12 @@ pub struct Options {
     pub progress: bool,
     /// Let the script print (its `print`, tables); `runner test` runs quietly.
     pub echo: bool,
+    /// Compute only this shard's points of each sweep ([`crate::shard`]).
+    pub shard: Option<crate::shard::Assigned>,
+    /// Reuse the point records an earlier run left in the results folder.
+    pub resume: bool,
+    /// A merge: compute no point; every record comes from the shards.
+    pub merge: bool,
 }
 
 /// Default [`Options::max_operations`]: some seconds of Rhai at its usual 10-50 million
@@ -79,6 +85,9 @@ impl Default for Options {
             max_operations: MAX_OPERATIONS,
             progress: false,
             echo: true,
+            shard: None,
+            resume: false,
+            merge: false,
         }
     }
 }
@@ -94,6 +103,10 @@ pub struct Context {
     pub pool: rayon::ThreadPool,
     /// Names of sweeps, boundary searches, plots and files already used.
     names: Mutex<HashSet<String>>,
+    /// The modules imported so far (path → digest of the text), for the script hash.
+    pub modules: Arc<Mutex<BTreeMap<String, String>>>,
+    /// Set when a shard stops at an incomplete sweep.
+    pub stopped: Mutex<Option<crate::shard::Stop>>,
 }
 
 impl Context {
@@ -113,11 +126,22 @@ impl Context {
             fmus: Mutex::new(HashMap::new()),
             pool,
             names: Mutex::new(HashSet::new()),
+            modules: Arc::default(),
+            stopped: Mutex::new(None),
         })
     }
 
     pub fn report(&self) -> MutexGuard<'_, Report> {
         self.report.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The hash of the script and the modules it imported so far
+    /// ([`crate::shard::script_hash`]).
+    pub fn script_hash(&self) -> Result<String, String> {
+        let text = std::fs::read(&self.script)
+            .map_err(|e| format!("{}: cannot read the script: {e}", self.script.display()))?;
+        let modules = self.modules.lock().unwrap_or_else(|e| e.into_inner());
+        Ok(crate::shard::script_hash(&text, &modules))
     }
 
     /// Claims `name` for an output of kind `what` (a sweep, a file): each may be made

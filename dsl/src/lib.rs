@@ -12,7 +12,7 @@
 //! folders a script may touch, module imports), `context` (the state script functions
 //! share), `errors` (`file:line:col: message` with suggestions), `expr` (signals and
 //! conditions), `system` (building systems), `run` (running them, querying results),
-//! `checks`, `sweep`, `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
+//! `checks`, `sweep`, `shard` (shards, resume, merge), `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
 //! PNG), `report` (the verdict and `summary.json`), `scenario` (one script run) and
 //! `suite` (`runner test`).
 
@@ -27,6 +27,7 @@ pub mod report;
 mod run;
 pub mod sandbox;
 pub mod scenario;
+pub mod shard;
 pub mod suite;
 mod sweep;
 mod system;

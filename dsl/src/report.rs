@@ -5,10 +5,10 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Check {
     pub name: String,
     pub passed: bool,
@@ -16,7 +16,7 @@ pub struct Check {
     pub values: Map<String, Value>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Figure {
     pub name: String,
     /// A number, or null when the script had none to report (then the figure fails the
@@ -27,7 +27,7 @@ pub struct Figure {
 }
 
 /// A sweep point that failed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FailedPoint {
     pub index: usize,
     pub id: String,
@@ -35,12 +35,14 @@ pub struct FailedPoint {
     pub error: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepSummary {
     pub name: String,
     pub points: usize,
     pub failed: Vec<FailedPoint>,
-    /// Wall time of the whole sweep.
+    /// Wall time of the whole sweep: in `timing.json`, not in `summary.json`, which is
+    /// the same on every run of the same script (and for merged shards).
+    #[serde(skip)]
     pub seconds: f64,
     /// Where its per-point records are (relative to the results folder).
     pub records: String,
@@ -48,7 +50,7 @@ pub struct SweepSummary {
     pub csv: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BoundarySummary {
     pub name: String,
     /// The end of the final interval on the side where the check holds.
@@ -63,7 +65,7 @@ pub struct BoundarySummary {
 }
 
 /// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
     /// Every check passed, every figure has a value, every sweep point ran.
@@ -123,11 +125,12 @@ impl Report {
     }
 
     /// `summary.json`: the script, the verdict, every check, figure, sweep, boundary
-    /// search and file, and the error.
-    pub fn summary(&self, script: &Path, results: &Path) -> Value {
+    /// search and file, and the error. No wall time and no path but the script's as
+    /// it was named: the same script gives the same bytes on every machine, run whole
+    /// or merged from shards (the times are in [`Report::timing`]).
+    pub fn summary(&self, script: &Path) -> Value {
         serde_json::json!({
             "script": script.display().to_string(),
-            "results": results.display().to_string(),
             "verdict": self.verdict(),
             "checks": self.checks,
             "figures": self.figures,
@@ -136,8 +139,17 @@ impl Report {
             "files": self.files,
             "notes": self.notes,
             "error": self.error,
-            "seconds": self.seconds,
         })
+    }
+
+    /// `timing.json`: the wall time of the run and of each sweep.
+    pub fn timing(&self) -> Value {
+        let sweeps: Map<String, Value> = self
+            .sweeps
+            .iter()
+            .map(|s| (s.name.clone(), s.seconds.into()))
+            .collect();
+        serde_json::json!({ "seconds": self.seconds, "sweeps": sweeps })
     }
 }
 
@@ -179,6 +191,16 @@ impl Report {
     /// The checks, figures, sweeps, boundary searches, notes, files and the verdict,
     /// as `runner run` prints them.
     pub fn text(&self, results: &Path) -> String {
+        self.text_with(results, true)
+    }
+
+    /// [`Report::text`] without wall times, for files that must be the same on every
+    /// run (JUnit XML).
+    pub fn untimed_text(&self, results: &Path) -> String {
+        self.text_with(results, false)
+    }
+
+    fn text_with(&self, results: &Path, timed: bool) -> String {
         let mut out = String::new();
         let mut line = |s: String| {
             out.push_str(&s);
@@ -227,11 +249,15 @@ impl Report {
             }
         }
         for s in &self.sweeps {
+            let time = if timed {
+                format!(" in {:.2} s", s.seconds)
+            } else {
+                String::new()
+            };
             line(format!(
-                "sweep {}: {} points in {:.2} s, {} failed (records in {}, table {})",
+                "sweep {}: {} points{time}, {} failed (records in {}, table {})",
                 s.name,
                 s.points,
-                s.seconds,
                 s.failed.len(),
                 s.records,
                 s.csv
@@ -310,7 +336,7 @@ mod tests {
         assert_eq!(r.verdict(), Verdict::Fail);
         r.error = Some("boom".into());
         assert_eq!(r.verdict(), Verdict::Error);
-        let s = r.summary(Path::new("a.rhai"), Path::new("out"));
+        let s = r.summary(Path::new("a.rhai"));
         assert_eq!(s["verdict"], "error");
         assert_eq!(s["checks"][0]["passed"], false);
     }

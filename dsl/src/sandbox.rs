@@ -4,9 +4,9 @@
 //! resolved (symbolic links and `..` included) before it is checked, so no spelling
 //! of a path leads outside.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Component, Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use rhai::{Engine, EvalAltResult, Module, Position, Scope, Shared};
 
@@ -157,13 +157,28 @@ impl Sandbox {
 pub struct Resolver {
     sandbox: Sandbox,
     cache: Mutex<HashMap<PathBuf, Shared<Module>>>,
+    /// Each module file read (its path relative to the script's or the library
+    /// folder) with the digest of its text: what the script hash covers.
+    loaded: Arc<Mutex<BTreeMap<String, String>>>,
 }
 
 impl Resolver {
-    pub fn new(sandbox: Sandbox) -> Resolver {
+    pub fn new(sandbox: Sandbox, loaded: Arc<Mutex<BTreeMap<String, String>>>) -> Resolver {
         Resolver {
             sandbox,
             cache: Mutex::new(HashMap::new()),
+            loaded,
+        }
+    }
+
+    /// The name of a module file in the script hash: the same in every checkout.
+    fn hashed_name(&self, file: &Path) -> String {
+        if let Ok(rel) = file.strip_prefix(&self.sandbox.script_dir) {
+            return rel.display().to_string();
+        }
+        match self.sandbox.lib_dir.as_ref().map(|l| file.strip_prefix(l)) {
+            Some(Ok(rel)) => format!("<lib>/{}", rel.display()),
+            _ => file.display().to_string(),
         }
     }
 }
@@ -197,6 +212,13 @@ impl rhai::ModuleResolver for Resolver {
                 pos,
             ))
         })?;
+        self.loaded
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(
+                self.hashed_name(&file),
+                crate::shard::digest(text.as_bytes()),
+            );
         let mut ast = engine
             .compile(text)
             .map_err(|e| in_module(Box::new(e.into())))?;

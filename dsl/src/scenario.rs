@@ -1,5 +1,6 @@
 //! Running one script: its results folder, its engine, its errors, its
-//! `summary.json`.
+//! `summary.json` (the same bytes on every run), `timing.json` (wall times) and
+//! `manifest.json` (what made the folder, for `runner merge`).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -9,6 +10,7 @@ use crate::context::{Context, Options};
 use crate::errors::{shown, Describer};
 use crate::report::{write_atomic, Report};
 use crate::sandbox::Sandbox;
+use crate::shard::{result_options, Manifest, Stop};
 
 /// The file in a results folder that marks it as the runner's: such a folder is
 /// emptied before a run; a non-empty folder without it is refused.
@@ -22,11 +24,19 @@ pub struct Outcome {
     /// The results folder.
     pub results: PathBuf,
     pub report: Report,
+    /// Where a shard stopped: at an incomplete sweep, its part computed.
+    pub stopped: Option<Stop>,
 }
 
 /// Makes `dir` an empty results folder: creates it, or empties one the runner made
 /// before (so no result of an earlier run passes for this one's).
 pub fn prepare_results(dir: &Path) -> Result<(), String> {
+    prepare_results_keeping(dir, &[])
+}
+
+/// [`prepare_results`], keeping the entries named in `keep` (the point records of
+/// `sweeps/` for `--resume`).
+pub fn prepare_results_keeping(dir: &Path, keep: &[&str]) -> Result<(), String> {
     let marker = dir.join(MARKER);
     if dir.exists() {
         let mut entries = std::fs::read_dir(dir)
@@ -41,7 +51,7 @@ pub fn prepare_results(dir: &Path) -> Result<(), String> {
         }
         for entry in entries {
             let path = entry.path();
-            if path == marker {
+            if path == marker || keep.iter().any(|k| entry.file_name() == *k) {
                 continue;
             }
             let removed = if path.is_dir() && !path.is_symlink() {
@@ -66,9 +76,13 @@ pub fn run_script(script: &Path, results: &Path, options: &Options) -> Outcome {
         script: script.to_path_buf(),
         results: results.to_path_buf(),
         report: Report::default(),
+        stopped: None,
     };
     match run_in(script, results, options, &clock) {
-        Ok(report) => outcome.report = report,
+        Ok((report, stopped)) => {
+            outcome.report = report;
+            outcome.stopped = stopped;
+        }
         Err(e) => outcome.report.error = Some(e),
     }
     outcome.report.seconds = clock.elapsed().as_secs_f64();
@@ -80,11 +94,15 @@ fn run_in(
     results: &Path,
     options: &Options,
     clock: &Instant,
-) -> Result<Report, String> {
+) -> Result<(Report, Option<Stop>), String> {
     if !script.is_file() {
         return Err(format!("{}: no such script", script.display()));
     }
-    prepare_results(results)?;
+    if options.resume || options.merge {
+        prepare_results_keeping(results, &["sweeps"])?;
+    } else {
+        prepare_results(results)?;
+    }
     let sandbox = Sandbox::new(script, results)?;
     let ctx = Arc::new(Context::new(script, sandbox, options.clone())?);
     let engine = crate::engine::build(&ctx);
@@ -105,13 +123,37 @@ fn run_in(
             engine.run_ast(&ast).err().map(|e| describer.runtime(&e))
         }
     };
+    let stopped = ctx
+        .stopped
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clone();
     let mut report = ctx.report().clone();
-    report.error = error;
+    // A shard that stopped at an incomplete sweep ended as planned.
+    report.error = if stopped.is_some() { None } else { error };
     report.seconds = clock.elapsed().as_secs_f64();
-    report.files.push("summary.json".into());
-    let summary = report.summary(script, &ctx.sandbox.results);
-    let text = serde_json::to_vec_pretty(&summary).map_err(|e| e.to_string())?;
-    write_atomic(&ctx.sandbox.results.join("summary.json"), &text)
-        .map_err(|e| format!("{}: cannot write summary.json: {e}", results.display()))?;
-    Ok(report)
+    let dir = &ctx.sandbox.results;
+    let write = |name: &str, value: &serde_json::Value| {
+        let text = serde_json::to_vec_pretty(value).map_err(|e| e.to_string())?;
+        write_atomic(&dir.join(name), &text)
+            .map_err(|e| format!("{}: cannot write {name}: {e}", results.display()))
+    };
+    // A stopped shard has no summary: its checks and figures come at the merge.
+    if stopped.is_none() {
+        report.files.push("summary.json".into());
+        write("summary.json", &report.summary(script))?;
+    }
+    write("timing.json", &report.timing())?;
+    Manifest {
+        kind: "run".into(),
+        script: script.to_path_buf(),
+        script_hash: ctx.script_hash()?,
+        shard: options.shard.as_ref().map(|a| a.shard.clone()),
+        shard_source: options.shard.as_ref().map(|a| a.source.clone()),
+        options: result_options(options),
+        stopped: stopped.clone(),
+        scenarios: Vec::new(),
+    }
+    .write(dir)?;
+    Ok((report, stopped))
 }

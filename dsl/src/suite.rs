@@ -47,6 +47,8 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
             dir.display()
         ));
     }
+    // With --shard: this shard's files, each run whole.
+    let (scripts, each) = crate::shard::files_of(scripts, options);
     let scenarios = scripts
         .iter()
         .map(|script| {
@@ -59,14 +61,16 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
                 .map(|c| c.as_os_str().to_string_lossy())
                 .collect::<Vec<_>>()
                 .join("/");
-            let outcome = run_script(script, &results.join(&rel), options);
+            let outcome = run_script(script, &results.join(&rel), &each);
             (name, outcome)
         })
         .collect();
-    Ok(Suite {
+    let suite = Suite {
         dir: dir.to_path_buf(),
         scenarios,
-    })
+    };
+    crate::shard::test_manifest(&suite, results, options)?;
+    Ok(suite)
 }
 
 /// Text that XML 1.0 can hold: escaped, without the control characters it forbids.
@@ -137,10 +141,12 @@ impl Suite {
 
     /// JUnit XML: a test suite per scenario, a test case per check, per figure, per
     /// sweep (failing with its failed points) and one for the script itself (an error
-    /// when it stopped early).
+    /// when it stopped early). Without wall times or the results root (which are in
+    /// each scenario's timing.json): the same bytes from one machine and from merged
+    /// shards.
     pub fn junit(&self) -> String {
         let mut suites = String::new();
-        let (mut all_tests, mut all_failures, mut all_errors, mut all_time) = (0, 0, 0, 0.0);
+        let (mut all_tests, mut all_failures, mut all_errors) = (0, 0, 0);
         for (name, o) in &self.scenarios {
             let r = &o.report;
             let class = name.replace('/', ".");
@@ -149,7 +155,7 @@ impl Suite {
             let mut case = |title: &str, body: Option<(&str, String, String)>| {
                 tests += 1;
                 cases.push_str(&format!(
-                    "    <testcase classname=\"{}\" name=\"{}\" time=\"0\"",
+                    "    <testcase classname=\"{}\" name=\"{}\"",
                     xml(&class),
                     xml(title)
                 ));
@@ -219,16 +225,14 @@ impl Suite {
             all_tests += tests;
             all_failures += failures;
             all_errors += errors;
-            all_time += r.seconds;
             suites.push_str(&format!(
-                "  <testsuite name=\"{}\" tests=\"{tests}\" failures=\"{failures}\" errors=\"{errors}\" time=\"{:.3}\">\n{cases}    <system-out>{}</system-out>\n  </testsuite>\n",
+                "  <testsuite name=\"{}\" tests=\"{tests}\" failures=\"{failures}\" errors=\"{errors}\">\n{cases}    <system-out>{}</system-out>\n  </testsuite>\n",
                 xml(name),
-                r.seconds,
-                xml(&r.text(&o.results))
+                xml(&r.untimed_text(Path::new(name)))
             ));
         }
         format!(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"{}\" tests=\"{all_tests}\" failures=\"{all_failures}\" errors=\"{all_errors}\" time=\"{all_time:.3}\">\n{suites}</testsuites>\n",
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"{}\" tests=\"{all_tests}\" failures=\"{all_failures}\" errors=\"{all_errors}\">\n{suites}</testsuites>\n",
             xml(&format!("runner test {}", self.dir.display()))
         )
     }

@@ -8,7 +8,8 @@
 //! a temporary file and a rename, so a record is whole or absent); a point that fails
 //! is recorded with its error and every other point still runs. The rows the script
 //! gets back, the sweep's CSV table and its part of `summary.json` are all built from
-//! those records, in point order.
+//! those records, in point order. With `--shard`, `--resume` or in a merge, some
+//! points come from records already there (see [`crate::shard`]).
 
 use std::io::IsTerminal;
 use std::sync::Arc;
@@ -42,7 +43,13 @@ pub struct PointRecord {
     /// Why the point failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// Wall time of the point (records are the one place timings are kept besides
+    /// `timing.json`: `summary.json` and the CSV files are the same on every run).
     pub seconds: f64,
+    /// The hash of the script and its modules that made the record: `--resume` and
+    /// `runner merge` reuse only records of the same script.
+    #[serde(default)]
+    pub script_hash: String,
 }
 
 /// The id of a point: the first 12 hex digits of the SHA-256 of its JSON text (map
@@ -216,25 +223,29 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
         .writable(&format!("{records_dir}/.keep"))
         .map_err(fail)?;
     let dir = dir.parent().map(|d| d.to_path_buf()).unwrap_or(dir);
-    let bar = progress(ctx, name, points.len());
+    let points_json = points.iter().map(to_json).collect::<Rr<Vec<Value>>>()?;
+    let hash = ctx.script_hash().map_err(fail)?;
+    // Which points have a record already, which this run computes (crate::shard).
+    let plan = crate::shard::plan_for(ctx, &dir, name, &points_json, &hash);
+    let bar = progress(ctx, name, plan.compute.len());
     let clock = Instant::now();
-    let records: Vec<Result<PointRecord, String>> = ctx.pool.install(|| {
-        points
+    let computed: Vec<Result<PointRecord, String>> = ctx.pool.install(|| {
+        plan.compute
             .par_iter()
-            .enumerate()
-            .map(|(index, point)| {
+            .map(|&index| {
                 let started = Instant::now();
-                let point_json = to_json(point).map_err(|e| e.to_string())?;
-                let outcome = call_point(ncc, ctx, &f, point);
+                let point_json = &points_json[index];
+                let outcome = call_point(ncc, ctx, &f, &points[index]);
                 let record = PointRecord {
                     sweep: name.to_string(),
                     index,
-                    id: point_id(&point_json),
-                    point: point_json,
+                    id: point_id(point_json),
+                    point: point_json.clone(),
                     ok: outcome.is_ok(),
                     error: outcome.as_ref().err().cloned(),
                     result: outcome.ok(),
                     seconds: started.elapsed().as_secs_f64(),
+                    script_hash: hash.clone(),
                 };
                 let text = serde_json::to_vec_pretty(&record).map_err(|e| e.to_string())?;
                 let path = dir.join(format!("{index}.json"));
@@ -248,10 +259,7 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
     });
     bar.finish_and_clear();
     let seconds = clock.elapsed().as_secs_f64();
-    let records = records
-        .into_iter()
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(fail)?;
+    let records = crate::shard::complete(ctx, name, plan, computed)?;
     let rows = records.iter().map(row_of).collect::<Rr<Array>>()?;
     let path = ctx.sandbox.writable(&csv).map_err(fail)?;
     write_rows_csv(&path, &rows, &Columns::Auto)?;

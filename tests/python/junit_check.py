@@ -15,7 +15,8 @@ for suite in suites:
     assert int(suite.get("tests")) == len(cases), suite.get("name")
     assert int(suite.get("failures")) == len(failures), suite.get("name")
     assert int(suite.get("errors")) == len(errors), suite.get("name")
-    float(suite.get("time"))
+    # No wall times: the XML is the same from one machine and from merged shards.
+    assert suite.get("time") is None, suite.get("name")
     for c in failures:
         lines.append(f"failed: {suite.get('name')}: {c.get('name')}")
     for c in errors:

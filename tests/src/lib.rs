@@ -7,6 +7,7 @@
 
 pub mod fixtures;
 pub mod scenario;
+pub mod shards;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,6 +1,8 @@
 //! `runner`: inspect and simulate FMI 2.0 Co-Simulation FMUs and connected systems.
 
 mod cache;
+mod merge;
+mod shard;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -84,6 +86,8 @@ enum Command {
         script: PathBuf,
         #[command(flatten)]
         options: scenario::ScriptOptions,
+        #[command(flatten)]
+        shard: shard::ShardArgs,
         /// The results folder. Default: results/<script name> in the current folder.
         #[arg(long)]
         results: Option<PathBuf>,
@@ -95,11 +99,27 @@ enum Command {
         dir: PathBuf,
         #[command(flatten)]
         options: scenario::ScriptOptions,
+        #[command(flatten)]
+        shard: shard::ShardArgs,
         /// The results root: each scenario writes into <root>/<its path>. Default:
         /// results/test in the current folder.
         #[arg(long)]
         results: Option<PathBuf>,
         /// Write the results as JUnit XML to this file.
+        #[arg(long)]
+        junit: Option<PathBuf>,
+    },
+    /// Combines the results folders of the shards of one `runner run --shard` (or
+    /// `runner test --shard`) into what one machine would have written: the same
+    /// summary.json, CSV, plots (JUnit XML and summary table for tests) and exit code.
+    /// Every shard 0..N-1 must be given once; no sweep point is recomputed.
+    Merge {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The merged results folder. Default: results/<script name> (results/test).
+        #[arg(long)]
+        results: Option<PathBuf>,
+        /// Write the merged tests' JUnit XML to this file.
         #[arg(long)]
         junit: Option<PathBuf>,
     },
@@ -117,14 +137,21 @@ fn main() -> ExitCode {
         Command::Run {
             script,
             options,
+            shard,
             results,
-        } => return scenario::run(&script, results, &options),
+        } => return scenario::run(&script, results, &options, &shard),
         Command::Test {
             dir,
             options,
+            shard,
             results,
             junit,
-        } => return scenario::test(&dir, results, junit, &options),
+        } => return scenario::test(&dir, results, junit, &options, &shard),
+        Command::Merge {
+            dirs,
+            results,
+            junit,
+        } => return merge::merge(&dirs, results, junit),
         _ => {}
     }
     match run(cli) {
@@ -187,7 +214,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 system.start(&experiment, Algorithm::GaussSeidel)
             })
         }
-        Command::Run { .. } | Command::Test { .. } => Ok(()),
+        Command::Run { .. } | Command::Test { .. } | Command::Merge { .. } => Ok(()),
         Command::System { file, output } => {
             let mut sys = SystemFile::load(&file)?;
             sys.system.options(echo);

@@ -1,0 +1,662 @@
+//! Sweeps beyond one machine: a run can be one shard of N (`runner run --shard K/N`,
+//! or the index of a Slurm or Kubernetes array job), it can resume the point records
+//! an earlier run left, and a merge reruns the script over the records of every
+//! shard. All three meet in one question, asked at each sweep: which points already
+//! have a record that this script would have written, and which does this run compute?
+//!
+//! - Point index i of every sweep belongs to shard i mod N (a stable partition; shard
+//!   sizes differ by at most one point).
+//! - A record is reused when its sweep name, index, point id and script hash match
+//!   (the script hash covers the script's text and every module it imported).
+//! - A sweep is complete when every point has such a record; a complete sweep returns
+//!   all its rows and the script goes on. At the first incomplete sweep a shard stops
+//!   the script after computing its part (a [`Stop`]); `runner merge` runs the rest.
+//! - Each results folder has a `manifest.json` ([`Manifest`]) that merge checks.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use rhai::EvalAltResult;
+
+use crate::context::{fail, Context, Options, Rr};
+use crate::report::write_atomic;
+use crate::report::Report;
+use crate::scenario::Outcome;
+use crate::suite::Suite;
+use crate::sweep::{point_id, PointRecord};
+
+/// Shard `index` of `count` (0 <= index < count).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// `K/N`, K counting from 0.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = |why: &str| {
+            format!("--shard {text}: {why}; it is K/N with 0 <= K < N (K counts from 0), such as 0/3, 1/3, 2/3")
+        };
+        let (k, n) = text.split_once('/').ok_or_else(|| bad("no '/'"))?;
+        let k: usize = k
+            .trim()
+            .parse()
+            .map_err(|_| bad("K is not a whole number"))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| bad("N is not a whole number"))?;
+        Shard::new(k, n).map_err(|e| bad(&e))
+    }
+
+    pub fn new(index: usize, count: usize) -> Result<Shard, String> {
+        if count == 0 {
+            return Err("the shard count N must be at least 1".into());
+        }
+        if index >= count {
+            return Err(format!(
+                "the shard index {index} is not below the count {count}"
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Item `i` of a sorted list (a sweep point, a scenario file) is this shard's.
+    pub fn owns(&self, i: usize) -> bool {
+        i % self.count == self.index
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Where a run's shard came from, for its output and manifest.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Assigned {
+    pub shard: Shard,
+    /// `--shard 1/3`, or the environment variables read.
+    pub source: String,
+}
+
+/// The hash of a script: its text and each module it imported (by path relative to
+/// the script's or the library folder, and text), so that a record made by another
+/// version of either is not reused. 16 hex digits of SHA-256.
+pub fn script_hash(script_text: &[u8], modules: &BTreeMap<String, String>) -> String {
+    let mut h = Sha256::new();
+    h.update(b"runner script v1\0");
+    h.update((script_text.len() as u64).to_le_bytes());
+    h.update(script_text);
+    for (path, digest) in modules {
+        h.update(path.as_bytes());
+        h.update(b"\0");
+        h.update(digest.as_bytes());
+        h.update(b"\0");
+    }
+    hex(&h.finalize()[..8])
+}
+
+/// SHA-256 of `bytes` in hex: how a module's text enters [`script_hash`].
+pub fn digest(bytes: &[u8]) -> String {
+    hex(&Sha256::digest(bytes))
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A run stopped at an incomplete sweep (a shard's part done).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Stop {
+    pub sweep: String,
+    /// Points with a record.
+    pub points: usize,
+    /// Points in the sweep.
+    pub of: usize,
+}
+
+/// What a sweep does at its start: the records it reuses, the points it computes.
+#[derive(Debug)]
+pub struct Plan {
+    /// By index: the record found (resumed or copied in by a merge), or none.
+    pub found: Vec<Option<PointRecord>>,
+    /// The indices this run computes: its own and without a record.
+    pub compute: Vec<usize>,
+    /// Of `found`, how many records are present but made by another script or point.
+    pub stale: usize,
+}
+
+/// The plan of sweep `name` over `points` (as JSON) with records in `dir`.
+/// `reuse`: read records there (--resume, merge); `shard`: the points to compute
+/// (all without one); `compute`: false in a merge, which computes nothing.
+pub fn plan(
+    dir: &Path,
+    name: &str,
+    points: &[Value],
+    hash: &str,
+    reuse: bool,
+    shard: Option<&Shard>,
+    compute: bool,
+) -> Plan {
+    let mut found = Vec::with_capacity(points.len());
+    let mut stale = 0;
+    for (index, point) in points.iter().enumerate() {
+        let record = reuse
+            .then(|| std::fs::read(dir.join(format!("{index}.json"))).ok())
+            .flatten()
+            .map(|bytes| serde_json::from_slice::<PointRecord>(&bytes).ok());
+        let usable = match record {
+            None => None,
+            Some(r) => {
+                let r = r.filter(|r| {
+                    r.sweep == name
+                        && r.index == index
+                        && r.id == point_id(point)
+                        && r.script_hash == hash
+                });
+                if r.is_none() {
+                    stale += 1;
+                }
+                r
+            }
+        };
+        found.push(usable);
+    }
+    let compute = (0..points.len())
+        .filter(|&i| compute && found[i].is_none() && shard.is_none_or(|s| s.owns(i)))
+        .collect();
+    Plan {
+        found,
+        compute,
+        stale,
+    }
+}
+
+/// [`plan`] with the options of `ctx`'s run.
+pub fn plan_for(ctx: &Context, dir: &Path, name: &str, points: &[Value], hash: &str) -> Plan {
+    let o = &ctx.options;
+    plan(
+        dir,
+        name,
+        points,
+        hash,
+        o.resume || o.merge,
+        o.shard.as_ref().map(|a| &a.shard),
+        !o.merge,
+    )
+}
+
+/// The records of a sweep, once `computed` joins the plan's: all of them when the
+/// sweep is complete. Else the run stops here (a shard's part is done: [`Stop`]); a
+/// merge that has some records of the sweep but not all is an error (a shard's
+/// results lack points), one that has none stops for the next stage of shards.
+pub fn complete(
+    ctx: &Context,
+    name: &str,
+    plan: Plan,
+    computed: Vec<Result<PointRecord, String>>,
+) -> Rr<Vec<PointRecord>> {
+    let Plan {
+        mut found, stale, ..
+    } = plan;
+    let reused = found.iter().filter(|r| r.is_some()).count();
+    let fresh = computed.len();
+    for record in computed {
+        let record = record.map_err(fail)?;
+        let i = record.index;
+        found[i] = Some(record);
+    }
+    let total = found.len();
+    let have = found.iter().filter(|r| r.is_some()).count();
+    if ctx.options.echo && (reused > 0 || stale > 0 || have < total) {
+        let stale = if stale > 0 {
+            format!(", {stale} records of another script or point ignored")
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "sweep {name}: {reused} of {total} points from earlier records, {fresh} computed{stale}"
+        );
+    }
+    if have == total {
+        return Ok(found.into_iter().flatten().collect());
+    }
+    if ctx.options.merge && have > 0 {
+        let missing: Vec<String> = (0..total)
+            .filter(|&i| found[i].is_none())
+            .take(10)
+            .map(|i| i.to_string())
+            .collect();
+        return Err(fail(format!(
+            "merge: sweep {name}: the shards' results have records of {have} of {total} points; missing (or made by another script): point {}{}",
+            missing.join(", "),
+            if total - have > missing.len() { ", ..." } else { "" }
+        )));
+    }
+    *ctx.stopped.lock().unwrap_or_else(|e| e.into_inner()) = Some(Stop {
+        sweep: name.to_string(),
+        points: have,
+        of: total,
+    });
+    // Not catchable by the script's try/catch: the rest of the script needs the sweep.
+    Err(Box::new(EvalAltResult::ErrorTerminated(
+        format!("sweep {name} is incomplete").into(),
+        rhai::Position::NONE,
+    )))
+}
+
+/// The manifest file of a results folder.
+pub const MANIFEST: &str = "manifest.json";
+
+/// What `runner merge` needs to know about a results folder: what made it, which
+/// shard it is, with which options, and whether it stopped at an incomplete sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// "run" (`runner run`) or "test" (`runner test`).
+    pub kind: String,
+    /// The script (`run`) or scenario folder (`test`), as it was named.
+    pub script: PathBuf,
+    /// [`script_hash`] (`run`).
+    #[serde(default)]
+    pub script_hash: String,
+    pub shard: Option<Shard>,
+    /// Where the shard came from.
+    #[serde(default)]
+    pub shard_source: Option<String>,
+    /// The options that change results (the operation limit).
+    pub options: Value,
+    /// `run`: the sweep it stopped at.
+    #[serde(default)]
+    pub stopped: Option<Stop>,
+    /// `test`: the scenarios it ran (their names).
+    #[serde(default)]
+    pub scenarios: Vec<String>,
+}
+
+impl Manifest {
+    pub fn read(dir: &Path) -> Result<Manifest, String> {
+        let path = dir.join(MANIFEST);
+        let text = std::fs::read(&path).map_err(|e| {
+            format!(
+                "{}: cannot read it ({e}); is {} a results folder of `runner run` or `runner test`?",
+                path.display(),
+                dir.display()
+            )
+        })?;
+        serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<(), String> {
+        let path = dir.join(MANIFEST);
+        let text = serde_json::to_vec_pretty(self).map_err(|e| e.to_string())?;
+        write_atomic(&path, &text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// The options of a run that change its results, as the manifest holds them.
+pub fn result_options(options: &Options) -> Value {
+    serde_json::json!({ "max_operations": options.max_operations })
+}
+
+/// The manifests of `dirs`, checked to be the shards 0..N-1 of one run (each once,
+/// the same kind, script, hash and options); in shard order.
+pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String> {
+    if dirs.is_empty() {
+        return Err("runner merge: name the shards' results folders".into());
+    }
+    let mut all = Vec::new();
+    for d in dirs {
+        all.push((d.clone(), Manifest::read(d)?));
+    }
+    let (first_dir, first) = (&all[0].0, &all[0].1);
+    let count = first.shard.as_ref().map_or(1, |s| s.count);
+    let mut seen: Vec<Option<PathBuf>> = vec![None; count];
+    for (dir, m) in &all {
+        let differ = |what: &str, a: &dyn fmt::Debug, b: &dyn fmt::Debug| {
+            format!(
+                "{} and {} are not shards of one run: their {what} differ ({a:?} and {b:?})",
+                first_dir.display(),
+                dir.display()
+            )
+        };
+        if m.kind != first.kind {
+            return Err(differ("kinds", &first.kind, &m.kind));
+        }
+        if m.script != first.script {
+            return Err(differ("scripts", &first.script, &m.script));
+        }
+        if m.script_hash != first.script_hash {
+            return Err(differ(
+                "script hashes (the script or a module changed between them)",
+                &first.script_hash,
+                &m.script_hash,
+            ));
+        }
+        if m.options != first.options {
+            return Err(differ("options", &first.options, &m.options));
+        }
+        let shard = m.shard.clone().unwrap_or(Shard { index: 0, count: 1 });
+        if shard.count != count {
+            return Err(differ("shard counts", &count, &shard.count));
+        }
+        if let Some(other) = &seen[shard.index] {
+            return Err(format!(
+                "shard {shard} is given twice: {} and {}",
+                other.display(),
+                dir.display()
+            ));
+        }
+        seen[shard.index] = Some(dir.clone());
+    }
+    let missing: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.is_none())
+        .map(|(i, _)| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "the merge needs every shard of {count}; missing: {}",
+            missing.join(", ")
+        ));
+    }
+    all.sort_by_key(|(_, m)| m.shard.as_ref().map_or(0, |s| s.index));
+    Ok(all)
+}
+
+/// Puts the point records under `from/sweeps/` into `to/sweeps/` (hard links, as
+/// records are never changed after their rename; a copy across file systems). A
+/// record already there stays. Returns how many were added.
+pub fn gather_records(from: &Path, to: &Path) -> Result<usize, String> {
+    let sweeps = from.join("sweeps");
+    let Ok(entries) = std::fs::read_dir(&sweeps) else {
+        return Ok(0);
+    };
+    let mut added = 0;
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    for sweep in entries {
+        let sweep = sweep.map_err(|e| io(&sweeps, e))?.path();
+        if !sweep.is_dir() {
+            continue;
+        }
+        let target = to
+            .join("sweeps")
+            .join(sweep.file_name().unwrap_or_default());
+        std::fs::create_dir_all(&target).map_err(|e| io(&target, e))?;
+        for record in std::fs::read_dir(&sweep).map_err(|e| io(&sweep, e))? {
+            let record = record.map_err(|e| io(&sweep, e))?;
+            let name = record.file_name();
+            // Only whole records: `<index>.json` (a temporary file starts with a dot).
+            let text = name.to_string_lossy();
+            if text.starts_with('.') || !text.ends_with(".json") {
+                continue;
+            }
+            let dest = target.join(&name);
+            if dest.exists() {
+                continue;
+            }
+            let src = record.path();
+            if std::fs::hard_link(&src, &dest).is_err() {
+                std::fs::copy(&src, &dest).map_err(|e| io(&dest, e))?;
+            }
+            added += 1;
+        }
+    }
+    Ok(added)
+}
+
+/// The scenario files of a `runner test` shard (file i of the sorted list is shard
+/// i mod N's), and the options each runs with: whole, not sharded again.
+pub fn files_of(scripts: Vec<PathBuf>, options: &Options) -> (Vec<PathBuf>, Options) {
+    let mut each = options.clone();
+    each.shard = None;
+    let scripts = match &options.shard {
+        None => scripts,
+        Some(a) => scripts
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| a.shard.owns(*i))
+            .map(|(_, p)| p)
+            .collect(),
+    };
+    (scripts, each)
+}
+
+/// Writes the manifest of a `runner test` results root.
+pub fn test_manifest(suite: &Suite, results: &Path, options: &Options) -> Result<(), String> {
+    std::fs::create_dir_all(results).map_err(|e| format!("{}: {e}", results.display()))?;
+    Manifest {
+        kind: "test".into(),
+        script: suite.dir.clone(),
+        script_hash: String::new(),
+        shard: options.shard.as_ref().map(|a| a.shard.clone()),
+        shard_source: options.shard.as_ref().map(|a| a.source.clone()),
+        options: result_options(options),
+        stopped: None,
+        scenarios: suite.scenarios.iter().map(|(n, _)| n.clone()).collect(),
+    }
+    .write(results)
+}
+
+/// The report a scenario's `summary.json` holds (what a merge of test shards reads).
+pub fn read_summary(path: &Path) -> Result<Report, String> {
+    let text = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let v: Value = serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    fn field<T: serde::de::DeserializeOwned + Default>(v: &Value, key: &str) -> Result<T, String> {
+        match v.get(key) {
+            None | Some(Value::Null) => Ok(T::default()),
+            Some(x) => serde_json::from_value(x.clone()).map_err(|e| format!("\"{key}\": {e}")),
+        }
+    }
+    let err = |e: String| format!("{}: {e}", path.display());
+    Ok(Report {
+        checks: field(&v, "checks").map_err(err)?,
+        figures: field(&v, "figures").map_err(err)?,
+        sweeps: field(&v, "sweeps").map_err(err)?,
+        boundaries: field(&v, "boundaries").map_err(err)?,
+        files: field(&v, "files").map_err(err)?,
+        notes: field(&v, "notes").map_err(err)?,
+        error: field(&v, "error").map_err(err)?,
+        seconds: 0.0,
+    })
+}
+
+/// Copies the folder `from` into `to` (hard links where it can: results are written
+/// once, by rename, and never changed).
+fn copy_tree(from: &Path, to: &Path) -> Result<(), String> {
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    std::fs::create_dir_all(to).map_err(|e| io(to, e))?;
+    for entry in std::fs::read_dir(from).map_err(|e| io(from, e))? {
+        let entry = entry.map_err(|e| io(from, e))?;
+        let (src, dest) = (entry.path(), to.join(entry.file_name()));
+        if src.is_dir() {
+            copy_tree(&src, &dest)?;
+        } else if std::fs::hard_link(&src, &dest).is_err() {
+            std::fs::copy(&src, &dest).map_err(|e| io(&dest, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Merges the results roots of `runner test` shards (checked by [`check_shards`])
+/// into `out`: the union of their scenarios, as the suite one machine would have run.
+pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, String> {
+    let first = &shards[0].1;
+    crate::scenario::prepare_results(out)?;
+    let mut names = Vec::new();
+    for (dir, m) in shards {
+        for name in &m.scenarios {
+            copy_tree(&dir.join(name), &out.join(name))?;
+            names.push(name.clone());
+        }
+    }
+    // The order of `runner test`: the files sorted by path.
+    names.sort_by(|a, b| Path::new(a).cmp(Path::new(b)));
+    let mut scenarios = Vec::new();
+    for name in names {
+        let results = out.join(&name);
+        let summary = results.join("summary.json");
+        let report = read_summary(&summary).unwrap_or_else(|e| Report {
+            error: Some(format!("the scenario left no summary ({e})")),
+            ..Report::default()
+        });
+        let outcome = Outcome {
+            script: first.script.join(format!("{name}.rhai")),
+            results,
+            report,
+            stopped: None,
+        };
+        scenarios.push((name, outcome));
+    }
+    let suite = Suite {
+        dir: first.script.clone(),
+        scenarios,
+    };
+    let mut options = Options::default();
+    if let Some(m) = first.options.get("max_operations").and_then(Value::as_u64) {
+        options.max_operations = m;
+    }
+    test_manifest(&suite, out, &options)?;
+    Ok(suite)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_parse_and_partition() {
+        let s = Shard::parse("1/3").unwrap();
+        assert_eq!(s, Shard { index: 1, count: 3 });
+        assert_eq!(s.to_string(), "1/3");
+        let mine: Vec<usize> = (0..10).filter(|&i| s.owns(i)).collect();
+        assert_eq!(mine, [1, 4, 7]);
+        // Every index in exactly one shard; sizes differ by at most one.
+        let sizes: Vec<usize> = (0..3)
+            .map(|k| {
+                (0..80)
+                    .filter(|&i| Shard { index: k, count: 3 }.owns(i))
+                    .count()
+            })
+            .collect();
+        assert_eq!(sizes, [27, 27, 26]);
+        for bad in ["3/3", "1", "-1/3", "a/3", "0/0", "1/x"] {
+            let e = Shard::parse(bad).unwrap_err();
+            assert!(
+                e.contains("K/N") && e.contains("counts from 0"),
+                "{bad}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn hashes_cover_script_and_modules() {
+        let mut m = BTreeMap::new();
+        let a = script_hash(b"let x = 1;", &m);
+        assert_eq!(a, script_hash(b"let x = 1;", &m));
+        assert_ne!(a, script_hash(b"let x = 2;", &m));
+        m.insert("lib/ot.rhai".to_string(), digest(b"fn f() { 1 }"));
+        let b = script_hash(b"let x = 1;", &m);
+        assert_ne!(a, b);
+        m.insert("lib/ot.rhai".to_string(), digest(b"fn f() { 2 }"));
+        assert_ne!(b, script_hash(b"let x = 1;", &m));
+        assert_eq!(a.len(), 16);
+    }
+
+    fn record(name: &str, index: usize, point: &Value, hash: &str) -> PointRecord {
+        PointRecord {
+            sweep: name.into(),
+            index,
+            id: point_id(point),
+            point: point.clone(),
+            ok: true,
+            result: Some(serde_json::json!(index)),
+            error: None,
+            seconds: 0.5,
+            script_hash: hash.into(),
+        }
+    }
+
+    #[test]
+    fn plans_reuse_only_matching_records() {
+        let tmp = tempfile::tempdir().unwrap();
+        let points: Vec<Value> = (0..6).map(|i| serde_json::json!({ "x": i })).collect();
+        let write = |i: usize, r: &PointRecord| {
+            std::fs::write(
+                tmp.path().join(format!("{i}.json")),
+                serde_json::to_vec(r).unwrap(),
+            )
+            .unwrap()
+        };
+        write(0, &record("s", 0, &points[0], "h"));
+        write(1, &record("s", 1, &points[1], "other script"));
+        write(2, &record("s", 2, &points[3], "h")); // another point's values
+        write(3, &record("t", 3, &points[3], "h")); // another sweep's
+        std::fs::write(tmp.path().join("4.json"), b"{ half a rec").unwrap();
+        let p = plan(tmp.path(), "s", &points, "h", true, None, true);
+        assert!(p.found[0].is_some());
+        assert_eq!(p.found.iter().filter(|r| r.is_some()).count(), 1);
+        assert_eq!(p.compute, [1, 2, 3, 4, 5]);
+        assert_eq!(p.stale, 4);
+        // Shard 1/2 computes its odd indices only; a merge computes nothing.
+        let s = Shard { index: 1, count: 2 };
+        let p = plan(tmp.path(), "s", &points, "h", true, Some(&s), true);
+        assert_eq!(p.compute, [1, 3, 5]);
+        assert!(plan(tmp.path(), "s", &points, "h", true, None, false)
+            .compute
+            .is_empty());
+        // Without --resume nothing is read.
+        let p = plan(tmp.path(), "s", &points, "h", false, None, true);
+        assert_eq!(p.compute, [0, 1, 2, 3, 4, 5]);
+        assert_eq!(p.stale, 0);
+    }
+
+    fn manifest(shard: Option<Shard>) -> Manifest {
+        Manifest {
+            kind: "run".into(),
+            script: "a.rhai".into(),
+            script_hash: "h".into(),
+            shard,
+            shard_source: None,
+            options: serde_json::json!({ "max_operations": 1 }),
+            stopped: None,
+            scenarios: vec![],
+        }
+    }
+
+    #[test]
+    fn merges_need_every_shard_once() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dirs: Vec<PathBuf> = (0..4).map(|i| tmp.path().join(format!("s{i}"))).collect();
+        for (i, d) in dirs.iter().enumerate() {
+            std::fs::create_dir_all(d).unwrap();
+            manifest(Some(Shard::new(i % 3, 3).unwrap()))
+                .write(d)
+                .unwrap();
+        }
+        let ok = check_shards(&[dirs[2].clone(), dirs[0].clone(), dirs[1].clone()]).unwrap();
+        assert_eq!(ok[0].0, dirs[0], "sorted by shard");
+        let e = check_shards(&dirs[..2]).unwrap_err();
+        assert!(e.contains("missing: 2/3"), "{e}");
+        let e = check_shards(&dirs).unwrap_err();
+        assert!(e.contains("shard 0/3 is given twice"), "{e}");
+        let mut m = manifest(Some(Shard::new(2, 3).unwrap()));
+        m.script_hash = "changed".into();
+        m.write(&dirs[2]).unwrap();
+        let e = check_shards(&dirs[..3]).unwrap_err();
+        assert!(e.contains("script hashes"), "{e}");
+        let e = check_shards(&[tmp.path().to_path_buf()]).unwrap_err();
+        assert!(
+            e.contains("manifest.json") && e.contains("results folder"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,108 @@
+//! `runner merge DIR...`: the results folders of the shards of one `runner run` (or
+//! `runner test`) made into what one machine would have written. For a script: every
+//! shard's point records gathered into one folder, and the script run there with no
+//! point recomputed, so its figures, checks, CSV, plots and `summary.json` come from
+//! the same code as on one machine. For a suite: the union of the scenarios' results,
+//! with the summary table, JUnit XML and exit code of one machine.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use dsl::shard::{check_shards, gather_records, merge_tests, Shard};
+use dsl::{Options, Outcome};
+
+use crate::scenario::{exit, report_suite};
+
+/// Prints what a script run found and exits with its verdict; a shard that stopped
+/// at an incomplete sweep says so and exits 0 (its part is done).
+pub fn finish(outcome: &Outcome, shard: Option<&Shard>) -> ExitCode {
+    let Some(stop) = &outcome.stopped else {
+        print!("{}", outcome.report.text(&outcome.results));
+        return exit(outcome.report.verdict());
+    };
+    let who = shard.map_or("merge".to_string(), |s| format!("shard {s}"));
+    let next = if shard.is_some() {
+        "the rest of the script runs at `runner merge`"
+    } else {
+        "no shard has computed it yet: run the shards of this stage with --resume on copies of this folder, then merge them"
+    };
+    println!(
+        "{who}: sweep {}: {} of {} points; {next}",
+        stop.sweep, stop.points, stop.of
+    );
+    println!("results in {}", outcome.results.display());
+    ExitCode::SUCCESS
+}
+
+pub fn merge(dirs: &[PathBuf], results: Option<PathBuf>, junit: Option<PathBuf>) -> ExitCode {
+    match try_merge(dirs, results, junit) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn try_merge(
+    dirs: &[PathBuf],
+    results: Option<PathBuf>,
+    junit: Option<PathBuf>,
+) -> Result<ExitCode, String> {
+    let shards = check_shards(dirs)?;
+    let first = shards[0].1.clone();
+    let out = results.unwrap_or_else(|| {
+        let stem = first.script.file_stem().unwrap_or_default();
+        Path::new("results").join(if first.kind == "test" {
+            "test".as_ref()
+        } else {
+            stem
+        })
+    });
+    // Preparing the output empties it: it must not be one of the inputs.
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if let Some((d, _)) = shards.iter().find(|(d, _)| same(d, &out)) {
+        return Err(format!(
+            "the merged results folder {} is one of the shards' ({}); choose another with --results",
+            out.display(),
+            d.display()
+        ));
+    }
+    if first.kind == "test" {
+        let suite = merge_tests(&shards, &out)?;
+        return Ok(report_suite(&suite, junit));
+    }
+    if junit.is_some() {
+        return Err(
+            "--junit is for merging `runner test` shards; these are of `runner run`".into(),
+        );
+    }
+    if !first.script.is_file() {
+        return Err(format!(
+            "{}: no such script; run `runner merge` from the folder the shards ran in (the script path is as they named it)",
+            first.script.display()
+        ));
+    }
+    dsl::scenario::prepare_results(&out)?;
+    let mut records = 0;
+    for (dir, _) in &shards {
+        records += gather_records(dir, &out)?;
+    }
+    println!(
+        "merge: {} shards of {}, {records} point records",
+        shards.len(),
+        first.script.display()
+    );
+    let mut options = Options {
+        merge: true,
+        ..Options::default()
+    };
+    if let Some(m) = first.options.get("max_operations").and_then(|v| v.as_u64()) {
+        options.max_operations = m;
+    }
+    let outcome = dsl::run_script(&first.script, &out, &options);
+    Ok(finish(&outcome, None))
+}

@@ -1,0 +1,105 @@
+//! Sharded runs through the `runner` binary: the Fig. 17 sweep whole, in shards, and
+//! merged, and the comparison of two results folders file by file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use crate::fixtures::runner_cmd;
+use crate::scenario::{output_within, LIMIT};
+use crate::workspace_root;
+
+/// The Fig. 17 script as every run here names it (relative to the workspace root,
+/// the runs' current folder): `summary.json` holds the script as it was named.
+pub const FIG17: &str = "scenarios/overtaking/fig17_power.rhai";
+
+/// `runner <args>` in the workspace root.
+pub fn runner(args: &[&str]) -> Command {
+    let mut cmd = runner_cmd();
+    cmd.current_dir(workspace_root()).args(args);
+    cmd
+}
+
+/// Runs `cmd` (within the scenario limit); returns its exit code and stdout + stderr.
+pub fn run(mut cmd: Command) -> (Option<i32>, String) {
+    let out: Output = output_within(&mut cmd, LIMIT);
+    let text = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.code(), text)
+}
+
+/// `runner run FIG17 --results DIR ARGS`.
+pub fn fig17(results: &Path, args: &[&str]) -> (Option<i32>, String) {
+    let mut cmd = runner(&["run", FIG17, "--results"]);
+    cmd.arg(results).args(args);
+    run(cmd)
+}
+
+/// `runner merge DIRS --results OUT`.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> (Option<i32>, String) {
+    let mut cmd = runner(&["merge"]);
+    cmd.args(dirs).arg("--results").arg(out);
+    run(cmd)
+}
+
+/// The files under `dir`, relative, sorted.
+pub fn files(dir: &Path) -> Vec<PathBuf> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                out.push(p.strip_prefix(root).unwrap().to_path_buf());
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Asserts that two results folders hold the same files with the same bytes, except
+/// what says how and when each was made: `manifest.json` (which shard), `timing.json`
+/// (wall times), and the wall time `seconds` of each point record, which is compared
+/// with the rest of the record removed of it. Returns the number of files compared.
+pub fn assert_same_results(a: &Path, b: &Path) -> usize {
+    let made = |p: &PathBuf| p != Path::new("manifest.json") && p != Path::new("timing.json");
+    let fa: Vec<PathBuf> = files(a).into_iter().filter(made).collect();
+    let fb: Vec<PathBuf> = files(b).into_iter().filter(made).collect();
+    assert_eq!(
+        fa,
+        fb,
+        "{} and {} hold different files",
+        a.display(),
+        b.display()
+    );
+    for f in &fa {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        if f.starts_with("sweeps") {
+            let strip = |bytes: &[u8]| {
+                let mut v: serde_json::Value = serde_json::from_slice(bytes).unwrap();
+                assert!(v["seconds"].as_f64().unwrap() >= 0.0);
+                v.as_object_mut().unwrap().remove("seconds");
+                serde_json::to_string(&v).unwrap()
+            };
+            assert_eq!(strip(&x), strip(&y), "{} differs", f.display());
+        } else {
+            assert!(
+                x == y,
+                "{} differs between {} and {}",
+                f.display(),
+                a.display(),
+                b.display()
+            );
+        }
+    }
+    assert!(fa.iter().any(|f| f.ends_with("summary.json")));
+    fa.len()
+}

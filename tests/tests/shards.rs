@@ -1,0 +1,243 @@
+//! Shards, merge and resume through the `runner` binary: the Fig. 17 sweep run whole
+//! and in 3 shards (each shard's index from a different source: the flag, a Slurm job
+//! array's environment, a Kubernetes Indexed Job's) and merged gives the same bytes
+//! in every result file and the same exit code; a shard killed mid-sweep and resumed
+//! ends with the same result; `runner test` shards merge into the same JUnit XML.
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use e2e::run_python_file;
+use e2e::shards::{assert_same_results, fig17, merge, run, runner, FIG17};
+
+/// The records of sweep fig17_power in `dir` (whole ones: temporaries start with a dot).
+fn records(dir: &std::path::Path) -> usize {
+    std::fs::read_dir(dir.join("sweeps/fig17_power"))
+        .map(|d| {
+            d.flatten()
+                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
+                .count()
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn fig17_in_three_shards_merges_to_the_whole_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    let (code, text) = fig17(&whole, &[]);
+    assert_eq!(code, Some(0), "{text}");
+    let shards: Vec<PathBuf> = (0..3).map(|k| tmp.path().join(format!("s{k}"))).collect();
+    // Shard 0 by the flag, 1 from a Slurm array task (--array=4-6: ids start at 4),
+    // 2 from a Kubernetes Indexed Job.
+    let mut sources = Vec::new();
+    for (k, dir) in shards.iter().enumerate() {
+        let mut cmd = runner(&["run", FIG17, "--results"]);
+        cmd.arg(dir);
+        match k {
+            0 => {
+                cmd.args(["--shard", "0/3"]);
+            }
+            1 => {
+                cmd.env("SLURM_ARRAY_TASK_ID", "5")
+                    .env("SLURM_ARRAY_TASK_MIN", "4")
+                    .env("SLURM_ARRAY_TASK_COUNT", "3");
+            }
+            _ => {
+                cmd.env("JOB_COMPLETION_INDEX", "2")
+                    .args(["--shard-count", "3"]);
+            }
+        }
+        let (code, text) = run(cmd);
+        assert_eq!(code, Some(0), "{text}");
+        // 80 points: shards of 27, 27 and 26 (i mod 3).
+        let part = [27, 27, 26][k];
+        assert!(
+            text.contains(&format!(
+                "shard {k}/3: sweep fig17_power: {part} of 80 points; the rest of the script runs at `runner merge`"
+            )),
+            "{text}"
+        );
+        assert_eq!(records(dir), part);
+        assert!(
+            !dir.join("summary.json").exists(),
+            "a shard writes no summary"
+        );
+        sources.push(text.lines().next().unwrap_or_default().to_string());
+    }
+    assert_eq!(sources[0], "shard 0/3 (--shard 0/3)");
+    assert_eq!(
+        sources[1],
+        "shard 1/3 (Slurm job array: SLURM_ARRAY_TASK_ID=5 - SLURM_ARRAY_TASK_MIN=4, SLURM_ARRAY_TASK_COUNT=3)"
+    );
+    assert_eq!(
+        sources[2],
+        "shard 2/3 (Kubernetes Indexed Job: JOB_COMPLETION_INDEX=2, --shard-count 3)"
+    );
+    let merged = tmp.path().join("merged");
+    let (merged_code, merged_text) = merge(&shards, &merged);
+    assert_eq!(merged_code, code, "{merged_text}");
+    assert!(
+        merged_text.contains("80 of 80 points from earlier records, 0 computed"),
+        "{merged_text}"
+    );
+    // summary.json, the CSV, the SVG and PNG plots, the results folder's marker and
+    // the 80 records.
+    let n = assert_same_results(&whole, &merged);
+    assert_eq!(n, 5 + 80, "files compared");
+    // A missing shard, a shard given twice: refused, naming it.
+    let (code, text) = merge(&shards[..2], &tmp.path().join("m2"));
+    assert_eq!(code, Some(2));
+    assert!(text.contains("missing: 2/3"), "{text}");
+    let (code, text) = merge(
+        &[shards[0].clone(), shards[0].clone(), shards[1].clone()],
+        &tmp.path().join("m3"),
+    );
+    assert_eq!(code, Some(2));
+    assert!(text.contains("shard 0/3 is given twice"), "{text}");
+}
+
+/// Shard 1/3 killed (SIGKILL to its process group) while its sweep runs, then started
+/// again with --resume: it computes only the points without a record, and the merge
+/// equals the whole run.
+#[test]
+fn a_killed_shard_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    let (code, text) = fig17(&whole, &[]);
+    assert_eq!(code, Some(0), "{text}");
+    let shards: Vec<PathBuf> = (0..3).map(|k| tmp.path().join(format!("s{k}"))).collect();
+    for k in [0, 2] {
+        let (code, text) = fig17(&shards[k], &["--shard", &format!("{k}/3")]);
+        assert_eq!(code, Some(0), "{text}");
+    }
+    // One thread, so that the 27 points take long enough to stop it in the middle.
+    let mut cmd = runner(&[
+        "run",
+        FIG17,
+        "--shard",
+        "1/3",
+        "--threads",
+        "1",
+        "--results",
+    ]);
+    cmd.arg(&shards[1]);
+    std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+    let mut child = cmd
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while records(&shards[1]) < 5 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the shard ended before it was killed"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no records appear"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let killed = Command::new("kill")
+        .args(["-KILL", "--", &format!("-{}", child.id())])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(
+        std::os::unix::process::ExitStatusExt::signal(&status),
+        Some(9)
+    );
+    let kept = records(&shards[1]);
+    assert!(kept >= 5 && kept < 27, "{kept} records when killed");
+    let (code, text) = fig17(&shards[1], &["--shard", "1/3", "--resume"]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains(&format!(
+            "sweep fig17_power: {kept} of 80 points from earlier records, {} computed",
+            27 - kept
+        )),
+        "{text}"
+    );
+    let merged = tmp.path().join("merged");
+    let (code, text) = merge(&shards, &merged);
+    assert_eq!(code, Some(0), "{text}");
+    assert_same_results(&whole, &merged);
+}
+
+/// `runner test` in 3 shards (file i in shard i mod 3) merges into the summary table,
+/// JUnit XML and exit code of the suite run on one machine.
+#[test]
+fn test_shards_merge_to_the_whole_suite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("suite");
+    let scripts = [
+        ("a.rhai", "check(\"one\", 1 + 1 == 2); report(\"x\", 1.5, \"m\");"),
+        ("b/c.rhai", "check(\"two <&>\", 1 + 1 == 3);"),
+        ("b/d.rhai", "let rows = sweep(\"s\", grid(#{ k: [1, 2, 3] }), |p| #{ y: p.k * 2 }); check(\"doubled\", column(rows, \"y\") == [2, 4, 6]);"),
+        ("e.rhai", "report(\"none\", ());"),
+        ("f.rhai", "check(\"fine\", true);"),
+    ];
+    for (name, text) in scripts {
+        let p = dir.join(name);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    }
+    let test = |results: &str, extra: &[&str]| {
+        let mut cmd = runner(&["test"]);
+        cmd.arg(&dir)
+            .arg("--results")
+            .arg(tmp.path().join(results))
+            .arg("--junit")
+            .arg(tmp.path().join(format!("{results}.xml")))
+            .args(extra);
+        run(cmd)
+    };
+    let (whole_code, whole_text) = test("whole", &[]);
+    assert_eq!(whole_code, Some(1), "{whole_text}");
+    let mut shards = Vec::new();
+    for k in 0..3 {
+        let (_, text) = test(&format!("s{k}"), &["--shard", &format!("{k}/3")]);
+        // Files sorted: a, b/c, b/d, e, f; shard k has files k and k + 3.
+        let n = [2, 2, 1][k];
+        assert!(text.contains(&format!("{n} scenarios")), "{text}");
+        shards.push(tmp.path().join(format!("s{k}")));
+    }
+    let mut cmd = runner(&["merge"]);
+    cmd.args(&shards)
+        .arg("--results")
+        .arg(tmp.path().join("merged"))
+        .arg("--junit")
+        .arg(tmp.path().join("merged.xml"));
+    let (code, text) = run(cmd);
+    assert_eq!(code, whole_code, "{text}");
+    let xml = |f: &str| std::fs::read_to_string(tmp.path().join(f)).unwrap();
+    assert_eq!(xml("whole.xml"), xml("merged.xml"));
+    // The table is the same but for the time column.
+    let table = |t: &str| -> Vec<String> {
+        t.lines()
+            .take_while(|l| !l.starts_with("JUnit"))
+            .map(|l| {
+                let mut words: Vec<&str> = l.split_whitespace().collect();
+                if words.len() == 6 && words[5].parse::<f64>().is_ok() {
+                    words.pop();
+                }
+                words.join(" ")
+            })
+            .filter(|l| !l.starts_with("results in") && !l.starts_with('/'))
+            .collect()
+    };
+    assert_eq!(table(&whole_text), table(&text), "{whole_text}\n{text}");
+    assert!(
+        text.contains("5 scenarios, 3 passed, 2 failed: FAIL"),
+        "{text}"
+    );
+    let checked = run_python_file(
+        "junit_check.py",
+        &[tmp.path().join("merged.xml").to_str().unwrap()],
+    );
+    assert!(checked.contains("suites=5 "), "{checked}");
+}
