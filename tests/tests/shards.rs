@@ -152,7 +152,7 @@ fn a_killed_shard_resumes_to_the_same_result() {
         Some(9)
     );
     let kept = records(&shards[1]);
-    assert!(kept >= 5 && kept < 27, "{kept} records when killed");
+    assert!((5..27).contains(&kept), "{kept} records when killed");
     let (code, text) = fig17(&shards[1], &["--shard", "1/3", "--resume"]);
     assert_eq!(code, Some(0), "{text}");
     assert!(
