@@ -15,8 +15,12 @@ pub const MAX_CALL_LEVELS: usize = 64;
 pub const MAX_STRING: usize = 1 << 20;
 /// The largest array: a run's series of a million rows still fits.
 pub const MAX_ARRAY: usize = 1 << 22;
-/// The largest map.
-pub const MAX_MAP: usize = 1 << 14;
+/// The most map fields a value may hold. Rhai counts the fields of every map inside
+/// a value (the rows of a sweep are an array of maps), so this bounds the points
+/// times the fields of a sweep's rows, not one map: as large as an array, so that a
+/// sweep of 100 000 points of a few parameters and results fits (`runner merge` of
+/// 1 000 shards of 100 points each; the README's scale figures).
+pub const MAX_MAP: usize = 1 << 22;
 
 /// The engine for the script of `ctx`.
 pub fn build(ctx: &Arc<Context>) -> Engine {

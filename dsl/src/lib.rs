@@ -37,3 +37,4 @@ pub use context::Options;
 pub use engine::function_names;
 pub use report::{Report, Verdict};
 pub use scenario::{run_script, Outcome};
+pub use sweep::{point_id, PointRecord};

@@ -355,6 +355,7 @@ fn bench() -> Result<()> {
         ("runner", "events_overhead"),
         ("runner", "csv_rows"),
         ("dsl", "fig17_sweep"),
+        ("e2e", "shard_cost"),
     ] {
         run(cargo()
             .args(["bench", "-p", package, "--bench", bench])
