@@ -180,9 +180,15 @@ pub fn plan(
     }
 }
 
-/// [`plan`] with the options of `ctx`'s run.
+/// [`plan`] with the options of `ctx`'s run. The temporary files of records whose
+/// writing was cut short (a killed run) are removed first.
 pub fn plan_for(ctx: &Context, dir: &Path, name: &str, points: &[Value], hash: &str) -> Plan {
     let o = &ctx.options;
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        if entry.file_name().to_string_lossy().starts_with(".partial-") {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
     plan(
         dir,
         name,

@@ -241,3 +241,82 @@ fn test_shards_merge_to_the_whole_suite() {
     );
     assert!(checked.contains("suites=5 "), "{checked}");
 }
+
+/// A script of two sweeps in 2 shards: the shards stop at the first, the merge
+/// completes it and stops at the second (exit 0, saying what to do); shards of the
+/// merged folder with --resume compute only their part of the second; their merge
+/// equals the whole run. A shard's folder that lost a record is refused by the merge.
+#[test]
+fn two_stage_scripts_merge_stage_by_stage() {
+    let tmp = tempfile::tempdir().unwrap();
+    let script = tmp.path().join("two.rhai");
+    std::fs::write(
+        &script,
+        "let a = sweep(\"a\", grid(#{ k: [1, 2, 3, 4, 5] }), |p| #{ y: p.k * p.k });\n\
+         let top = column(a, \"y\").reduce(|m, y| if m == () || y > m { y } else { m });\n\
+         let b = sweep(\"b\", grid(#{ j: [1, 2, 3] }), |p| #{ z: p.j + top });\n\
+         report(\"sum_b\", column(b, \"z\").reduce(|s, z| if s == () { z } else { s + z }), \"1\");\n\
+         check(\"b after a\", column(b, \"z\") == [26, 27, 28]);\n",
+    )
+    .unwrap();
+    let s = script.to_str().unwrap();
+    let go = |args: &[&str]| run(runner(&[&["run", s][..], args].concat()));
+    let path = |n: &str| tmp.path().join(n);
+    let p = |n: &str| path(n).to_str().unwrap().to_string();
+    let (whole_code, text) = go(&["--results", &p("whole")]);
+    assert_eq!(whole_code, Some(0), "{text}");
+    for k in 0..2 {
+        let (code, text) = go(&[
+            "--shard",
+            &format!("{k}/2"),
+            "--results",
+            &p(&format!("s{k}")),
+        ]);
+        assert_eq!(code, Some(0), "{text}");
+        assert!(
+            text.contains(&format!("shard {k}/2: sweep a: {} of 5 points", [3, 2][k])),
+            "{text}"
+        );
+    }
+    let (code, text) = merge(&[path("s0"), path("s1")], &path("m1"));
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains("merge: sweep b: 0 of 3 points; no shard has computed it yet"),
+        "{text}"
+    );
+    for k in 0..2 {
+        let stage2 = p(&format!("t{k}"));
+        assert!(Command::new("cp")
+            .args(["-a", &p("m1"), &stage2])
+            .status()
+            .unwrap()
+            .success());
+        let (code, text) = go(&[
+            "--shard",
+            &format!("{k}/2"),
+            "--resume",
+            "--results",
+            &stage2,
+        ]);
+        assert_eq!(code, Some(0), "{text}");
+        assert!(
+            text.contains("sweep a: 5 of 5 points from earlier records, 0 computed"),
+            "{text}"
+        );
+        assert!(
+            text.contains(&format!("shard {k}/2: sweep b: {} of 3 points", [2, 1][k])),
+            "{text}"
+        );
+    }
+    let (code, text) = merge(&[path("t0"), path("t1")], &path("m2"));
+    assert_eq!(code, whole_code, "{text}");
+    assert_same_results(&path("whole"), &path("m2"));
+    // A record lost from a shard: the merge names the point and stops with an error.
+    std::fs::remove_file(path("t1").join("sweeps/b/1.json")).unwrap();
+    let (code, text) = merge(&[path("t0"), path("t1")], &path("m3"));
+    assert_eq!(code, Some(2), "{text}");
+    assert!(
+        text.contains("merge: sweep b: the shards' results have records of 2 of 3 points; missing (or made by another script): point 1"),
+        "{text}"
+    );
+}
