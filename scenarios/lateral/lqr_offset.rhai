@@ -20,6 +20,7 @@ let r = lat::lqr_run(car, V, 1.0, 0.0);
 let K = lat::gain(r);
 
 check("P_converged", r.final("P_converged") == 1.0);
+for i in 0..4 { report(`K_${i + 1}`, K[i]); }
 // 1e-12: rounding of the Newton-Kleinman polish on gains of order 1.
 check_near("K_1 = sqrt(Q_1 / R)", K[0], sqrt(w.Q_1 / w.R), 1e-12);
 // The identity's two sides agree to rounding for the exact gain; 1e-9 relative allows

@@ -139,3 +139,34 @@ pub fn run_scenario(name: &str) -> (Ran, tempfile::TempDir) {
     let ran = run_script(&script, &results.path().join("out"), &[]);
     (ran, results)
 }
+
+impl Ran {
+    /// Asserts that the run passed: exit code 0, verdict pass, every check passed.
+    pub fn assert_passed(&self) {
+        assert_eq!(self.code(), Some(0), "{}", self.text);
+        assert_eq!(self.verdict(), "pass", "{}", self.text);
+        let checks = self.summary["checks"].as_array().expect("checks");
+        assert!(!checks.is_empty(), "no checks:\n{}", self.text);
+        let failed: Vec<&Value> = checks.iter().filter(|c| c["passed"] != true).collect();
+        assert!(failed.is_empty(), "failed checks {failed:?}");
+    }
+
+    /// Asserts that the run wrote the plot `name`: an SVG and a PNG in the results
+    /// folder, both listed in summary.json.
+    pub fn assert_plot(&self, name: &str) {
+        let files = self.summary["files"].as_array().expect("files");
+        for ext in ["svg", "png"] {
+            let file = format!("{name}.{ext}");
+            assert!(
+                files.iter().any(|f| f == file.as_str()),
+                "{file} not in {files:?}"
+            );
+            let bytes =
+                std::fs::read(self.results.join(&file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+            match ext {
+                "png" => assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{file}"),
+                _ => assert!(String::from_utf8_lossy(&bytes).contains("<svg"), "{file}"),
+            }
+        }
+    }
+}
