@@ -116,7 +116,9 @@ fn runner_test_scenarios_passes_with_well_formed_junit() {
         .arg(tmp.path().join("results"))
         .arg("--junit")
         .arg(&junit);
-    let out = output_within(&mut cmd, LIMIT);
+    // Every scenario in one process, one after another: some three minutes on two busy
+    // cores. The limit only guards against a hang.
+    let out = output_within(&mut cmd, 5 * LIMIT);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
