@@ -76,16 +76,16 @@ impl<M: Model> Direct<M> {
 
     /// One communication step of `h` from the current time.
     pub fn step(&mut self, h: f64) -> Result<(), Error> {
-        let t = self.inst.time;
+        let t = self.inst.live.time;
         self.inst.do_step(t, h)
     }
 
     pub fn time(&self) -> f64 {
-        self.inst.time
+        self.inst.live.time
     }
 
     pub fn values(&self) -> &Values {
-        &self.inst.values
+        &self.inst.live.values
     }
 
     /// The model as the kit built it (after initialisation; rebuilt by tunable sets).
@@ -135,6 +135,6 @@ impl<M: Model> Direct<M> {
 impl<M: Model> std::ops::Index<Var> for Direct<M> {
     type Output = f64;
     fn index(&self, v: Var) -> &f64 {
-        &self.inst.values[v]
+        &self.inst.live.values[v]
     }
 }

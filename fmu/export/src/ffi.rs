@@ -78,8 +78,8 @@ unsafe fn call<M: Model>(
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: checked by `instance` just above; no other reference is live.
         let inst = unsafe { &mut *inst };
-        if mask & crate::instance::bit(inst.state) == 0 {
-            inst.log_error(function, &Error::IllegalCall(inst.state));
+        if mask & crate::instance::bit(inst.live.state) == 0 {
+            inst.log_error(function, &Error::IllegalCall(inst.live.state));
             return Status::ERROR;
         }
         if inst.logs_calls() {
@@ -97,7 +97,7 @@ unsafe fn call<M: Model>(
         // SAFETY: as above; the reference of the panicked closure is gone. The
         // instance is now unusable, hence Fatal.
         let inst = unsafe { &mut *inst };
-        inst.state = CsState::Fatal;
+        inst.live.state = CsState::Fatal;
         let msg = format!("{function}: internal error (panic): {}", panic_text(&*p));
         // The logger itself may have panicked: do not let a second panic escape.
         let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -872,7 +872,7 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: StatusKind, v: *mut 
             if kind != LAST_SUCCESSFUL_TIME {
                 return not_available("fmi2GetRealStatus", kind);
             }
-            *v = i.time;
+            *v = i.live.time;
             Ok(Status::OK)
         })
     }

@@ -91,17 +91,12 @@ pub struct Instance<M: Model> {
     name: CString,
     sink: Sink,
     logging: [bool; LOG_CATEGORIES.len()],
-    pub(crate) state: CsState,
-    pub(crate) values: Values,
+    /// What the instance evolves, in the form an FMU state saves: a snapshot is a
+    /// clone of it, restoring one replaces it. Its model is built at
+    /// fmi2ExitInitializationMode, rebuilt when a tunable parameter changes and on
+    /// restoring a deserialized FMU state, and shared with the snapshots taken with it.
+    pub(crate) live: Snapshot<M>,
     env: Env,
-    /// Built at fmi2ExitInitializationMode, rebuilt when a tunable parameter changes
-    /// and on restoring a deserialized FMU state; shared with the snapshots taken
-    /// with it.
-    model: Option<Arc<M>>,
-    model_state: Option<M::State>,
-    pub(crate) time: f64,
-    pub(crate) start_time: f64,
-    pub(crate) stop_time: Option<f64>,
     outputs_stale: bool,
     /// FMU states by handle. A handle is a token, not a pointer: numbered from one
     /// process-wide counter, so it is never reused (a stale handle cannot alias a new
@@ -122,14 +117,16 @@ impl<M: Model> Instance<M> {
             name,
             sink,
             logging: [logging_on; LOG_CATEGORIES.len()],
-            state: CsState::Instantiated,
-            values: Values::start(M::VARIABLES),
+            live: Snapshot {
+                state: CsState::Instantiated,
+                time: 0.0,
+                start_time: 0.0,
+                stop_time: None,
+                values: Values::start(M::VARIABLES),
+                model: None,
+                model_state: None,
+            },
             env,
-            model: None,
-            model_state: None,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
             outputs_stale: true,
             snapshots: HashMap::new(),
             strings_out: Vec::new(),
@@ -194,11 +191,11 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn model(&self) -> Option<&M> {
-        self.model.as_deref()
+        self.live.model.as_deref()
     }
 
     pub(crate) fn model_state(&self) -> Option<&M::State> {
-        self.model_state.as_ref()
+        self.live.model_state.as_ref()
     }
 
     pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), Error> {
@@ -238,59 +235,59 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        self.start_time = start;
-        self.stop_time = stop;
-        self.time = start;
+        self.live.start_time = start;
+        self.live.stop_time = stop;
+        self.live.time = start;
         Ok(())
     }
 
     pub(crate) fn enter_initialization_mode(&mut self) {
-        self.time = self.start_time;
-        self.state = CsState::InitializationMode;
+        self.live.time = self.live.start_time;
+        self.live.state = CsState::InitializationMode;
         self.outputs_stale = true;
     }
 
     /// Builds the model from the parameters and computes the initial state and
     /// outputs into the values.
     fn initialized_model(&mut self) -> Result<(M, M::State), Error> {
-        let m = M::new(&self.values, &self.env)?;
-        let s = m.initialize(&mut self.values, self.time)?;
-        m.outputs(&s, &mut self.values, self.time);
+        let m = M::new(&self.live.values, &self.env)?;
+        let s = m.initialize(&mut self.live.values, self.live.time)?;
+        m.outputs(&s, &mut self.live.values, self.live.time);
         self.outputs_stale = false;
         Ok((m, s))
     }
 
     pub(crate) fn exit_initialization_mode(&mut self) -> Result<(), Error> {
         let (m, s) = self.initialized_model()?;
-        self.model = Some(Arc::new(m));
-        self.model_state = Some(s);
-        self.state = CsState::StepComplete;
+        self.live.model = Some(Arc::new(m));
+        self.live.model_state = Some(s);
+        self.live.state = CsState::StepComplete;
         self.log(
             Status::OK,
             CAT_EVENTS,
-            &format!("initialised at t = {}", self.time),
+            &format!("initialised at t = {}", self.live.time),
         );
         Ok(())
     }
 
     pub(crate) fn terminate(&mut self) {
-        self.state = CsState::Terminated;
+        self.live.state = CsState::Terminated;
         self.log(
             Status::OK,
             CAT_EVENTS,
-            &format!("terminated at t = {}", self.time),
+            &format!("terminated at t = {}", self.live.time),
         );
     }
 
     pub(crate) fn reset(&mut self) {
-        self.values = Values::start(M::VARIABLES);
-        self.model = None;
-        self.model_state = None;
-        self.time = 0.0;
-        self.start_time = 0.0;
-        self.stop_time = None;
+        self.live.values = Values::start(M::VARIABLES);
+        self.live.model = None;
+        self.live.model_state = None;
+        self.live.time = 0.0;
+        self.live.start_time = 0.0;
+        self.live.stop_time = None;
         self.outputs_stale = true;
-        self.state = CsState::Instantiated;
+        self.live.state = CsState::Instantiated;
         self.log(Status::OK, CAT_EVENTS, "reset to the instantiated state");
     }
 
@@ -328,13 +325,13 @@ impl<M: Model> Instance<M> {
     /// common case of `get` (outputs current after a step) stays a small function.
     #[inline(never)]
     pub(crate) fn refresh_outputs(&mut self) -> Result<(), Error> {
-        match self.state {
+        match self.live.state {
             CsState::InitializationMode => {
                 self.initialized_model()?;
             }
             CsState::StepComplete => {
-                if let (Some(m), Some(s)) = (&self.model, &self.model_state) {
-                    m.outputs(s, &mut self.values, self.time);
+                if let (Some(m), Some(s)) = (&self.live.model, &self.live.model_state) {
+                    m.outputs(s, &mut self.live.values, self.live.time);
                 }
                 self.outputs_stale = false;
             }
@@ -359,7 +356,7 @@ impl<M: Model> Instance<M> {
         // This loop runs at every communication step. `numbers` has one entry per
         // table row; slicing it to the table's (constant) length lets the compiler
         // drop the second bounds check, `variable` having checked `vr` against it.
-        let values = &self.values.numbers()[..M::VARIABLES.len()];
+        let values = &self.live.values.numbers()[..M::VARIABLES.len()];
         for (o, &vr) in out.iter_mut().zip(vrs) {
             Self::variable(vr, kind, function)?;
             *o = conv(values[vr as usize]);
@@ -375,7 +372,7 @@ impl<M: Model> Instance<M> {
         let mut out = Vec::with_capacity(vrs.len());
         for &vr in vrs {
             Self::variable(vr, Kind::String, "fmi2GetString")?;
-            let text = self.values.string(crate::Var(vr as usize));
+            let text = self.live.values.string(crate::Var(vr as usize));
             // Strings come from the table or fmi2SetString (C strings): no NUL inside.
             out.push(CString::new(text).unwrap_or_default());
         }
@@ -386,7 +383,7 @@ impl<M: Model> Instance<M> {
     /// Checks that `v` may be set now (the one table of `fmi2::rules`).
     fn check_settable(&self, v: &'static Variable) -> Result<(), Error> {
         if may_set(
-            self.state,
+            self.live.state,
             v.causality,
             v.variability,
             v.effective_initial(),
@@ -399,7 +396,7 @@ impl<M: Model> Instance<M> {
                 name: v.name,
                 causality: v.causality,
                 variability: v.variability,
-                state: self.state,
+                state: self.live.state,
             })
         }
     }
@@ -423,15 +420,15 @@ impl<M: Model> Instance<M> {
             v.check(value(i))?;
             retune |= v.causality == Causality::Parameter;
         }
-        if retune && self.model.is_some() {
-            let mut candidate = self.values.clone();
+        if retune && self.live.model.is_some() {
+            let mut candidate = self.live.values.clone();
             for (i, &vr) in vrs.iter().enumerate() {
                 candidate.numbers[vr as usize] = value(i);
             }
             self.retune(candidate)?;
         } else {
             for (i, &vr) in vrs.iter().enumerate() {
-                self.values.numbers[vr as usize] = value(i);
+                self.live.values.numbers[vr as usize] = value(i);
             }
         }
         self.outputs_stale = true;
@@ -445,14 +442,14 @@ impl<M: Model> Instance<M> {
             self.check_settable(v)?;
             retune |= v.causality == Causality::Parameter;
         }
-        let mut candidate = self.values.clone();
+        let mut candidate = self.live.values.clone();
         for (&vr, text) in vrs.iter().zip(texts) {
             candidate.set_string(crate::Var(vr as usize), text);
         }
-        if retune && self.model.is_some() {
+        if retune && self.live.model.is_some() {
             self.retune(candidate)?;
         } else {
-            self.values = candidate;
+            self.live.values = candidate;
         }
         self.outputs_stale = true;
         Ok(())
@@ -462,14 +459,14 @@ impl<M: Model> Instance<M> {
     /// values (or the change refused with the model's reason), the state kept.
     fn retune(&mut self, candidate: Values) -> Result<(), Error> {
         let m = M::new(&candidate, &self.env).map_err(Error::Retune)?;
-        self.values = candidate;
-        self.model = Some(Arc::new(m));
+        self.live.values = candidate;
+        self.live.model = Some(Arc::new(m));
         self.log(
             Status::OK,
             CAT_EVENTS,
             &format!(
                 "tunable parameters changed at t = {}: model rebuilt",
-                self.time
+                self.live.time
             ),
         );
         Ok(())
@@ -485,30 +482,32 @@ impl<M: Model> Instance<M> {
         // Masters accumulate time in different ways (t += h, t = t0 + i·h), so the
         // communication point is compared with a relative tolerance of 1e-9, far above
         // rounding (1e-16 per step) and far below any step a master would take.
-        let tol = 1e-9 * self.time.abs().max(h).max(1.0);
-        if (t - self.time).abs() > tol {
+        let tol = 1e-9 * self.live.time.abs().max(h).max(1.0);
+        if (t - self.live.time).abs() > tol {
             return Err(Error::Argument(format!(
                 "currentCommunicationPoint = {t}, but the FMU is at t = {} (the previous step ended there)",
-                self.time
+                self.live.time
             )));
         }
-        if let Some(stop) = self.stop_time {
+        if let Some(stop) = self.live.stop_time {
             if t + h > stop + tol {
                 return Err(Error::Argument(format!(
                     "a step from t = {t} with h = {h} would pass the stop time {stop} given to fmi2SetupExperiment"
                 )));
             }
         }
-        let (Some(model), Some(state)) = (self.model.as_deref(), self.model_state.as_mut()) else {
+        let (Some(model), Some(state)) =
+            (self.live.model.as_deref(), self.live.model_state.as_mut())
+        else {
             // StepComplete always has both; a state restored without them is refused.
-            return Err(Error::IllegalCall(self.state));
+            return Err(Error::IllegalCall(self.live.state));
         };
-        if let Err(source) = model.step(state, &mut self.values, t, h) {
-            self.state = CsState::Error;
+        if let Err(source) = model.step(state, &mut self.live.values, t, h) {
+            self.live.state = CsState::Error;
             return Err(Error::StepFailed { t, h, source });
         }
-        self.time = t + h;
-        model.outputs(state, &mut self.values, self.time);
+        self.live.time = t + h;
+        model.outputs(state, &mut self.live.values, self.live.time);
         self.outputs_stale = false;
         Ok(())
     }
@@ -516,15 +515,7 @@ impl<M: Model> Instance<M> {
     // --- FMU state -----------------------------------------------------------------
 
     pub(crate) fn snapshot(&self) -> Snapshot<M> {
-        Snapshot {
-            state: self.state,
-            time: self.time,
-            start_time: self.start_time,
-            stop_time: self.stop_time,
-            values: self.values.clone(),
-            model: self.model.clone(),
-            model_state: self.model_state.clone(),
-        }
+        self.live.clone()
     }
 
     /// Keeps a new snapshot and returns its handle for the importer.
@@ -586,18 +577,12 @@ impl<M: Model> Instance<M> {
         if let (Some(m), Some(state)) = (&model, &s.model_state) {
             m.check_state(state).map_err(|e| inconsistent(e.0))?;
         }
-        self.state = s.state;
-        self.time = s.time;
-        self.start_time = s.start_time;
-        self.stop_time = s.stop_time;
-        self.values = s.values;
-        self.model = model;
-        self.model_state = s.model_state;
+        self.live = Snapshot { model, ..s };
         self.outputs_stale = true;
         self.log(
             Status::OK,
             CAT_EVENTS,
-            &format!("FMU state restored at t = {}", self.time),
+            &format!("FMU state restored at t = {}", self.live.time),
         );
         Ok(())
     }
