@@ -5,8 +5,6 @@ check raises AssertionError with the numbers when it fails. The references are
 independent of the Rust code: the paper's printed numbers, scipy.signal (butter,
 filtfilt), the closed forms of the linear spring, and brute-force criteria in numpy.
 """
-import contextlib
-import io
 import math
 import os
 import sys
@@ -14,6 +12,7 @@ import tempfile
 
 import numpy as np
 import fmpy
+from fmu_checks import assert_refused
 from scipy import signal
 
 # Paper 3, Table 1: t [ms], x [mm], v [m/s], a [g] as printed.
@@ -200,16 +199,6 @@ def check_barrier(fmu):
           f"x_perm {end['x_perm']:.4f} m, restitution {end['restitution']:.4f}")
 
 
-def refused(fmu, start_values):
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        try:
-            fmpy.simulate_fmu(fmu, start_values=start_values)
-        except Exception:  # FMPy raises FMICallException
-            return out.getvalue()
-    raise AssertionError(f"{start_values} was accepted")
-
-
 def check_rejects(fmu):
     """A missing or malformed record_file fails initialisation with the FMU's message."""
     with tempfile.TemporaryDirectory() as d:
@@ -222,10 +211,7 @@ def check_rejects(fmu):
             ({"record_file": bad}, f"record_file: {bad}, line 4, column 2: \"two\" is not a finite number"),
             ({"cfc_filter": True}, "CFC 60 needs a sample rate of at least 600 Hz; the record has 125 Hz"),
         ]
-        for start, message in cases:
-            log = refused(fmu, start)
-            assert message in log, f"{start}: the log lacks {message!r}:\n{log}"
-            print(f"{start}: refused ({message})")
+        assert_refused(fmu, cases)
 
 
 if __name__ == "__main__":

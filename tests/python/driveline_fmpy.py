@@ -5,15 +5,14 @@ each check raises AssertionError with the numbers when it fails. The expected va
 are computed here from the paper's tractive balance (MODELS.md section 2) and the
 FMU's own start values, independently of the Rust code.
 """
-import contextlib
 import csv
-import io
 import json
 import math
 import sys
 
 import numpy as np
 import fmpy
+from fmu_checks import assert_refused
 from fmpy.fmi2 import FMU2Slave
 
 G = 9.80665
@@ -81,17 +80,7 @@ def check_rejects(fmu):
              ({"gear": 1}, "in gear 1 turns the engine at 12917 rpm, above n_e_max = 6500 rpm"),
              ({"n_e0": 7000.0}, "n_e0 = 7000 rpm is above n_e_max = 6500 rpm"),
              ({"shift_law": 5}, "shift_law = 5 is out of range")]
-    for start, message in cases:
-        out = io.StringIO()
-        with contextlib.redirect_stdout(out):
-            try:
-                fmpy.simulate_fmu(fmu, stop_time=0.1, start_values=start)
-                raised = None
-            except Exception as e:  # FMPy raises FMICallException
-                raised = e
-        assert raised is not None, f"{start} was accepted"
-        assert message in out.getvalue(), f"{start}: FMU log lacks {message!r}:\n{out.getvalue()}"
-        print(f"{start}: rejected ({message})")
+    assert_refused(fmu, cases, stop_time=0.1)
 
 
 def check_master(engine_fmu, driveline_fmu, system_json, runner_csv):

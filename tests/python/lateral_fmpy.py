@@ -7,13 +7,12 @@ from scipy.linalg.expm of augmented matrices: nothing is taken from the Rust cod
 Each check raises AssertionError with the numbers when it fails and prints the
 figures that the closing note of issue 8 quotes.
 """
-import contextlib
-import io
 import math
 import sys
 
 import numpy as np
 import fmpy
+from fmu_checks import assert_refused
 import scipy.linalg as sl
 from scipy.integrate import solve_ivp
 from fmpy.validation import validate_fmu
@@ -518,17 +517,7 @@ def check_rejects(fmu):
              ({"m": 0.0}, "m = 0 is out of range"),
              ({"Q_1": 0.0}, "Q_1 = 0 leaves the lateral deviation y unweighted"),
              ({"finite_horizon": True, "t_f": 0.0}, "t_f = 0 s must be after the start time")]
-    for start, message in cases:
-        out = io.StringIO()
-        with contextlib.redirect_stdout(out):
-            try:
-                fmpy.simulate_fmu(fmu, stop_time=0.1, start_values=start)
-                raised = None
-            except Exception as e:  # FMPy raises FMICallException
-                raised = e
-        assert raised is not None, f"{start} was accepted"
-        assert message in out.getvalue(), f"{start}: FMU log lacks {message!r}:\n{out.getvalue()}"
-        print(f"{start}: rejected ({message})")
+    assert_refused(fmu, cases, stop_time=0.1)
 
 
 if __name__ == "__main__":
