@@ -8,15 +8,8 @@ use e2e::scenario::run_scenario;
 use lateral::vehicle::Vehicle;
 use nalgebra::{DMatrix, DVector};
 
-/// Rajamani's sedan, as scenarios/lib/lateral.rhai sets it.
-const SEDAN: Vehicle = Vehicle {
-    m: 1573.0,
-    i_z: 2873.0,
-    l_f: 1.1,
-    l_r: 1.58,
-    c_f: 80000.0,
-    c_r: 80000.0,
-};
+/// Rajamani's sedan: the FMU's default, and the car scenarios/lib/lateral.rhai sets.
+const SEDAN: Vehicle = Vehicle::RAJAMANI_SEDAN;
 
 fn assert_rel(what: &str, actual: f64, expected: f64, tol: f64) {
     println!("{what}: {actual} (expected {expected})");

@@ -500,15 +500,7 @@ mod tests {
         }
         // The rate between 2 and 4 s, against 2 |Re λ_slow| (the asymptotic rate; 10 %
         // for the faster modes still present at 2 s).
-        let (a, b) = Vehicle {
-            m: 1573.0,
-            i_z: 2873.0,
-            l_f: 1.1,
-            l_r: 1.58,
-            c_f: 80000.0,
-            c_r: 80000.0,
-        }
-        .error_dynamics(20.0);
+        let (a, b) = Vehicle::RAJAMANI_SEDAN.error_dynamics(20.0);
         let kr = nalgebra::RowDVector::from_row_slice(&k);
         let slow = riccati::spectral_abscissa(&(&a - &b * &kr)).unwrap();
         let rate = (gaps[2].1 / gaps[3].1).ln() / 2.0;
