@@ -28,6 +28,10 @@ const G = 9.81;
 // The paper's x_1o when v_1 = v_2 [m].
 const X_1O_EQUAL_SPEEDS = 10.0;
 
+// G for other modules (a module's constants are not visible inside another's
+// functions) [m/s2].
+fn gravity() { global::G }
+
 // km/h to m/s.
 fn kmh(v) { v / 3.6 }
 
