@@ -290,7 +290,7 @@ private fn window(run, t_0, t_1) {
 //                             vehicle accelerates throughout): S_1(t_b) - S_b [m]
 // and t_b, t_return (the start of the way back), t_in and t_exit (the body in the
 // oncoming lane), completed (the pass or the return finished within the run),
-// speed_lost_to_steering (see below), the prediction, and `run`.
+// speed_lost_to_steering (see lateral()), the prediction, `run` and `plain`.
 fn judge(c, r) {
     let g = ot::two_way(c);
     let p = predict(c, g, r.plain);
@@ -321,7 +321,7 @@ fn judge(c, r) {
         paper_margin: ot::basic_margin(g, r.plain.at("car.s", g.t_b)),
         t_b: g.t_b, S_b: g.S_b, t_return: t_return, t_in: t_in, t_exit: t_exit,
         completed: completed, speed_lost_to_steering: lat.lost, prediction: p,
-        run: run, road: g,
+        run: run, plain: r.plain, road: g,
     }
 }
 
@@ -370,7 +370,8 @@ fn report_figures(c, m) {
 // with y_ref (`<prefix>_y`), delta(t) (`<prefix>_delta`), the lateral acceleration with
 // its limits (`<prefix>_lateral_acceleration`), the speeds (`<prefix>_speed`) and the
 // gaps (`<prefix>_gaps`), until vehicle 1 is 2 s past its return (or the run's end).
-fn draw(prefix, c, m, plain) {
+fn draw(prefix, c, m) {
+    let plain = m.plain;
     m.run.write_csv(`${prefix}_run.csv`);
     plain.write_csv(`${prefix}_plain.csv`);
     let g = m.road;
@@ -390,7 +391,9 @@ fn draw(prefix, c, m, plain) {
     p.line("vehicle 2", ts.map(x_2), ts.map(|t| 0.0));
     p.line("vehicle 3", ts.map(x_3), ts.map(|t| c.W));
     let instants = [0.0, c.t_d];
-    for t in [m.t_return, m.t_exit] { if t != () && t <= t_end { instants.push(t); } }
+    for t in [m.t_return, m.t_exit] {
+        if t != () && t <= t_end && t > instants[instants.len() - 1] + 0.05 { instants.push(t); }
+    }
     for t in instants {
         p.points(`t = ${(t * 100.0).round() / 100.0} s`, [x_1.call(t), x_2.call(t), x_3.call(t)],
                  [run.at("lat.latdev", t), 0.0, c.W]);

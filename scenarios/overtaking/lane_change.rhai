@@ -11,7 +11,7 @@ let c = lc::setup(#{});
 let r = lc::more_runs(c, lc::plain_runs(c), ["pass", "abort"]);
 let m = lc::judge(c, r);
 lc::report_figures(c, m);
-lc::draw("lane_change", c, m, r.plain);
+lc::draw("lane_change", c, m);
 // The runs it combines have the same longitudinal motion up to t_d (the lateral model
 // gives nothing back to the Driveline): to the rounding of the FMUs' arithmetic.
 check_near("the manoeuvre's run follows the plain run up to t_d",
@@ -41,7 +41,7 @@ check("with x_3o = 500 m the manoeuvre passes", lc::passes(m_pass),
       #{ aborted: m_pass.aborted, min_gap_oncoming: m_pass.min_gap_oncoming });
 report("min_gap_oncoming_pass_500", m_pass.min_gap_oncoming, "m");
 report("max_lateral_acceleration_pass_500", m_pass.max_lateral_acceleration, "m/s2");
-lc::draw("lane_change_pass", c_pass, m_pass, r_pass.plain);
+lc::draw("lane_change_pass", c_pass, m_pass);
 
 // 3. The map: the paper's criterion (cells: margin S_1(t_b) - S_b) and the full
 // manoeuvre (points) over P_emax x x_3o. A sweep point per power: its runs serve
@@ -88,12 +88,12 @@ let aborting = cells.filter(|c| c.aborted == 1 && !c.collision);
 let colliding = cells.filter(|c| c.collision);
 let disagreeing = cells.filter(|c| c.disagree);
 h.points("manoeuvre passes", kw.call(passing), xs.call(passing));
-h.points("manoeuvre aborts, returns safely", kw.call(aborting), xs.call(aborting));
 h.points("manoeuvre meets vehicle 3", kw.call(colliding), xs.call(colliding));
+h.points("manoeuvre aborts, returns safely", kw.call(aborting), xs.call(aborting));
 h.line("manoeuvre's boundary (the check at t_d)", powers.map(|p| p / 1e3),
        rows.map(|r| crossing(x3os, r.cells.map(|c| c.decision_margin), 0.0)));
 // Drawn last, over the others: every cell where the two judgements differ.
-h.points("disagree: paper safe, manoeuvre not", kw.call(disagreeing), xs.call(disagreeing));
+h.points("disagree: paper safe, manoeuvre does not pass", kw.call(disagreeing), xs.call(disagreeing));
 h.save();
 check("every map point ran", rows.all(|r| r.ok));
 check("the full manoeuvre never passes where the paper's criterion fails",
