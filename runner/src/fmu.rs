@@ -156,13 +156,7 @@ fn load_binary(binary: &Path, dir: &Path) -> Result<Library> {
     Library::load(binary).map_err(|e| match e {
         Error::Load { library, reason } => Error::Load {
             library,
-            reason: format!(
-                "{reason}, although {} (Python {}, of the python3 on PATH: {}) was loaded first \
-                 for it: the binary needs another Python; put that one first on PATH",
-                python.library.display(),
-                python.version,
-                python.python.display()
-            ),
+            reason: python::still_failing(&reason, python),
         },
         e => e,
     })

@@ -53,15 +53,9 @@ static LOADED: OnceLock<Result<LoadedPython, String>> = OnceLock::new();
 /// Why the binary of the FMU unpacked in `dir` would load with Python's C API in the
 /// process: a sentence for messages, if the loader's `reason` says so.
 pub(crate) fn needed(reason: &str, dir: &Path) -> Option<String> {
-    let symbol = reason
-        .split("undefined symbol: ")
-        .nth(1)?
-        .split(|c: char| c.is_whitespace() || c == ',' || c == ')')
-        .next()
-        .filter(|s| !s.is_empty())?;
+    let symbol = undefined_symbol(reason)?;
     let pythonfmu = dir.join("resources").join("slavemodule.txt").is_file();
-    let python_symbol = symbol.starts_with("Py") || symbol.starts_with("_Py");
-    match (python_symbol, pythonfmu) {
+    match (is_python_symbol(symbol), pythonfmu) {
         (_, true) => Some(format!(
             "the FMU was exported by PythonFMU and its binary needs the Python C API (undefined symbol {symbol})"
         )),
@@ -70,6 +64,43 @@ pub(crate) fn needed(reason: &str, dir: &Path) -> Option<String> {
         )),
         (false, false) => None,
     }
+}
+
+/// What to say when the binary still fails to load with `python` loaded: the loader's
+/// `reason`, and whether it is the Python or something else that it lacks.
+pub(crate) fn still_failing(reason: &str, python: &LoadedPython) -> String {
+    let loaded = format!(
+        "although {} (Python {}, of the python3 on PATH: {}) was loaded first for it",
+        python.library.display(),
+        python.version,
+        python.python.display()
+    );
+    match undefined_symbol(reason) {
+        Some(symbol) if is_python_symbol(symbol) => format!(
+            "{reason}, {loaded}: the binary needs another Python, one that defines {symbol}; \
+             put that one first on PATH"
+        ),
+        Some(symbol) => format!(
+            "{reason}, {loaded}: {symbol} is not Python's, so the binary needs another library \
+             too, which neither the FMU nor the system provides"
+        ),
+        None => format!("{reason}, {loaded}"),
+    }
+}
+
+/// The symbol in glibc's `dlopen` message "…: undefined symbol: NAME", if it is one.
+fn undefined_symbol(reason: &str) -> Option<&str> {
+    reason
+        .split("undefined symbol: ")
+        .nth(1)?
+        .split(|c: char| c.is_whitespace() || c == ',' || c == ')')
+        .next()
+        .filter(|s| !s.is_empty())
+}
+
+/// Whether `symbol` belongs to Python's C API (`Py…`, `_Py…`).
+fn is_python_symbol(symbol: &str) -> bool {
+    symbol.starts_with("Py") || symbol.starts_with("_Py")
 }
 
 /// Loads libpython into the global symbol scope (once per process); `Err` says what
@@ -143,25 +174,25 @@ fn find_and_load() -> Result<LoadedPython, String> {
     }
     let candidates = candidates(&report);
     let Some(library) = candidates.iter().find(|p| p.is_file()) else {
-        let tried: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
         let built = if report.shared {
             ""
         } else {
             " (it was built without --enable-shared)"
         };
+        let looked = if candidates.is_empty() {
+            "sysconfig names a static library only".to_string()
+        } else {
+            let tried: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
+            format!("none of {} exists", tried.join(", "))
+        };
         return Err(format!(
             "the python3 on PATH ({}, Python {}) has no shared library libpython{}{built}: \
-             none of {} exists. Install it (Debian/Ubuntu: apt install libpython{}; pyenv: \
+             {looked}. Install it (Debian/Ubuntu: apt install libpython{}; pyenv: \
              PYTHON_CONFIGURE_OPTS=--enable-shared pyenv install {}), or put a Python that has \
              one first on PATH, {OTHERWISE}",
             report.executable,
             report.version,
             report.major_minor,
-            if tried.is_empty() {
-                "the places sysconfig names".to_string()
-            } else {
-                tried.join(", ")
-            },
             report.major_minor,
             report.version
         ));
@@ -268,6 +299,28 @@ mod tests {
         std::fs::write(tmp.path().join("resources/slavemodule.txt"), "M").unwrap();
         let why = needed("x.so: undefined symbol: _ZN5pybind", tmp.path()).unwrap();
         assert!(why.contains("exported by PythonFMU"), "{why}");
+    }
+
+    #[test]
+    fn a_second_failure_says_whether_python_or_something_else_is_missing() {
+        let python = LoadedPython {
+            library: "/opt/py/lib/libpython3.11.so.1.0".into(),
+            python: "/opt/py/bin/python3".into(),
+            version: "3.11.7".into(),
+        };
+        let py = still_failing("x.so: undefined symbol: PyUnicode_AsUTF8", &python);
+        assert!(
+            py.contains("/opt/py/lib/libpython3.11.so.1.0 (Python 3.11.7")
+                && py.contains("needs another Python, one that defines PyUnicode_AsUTF8"),
+            "{py}"
+        );
+        let other = still_failing("x.so: undefined symbol: cblas_dgemm", &python);
+        assert!(
+            other.contains("cblas_dgemm is not Python's") && !other.contains("another Python"),
+            "{other}"
+        );
+        let no_symbol = still_failing("libfoo.so.1: cannot open shared object file", &python);
+        assert!(!no_symbol.contains("another"), "{no_symbol}");
     }
 
     #[test]

@@ -143,3 +143,145 @@ fn free_threaded_and_debug_builds_are_refused() {
         );
     }
 }
+
+/// The real report with its library looked for in `libdir` and under `base_prefix`.
+fn report_in(libdir: &Path, base_prefix: &Path) -> Value {
+    let mut report = real_report();
+    report["libdir"] = json!(libdir);
+    report["base_prefix"] = json!(base_prefix);
+    report
+}
+
+#[test]
+fn a_python_without_a_shared_library_is_named_with_what_to_install() {
+    // A static build: sysconfig names libpython3.X.a only, which cannot be loaded.
+    let mut report = real_report();
+    let static_lib = format!("libpython{}.a", report["major_minor"].as_str().unwrap());
+    report["shared"] = json!(false);
+    report["instsoname"] = json!(static_lib);
+    report["ldlibrary"] = json!(static_lib);
+    let (ok, text) = info_reporting(&report);
+    assert!(!ok, "{text}");
+    assert_contains(
+        &text,
+        &[
+            "exported by PythonFMU",
+            "(it was built without --enable-shared): sysconfig names a static library only",
+            "PYTHON_CONFIGURE_OPTS=--enable-shared pyenv install",
+            "PYTHONHOME",
+        ],
+    );
+    // A shared build whose library is not where sysconfig and the prefix say: every
+    // place tried is named.
+    let empty = tempfile::tempdir().unwrap();
+    let prefix = tempfile::tempdir().unwrap();
+    let report = report_in(empty.path(), prefix.path());
+    let (ok, text) = info_reporting(&report);
+    assert!(!ok, "{text}");
+    let so = report["instsoname"].as_str().unwrap();
+    assert_contains(
+        &text,
+        &[
+            &format!("none of {}", empty.path().join(so).display()),
+            &prefix.path().join("lib").join(so).display().to_string(),
+            "apt install libpython3.",
+        ],
+    );
+}
+
+#[test]
+fn a_libpython_that_cannot_be_loaded_is_named() {
+    let lib = tempfile::tempdir().unwrap();
+    let mut report = report_in(lib.path(), lib.path());
+    let so = lib.path().join(report["instsoname"].as_str().unwrap());
+    std::fs::write(&so, "not a shared library\n").unwrap();
+    report["ldlibrary"] = Value::Null;
+    let (ok, text) = info_reporting(&report);
+    assert!(!ok, "{text}");
+    assert_contains(
+        &text,
+        &[
+            &format!(
+                "cannot load {} (the libpython of the python3 on PATH",
+                so.display()
+            ),
+            "LD_PRELOAD",
+        ],
+    );
+}
+
+#[test]
+fn a_libpython_that_loads_but_lacks_the_c_api_says_another_python_is_needed() {
+    // A shared library that loads but defines no Python symbol (Lag's binary, under
+    // libpython's name): the PythonFMU binary still fails, for a Python symbol.
+    let lib = tempfile::tempdir().unwrap();
+    let report = report_in(lib.path(), lib.path());
+    let so = lib.path().join(report["instsoname"].as_str().unwrap());
+    let lag = std::fs::File::open(fixtures::lag_fmu()).unwrap();
+    let mut zip = zip::ZipArchive::new(lag).unwrap();
+    let mut binary = zip.by_name("binaries/linux64/Lag.so").unwrap();
+    std::io::copy(&mut binary, &mut std::fs::File::create(&so).unwrap()).unwrap();
+    let (ok, text) = info_reporting(&report);
+    assert!(!ok, "{text}");
+    assert_contains(
+        &text,
+        &[
+            &format!("although {} (Python", so.display()),
+            "was loaded first for it: the binary needs another Python, one that defines _Py",
+            "put that one first on PATH",
+        ],
+    );
+}
+
+#[test]
+fn a_symbol_python_does_not_have_is_not_blamed_on_python() {
+    // PythonFMU's layout, so any undefined symbol sends the loader to Python; with
+    // the venv's Python loaded the binary still lacks a function of its own.
+    let venv_bin: PathBuf = e2e::python().parent().unwrap().to_path_buf();
+    let fmu = fixtures::bad_fmu(fixtures::BadFmu::UndefinedInPythonLayout);
+    let (ok, text) = info_with_path(&fmu, &venv_bin, &venv_bin);
+    assert!(!ok, "{text}");
+    assert_contains(
+        &text,
+        &[
+            &format!("undefined symbol: {}", fixtures::lag::UNDEFINED_FUNCTION),
+            "was loaded first for it",
+            &format!(
+                "{} is not Python's, so the binary needs another library too",
+                fixtures::lag::UNDEFINED_FUNCTION
+            ),
+        ],
+    );
+    assert!(!text.contains("another Python"), "{text}");
+}
+
+#[test]
+fn a_pyenv_shim_is_followed_to_its_python_and_its_failure_is_quoted() {
+    // pyenv puts a script named python3 first on PATH that runs the selected version:
+    // the runner takes the library of the Python it runs (sys.executable), not of
+    // the script's folder.
+    let venv_python = e2e::python();
+    let shim = fake_python(&format!("exec '{}' \"$@\"", venv_python.display()));
+    let (ok, text) = info_with_path(&fixtures::python_fmu(), shim.path(), shim.path());
+    assert!(ok, "{text}");
+    assert_contains(
+        &text,
+        &[&format!("Python         {}", venv_python.display())],
+    );
+    // With no version selected that has python3, pyenv's shim says so and exits 127.
+    let shim = fake_python(
+        "echo \"pyenv: python3: command not found\" >&2\n\
+         echo \"The \\`python3' command exists in these Python versions:\" >&2\n\
+         exit 127",
+    );
+    let (ok, text) = info_with_path(&fixtures::python_fmu(), shim.path(), shim.path());
+    assert!(!ok, "{text}");
+    assert_contains(
+        &text,
+        &[
+            "the python3 on PATH did not say where its libpython is (exit status: 127)",
+            "pyenv: python3: command not found",
+            "LD_PRELOAD",
+        ],
+    );
+}
