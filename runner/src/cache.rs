@@ -240,11 +240,7 @@ fn remove_leftovers(root: &Path, now: SystemTime) -> Result<usize> {
     let mut removed = 0;
     for item in fs::read_dir(root).map_err(Error::io(root, "list the FMU cache"))? {
         let Ok(item) = item else { continue };
-        let name = item.file_name().to_string_lossy().into_owned();
-        let is_leftover = name
-            .strip_prefix('.')
-            .and_then(|rest| rest.get(..65))
-            .is_some_and(|h| is_hash(&h[..64]) && h.ends_with('-'));
+        let is_leftover = is_leftover_name(&item.file_name().to_string_lossy());
         let Ok(meta) = fs::symlink_metadata(item.path()) else {
             continue;
         };
@@ -264,6 +260,15 @@ fn remove_leftovers(root: &Path, now: SystemTime) -> Result<usize> {
         }
     }
     Ok(removed)
+}
+
+/// Whether `name` is that of a staging or removal folder: `.<hash>-…`. Any other
+/// name (even one with a multi-byte character where the hash would end) is not.
+fn is_leftover_name(name: &str) -> bool {
+    name.strip_prefix('.').is_some_and(|rest| {
+        // `get` is `None` where byte 64 is inside a character.
+        rest.get(..64).is_some_and(is_hash) && rest.as_bytes().get(64) == Some(&b'-')
+    })
 }
 
 /// The folders named like a SHA-256 in `root`, sorted by name.
@@ -487,6 +492,32 @@ mod tests {
             .unwrap()
             .removed
             .is_empty());
+    }
+
+    #[test]
+    fn leftovers_are_told_by_their_name_and_other_names_are_left_alone() {
+        let hash = "c".repeat(64);
+        assert!(is_leftover_name(&format!(".{hash}-x1Yz")));
+        assert!(is_leftover_name(&format!(".{hash}-removing-42")));
+        assert!(!is_leftover_name(&hash), "an entry");
+        assert!(!is_leftover_name(&format!(".{hash}x")));
+        assert!(!is_leftover_name(&format!(".{}-x", "C".repeat(64))));
+        assert!(!is_leftover_name(&format!(".{}-x", "c".repeat(63))));
+        // Byte 64 inside the "é" (2 bytes from byte 63 on): slicing there panicked.
+        let odd = format!(".{}é-x", "a".repeat(63));
+        assert!(odd.get(1..66).is_some() && odd.get(1..65).is_none());
+        assert!(!is_leftover_name(&odd));
+        // `clean` walks past such a folder, however old, and keeps it.
+        let tmp = tempfile::tempdir().unwrap();
+        let root = tmp.path().join("cache");
+        prepare_cache_root(&root).unwrap();
+        let folder = root.join(&odd);
+        fs::create_dir(&folder).unwrap();
+        stamp(&folder, 2 * LEFTOVER_AGE);
+        let cleaned = clean(&root, None).unwrap();
+        assert_eq!(cleaned.leftovers, 0);
+        assert!(folder.is_dir());
+        assert!(entries(&root).unwrap().is_empty());
     }
 
     #[test]
