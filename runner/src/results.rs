@@ -67,8 +67,10 @@ pub struct CsvWriter {
     file: File,
     /// The rows not yet in the file.
     buffer: Vec<u8>,
-    /// When the buffer was last written out, on [`coarse_clock`].
+    /// When the buffer was last written out, on `clock`.
     flushed: Duration,
+    /// [`coarse_clock`]; another in tests, which must not wait for real time.
+    clock: fn() -> Duration,
 }
 
 impl CsvWriter {
@@ -78,6 +80,11 @@ impl CsvWriter {
     /// run fails, the old complete-looking `path` would sit beside this run's partial
     /// file and pass for its result.
     pub fn create(path: &Path) -> Result<CsvWriter> {
+        CsvWriter::create_with_clock(path, coarse_clock)
+    }
+
+    /// [`CsvWriter::create`] with the clock that times [`FLUSH_INTERVAL`].
+    fn create_with_clock(path: &Path, clock: fn() -> Duration) -> Result<CsvWriter> {
         let mut partial = path.as_os_str().to_owned();
         partial.push(".partial");
         let partial = PathBuf::from(partial);
@@ -94,9 +101,11 @@ impl CsvWriter {
             path: path.to_path_buf(),
             partial,
             file,
-            // Room for a last row beyond the threshold, so the buffer never grows.
+            // Room for a last row of up to 64 KiB beyond the threshold: the buffer
+            // grows (once) only for longer rows.
             buffer: Vec::with_capacity(BUFFER_SIZE + 64 * 1024),
-            flushed: coarse_clock(),
+            flushed: clock(),
+            clock,
         })
     }
 
@@ -128,7 +137,7 @@ impl CsvWriter {
     /// Writes the buffer to the file. (After a failed write the buffer is dropped
     /// too: the error ends the run, and a retry could only repeat what went out.)
     fn flush(&mut self) -> Result<()> {
-        self.flushed = coarse_clock();
+        self.flushed = (self.clock)();
         let written = self.file.write_all(&self.buffer);
         self.buffer.clear();
         // (The error, and its copy of the path, only if there is one.)
@@ -136,10 +145,13 @@ impl CsvWriter {
     }
 
     /// Called after every row: one comparison, and a clock read that costs some
-    /// 10 ns (see [`coarse_clock`]) rather than the 40 of `Instant::now`.
+    /// 10 ns (see [`coarse_clock`]) rather than the 40 of `Instant::now`. (Saturating:
+    /// a clock that went back, as a fallback clock may, only delays the flush.)
     #[inline]
     fn flush_if_due(&mut self) -> Result<()> {
-        if self.buffer.len() >= BUFFER_SIZE || coarse_clock() - self.flushed >= FLUSH_INTERVAL {
+        if self.buffer.len() >= BUFFER_SIZE
+            || (self.clock)().saturating_sub(self.flushed) >= FLUSH_INTERVAL
+        {
             self.flush()?;
         }
         Ok(())
@@ -179,22 +191,30 @@ impl Recorder for CsvWriter {
 /// A monotonic clock cheap enough to read at every row: on Linux
 /// `CLOCK_MONOTONIC_COARSE`, the time of the last timer tick (a few ms old, plenty
 /// for a 500 ms interval), some 10 ns a read where `Instant::now` took 40 on the
-/// reference machine (a virtual machine). Elsewhere the time since the first call.
+/// reference machine (a virtual machine). Elsewhere, or should the call fail, the
+/// time since the first call of [`elapsed_clock`].
 #[cfg(target_os = "linux")]
 fn coarse_clock() -> Duration {
     let mut now = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
     };
-    // SAFETY: `now` is a valid timespec to write; the clock id is Linux's. It cannot
-    // fail for a valid id and pointer, and if it did, `now` would stay zero: the rows
-    // would then go out when the buffer is full.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC_COARSE, &mut now) };
+    // SAFETY: `now` is a valid timespec to write, and clock_gettime writes only it.
+    // (It fails only for a clock id the kernel lacks: COARSE came in Linux 2.6.32.)
+    if unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC_COARSE, &mut now) } != 0 {
+        return elapsed_clock();
+    }
+    // A monotonic clock's fields are never negative.
     Duration::new(now.tv_sec as u64, now.tv_nsec as u32)
 }
 
 #[cfg(not(target_os = "linux"))]
 fn coarse_clock() -> Duration {
+    elapsed_clock()
+}
+
+/// The time since this function was first called.
+fn elapsed_clock() -> Duration {
     static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
     START.get_or_init(std::time::Instant::now).elapsed()
 }
@@ -391,6 +411,15 @@ mod tests {
         assert!(!failed.exists());
     }
 
+    thread_local! {
+        /// The time on [`test_clock`], set by the test (each test has its thread).
+        static NOW: std::cell::Cell<Duration> = const { std::cell::Cell::new(Duration::ZERO) };
+    }
+
+    fn test_clock() -> Duration {
+        NOW.with(|now| now.get())
+    }
+
     #[test]
     fn rows_reach_the_file_when_the_buffer_is_full_and_when_the_interval_passed() {
         let tmp = tempfile::tempdir().unwrap();
@@ -400,7 +429,9 @@ mod tests {
                 .unwrap()
                 .len()
         };
-        let mut w = CsvWriter::create(&path).unwrap();
+        let advance = |by: Duration| NOW.with(|now| now.set(now.get() + by));
+        NOW.with(|now| now.set(Duration::from_secs(1000)));
+        let mut w = CsvWriter::create_with_clock(&path, test_clock).unwrap();
         w.header(&["x".into()]).unwrap();
         let header = on_disk();
         assert_eq!(
@@ -420,17 +451,23 @@ mod tests {
             header + 9 * (rows as u64 + 1),
             "a full buffer goes out"
         );
+        let flushed = header + 9 * (rows as u64 + 1);
+        advance(FLUSH_INTERVAL - Duration::from_millis(1));
         w.row(0.25, &[0.5]).unwrap();
-        std::thread::sleep(FLUSH_INTERVAL + Duration::from_millis(50));
-        assert_eq!(
-            on_disk(),
-            header + 9 * (rows as u64 + 1),
-            "nothing written by itself"
-        );
-        // The next row after the interval takes the waiting one along.
+        assert_eq!(on_disk(), flushed, "within the interval the row waits");
+        advance(Duration::from_millis(1));
+        assert_eq!(on_disk(), flushed, "nothing written by itself");
+        // The next row once the interval has passed takes the waiting one along.
         w.row(0.25, &[0.5]).unwrap();
-        assert_eq!(on_disk(), header + 9 * (rows as u64 + 3));
+        assert_eq!(on_disk(), flushed + 9 * 2);
+        // A clock that goes back (to before the last flush) delays, and cannot panic.
+        advance(FLUSH_INTERVAL / 2);
+        w.row(0.25, &[0.5]).unwrap();
+        NOW.with(|now| now.set(Duration::ZERO));
+        w.row(0.25, &[0.5]).unwrap();
+        assert_eq!(on_disk(), flushed + 9 * 2);
         w.finish().unwrap();
+        assert_eq!(std::fs::metadata(&path).unwrap().len(), flushed + 9 * 4);
     }
 
     /// Counts this thread's allocations, for the test below (a test binary's allocator:
