@@ -217,17 +217,46 @@ pub fn clean(root: &Path, older_than: Option<Duration>) -> Result<Cleaned> {
         }
         // Still under the exclusive lock: nobody uses it, and a loader waiting for it
         // finds it gone and unpacks anew.
-        let trash = root.join(format!(".{}-removing-{}", entry.hash, std::process::id()));
-        remove_folder(&trash)?;
-        fs::rename(&entry.path, &trash).map_err(Error::io(
-            &entry.path,
-            "move the cache entry out of the way",
-        ))?;
-        remove_folder(&trash)?;
+        discard(root, &entry.hash, &entry.path)?;
         cleaned.removed.push(entry);
     }
     cleaned.leftovers = remove_leftovers(root, now)?;
     Ok(cleaned)
+}
+
+/// Clears the way for unpacking into the entry folder `entry` of `root` when
+/// something other than a complete entry is there (a folder whose files were deleted,
+/// say): removed under an exclusive lock, as [`clean`] would. Left alone while a
+/// process has it locked; moving the unpacked FMU into place then fails.
+pub(crate) fn clear_damaged(root: &Path, hash: &str, entry: &Path) -> Result<()> {
+    let Ok(meta) = fs::symlink_metadata(entry) else {
+        return Ok(());
+    };
+    if !meta.is_dir() {
+        return match fs::remove_file(entry) {
+            Err(e) if e.kind() != io::ErrorKind::NotFound => {
+                Err(Error::io(entry, "remove a damaged cache entry")(e))
+            }
+            _ => Ok(()),
+        };
+    }
+    let Ok(folder) = File::open(entry) else {
+        return Ok(());
+    };
+    if try_lock_exclusive(&folder, entry)? && !entry.join("modelDescription.xml").is_file() {
+        discard(root, hash, entry)?;
+    }
+    Ok(())
+}
+
+/// Removes the entry folder `path` of `root` (named `hash`), which the caller has
+/// locked exclusively: moved out of the way in one rename first, so that a run never
+/// finds half an entry.
+fn discard(root: &Path, hash: &str, path: &Path) -> Result<()> {
+    let trash = root.join(format!(".{hash}-removing-{}", std::process::id()));
+    remove_folder(&trash)?;
+    fs::rename(path, &trash).map_err(Error::io(path, "move the cache entry out of the way"))?;
+    remove_folder(&trash)
 }
 
 /// How long a half-unpacked folder may sit in the cache before `clean` takes it for

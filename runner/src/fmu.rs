@@ -191,6 +191,7 @@ fn unpack_into(fmu: &Path, root: &Path) -> Result<(PathBuf, EntryLock)> {
         if let Some(entry) = cache::hold(&target)? {
             return Ok((target, entry));
         }
+        cache::clear_damaged(root, &hash, &target)?;
         let staging = tempfile::Builder::new()
             .prefix(&format!(".{hash}-"))
             .tempdir_in(root)
@@ -201,11 +202,12 @@ fn unpack_into(fmu: &Path, root: &Path) -> Result<(PathBuf, EntryLock)> {
             // Another process finished the same extraction first: use theirs.
             Err(_) if target.join("modelDescription.xml").is_file() => {}
             Err(e) => {
-                return Err(Error::Io {
-                    path: target,
-                    action: "move the unpacked FMU into the cache",
-                    source: e,
-                })
+                return Err(Error::Setup(format!(
+                    "{}: cannot move the unpacked FMU into the cache: {e}; if the folder there \
+                     is a damaged entry that a process has open, `runner cache clean` removes it \
+                     once that process has ended",
+                    target.display()
+                )))
             }
         }
     }
@@ -537,6 +539,43 @@ mod tests {
         let (again, _entry) = unpack_into(&fmu, &root).unwrap();
         assert_eq!(again, dir);
         assert!(dir.join("modelDescription.xml").is_file(), "unpacked anew");
+    }
+
+    #[test]
+    fn a_damaged_entry_is_unpacked_anew() {
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = tmp.path().join("m.fmu");
+        write_zip(
+            &fmu,
+            &[("modelDescription.xml", "<x/>"), ("resources/a.txt", "a")],
+        );
+        let root = tmp.path().join("cache");
+        let (dir, entry) = unpack_into(&fmu, &root).unwrap();
+        drop(entry);
+        // Its description deleted (by hand, or a disk clean-up), the rest left.
+        fs::remove_file(dir.join("modelDescription.xml")).unwrap();
+        let (again, _entry) = unpack_into(&fmu, &root).unwrap();
+        assert_eq!(again, dir);
+        assert!(dir.join("modelDescription.xml").is_file(), "unpacked anew");
+        drop(_entry);
+        // A file where the folder should be.
+        fs::remove_dir_all(&dir).unwrap();
+        fs::write(&dir, "x").unwrap();
+        assert!(unpack_into(&fmu, &root).is_ok());
+        assert!(dir.join("resources/a.txt").is_file());
+        // Damaged while a process has it loaded (and locked): left to that process,
+        // and named with what removes it.
+        let (_, user) = unpack_into(&fmu, &root).unwrap();
+        fs::remove_file(dir.join("modelDescription.xml")).unwrap();
+        let e = unpack_into(&fmu, &root).unwrap_err().to_string();
+        assert!(
+            e.contains(&dir.display().to_string()) && e.contains("`runner cache clean`"),
+            "{e}"
+        );
+        drop(user);
+        assert!(unpack_into(&fmu, &root).is_ok());
+        // Nothing left beside the entry: no staging or removal folder.
+        assert_eq!(fs::read_dir(&root).unwrap().count(), 1);
     }
 
     #[test]
