@@ -76,8 +76,17 @@ fn days(text: &str) -> Result<Duration, String> {
     let days: f64 = text
         .parse()
         .map_err(|_| format!("\"{text}\" is not a number of days"))?;
+    // `parse` takes "nan" and "inf" too.
+    if days.is_nan() {
+        return Err(format!("\"{text}\" is not a number of days"));
+    }
+    if days < 0.0 {
+        return Err(format!(
+            "\"{text}\": the number of days must be zero or more"
+        ));
+    }
     Duration::try_from_secs_f64(days * 86_400.0)
-        .map_err(|_| format!("\"{text}\": the number of days must be zero or more"))
+        .map_err(|_| format!("\"{text}\": too many days (a Duration holds at most some 2·10^14)"))
 }
 
 fn line(e: &Entry) -> String {
@@ -112,5 +121,30 @@ fn ago(time: SystemTime) -> String {
         s if s < 7200 => format!("{} min ago", s / 60),
         s if s < 2 * 86_400 => format!("{} h ago", s / 3600),
         s => format!("{} days ago", s / 86_400),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn older_than_takes_a_number_of_days_and_names_what_it_is_not() {
+        assert_eq!(days("1.5"), Ok(Duration::from_secs(129_600)));
+        assert_eq!(days("0"), Ok(Duration::ZERO));
+        for (text, says) in [
+            ("soon", "is not a number of days"),
+            ("nan", "is not a number of days"),
+            ("-1", "must be zero or more"),
+            ("-inf", "must be zero or more"),
+            ("inf", "too many days"),
+            ("1e300", "too many days"),
+        ] {
+            let e = days(text).unwrap_err();
+            assert!(
+                e.contains(&format!("\"{text}\"")) && e.contains(says),
+                "{text}: {e}"
+            );
+        }
     }
 }
