@@ -17,7 +17,7 @@
 use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, SystemTime};
+use std::time::{Duration, Instant, SystemTime};
 
 use crate::error::{Error, Result};
 
@@ -127,16 +127,16 @@ pub(crate) struct EntryLock {
     _folder: File,
 }
 
-/// Locks the entry folder `entry` for use (waiting while a [`clean`] holds it) and
-/// stamps its last use. `None` if there is no complete entry there (anymore): unpack
-/// it then.
+/// Locks the entry folder `entry` for use (waiting while a [`clean`] holds it, with a
+/// note after [`QUIET_WAIT`]) and stamps its last use. `None` if there is no complete
+/// entry there (anymore): unpack it then.
 pub(crate) fn hold(entry: &Path) -> Result<Option<EntryLock>> {
     let folder = match File::open(entry) {
         Ok(f) => f,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(Error::io(entry, "open the cache entry")(e)),
     };
-    lock(&folder, Lock::Shared).map_err(Error::io(entry, "lock the cache entry"))?;
+    lock_shared(&folder, entry).map_err(Error::io(entry, "lock the cache entry"))?;
     // A cleaner may have moved the folder away while we waited for the lock.
     if !is_at(&folder, entry) || !entry.join("modelDescription.xml").is_file() {
         return Ok(None);
@@ -144,6 +144,33 @@ pub(crate) fn hold(entry: &Path) -> Result<Option<EntryLock>> {
     // The last use; a cache on a read-only file system simply keeps the old stamp.
     let _ = folder.set_modified(SystemTime::now());
     Ok(Some(EntryLock { _folder: folder }))
+}
+
+/// How long a loader waits for a locked entry before it says so: a clean holds an
+/// entry for the moment it takes to remove it, so a longer wait is news (a `runner
+/// cache clean` suspended with Ctrl-Z, say).
+const QUIET_WAIT: Duration = Duration::from_secs(1);
+
+/// Takes a shared lock on the entry `folder` (opened from `entry`), polling while an
+/// exclusive one is held: a wait of more than [`QUIET_WAIT`] is noted on stderr.
+fn lock_shared(folder: &File, entry: &Path) -> io::Result<()> {
+    let start = Instant::now();
+    let mut noted = false;
+    loop {
+        match lock(folder, Lock::SharedNow) {
+            Err(e) if e.kind() == io::ErrorKind::WouldBlock => {}
+            done => return done,
+        }
+        if !noted && start.elapsed() >= QUIET_WAIT {
+            eprintln!(
+                "note: waiting for the FMU cache entry {}, which another process has locked \
+                 (a `runner cache clean` or `runner cache list`; resume it if it is suspended)",
+                entry.display()
+            );
+            noted = true;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }
 
 /// One unpacked FMU in the cache.
@@ -183,6 +210,9 @@ pub fn entries(root: &Path) -> Result<Vec<Entry>> {
             continue; // removed meanwhile
         };
         let in_use = !try_lock_exclusive(&folder, &path)?;
+        // Released before the slow part: loaders of the entry must not wait for a
+        // listing (nor for one that was suspended).
+        lock(&folder, Lock::Release).map_err(Error::io(&path, "unlock the cache entry"))?;
         found.push(describe(hash, path, &folder, in_use));
     }
     found.sort_by_key(|e| std::cmp::Reverse(e.last_used));
@@ -394,10 +424,12 @@ fn try_lock_exclusive(folder: &File, path: &Path) -> Result<bool> {
 }
 
 enum Lock {
-    /// Wait for it.
-    Shared,
-    /// Fail with WouldBlock if it is held.
+    /// Fail with WouldBlock if an exclusive lock is held.
+    SharedNow,
+    /// Fail with WouldBlock if any lock is held.
     ExclusiveNow,
+    /// Give up the lock this open file holds.
+    Release,
 }
 
 /// `flock(2)`: a lock on the open file, not the process (two opens in one process
@@ -406,8 +438,9 @@ enum Lock {
 fn lock(file: &File, kind: Lock) -> io::Result<()> {
     use std::os::fd::AsRawFd;
     let operation = match kind {
-        Lock::Shared => libc::LOCK_SH,
+        Lock::SharedNow => libc::LOCK_SH | libc::LOCK_NB,
         Lock::ExclusiveNow => libc::LOCK_EX | libc::LOCK_NB,
+        Lock::Release => libc::LOCK_UN,
     };
     loop {
         // SAFETY: flock takes any file descriptor; this one is open while `file` lives.

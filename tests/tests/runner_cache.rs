@@ -100,3 +100,48 @@ fn a_bad_number_of_days_is_named() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_loader_that_waits_for_a_locked_entry_says_so() {
+    use std::os::fd::AsRawFd;
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let lag = fixtures::lag_fmu();
+    runner(&cache, &["info", lag.to_str().unwrap()]);
+    let entry = entry_folders(&cache).pop().unwrap();
+    // What a `runner cache clean` suspended in the middle holds: the exclusive lock.
+    let cleaner = std::fs::File::open(&entry).unwrap();
+    // SAFETY: flock on a descriptor that is open while `cleaner` lives.
+    assert_eq!(
+        unsafe { libc::flock(cleaner.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) },
+        0
+    );
+    let mut loader = fixtures::runner_cmd()
+        .env("FMU_RUNNER_CACHE", &cache)
+        .args(["info", lag.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = BufReader::new(loader.stderr.take().unwrap());
+    let (lines, said) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in stderr.lines() {
+            let _ = lines.send(line.unwrap());
+        }
+    });
+    // The note comes after a second; a minute is a deadline that only a missing note
+    // (or a machine stalled for a minute) exceeds, never a speed check.
+    let note = said
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("no note from the waiting loader");
+    assert!(
+        note.contains("waiting for the FMU cache entry")
+            && note.contains(&entry.display().to_string())
+            && note.contains("runner cache clean"),
+        "{note}"
+    );
+    assert!(loader.try_wait().unwrap().is_none(), "it still waits");
+    drop(cleaner);
+    assert!(loader.wait().unwrap().success(), "it goes on once released");
+}
