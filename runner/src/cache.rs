@@ -12,7 +12,9 @@
 //! that is its last use, for `clean`'s `older_than`.
 //!
 //! Runners from before the lock do not take it: an entry one of them uses can be
-//! removed under it.
+//! removed under it. Nor can a file system that does not lock (NFS without lock
+//! support, say, where Linux emulates `flock` with POSIX locks): loaders then load
+//! without the lock, with a note, and `clean` keeps every entry, unable to tell.
 
 use std::fs::{self, File};
 use std::io;
@@ -136,7 +138,11 @@ pub(crate) fn hold(entry: &Path) -> Result<Option<EntryLock>> {
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(Error::io(entry, "open the cache entry")(e)),
     };
-    lock_shared(&folder, entry).map_err(Error::io(entry, "lock the cache entry"))?;
+    match lock_shared(&folder, entry) {
+        Ok(()) => {}
+        Err(e) if cannot_lock(&e) => note_unlocked(entry, &e),
+        Err(e) => return Err(Error::io(entry, "lock the cache entry")(e)),
+    }
     // A cleaner may have moved the folder away while we waited for the lock.
     if !is_at(&folder, entry) || !entry.join("modelDescription.xml").is_file() {
         return Ok(None);
@@ -173,6 +179,20 @@ fn lock_shared(folder: &File, entry: &Path) -> io::Result<()> {
     }
 }
 
+/// Says once per process that entries are loaded without the lock.
+fn note_unlocked(entry: &Path, e: &io::Error) {
+    static NOTED: std::sync::Once = std::sync::Once::new();
+    NOTED.call_once(|| {
+        eprintln!(
+            "note: the FMU cache entry {} cannot be locked ({e}; a file system without \
+             locks, such as NFS without lockd?): loading it unlocked, so a `runner cache \
+             clean` meanwhile could remove it under this run; set {CACHE_ENV} to a local \
+             folder to avoid that",
+            entry.display()
+        );
+    });
+}
+
 /// One unpacked FMU in the cache.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Entry {
@@ -185,8 +205,9 @@ pub struct Entry {
     pub bytes: u64,
     /// When a run last loaded it (or when it was unpacked).
     pub last_used: SystemTime,
-    /// A process has it loaded now.
-    pub in_use: bool,
+    /// A process has it loaded now; `None` if the file system cannot lock it, so
+    /// that it cannot tell.
+    pub in_use: Option<bool>,
 }
 
 /// What [`clean`] did.
@@ -195,6 +216,9 @@ pub struct Cleaned {
     pub removed: Vec<Entry>,
     /// Entries that would have been removed but are in use.
     pub in_use: Vec<Entry>,
+    /// Entries kept because the file system cannot lock them: whether a process uses
+    /// them cannot be told.
+    pub unknown: Vec<Entry>,
     /// Entries used more recently than `older_than`.
     pub recent: Vec<Entry>,
     /// Folders left over by unpacking or cleaning that was interrupted.
@@ -209,10 +233,16 @@ pub fn entries(root: &Path) -> Result<Vec<Entry>> {
         let Ok(folder) = File::open(&path) else {
             continue; // removed meanwhile
         };
-        let in_use = !try_lock_exclusive(&folder, &path)?;
+        let in_use = match try_lock_exclusive(&folder, &path)? {
+            Probe::Gone => continue,
+            Probe::Locked => Some(false),
+            Probe::InUse => Some(true),
+            Probe::CannotLock => None,
+        };
         // Released before the slow part: loaders of the entry must not wait for a
         // listing (nor for one that was suspended).
-        lock(&folder, Lock::Release).map_err(Error::io(&path, "unlock the cache entry"))?;
+        // (Should that fail, the lock goes when the folder is closed, a moment later.)
+        let _ = lock(&folder, Lock::Release);
         found.push(describe(hash, path, &folder, in_use));
     }
     found.sort_by_key(|e| std::cmp::Reverse(e.last_used));
@@ -235,11 +265,21 @@ pub fn clean(root: &Path, older_than: Option<Duration>) -> Result<Cleaned> {
         let Ok(folder) = File::open(&path) else {
             continue;
         };
-        if !try_lock_exclusive(&folder, &path)? {
-            cleaned.in_use.push(describe(hash, path, &folder, true));
-            continue;
+        match try_lock_exclusive(&folder, &path)? {
+            Probe::Locked => {}
+            Probe::Gone => continue,
+            Probe::InUse => {
+                cleaned
+                    .in_use
+                    .push(describe(hash, path, &folder, Some(true)));
+                continue;
+            }
+            Probe::CannotLock => {
+                cleaned.unknown.push(describe(hash, path, &folder, None));
+                continue;
+            }
         }
-        let entry = describe(hash, path, &folder, false);
+        let entry = describe(hash, path, &folder, Some(false));
         let age = now.duration_since(entry.last_used).unwrap_or_default();
         if older_than.is_some_and(|limit| age <= limit) {
             cleaned.recent.push(entry);
@@ -273,7 +313,9 @@ pub(crate) fn clear_damaged(root: &Path, hash: &str, entry: &Path) -> Result<()>
     let Ok(folder) = File::open(entry) else {
         return Ok(());
     };
-    if try_lock_exclusive(&folder, entry)? && !entry.join("modelDescription.xml").is_file() {
+    if try_lock_exclusive(&folder, entry)? == Probe::Locked
+        && !entry.join("modelDescription.xml").is_file()
+    {
         discard(root, hash, entry)?;
     }
     Ok(())
@@ -313,7 +355,7 @@ fn remove_leftovers(root: &Path, now: SystemTime) -> Result<usize> {
         let Ok(folder) = File::open(item.path()) else {
             continue;
         };
-        if try_lock_exclusive(&folder, &item.path())? {
+        if try_lock_exclusive(&folder, &item.path())? == Probe::Locked {
             remove_folder(&item.path())?;
             removed += 1;
         }
@@ -356,7 +398,7 @@ fn is_hash(name: &str) -> bool {
             .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
 }
 
-fn describe(hash: String, path: PathBuf, folder: &File, in_use: bool) -> Entry {
+fn describe(hash: String, path: PathBuf, folder: &File, in_use: Option<bool>) -> Entry {
     let model_name = fs::read(path.join("modelDescription.xml"))
         .ok()
         .and_then(|xml| crate::fmu::root_attribute(&String::from_utf8_lossy(&xml), "modelName"));
@@ -413,13 +455,56 @@ fn is_at(file: &File, path: &Path) -> bool {
     }
 }
 
-/// Tries to lock `folder` (opened from `path`) exclusively: true if it got the lock,
-/// which it keeps until `folder` is closed; false if another process holds it.
-fn try_lock_exclusive(folder: &File, path: &Path) -> Result<bool> {
-    match lock(folder, Lock::ExclusiveNow) {
-        Ok(()) => Ok(is_at(folder, path)),
-        Err(e) if e.kind() == io::ErrorKind::WouldBlock => Ok(false),
+/// What [`try_lock_exclusive`] found.
+#[derive(Debug, PartialEq)]
+enum Probe {
+    /// Locked exclusively, until the folder is closed: nobody uses it.
+    Locked,
+    /// Another process holds a lock on it.
+    InUse,
+    /// Not the folder at the path anymore (moved away by a clean).
+    Gone,
+    /// The file system cannot lock it (see [`cannot_lock`]).
+    CannotLock,
+}
+
+/// Tries to lock `folder` (opened from `path`) exclusively.
+fn try_lock_exclusive(folder: &File, path: &Path) -> Result<Probe> {
+    probe(
+        lock(folder, Lock::ExclusiveNow),
+        || is_at(folder, path),
+        path,
+    )
+}
+
+/// The [`Probe`] for the outcome `locked` of an exclusive lock attempt on `path`;
+/// `is_at` says whether the folder locked is still the one at `path`.
+fn probe(locked: io::Result<()>, is_at: impl FnOnce() -> bool, path: &Path) -> Result<Probe> {
+    match locked {
+        Ok(()) if is_at() => Ok(Probe::Locked),
+        Ok(()) => Ok(Probe::Gone),
+        Err(e) if e.kind() == io::ErrorKind::WouldBlock => Ok(Probe::InUse),
+        Err(e) if cannot_lock(&e) => Ok(Probe::CannotLock),
         Err(e) => Err(Error::io(path, "lock the cache entry")(e)),
+    }
+}
+
+/// Whether `e` says that the file system cannot lock: ENOLCK (NFS without lockd),
+/// EBADF (NFS emulates `flock` with POSIX locks, and an exclusive one needs a file
+/// open for writing, which a folder is not), EINVAL or EOPNOTSUPP (file systems
+/// without `flock`, some FUSE ones).
+fn cannot_lock(e: &io::Error) -> bool {
+    #[cfg(unix)]
+    {
+        matches!(
+            e.raw_os_error(),
+            Some(libc::ENOLCK | libc::EBADF | libc::EINVAL | libc::EOPNOTSUPP)
+        )
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = e;
+        false
     }
 }
 
@@ -502,7 +587,7 @@ mod tests {
         assert_eq!(names, [Some("Held"), Some("Idle")], "the last used first");
         assert_eq!(
             listed.iter().map(|e| e.in_use).collect::<Vec<_>>(),
-            [true, false]
+            [Some(true), Some(false)]
         );
         assert!(listed[1].bytes > 1000, "{:?}", listed[1]);
         // Holding stamped the last use.
@@ -580,6 +665,29 @@ mod tests {
         assert_eq!(cleaned.leftovers, 0);
         assert!(folder.is_dir());
         assert!(entries(&root).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_file_system_that_cannot_lock_is_told_from_a_lock_that_is_held() {
+        let path = Path::new("/c/entry");
+        let os = io::Error::from_raw_os_error;
+        assert_eq!(probe(Ok(()), || true, path).unwrap(), Probe::Locked);
+        assert_eq!(probe(Ok(()), || false, path).unwrap(), Probe::Gone);
+        assert_eq!(
+            probe(Err(os(libc::EWOULDBLOCK)), || true, path).unwrap(),
+            Probe::InUse
+        );
+        for errno in [libc::ENOLCK, libc::EBADF, libc::EINVAL, libc::EOPNOTSUPP] {
+            assert_eq!(
+                probe(Err(os(errno)), || true, path).unwrap(),
+                Probe::CannotLock,
+                "{}",
+                os(errno)
+            );
+        }
+        // Anything else is an error that names the entry.
+        let e = probe(Err(os(libc::EIO)), || true, path).unwrap_err();
+        assert!(e.to_string().contains("/c/entry: cannot lock"), "{e}");
     }
 
     #[test]

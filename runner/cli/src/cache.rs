@@ -42,7 +42,7 @@ pub fn run(action: Action) -> anyhow::Result<()> {
             for e in &cleaned.removed {
                 println!("removed  {}", line(e));
             }
-            for e in &cleaned.in_use {
+            for e in cleaned.in_use.iter().chain(&cleaned.unknown) {
                 println!("kept     {}", line(e));
             }
             let freed: u64 = cleaned.removed.iter().map(|e| e.bytes).sum();
@@ -55,6 +55,13 @@ pub fn run(action: Action) -> anyhow::Result<()> {
             );
             if !cleaned.in_use.is_empty() {
                 summary += &format!("; kept {} in use", cleaned.in_use.len());
+            }
+            if !cleaned.unknown.is_empty() {
+                summary += &format!(
+                    "; kept {} that the file system cannot lock (whether a process uses them \
+                     cannot be told)",
+                    cleaned.unknown.len()
+                );
             }
             if !cleaned.recent.is_empty() {
                 summary += &format!("; kept {} used more recently", cleaned.recent.len());
@@ -96,7 +103,11 @@ fn line(e: &Entry) -> String {
         e.model_name.as_deref().unwrap_or("?"),
         size(e.bytes),
         ago(e.last_used),
-        if e.in_use { "in use" } else { "" }
+        match e.in_use {
+            Some(true) => "in use",
+            Some(false) => "",
+            None => "in use? (cannot lock)",
+        }
     )
     .trim_end()
     .to_string()
