@@ -229,6 +229,9 @@ pub struct Cleaned {
 /// that does not exist is an empty cache.
 pub fn entries(root: &Path) -> Result<Vec<Entry>> {
     let mut found = Vec::new();
+    if !existing_root(root)? {
+        return Ok(found);
+    }
     for (hash, path) in entry_folders(root)? {
         let Ok(folder) = File::open(&path) else {
             continue; // removed meanwhile
@@ -254,12 +257,9 @@ pub fn entries(root: &Path) -> Result<Vec<Entry>> {
 /// unpacking or cleaning left behind.
 pub fn clean(root: &Path, older_than: Option<Duration>) -> Result<Cleaned> {
     let mut cleaned = Cleaned::default();
-    if fs::symlink_metadata(root).is_err() {
+    if !existing_root(root)? {
         return Ok(cleaned);
     }
-    // Removing what another user planted would be harmless, but a root others control
-    // is refused everywhere, as by the loader.
-    check_cache_root(root, current_uid())?;
     let now = SystemTime::now();
     for (hash, path) in entry_folders(root)? {
         let Ok(folder) = File::open(&path) else {
@@ -331,12 +331,35 @@ fn discard(root: &Path, hash: &str, path: &Path) -> Result<()> {
     remove_folder(&trash)
 }
 
+/// Whether the cache root exists; one that others control is refused (as by the
+/// loader): listing or cleaning it would probe, lock and remove folders of theirs.
+fn existing_root(root: &Path) -> Result<bool> {
+    if fs::symlink_metadata(root).is_err() {
+        return Ok(false);
+    }
+    check_cache_root(root, current_uid())?;
+    Ok(true)
+}
+
+/// Locks the new staging folder `dir` of an unpacker, so that [`clean`] leaves it
+/// alone (whatever its age) for as long as the lock lives. `None` where the file
+/// system cannot lock: the age protects it then.
+pub(crate) fn claim_staging(dir: &Path) -> Result<Option<EntryLock>> {
+    let folder = File::open(dir).map_err(Error::io(dir, "open a folder in the FMU cache"))?;
+    match lock(&folder, Lock::SharedNow) {
+        Ok(()) => Ok(Some(EntryLock { _folder: folder })),
+        Err(e) if cannot_lock(&e) => Ok(None),
+        Err(e) => Err(Error::io(dir, "lock a folder in the FMU cache")(e)),
+    }
+}
+
 /// How long a half-unpacked folder may sit in the cache before `clean` takes it for
 /// the leftover of a process that died: unpacking takes seconds.
 const LEFTOVER_AGE: Duration = Duration::from_secs(3600);
 
-/// Removes `.<hash>-…` folders (a temporary unpacking folder or a removal that did not
-/// finish) not changed for [`LEFTOVER_AGE`] and not locked; returns how many.
+/// Removes `.<hash>-…` folders (a staging folder or a removal that did not finish)
+/// not changed for [`LEFTOVER_AGE`] and not locked (an unpacker locks its staging
+/// folder, see [`claim_staging`]); returns how many.
 fn remove_leftovers(root: &Path, now: SystemTime) -> Result<usize> {
     let mut removed = 0;
     for item in fs::read_dir(root).map_err(Error::io(root, "list the FMU cache"))? {
@@ -468,13 +491,28 @@ enum Probe {
     CannotLock,
 }
 
-/// Tries to lock `folder` (opened from `path`) exclusively.
+/// Tries to lock `folder` (opened from `path`) exclusively. A lock that another
+/// `list` or `clean` holds for a moment to probe the entry (an exclusive one, unlike
+/// a loader's) is waited for, up to [`QUIET_WAIT`], so that the two do not report
+/// each other as a process using it.
 fn try_lock_exclusive(folder: &File, path: &Path) -> Result<Probe> {
-    probe(
-        lock(folder, Lock::ExclusiveNow),
-        || is_at(folder, path),
-        path,
-    )
+    let start = Instant::now();
+    loop {
+        let found = probe(
+            lock(folder, Lock::ExclusiveNow),
+            || is_at(folder, path),
+            path,
+        )?;
+        if found != Probe::InUse || start.elapsed() >= QUIET_WAIT {
+            return Ok(found);
+        }
+        // A shared lock is had only beside loaders' shared ones: then it is in use.
+        if lock(folder, Lock::SharedNow).is_ok() {
+            let _ = lock(folder, Lock::Release);
+            return Ok(Probe::InUse);
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }
 
 /// The [`Probe`] for the outcome `locked` of an exclusive lock attempt on `path`;
@@ -600,10 +638,19 @@ mod tests {
         // process unpacking right now and stays.
         let old = root.join(format!(".{}-x1", "c".repeat(64)));
         let fresh = root.join(format!(".{}-x2", "c".repeat(64)));
-        for (dir, age) in [(&old, 2 * LEFTOVER_AGE), (&fresh, Duration::ZERO)] {
+        // And one an unpacker still works in, however old.
+        let claimed = root.join(format!(".{}-x3", "c".repeat(64)));
+        for (dir, age) in [
+            (&old, 2 * LEFTOVER_AGE),
+            (&fresh, Duration::ZERO),
+            (&claimed, 2 * LEFTOVER_AGE),
+        ] {
             fs::create_dir(dir).unwrap();
             stamp(dir, age);
         }
+        let claim = claim_staging(&claimed)
+            .unwrap()
+            .expect("a local file system locks");
         let cleaned = clean(&root, None).unwrap();
         assert_eq!(cleaned.removed.len(), 1);
         assert_eq!(cleaned.removed[0].path, idle);
@@ -611,7 +658,9 @@ mod tests {
         assert_eq!(cleaned.in_use[0].path, held);
         assert_eq!(cleaned.leftovers, 1);
         assert!(held.join("modelDescription.xml").is_file() && !idle.exists());
-        assert!(!old.exists() && fresh.exists());
+        assert!(!old.exists() && fresh.exists() && claimed.exists());
+        drop(claim);
+        fs::remove_dir(&claimed).unwrap();
 
         drop(lock);
         let cleaned = clean(&root, None).unwrap();
@@ -761,6 +810,8 @@ mod tests {
         std::os::unix::fs::symlink(&real, &link).unwrap();
         refused(&link, uid, "symbolic link");
         assert!(prepare_cache_root(&link).is_err(), "not followed either");
+        // Nor listed or cleaned: both would lock (and clean remove) folders in it.
+        assert!(entries(&link).is_err() && clean(&link, None).is_err());
         // Ours, but others may write into it.
         fs::set_permissions(&real, fs::Permissions::from_mode(0o777)).unwrap();
         refused(&real, uid, "others can write");

@@ -196,6 +196,8 @@ fn unpack_into(fmu: &Path, root: &Path) -> Result<(PathBuf, EntryLock)> {
             .prefix(&format!(".{hash}-"))
             .tempdir_in(root)
             .map_err(Error::io(root, "create a folder in the FMU cache"))?;
+        // Until it is in place (or removed when `staging` drops).
+        let _claim = cache::claim_staging(staging.path())?;
         extract(fmu, &bytes, staging.path())?;
         match fs::rename(staging.path(), &target) {
             Ok(()) => {}
