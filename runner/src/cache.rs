@@ -424,7 +424,7 @@ fn is_hash(name: &str) -> bool {
 fn describe(hash: String, path: PathBuf, folder: &File, in_use: Option<bool>) -> Entry {
     let model_name = fs::read(path.join("modelDescription.xml"))
         .ok()
-        .and_then(|xml| crate::fmu::root_attribute(&String::from_utf8_lossy(&xml), "modelName"));
+        .and_then(|xml| crate::xml::root_attribute(&String::from_utf8_lossy(&xml), "modelName"));
     let last_used = folder
         .metadata()
         .and_then(|m| m.modified())

@@ -228,7 +228,7 @@ macro_rules! library {
             /// Loads a shared library and resolves every FMI 2.0 function; fails on
             /// the first missing one, naming it.
             ///
-            /// Every symbol the library needs is bound now (see [`open`]): one that
+            /// Every symbol the library needs is bound now (`RTLD_NOW`): one that
             /// nothing provides fails the load, naming it, rather than killing the
             /// process at its first call. Loading runs the library's initialisers:
             /// an FMU is trusted code.

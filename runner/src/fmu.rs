@@ -9,13 +9,12 @@ use std::sync::Arc;
 use fmi2::md::{CoSimulation, ModelDescription, ScalarVariable};
 use sha2::{Digest, Sha256};
 
-use crate::cache::{self, EntryLock};
+use crate::cache::{self, cache_root, EntryLock};
 use crate::error::{Error, Result};
 use crate::fmi::Library;
 use crate::python;
 use crate::suggest::nearest;
-
-pub use crate::cache::{cache_root, CACHE_ENV};
+use crate::xml::root_attribute;
 
 /// The `binaries/` folder and library extension of the platform we run on.
 #[cfg(all(target_os = "linux", target_pointer_width = "64"))]
@@ -242,8 +241,8 @@ fn unsafe_entry(name: &str) -> Option<&'static str> {
     None
 }
 
-/// Extracts every entry of `fmu` into `dir`, after checking all of them.
-/// Extracts the archive `bytes` (read from `fmu`, which names it in errors).
+/// Extracts every entry of the archive `bytes` into `dir`, after checking all of
+/// them; `fmu`, which the bytes were read from, names it in errors.
 fn extract(fmu: &Path, bytes: &[u8], dir: &Path) -> Result<()> {
     let not_a_zip = |e: zip::result::ZipError| Error::NotAZip {
         path: fmu.to_path_buf(),
@@ -326,22 +325,6 @@ fn read_model_description(fmu: &Path, dir: &Path) -> Result<ModelDescription> {
             source,
         },
     })
-}
-
-/// An attribute of the root element (such as `fmiVersion`), if it has one.
-pub(crate) fn root_attribute(xml: &str, name: &str) -> Option<String> {
-    use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_str(xml);
-    loop {
-        match reader.read_event().ok()? {
-            Event::Start(e) | Event::Empty(e) => {
-                let attr = e.try_get_attribute(name).ok()??;
-                return Some(attr.value.into_owned());
-            }
-            Event::Eof => return None,
-            _ => {}
-        }
-    }
 }
 
 /// The `binaries/<platform>/<file>` entries of an unpacked FMU, for error messages.

@@ -2,7 +2,7 @@
 //!
 //! - [`Fmu::load`] unpacks a `.fmu` into a content-addressed cache ([`fmu::unpack`]),
 //!   reads its `modelDescription.xml` and resolves all 34 functions of its binary. The
-//!   cache is the user's own ([`fmu::cache_root`]: `$FMU_RUNNER_CACHE`, else
+//!   cache is the user's own ([`cache::cache_root`]: `$FMU_RUNNER_CACHE`, else
 //!   `$XDG_CACHE_HOME/fmu-runner`, else `~/.cache/fmu-runner`), created with mode 0700;
 //!   a cache folder that is a symbolic link, another user's, or writable by others is
 //!   refused, since the runner executes the binaries it finds there. [`cache`] lists
@@ -24,6 +24,7 @@ pub mod error;
 pub mod fmi;
 pub mod fmu;
 pub mod suggest;
+mod xml;
 
 pub use error::{Error, Result};
 pub use fmu::Fmu;

@@ -3,8 +3,7 @@
 use std::time::{Duration, SystemTime};
 
 use clap::Subcommand;
-use runner::cache::{self, Entry};
-use runner::fmu::cache_root;
+use runner::cache::{self, cache_root, Entry};
 
 #[derive(Subcommand)]
 pub enum Action {
