@@ -2,18 +2,21 @@
 //!
 //! The run: `target/fmu/Engine.fmu` on its test bench (two states: crank speed and
 //! throttle position) at a 1 ms communication step for 200 000 steps (200 s), a row
-//! at every step, through `sim::Simulation`. Two row widths: the 10 outputs (what
-//! `runner simulate` records by default) and the two states alone; with the time,
-//! rows of 11 and of 3 numbers.
+//! at every step, through `sim::Simulation`. Two row widths: all the outputs (what
+//! `runner simulate` records by default; the bench counts and prints them) and the
+//! two states alone, each with the time first.
 //!
-//! Per row and width, three figures, each the median of interleaved repetitions:
+//! Per row and width, five figures, each the median of interleaved repetitions:
 //!
 //! - **CSV**: the run into a `results::CsvWriter` (a file in `target/tmp/`, so the
 //!   figure includes handing the bytes to the kernel), up to and including `finish`;
 //! - **no rows**: the same run into a recorder that drops the rows;
 //! - **limit**: the same rows, taken from a run into a `results::Table`, formatted
 //!   into one reused buffer with `results::write_number` (the bytes the CSV file
-//!   holds, checked once): formatting alone, no run and no I/O.
+//!   holds, checked once): formatting alone, no run and no I/O;
+//! - **ryu alone** and **std `{}`**: the same rows formatted by `ryu` without
+//!   `write_number`'s tie check, and by Rust's `{}` (`{:e}` outside 1e-5 to 1e16) as
+//!   the writer before ryu did: what the limit is made of, and the figure before.
 //!
 //! The cost of writing a row is CSV − no rows, and the goal is at most 1.3 times the
 //! limit. `cargo xtask bench` runs this after `step_overhead`; `CSV_ROWS_REPS`
@@ -25,12 +28,13 @@
 mod common;
 
 use std::hint::black_box;
+use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
 use common::{engine_fmu, repetitions, stats, target_dir, CountRows};
-use runner::results::{write_number, CsvWriter, Recorder, Table};
+use runner::results::{push_number, CsvWriter, Recorder, Table};
 use runner::sim::{Algorithm, Experiment, Record, Simulation, System};
 use runner::Fmu;
 
@@ -75,18 +79,18 @@ fn no_rows(fmu: &Arc<Fmu>, record: &Record) -> f64 {
     })
 }
 
-/// Formats every row of `table` into one reused buffer; returns the ns per row and,
-/// if `keep`, all the rows' bytes.
-fn limit(table: &Table, keep: bool) -> (f64, Vec<u8>) {
+/// Formats every row of `table` with `write` into one reused buffer; returns the ns
+/// per row and, if `keep`, all the rows' bytes.
+fn format_rows(table: &Table, keep: bool, write: impl Fn(&mut Vec<u8>, f64)) -> (f64, Vec<u8>) {
     let mut all = Vec::new();
     let mut line = Vec::with_capacity(1024);
     let clock = Instant::now();
     for (&time, values) in table.times.iter().zip(&table.rows) {
         line.clear();
-        write_number(&mut line, time).expect("a Vec takes every byte");
+        write(&mut line, time);
         for &v in values {
             line.push(b',');
-            write_number(&mut line, v).expect("a Vec takes every byte");
+            write(&mut line, v);
         }
         line.push(b'\n');
         black_box(&mut line);
@@ -96,6 +100,27 @@ fn limit(table: &Table, keep: bool) -> (f64, Vec<u8>) {
     }
     let ns = clock.elapsed().as_nanos() as f64 / table.times.len() as f64;
     (ns, all)
+}
+
+/// The limit: the rows as the CSV file holds them.
+fn limit(table: &Table, keep: bool) -> (f64, Vec<u8>) {
+    format_rows(table, keep, push_number)
+}
+
+/// ryu's shortest text as it comes ("1.0" for 1, ties rounded to even).
+fn ryu_alone(out: &mut Vec<u8>, v: f64) {
+    out.extend_from_slice(ryu::Buffer::new().format(v).as_bytes());
+}
+
+/// What the result files wrote before ryu (the reference of results.rs's tests).
+fn std_format(out: &mut Vec<u8>, v: f64) {
+    let a = v.abs();
+    let written = if a == 0.0 || (1e-5..1e16).contains(&a) || !v.is_finite() {
+        write!(out, "{v}")
+    } else {
+        write!(out, "{v:e}")
+    };
+    written.expect("a Vec takes every byte");
 }
 
 fn main() {
@@ -110,15 +135,17 @@ fn main() {
     );
     println!("{reps} repetitions, variants interleaved; median ns per row [min - max]");
     let widths = [
-        ("the 10 outputs", Record::Outputs),
-        (
-            "the 2 states",
-            Record::Variables(vec!["crank_speed".into(), "throttle_position".into()]),
-        ),
+        Record::Outputs,
+        Record::Variables(vec!["crank_speed".into(), "throttle_position".into()]),
     ];
-    for (what, record) in &widths {
+    for record in &widths {
         let mut table = Table::default();
         start(&fmu, record).run(&mut table).expect("run");
+        let n = table.names.len();
+        let what = match record {
+            Record::Outputs => format!("the {n} outputs"),
+            _ => format!("the {n} states"),
+        };
         // The file holds exactly the bytes the limit formats, after its header.
         let (_, bytes) = limit(&table, true);
         csv(&fmu, record, &path);
@@ -126,19 +153,28 @@ fn main() {
         let body = &file[file.iter().position(|&b| b == b'\n').expect("a header") + 1..];
         assert!(body == bytes, "the CSV rows differ from the formatted rows");
 
-        let mut figures: [Vec<f64>; 3] = Default::default();
+        let mut figures: [Vec<f64>; 5] = Default::default();
         for _ in 0..reps {
             figures[0].push(csv(&fmu, record, &path));
             figures[1].push(no_rows(&fmu, record));
             figures[2].push(limit(&table, false).0);
+            figures[3].push(format_rows(&table, false, ryu_alone).0);
+            figures[4].push(format_rows(&table, false, std_format).0);
         }
         println!(
             "\nrows of {} numbers (the time and {what}), {} bytes per row:",
             table.names.len() + 1,
             bytes.len() / table.times.len()
         );
-        let mut medians = [0.0; 3];
-        for (k, name) in ["CSV", "no rows", "limit: formatting"].iter().enumerate() {
+        let mut medians = [0.0; 5];
+        let names = [
+            "CSV",
+            "no rows",
+            "limit: formatting",
+            "  ryu alone",
+            "  std {} (before)",
+        ];
+        for (k, name) in names.iter().enumerate() {
             let (median, min, max) = stats(figures[k].clone());
             medians[k] = median;
             println!("  {name:<20} {median:>8.1} ns/row  [{min:.1} - {max:.1}]");
@@ -147,6 +183,11 @@ fn main() {
         println!(
             "  writing a row (CSV - no rows) {writing:.1} ns = {:.2} x the limit   (goal <= 1.3)",
             writing / medians[2]
+        );
+        println!(
+            "  the limit = {:.2} x ryu alone; std {{}} = {:.2} x the limit",
+            medians[2] / medians[3],
+            medians[4] / medians[2]
         );
     }
 }
