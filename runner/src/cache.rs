@@ -12,12 +12,14 @@
 //! that is its last use, for `clean`'s `older_than`.
 //!
 //! Runners from before the lock do not take it: an entry one of them uses can be
-//! removed under it.
+//! removed under it. Nor can a file system that does not lock (NFS without lock
+//! support, say, where Linux emulates `flock` with POSIX locks): loaders then load
+//! without the lock, with a note, and `clean` keeps every entry, unable to tell.
 
 use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, SystemTime};
+use std::time::{Duration, Instant, SystemTime};
 
 use crate::error::{Error, Result};
 
@@ -127,16 +129,20 @@ pub(crate) struct EntryLock {
     _folder: File,
 }
 
-/// Locks the entry folder `entry` for use (waiting while a [`clean`] holds it) and
-/// stamps its last use. `None` if there is no complete entry there (anymore): unpack
-/// it then.
+/// Locks the entry folder `entry` for use (waiting while a [`clean`] holds it, with a
+/// note after [`QUIET_WAIT`]) and stamps its last use. `None` if there is no complete
+/// entry there (anymore): unpack it then.
 pub(crate) fn hold(entry: &Path) -> Result<Option<EntryLock>> {
     let folder = match File::open(entry) {
         Ok(f) => f,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(Error::io(entry, "open the cache entry")(e)),
     };
-    lock(&folder, Lock::Shared).map_err(Error::io(entry, "lock the cache entry"))?;
+    match lock_shared(&folder, entry) {
+        Ok(()) => {}
+        Err(e) if cannot_lock(&e) => note_unlocked(entry, &e),
+        Err(e) => return Err(Error::io(entry, "lock the cache entry")(e)),
+    }
     // A cleaner may have moved the folder away while we waited for the lock.
     if !is_at(&folder, entry) || !entry.join("modelDescription.xml").is_file() {
         return Ok(None);
@@ -144,6 +150,47 @@ pub(crate) fn hold(entry: &Path) -> Result<Option<EntryLock>> {
     // The last use; a cache on a read-only file system simply keeps the old stamp.
     let _ = folder.set_modified(SystemTime::now());
     Ok(Some(EntryLock { _folder: folder }))
+}
+
+/// How long a loader waits for a locked entry before it says so: a clean holds an
+/// entry for the moment it takes to remove it, so a longer wait is news (a `runner
+/// cache clean` suspended with Ctrl-Z, say).
+const QUIET_WAIT: Duration = Duration::from_secs(1);
+
+/// Takes a shared lock on the entry `folder` (opened from `entry`), polling while an
+/// exclusive one is held: a wait of more than [`QUIET_WAIT`] is noted on stderr.
+fn lock_shared(folder: &File, entry: &Path) -> io::Result<()> {
+    let start = Instant::now();
+    let mut noted = false;
+    loop {
+        match lock(folder, Lock::SharedNow) {
+            Err(e) if e.kind() == io::ErrorKind::WouldBlock => {}
+            done => return done,
+        }
+        if !noted && start.elapsed() >= QUIET_WAIT {
+            eprintln!(
+                "note: waiting for the FMU cache entry {}, which another process has locked \
+                 (a `runner cache clean` or `runner cache list`; resume it if it is suspended)",
+                entry.display()
+            );
+            noted = true;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Says once per process that entries are loaded without the lock.
+fn note_unlocked(entry: &Path, e: &io::Error) {
+    static NOTED: std::sync::Once = std::sync::Once::new();
+    NOTED.call_once(|| {
+        eprintln!(
+            "note: the FMU cache entry {} cannot be locked ({e}; a file system without \
+             locks, such as NFS without lockd?): loading it unlocked, so a `runner cache \
+             clean` meanwhile could remove it under this run; set {CACHE_ENV} to a local \
+             folder to avoid that",
+            entry.display()
+        );
+    });
 }
 
 /// One unpacked FMU in the cache.
@@ -158,8 +205,9 @@ pub struct Entry {
     pub bytes: u64,
     /// When a run last loaded it (or when it was unpacked).
     pub last_used: SystemTime,
-    /// A process has it loaded now.
-    pub in_use: bool,
+    /// A process has it loaded now; `None` if the file system cannot lock it, so
+    /// that it cannot tell.
+    pub in_use: Option<bool>,
 }
 
 /// What [`clean`] did.
@@ -168,6 +216,9 @@ pub struct Cleaned {
     pub removed: Vec<Entry>,
     /// Entries that would have been removed but are in use.
     pub in_use: Vec<Entry>,
+    /// Entries kept because the file system cannot lock them: whether a process uses
+    /// them cannot be told.
+    pub unknown: Vec<Entry>,
     /// Entries used more recently than `older_than`.
     pub recent: Vec<Entry>,
     /// Folders left over by unpacking or cleaning that was interrupted.
@@ -178,11 +229,23 @@ pub struct Cleaned {
 /// that does not exist is an empty cache.
 pub fn entries(root: &Path) -> Result<Vec<Entry>> {
     let mut found = Vec::new();
+    if !existing_root(root)? {
+        return Ok(found);
+    }
     for (hash, path) in entry_folders(root)? {
         let Ok(folder) = File::open(&path) else {
             continue; // removed meanwhile
         };
-        let in_use = !try_lock_exclusive(&folder, &path)?;
+        let in_use = match try_lock_exclusive(&folder, &path)? {
+            Probe::Gone => continue,
+            Probe::Locked => Some(false),
+            Probe::InUse => Some(true),
+            Probe::CannotLock => None,
+        };
+        // Released before the slow part: loaders of the entry must not wait for a
+        // listing (nor for one that was suspended).
+        // (Should that fail, the lock goes when the folder is closed, a moment later.)
+        let _ = lock(&folder, Lock::Release);
         found.push(describe(hash, path, &folder, in_use));
     }
     found.sort_by_key(|e| std::cmp::Reverse(e.last_used));
@@ -194,22 +257,29 @@ pub fn entries(root: &Path) -> Result<Vec<Entry>> {
 /// unpacking or cleaning left behind.
 pub fn clean(root: &Path, older_than: Option<Duration>) -> Result<Cleaned> {
     let mut cleaned = Cleaned::default();
-    if fs::symlink_metadata(root).is_err() {
+    if !existing_root(root)? {
         return Ok(cleaned);
     }
-    // Removing what another user planted would be harmless, but a root others control
-    // is refused everywhere, as by the loader.
-    check_cache_root(root, current_uid())?;
     let now = SystemTime::now();
     for (hash, path) in entry_folders(root)? {
         let Ok(folder) = File::open(&path) else {
             continue;
         };
-        if !try_lock_exclusive(&folder, &path)? {
-            cleaned.in_use.push(describe(hash, path, &folder, true));
-            continue;
+        match try_lock_exclusive(&folder, &path)? {
+            Probe::Locked => {}
+            Probe::Gone => continue,
+            Probe::InUse => {
+                cleaned
+                    .in_use
+                    .push(describe(hash, path, &folder, Some(true)));
+                continue;
+            }
+            Probe::CannotLock => {
+                cleaned.unknown.push(describe(hash, path, &folder, None));
+                continue;
+            }
         }
-        let entry = describe(hash, path, &folder, false);
+        let entry = describe(hash, path, &folder, Some(false));
         let age = now.duration_since(entry.last_used).unwrap_or_default();
         if older_than.is_some_and(|limit| age <= limit) {
             cleaned.recent.push(entry);
@@ -217,34 +287,84 @@ pub fn clean(root: &Path, older_than: Option<Duration>) -> Result<Cleaned> {
         }
         // Still under the exclusive lock: nobody uses it, and a loader waiting for it
         // finds it gone and unpacks anew.
-        let trash = root.join(format!(".{}-removing-{}", entry.hash, std::process::id()));
-        remove_folder(&trash)?;
-        fs::rename(&entry.path, &trash).map_err(Error::io(
-            &entry.path,
-            "move the cache entry out of the way",
-        ))?;
-        remove_folder(&trash)?;
+        discard(root, &entry.hash, &entry.path)?;
         cleaned.removed.push(entry);
     }
     cleaned.leftovers = remove_leftovers(root, now)?;
     Ok(cleaned)
 }
 
+/// Clears the way for unpacking into the entry folder `entry` of `root` when
+/// something other than a complete entry is there (a folder whose files were deleted,
+/// say): removed under an exclusive lock, as [`clean`] would. Left alone while a
+/// process has it locked; moving the unpacked FMU into place then fails.
+pub(crate) fn clear_damaged(root: &Path, hash: &str, entry: &Path) -> Result<()> {
+    let Ok(meta) = fs::symlink_metadata(entry) else {
+        return Ok(());
+    };
+    if !meta.is_dir() {
+        return match fs::remove_file(entry) {
+            Err(e) if e.kind() != io::ErrorKind::NotFound => {
+                Err(Error::io(entry, "remove a damaged cache entry")(e))
+            }
+            _ => Ok(()),
+        };
+    }
+    let Ok(folder) = File::open(entry) else {
+        return Ok(());
+    };
+    if try_lock_exclusive(&folder, entry)? == Probe::Locked
+        && !entry.join("modelDescription.xml").is_file()
+    {
+        discard(root, hash, entry)?;
+    }
+    Ok(())
+}
+
+/// Removes the entry folder `path` of `root` (named `hash`), which the caller has
+/// locked exclusively: moved out of the way in one rename first, so that a run never
+/// finds half an entry.
+fn discard(root: &Path, hash: &str, path: &Path) -> Result<()> {
+    let trash = root.join(format!(".{hash}-removing-{}", std::process::id()));
+    remove_folder(&trash)?;
+    fs::rename(path, &trash).map_err(Error::io(path, "move the cache entry out of the way"))?;
+    remove_folder(&trash)
+}
+
+/// Whether the cache root exists; one that others control is refused (as by the
+/// loader): listing or cleaning it would probe, lock and remove folders of theirs.
+fn existing_root(root: &Path) -> Result<bool> {
+    if fs::symlink_metadata(root).is_err() {
+        return Ok(false);
+    }
+    check_cache_root(root, current_uid())?;
+    Ok(true)
+}
+
+/// Locks the new staging folder `dir` of an unpacker, so that [`clean`] leaves it
+/// alone (whatever its age) for as long as the lock lives. `None` where the file
+/// system cannot lock: the age protects it then.
+pub(crate) fn claim_staging(dir: &Path) -> Result<Option<EntryLock>> {
+    let folder = File::open(dir).map_err(Error::io(dir, "open a folder in the FMU cache"))?;
+    match lock(&folder, Lock::SharedNow) {
+        Ok(()) => Ok(Some(EntryLock { _folder: folder })),
+        Err(e) if cannot_lock(&e) => Ok(None),
+        Err(e) => Err(Error::io(dir, "lock a folder in the FMU cache")(e)),
+    }
+}
+
 /// How long a half-unpacked folder may sit in the cache before `clean` takes it for
 /// the leftover of a process that died: unpacking takes seconds.
 const LEFTOVER_AGE: Duration = Duration::from_secs(3600);
 
-/// Removes `.<hash>-…` folders (a temporary unpacking folder or a removal that did not
-/// finish) not changed for [`LEFTOVER_AGE`] and not locked; returns how many.
+/// Removes `.<hash>-…` folders (a staging folder or a removal that did not finish)
+/// not changed for [`LEFTOVER_AGE`] and not locked (an unpacker locks its staging
+/// folder, see [`claim_staging`]); returns how many.
 fn remove_leftovers(root: &Path, now: SystemTime) -> Result<usize> {
     let mut removed = 0;
     for item in fs::read_dir(root).map_err(Error::io(root, "list the FMU cache"))? {
         let Ok(item) = item else { continue };
-        let name = item.file_name().to_string_lossy().into_owned();
-        let is_leftover = name
-            .strip_prefix('.')
-            .and_then(|rest| rest.get(..65))
-            .is_some_and(|h| is_hash(&h[..64]) && h.ends_with('-'));
+        let is_leftover = is_leftover_name(&item.file_name().to_string_lossy());
         let Ok(meta) = fs::symlink_metadata(item.path()) else {
             continue;
         };
@@ -258,12 +378,21 @@ fn remove_leftovers(root: &Path, now: SystemTime) -> Result<usize> {
         let Ok(folder) = File::open(item.path()) else {
             continue;
         };
-        if try_lock_exclusive(&folder, &item.path())? {
+        if try_lock_exclusive(&folder, &item.path())? == Probe::Locked {
             remove_folder(&item.path())?;
             removed += 1;
         }
     }
     Ok(removed)
+}
+
+/// Whether `name` is that of a staging or removal folder: `.<hash>-…`. Any other
+/// name (even one with a multi-byte character where the hash would end) is not.
+fn is_leftover_name(name: &str) -> bool {
+    name.strip_prefix('.').is_some_and(|rest| {
+        // `get` is `None` where byte 64 is inside a character.
+        rest.get(..64).is_some_and(is_hash) && rest.as_bytes().get(64) == Some(&b'-')
+    })
 }
 
 /// The folders named like a SHA-256 in `root`, sorted by name.
@@ -292,10 +421,10 @@ fn is_hash(name: &str) -> bool {
             .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
 }
 
-fn describe(hash: String, path: PathBuf, folder: &File, in_use: bool) -> Entry {
+fn describe(hash: String, path: PathBuf, folder: &File, in_use: Option<bool>) -> Entry {
     let model_name = fs::read(path.join("modelDescription.xml"))
         .ok()
-        .and_then(|xml| crate::fmu::root_attribute(&String::from_utf8_lossy(&xml), "modelName"));
+        .and_then(|xml| crate::xml::root_attribute(&String::from_utf8_lossy(&xml), "modelName"));
     let last_used = folder
         .metadata()
         .and_then(|m| m.modified())
@@ -349,21 +478,81 @@ fn is_at(file: &File, path: &Path) -> bool {
     }
 }
 
-/// Tries to lock `folder` (opened from `path`) exclusively: true if it got the lock,
-/// which it keeps until `folder` is closed; false if another process holds it.
-fn try_lock_exclusive(folder: &File, path: &Path) -> Result<bool> {
-    match lock(folder, Lock::ExclusiveNow) {
-        Ok(()) => Ok(is_at(folder, path)),
-        Err(e) if e.kind() == io::ErrorKind::WouldBlock => Ok(false),
+/// What [`try_lock_exclusive`] found.
+#[derive(Debug, PartialEq)]
+enum Probe {
+    /// Locked exclusively, until the folder is closed: nobody uses it.
+    Locked,
+    /// Another process holds a lock on it.
+    InUse,
+    /// Not the folder at the path anymore (moved away by a clean).
+    Gone,
+    /// The file system cannot lock it (see [`cannot_lock`]).
+    CannotLock,
+}
+
+/// Tries to lock `folder` (opened from `path`) exclusively. A lock that another
+/// `list` or `clean` holds for a moment to probe the entry (an exclusive one, unlike
+/// a loader's) is waited for, up to [`QUIET_WAIT`], so that the two do not report
+/// each other as a process using it.
+fn try_lock_exclusive(folder: &File, path: &Path) -> Result<Probe> {
+    let start = Instant::now();
+    loop {
+        let found = probe(
+            lock(folder, Lock::ExclusiveNow),
+            || is_at(folder, path),
+            path,
+        )?;
+        if found != Probe::InUse || start.elapsed() >= QUIET_WAIT {
+            return Ok(found);
+        }
+        // A shared lock is had only beside loaders' shared ones: then it is in use.
+        if lock(folder, Lock::SharedNow).is_ok() {
+            let _ = lock(folder, Lock::Release);
+            return Ok(Probe::InUse);
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// The [`Probe`] for the outcome `locked` of an exclusive lock attempt on `path`;
+/// `is_at` says whether the folder locked is still the one at `path`.
+fn probe(locked: io::Result<()>, is_at: impl FnOnce() -> bool, path: &Path) -> Result<Probe> {
+    match locked {
+        Ok(()) if is_at() => Ok(Probe::Locked),
+        Ok(()) => Ok(Probe::Gone),
+        Err(e) if e.kind() == io::ErrorKind::WouldBlock => Ok(Probe::InUse),
+        Err(e) if cannot_lock(&e) => Ok(Probe::CannotLock),
         Err(e) => Err(Error::io(path, "lock the cache entry")(e)),
     }
 }
 
+/// Whether `e` says that the file system cannot lock: ENOLCK (NFS without lockd),
+/// EBADF (NFS emulates `flock` with POSIX locks, and an exclusive one needs a file
+/// open for writing, which a folder is not), EINVAL or EOPNOTSUPP (file systems
+/// without `flock`, some FUSE ones).
+fn cannot_lock(e: &io::Error) -> bool {
+    #[cfg(unix)]
+    {
+        matches!(
+            e.raw_os_error(),
+            Some(libc::ENOLCK | libc::EBADF | libc::EINVAL | libc::EOPNOTSUPP)
+        )
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = e;
+        false
+    }
+}
+
 enum Lock {
-    /// Wait for it.
-    Shared,
-    /// Fail with WouldBlock if it is held.
+    /// Fail with WouldBlock if an exclusive lock is held.
+    SharedNow,
+    /// Fail with WouldBlock if any lock is held.
     ExclusiveNow,
+    /// Give up the lock this open file holds.
+    Release,
 }
 
 /// `flock(2)`: a lock on the open file, not the process (two opens in one process
@@ -372,8 +561,9 @@ enum Lock {
 fn lock(file: &File, kind: Lock) -> io::Result<()> {
     use std::os::fd::AsRawFd;
     let operation = match kind {
-        Lock::Shared => libc::LOCK_SH,
+        Lock::SharedNow => libc::LOCK_SH | libc::LOCK_NB,
         Lock::ExclusiveNow => libc::LOCK_EX | libc::LOCK_NB,
+        Lock::Release => libc::LOCK_UN,
     };
     loop {
         // SAFETY: flock takes any file descriptor; this one is open while `file` lives.
@@ -435,7 +625,7 @@ mod tests {
         assert_eq!(names, [Some("Held"), Some("Idle")], "the last used first");
         assert_eq!(
             listed.iter().map(|e| e.in_use).collect::<Vec<_>>(),
-            [true, false]
+            [Some(true), Some(false)]
         );
         assert!(listed[1].bytes > 1000, "{:?}", listed[1]);
         // Holding stamped the last use.
@@ -448,10 +638,19 @@ mod tests {
         // process unpacking right now and stays.
         let old = root.join(format!(".{}-x1", "c".repeat(64)));
         let fresh = root.join(format!(".{}-x2", "c".repeat(64)));
-        for (dir, age) in [(&old, 2 * LEFTOVER_AGE), (&fresh, Duration::ZERO)] {
+        // And one an unpacker still works in, however old.
+        let claimed = root.join(format!(".{}-x3", "c".repeat(64)));
+        for (dir, age) in [
+            (&old, 2 * LEFTOVER_AGE),
+            (&fresh, Duration::ZERO),
+            (&claimed, 2 * LEFTOVER_AGE),
+        ] {
             fs::create_dir(dir).unwrap();
             stamp(dir, age);
         }
+        let claim = claim_staging(&claimed)
+            .unwrap()
+            .expect("a local file system locks");
         let cleaned = clean(&root, None).unwrap();
         assert_eq!(cleaned.removed.len(), 1);
         assert_eq!(cleaned.removed[0].path, idle);
@@ -459,7 +658,9 @@ mod tests {
         assert_eq!(cleaned.in_use[0].path, held);
         assert_eq!(cleaned.leftovers, 1);
         assert!(held.join("modelDescription.xml").is_file() && !idle.exists());
-        assert!(!old.exists() && fresh.exists());
+        assert!(!old.exists() && fresh.exists() && claimed.exists());
+        drop(claim);
+        fs::remove_dir(&claimed).unwrap();
 
         drop(lock);
         let cleaned = clean(&root, None).unwrap();
@@ -487,6 +688,55 @@ mod tests {
             .unwrap()
             .removed
             .is_empty());
+    }
+
+    #[test]
+    fn leftovers_are_told_by_their_name_and_other_names_are_left_alone() {
+        let hash = "c".repeat(64);
+        assert!(is_leftover_name(&format!(".{hash}-x1Yz")));
+        assert!(is_leftover_name(&format!(".{hash}-removing-42")));
+        assert!(!is_leftover_name(&hash), "an entry");
+        assert!(!is_leftover_name(&format!(".{hash}x")));
+        assert!(!is_leftover_name(&format!(".{}-x", "C".repeat(64))));
+        assert!(!is_leftover_name(&format!(".{}-x", "c".repeat(63))));
+        // Byte 64 inside the "é" (2 bytes from byte 63 on): slicing there panicked.
+        let odd = format!(".{}é-x", "a".repeat(63));
+        assert!(odd.get(1..66).is_some() && odd.get(1..65).is_none());
+        assert!(!is_leftover_name(&odd));
+        // `clean` walks past such a folder, however old, and keeps it.
+        let tmp = tempfile::tempdir().unwrap();
+        let root = tmp.path().join("cache");
+        prepare_cache_root(&root).unwrap();
+        let folder = root.join(&odd);
+        fs::create_dir(&folder).unwrap();
+        stamp(&folder, 2 * LEFTOVER_AGE);
+        let cleaned = clean(&root, None).unwrap();
+        assert_eq!(cleaned.leftovers, 0);
+        assert!(folder.is_dir());
+        assert!(entries(&root).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_file_system_that_cannot_lock_is_told_from_a_lock_that_is_held() {
+        let path = Path::new("/c/entry");
+        let os = io::Error::from_raw_os_error;
+        assert_eq!(probe(Ok(()), || true, path).unwrap(), Probe::Locked);
+        assert_eq!(probe(Ok(()), || false, path).unwrap(), Probe::Gone);
+        assert_eq!(
+            probe(Err(os(libc::EWOULDBLOCK)), || true, path).unwrap(),
+            Probe::InUse
+        );
+        for errno in [libc::ENOLCK, libc::EBADF, libc::EINVAL, libc::EOPNOTSUPP] {
+            assert_eq!(
+                probe(Err(os(errno)), || true, path).unwrap(),
+                Probe::CannotLock,
+                "{}",
+                os(errno)
+            );
+        }
+        // Anything else is an error that names the entry.
+        let e = probe(Err(os(libc::EIO)), || true, path).unwrap_err();
+        assert!(e.to_string().contains("/c/entry: cannot lock"), "{e}");
     }
 
     #[test]
@@ -560,6 +810,8 @@ mod tests {
         std::os::unix::fs::symlink(&real, &link).unwrap();
         refused(&link, uid, "symbolic link");
         assert!(prepare_cache_root(&link).is_err(), "not followed either");
+        // Nor listed or cleaned: both would lock (and clean remove) folders in it.
+        assert!(entries(&link).is_err() && clean(&link, None).is_err());
         // Ours, but others may write into it.
         fs::set_permissions(&real, fs::Permissions::from_mode(0o777)).unwrap();
         refused(&real, uid, "others can write");

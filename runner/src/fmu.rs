@@ -9,13 +9,12 @@ use std::sync::Arc;
 use fmi2::md::{CoSimulation, ModelDescription, ScalarVariable};
 use sha2::{Digest, Sha256};
 
-use crate::cache::{self, EntryLock};
+use crate::cache::{self, cache_root, EntryLock};
 use crate::error::{Error, Result};
 use crate::fmi::Library;
 use crate::python;
 use crate::suggest::nearest;
-
-pub use crate::cache::{cache_root, CACHE_ENV};
+use crate::xml::root_attribute;
 
 /// The `binaries/` folder and library extension of the platform we run on.
 #[cfg(all(target_os = "linux", target_pointer_width = "64"))]
@@ -156,13 +155,7 @@ fn load_binary(binary: &Path, dir: &Path) -> Result<Library> {
     Library::load(binary).map_err(|e| match e {
         Error::Load { library, reason } => Error::Load {
             library,
-            reason: format!(
-                "{reason}, although {} (Python {}, of the python3 on PATH: {}) was loaded first \
-                 for it: the binary needs another Python; put that one first on PATH",
-                python.library.display(),
-                python.version,
-                python.python.display()
-            ),
+            reason: python::still_failing(&reason, python),
         },
         e => e,
     })
@@ -197,21 +190,25 @@ fn unpack_into(fmu: &Path, root: &Path) -> Result<(PathBuf, EntryLock)> {
         if let Some(entry) = cache::hold(&target)? {
             return Ok((target, entry));
         }
+        cache::clear_damaged(root, &hash, &target)?;
         let staging = tempfile::Builder::new()
             .prefix(&format!(".{hash}-"))
             .tempdir_in(root)
             .map_err(Error::io(root, "create a folder in the FMU cache"))?;
+        // Until it is in place (or removed when `staging` drops).
+        let _claim = cache::claim_staging(staging.path())?;
         extract(fmu, &bytes, staging.path())?;
         match fs::rename(staging.path(), &target) {
             Ok(()) => {}
             // Another process finished the same extraction first: use theirs.
             Err(_) if target.join("modelDescription.xml").is_file() => {}
             Err(e) => {
-                return Err(Error::Io {
-                    path: target,
-                    action: "move the unpacked FMU into the cache",
-                    source: e,
-                })
+                return Err(Error::Setup(format!(
+                    "{}: cannot move the unpacked FMU into the cache: {e}; if the folder there \
+                     is a damaged entry that a process has open, `runner cache clean` removes it \
+                     once that process has ended",
+                    target.display()
+                )))
             }
         }
     }
@@ -244,8 +241,8 @@ fn unsafe_entry(name: &str) -> Option<&'static str> {
     None
 }
 
-/// Extracts every entry of `fmu` into `dir`, after checking all of them.
-/// Extracts the archive `bytes` (read from `fmu`, which names it in errors).
+/// Extracts every entry of the archive `bytes` into `dir`, after checking all of
+/// them; `fmu`, which the bytes were read from, names it in errors.
 fn extract(fmu: &Path, bytes: &[u8], dir: &Path) -> Result<()> {
     let not_a_zip = |e: zip::result::ZipError| Error::NotAZip {
         path: fmu.to_path_buf(),
@@ -328,22 +325,6 @@ fn read_model_description(fmu: &Path, dir: &Path) -> Result<ModelDescription> {
             source,
         },
     })
-}
-
-/// An attribute of the root element (such as `fmiVersion`), if it has one.
-pub(crate) fn root_attribute(xml: &str, name: &str) -> Option<String> {
-    use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_str(xml);
-    loop {
-        match reader.read_event().ok()? {
-            Event::Start(e) | Event::Empty(e) => {
-                let attr = e.try_get_attribute(name).ok()??;
-                return Some(attr.value.into_owned());
-            }
-            Event::Eof => return None,
-            _ => {}
-        }
-    }
 }
 
 /// The `binaries/<platform>/<file>` entries of an unpacked FMU, for error messages.
@@ -543,6 +524,43 @@ mod tests {
         let (again, _entry) = unpack_into(&fmu, &root).unwrap();
         assert_eq!(again, dir);
         assert!(dir.join("modelDescription.xml").is_file(), "unpacked anew");
+    }
+
+    #[test]
+    fn a_damaged_entry_is_unpacked_anew() {
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = tmp.path().join("m.fmu");
+        write_zip(
+            &fmu,
+            &[("modelDescription.xml", "<x/>"), ("resources/a.txt", "a")],
+        );
+        let root = tmp.path().join("cache");
+        let (dir, entry) = unpack_into(&fmu, &root).unwrap();
+        drop(entry);
+        // Its description deleted (by hand, or a disk clean-up), the rest left.
+        fs::remove_file(dir.join("modelDescription.xml")).unwrap();
+        let (again, _entry) = unpack_into(&fmu, &root).unwrap();
+        assert_eq!(again, dir);
+        assert!(dir.join("modelDescription.xml").is_file(), "unpacked anew");
+        drop(_entry);
+        // A file where the folder should be.
+        fs::remove_dir_all(&dir).unwrap();
+        fs::write(&dir, "x").unwrap();
+        assert!(unpack_into(&fmu, &root).is_ok());
+        assert!(dir.join("resources/a.txt").is_file());
+        // Damaged while a process has it loaded (and locked): left to that process,
+        // and named with what removes it.
+        let (_, user) = unpack_into(&fmu, &root).unwrap();
+        fs::remove_file(dir.join("modelDescription.xml")).unwrap();
+        let e = unpack_into(&fmu, &root).unwrap_err().to_string();
+        assert!(
+            e.contains(&dir.display().to_string()) && e.contains("`runner cache clean`"),
+            "{e}"
+        );
+        drop(user);
+        assert!(unpack_into(&fmu, &root).is_ok());
+        // Nothing left beside the entry: no staging or removal folder.
+        assert_eq!(fs::read_dir(&root).unwrap().count(), 1);
     }
 
     #[test]

@@ -10,7 +10,11 @@
 //! `resources/slavemodule.txt`), [`Fmu::load`](crate::Fmu::load) asks the `python3`
 //! on `PATH` where its shared libpython is (`sysconfig`'s `LIBDIR` and
 //! `INSTSONAME`/`LDLIBRARY`, else `<sys.base_prefix>/lib`), loads it with
-//! `RTLD_GLOBAL` (once per process, never unloaded) and loads the binary again.
+//! `RTLD_GLOBAL` (once per process, never unloaded) and loads the binary again. A
+//! free-threaded or debug build of Python is refused: its objects are laid out
+//! differently from those of the regular build that PythonFMU's binary is compiled for.
+//!
+//! Linux only: the undefined symbol is read from glibc's `dlopen` message.
 //!
 //! Why that Python: the embedded interpreter finds its standard library from the
 //! program name `python3` looked up on `PATH` (PythonFMU sets no home), so the first
@@ -49,15 +53,9 @@ static LOADED: OnceLock<Result<LoadedPython, String>> = OnceLock::new();
 /// Why the binary of the FMU unpacked in `dir` would load with Python's C API in the
 /// process: a sentence for messages, if the loader's `reason` says so.
 pub(crate) fn needed(reason: &str, dir: &Path) -> Option<String> {
-    let symbol = reason
-        .split("undefined symbol: ")
-        .nth(1)?
-        .split(|c: char| c.is_whitespace() || c == ',' || c == ')')
-        .next()
-        .filter(|s| !s.is_empty())?;
+    let symbol = undefined_symbol(reason)?;
     let pythonfmu = dir.join("resources").join("slavemodule.txt").is_file();
-    let python_symbol = symbol.starts_with("Py") || symbol.starts_with("_Py");
-    match (python_symbol, pythonfmu) {
+    match (is_python_symbol(symbol), pythonfmu) {
         (_, true) => Some(format!(
             "the FMU was exported by PythonFMU and its binary needs the Python C API (undefined symbol {symbol})"
         )),
@@ -66,6 +64,43 @@ pub(crate) fn needed(reason: &str, dir: &Path) -> Option<String> {
         )),
         (false, false) => None,
     }
+}
+
+/// What to say when the binary still fails to load with `python` loaded: the loader's
+/// `reason`, and whether it is the Python or something else that it lacks.
+pub(crate) fn still_failing(reason: &str, python: &LoadedPython) -> String {
+    let loaded = format!(
+        "although {} (Python {}, of the python3 on PATH: {}) was loaded first for it",
+        python.library.display(),
+        python.version,
+        python.python.display()
+    );
+    match undefined_symbol(reason) {
+        Some(symbol) if is_python_symbol(symbol) => format!(
+            "{reason}, {loaded}: the binary needs another Python, one that defines {symbol}; \
+             put that one first on PATH"
+        ),
+        Some(symbol) => format!(
+            "{reason}, {loaded}: {symbol} is not Python's, so the binary needs another library \
+             too, which neither the FMU nor the system provides"
+        ),
+        None => format!("{reason}, {loaded}"),
+    }
+}
+
+/// The symbol in glibc's `dlopen` message "…: undefined symbol: NAME", if it is one.
+fn undefined_symbol(reason: &str) -> Option<&str> {
+    reason
+        .split("undefined symbol: ")
+        .nth(1)?
+        .split(|c: char| c.is_whitespace() || c == ',' || c == ')')
+        .next()
+        .filter(|s| !s.is_empty())
+}
+
+/// Whether `symbol` belongs to Python's C API (`Py…`, `_Py…`).
+fn is_python_symbol(symbol: &str) -> bool {
+    symbol.starts_with("Py") || symbol.starts_with("_Py")
 }
 
 /// Loads libpython into the global symbol scope (once per process); `Err` says what
@@ -88,21 +123,30 @@ struct Report {
     instsoname: Option<String>,
     ldlibrary: Option<String>,
     shared: bool,
+    /// A free-threaded build (3.13t and later): another object layout and C ABI.
+    gil_disabled: bool,
+    /// A debug build (`--with-pydebug`): another object layout and C ABI.
+    debug: bool,
 }
 
+/// Run with `python3 -I`: isolated, so that neither the current folder (which `-c`
+/// would put first on `sys.path`: a `json.py` there would run, and could name any
+/// library to load) nor `PYTHON*` variables nor the user's site-packages take part.
+/// What it reports is fixed when Python is built and needs none of them.
 const QUERY: &str = "import json, sys, sysconfig\n\
 v = sysconfig.get_config_var\n\
 print(json.dumps({'executable': sys.executable, 'version': '%d.%d.%d' % sys.version_info[:3],\n\
   'major_minor': '%d.%d' % sys.version_info[:2], 'base_prefix': sys.base_prefix,\n\
   'libdir': v('LIBDIR'), 'instsoname': v('INSTSONAME'), 'ldlibrary': v('LDLIBRARY'),\n\
-  'shared': bool(v('Py_ENABLE_SHARED'))}))";
+  'shared': bool(v('Py_ENABLE_SHARED')), 'gil_disabled': bool(v('Py_GIL_DISABLED')),\n\
+  'debug': bool(v('Py_DEBUG')) or hasattr(sys, 'gettotalrefcount')}))";
 
 /// What a user without a usable Python can do, after the reason.
 const OTHERWISE: &str = "or set LD_PRELOAD to a shared libpython3.X.so and PYTHONHOME to \
 that Python's prefix (sys.base_prefix)";
 
 fn find_and_load() -> Result<LoadedPython, String> {
-    let out = match Command::new("python3").args(["-c", QUERY]).output() {
+    let out = match Command::new("python3").args(["-I", "-c", QUERY]).output() {
         Ok(out) => out,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Err(format!(
@@ -120,27 +164,35 @@ fn find_and_load() -> Result<LoadedPython, String> {
             String::from_utf8_lossy(&out.stderr).trim()
         )
     })?;
+    if let Some(build) = unusable_build(&report) {
+        return Err(format!(
+            "the python3 on PATH ({}, Python {}) is a {build}, whose C API differs from that of \
+             the regular build PythonFMU's binary is compiled for (loading it would corrupt \
+             memory): put a regular Python 3 with its shared library first on PATH, {OTHERWISE}",
+            report.executable, report.version
+        ));
+    }
     let candidates = candidates(&report);
     let Some(library) = candidates.iter().find(|p| p.is_file()) else {
-        let tried: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
         let built = if report.shared {
             ""
         } else {
             " (it was built without --enable-shared)"
         };
+        let looked = if candidates.is_empty() {
+            "sysconfig names a static library only".to_string()
+        } else {
+            let tried: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
+            format!("none of {} exists", tried.join(", "))
+        };
         return Err(format!(
             "the python3 on PATH ({}, Python {}) has no shared library libpython{}{built}: \
-             none of {} exists. Install it (Debian/Ubuntu: apt install libpython{}; pyenv: \
+             {looked}. Install it (Debian/Ubuntu: apt install libpython{}; pyenv: \
              PYTHON_CONFIGURE_OPTS=--enable-shared pyenv install {}), or put a Python that has \
              one first on PATH, {OTHERWISE}",
             report.executable,
             report.version,
             report.major_minor,
-            if tried.is_empty() {
-                "the places sysconfig names".to_string()
-            } else {
-                tried.join(", ")
-            },
             report.major_minor,
             report.version
         ));
@@ -157,6 +209,15 @@ fn find_and_load() -> Result<LoadedPython, String> {
         python: PathBuf::from(report.executable),
         version: report.version,
     })
+}
+
+/// What kind of build `report` is, if it is one whose libpython must not be loaded.
+fn unusable_build(report: &Report) -> Option<&'static str> {
+    match (report.gil_disabled, report.debug) {
+        (true, _) => Some("free-threaded build (Py_GIL_DISABLED)"),
+        (false, true) => Some("debug build (Py_DEBUG)"),
+        (false, false) => None,
+    }
 }
 
 /// Where the shared libpython of `report` may be: `LIBDIR` (the build's), then
@@ -189,11 +250,15 @@ fn candidates(report: &Report) -> Vec<PathBuf> {
 /// `dlopen(path, RTLD_NOW | RTLD_GLOBAL)`, never closed: the FMU binaries loaded
 /// after it resolve their Python symbols against it, and an interpreter cannot be
 /// unloaded.
-#[cfg(unix)]
+#[cfg(target_os = "linux")]
 fn open_global(path: &Path) -> Result<(), String> {
     use libloading::os::unix::{Library, RTLD_GLOBAL, RTLD_NOW};
     // SAFETY: loading libpython runs its initialisers, which only set up the library;
-    // the interpreter starts when an FMU calls Py_Initialize.
+    // the interpreter starts when an FMU calls Py_Initialize. Its symbols are global
+    // from now on, for the rest of the process: a binary loaded later that links
+    // another libpython itself (DT_NEEDED) has its Py* references bound to this one
+    // (the global scope is searched first), so two FMUs that need two different
+    // Pythons cannot run in one process; the first one's Python wins.
     let library = unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| {
         match std::error::Error::source(&e) {
             Some(source) => format!("{e}: {source}"),
@@ -204,9 +269,9 @@ fn open_global(path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-#[cfg(not(unix))]
+#[cfg(not(target_os = "linux"))]
 fn open_global(_: &Path) -> Result<(), String> {
-    Err("loading libpython for an FMU is supported on Linux and macOS only".into())
+    Err("loading libpython for an FMU is supported on Linux only".into())
 }
 
 #[cfg(test)]
@@ -237,6 +302,28 @@ mod tests {
     }
 
     #[test]
+    fn a_second_failure_says_whether_python_or_something_else_is_missing() {
+        let python = LoadedPython {
+            library: "/opt/py/lib/libpython3.11.so.1.0".into(),
+            python: "/opt/py/bin/python3".into(),
+            version: "3.11.7".into(),
+        };
+        let py = still_failing("x.so: undefined symbol: PyUnicode_AsUTF8", &python);
+        assert!(
+            py.contains("/opt/py/lib/libpython3.11.so.1.0 (Python 3.11.7")
+                && py.contains("needs another Python, one that defines PyUnicode_AsUTF8"),
+            "{py}"
+        );
+        let other = still_failing("x.so: undefined symbol: cblas_dgemm", &python);
+        assert!(
+            other.contains("cblas_dgemm is not Python's") && !other.contains("another Python"),
+            "{other}"
+        );
+        let no_symbol = still_failing("libfoo.so.1: cannot open shared object file", &python);
+        assert!(!no_symbol.contains("another"), "{no_symbol}");
+    }
+
+    #[test]
     fn libpython_is_looked_for_where_sysconfig_and_the_prefix_say() {
         let report = Report {
             executable: "/v/bin/python3".into(),
@@ -247,6 +334,8 @@ mod tests {
             instsoname: Some("libpython3.11.so.1.0".into()),
             ldlibrary: Some("libpython3.11.so".into()),
             shared: true,
+            gil_disabled: false,
+            debug: false,
         };
         assert_eq!(
             candidates(&report),

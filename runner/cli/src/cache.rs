@@ -3,8 +3,7 @@
 use std::time::{Duration, SystemTime};
 
 use clap::Subcommand;
-use runner::cache::{self, Entry};
-use runner::fmu::cache_root;
+use runner::cache::{self, cache_root, Entry};
 
 #[derive(Subcommand)]
 pub enum Action {
@@ -42,7 +41,7 @@ pub fn run(action: Action) -> anyhow::Result<()> {
             for e in &cleaned.removed {
                 println!("removed  {}", line(e));
             }
-            for e in &cleaned.in_use {
+            for e in cleaned.in_use.iter().chain(&cleaned.unknown) {
                 println!("kept     {}", line(e));
             }
             let freed: u64 = cleaned.removed.iter().map(|e| e.bytes).sum();
@@ -55,6 +54,13 @@ pub fn run(action: Action) -> anyhow::Result<()> {
             );
             if !cleaned.in_use.is_empty() {
                 summary += &format!("; kept {} in use", cleaned.in_use.len());
+            }
+            if !cleaned.unknown.is_empty() {
+                summary += &format!(
+                    "; kept {} that the file system cannot lock (whether a process uses them \
+                     cannot be told)",
+                    cleaned.unknown.len()
+                );
             }
             if !cleaned.recent.is_empty() {
                 summary += &format!("; kept {} used more recently", cleaned.recent.len());
@@ -76,8 +82,17 @@ fn days(text: &str) -> Result<Duration, String> {
     let days: f64 = text
         .parse()
         .map_err(|_| format!("\"{text}\" is not a number of days"))?;
+    // `parse` takes "nan" and "inf" too.
+    if days.is_nan() {
+        return Err(format!("\"{text}\" is not a number of days"));
+    }
+    if days < 0.0 {
+        return Err(format!(
+            "\"{text}\": the number of days must be zero or more"
+        ));
+    }
     Duration::try_from_secs_f64(days * 86_400.0)
-        .map_err(|_| format!("\"{text}\": the number of days must be zero or more"))
+        .map_err(|_| format!("\"{text}\": too many days (a Duration holds at most some 2·10^14)"))
 }
 
 fn line(e: &Entry) -> String {
@@ -87,7 +102,11 @@ fn line(e: &Entry) -> String {
         e.model_name.as_deref().unwrap_or("?"),
         size(e.bytes),
         ago(e.last_used),
-        if e.in_use { "in use" } else { "" }
+        match e.in_use {
+            Some(true) => "in use",
+            Some(false) => "",
+            None => "in use? (cannot lock)",
+        }
     )
     .trim_end()
     .to_string()
@@ -112,5 +131,30 @@ fn ago(time: SystemTime) -> String {
         s if s < 7200 => format!("{} min ago", s / 60),
         s if s < 2 * 86_400 => format!("{} h ago", s / 3600),
         s => format!("{} days ago", s / 86_400),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn older_than_takes_a_number_of_days_and_names_what_it_is_not() {
+        assert_eq!(days("1.5"), Ok(Duration::from_secs(129_600)));
+        assert_eq!(days("0"), Ok(Duration::ZERO));
+        for (text, says) in [
+            ("soon", "is not a number of days"),
+            ("nan", "is not a number of days"),
+            ("-1", "must be zero or more"),
+            ("-inf", "must be zero or more"),
+            ("inf", "too many days"),
+            ("1e300", "too many days"),
+        ] {
+            let e = days(text).unwrap_err();
+            assert!(
+                e.contains(&format!("\"{text}\"")) && e.contains(says),
+                "{text}: {e}"
+            );
+        }
     }
 }
