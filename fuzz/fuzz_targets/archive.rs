@@ -1,6 +1,7 @@
 //! An .fmu archive from any bytes, unpacked into a private cache: refused or
 //! extracted, never a panic, and nothing lands outside the cache entry (no links, no
-//! escaping names).
+//! escaping names), nor more than the limits allow (compression bombs: here 64 MiB in
+//! all and 1 000 entries, so that the fuzzer's bombs are refused quickly).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -50,11 +51,36 @@ fn check_inside(root: &Path, dir: &Path) {
     }
 }
 
+/// The bytes of the files under `dir`.
+fn size_of(dir: &Path) -> u64 {
+    std::fs::read_dir(dir)
+        .expect("readable")
+        .map(|e| {
+            let path = e.expect("entry").path();
+            let meta = std::fs::symlink_metadata(&path).expect("metadata");
+            if meta.is_dir() {
+                size_of(&path)
+            } else {
+                meta.len()
+            }
+        })
+        .sum()
+}
+
 fuzz_target!(|data: &[u8]| {
     let d = dirs();
     std::fs::write(&d.input, data).expect("write the input");
-    if let Ok(dir) = runner::fmu::unpack(&d.input) {
+    let limits = runner::fmu::UnpackLimits {
+        entries: 1_000,
+        entry_bytes: 16 << 20,
+        total_bytes: 64 << 20,
+    };
+    if let Ok(dir) = runner::fmu::unpack_with(&d.input, &limits) {
         check_inside(&dir, &dir);
+        assert!(
+            size_of(&dir) <= limits.total_bytes,
+            "unpacked beyond the limit"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
     // Nothing is left in the cache but the (removed) entry: no staging folders.

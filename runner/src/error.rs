@@ -48,6 +48,19 @@ pub enum Error {
         why: &'static str,
     },
     #[error(
+        "{}: refusing to unpack it: {what} (a compression bomb?); the runner unpacks at most {} entries, {} MiB per entry and {} MiB in all (set {} to a number of MiB to raise both sizes)",
+        path.display(),
+        limits.entries,
+        limits.entry_bytes >> 20,
+        limits.total_bytes >> 20,
+        crate::fmu::MAX_UNPACKED_ENV
+    )]
+    TooLarge {
+        path: PathBuf,
+        what: String,
+        limits: crate::fmu::UnpackLimits,
+    },
+    #[error(
         "{}: refusing to use this folder as the FMU cache: {why} (set {} to a folder of your own)",
         path.display(),
         crate::cache::CACHE_ENV

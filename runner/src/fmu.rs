@@ -2,7 +2,7 @@
 //! `modelDescription.xml` and opening the binary for this platform.
 
 use std::fs::{self, File};
-use std::io;
+use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -16,6 +16,65 @@ use crate::python;
 use crate::suggest::nearest;
 
 pub use crate::cache::{cache_root, CACHE_ENV};
+
+/// The environment variable that raises (or lowers) the size limits of
+/// [`UnpackLimits`]: a whole number of MiB, for each entry and for the whole FMU.
+pub const MAX_UNPACKED_ENV: &str = "FMU_RUNNER_MAX_UNPACKED_MB";
+
+/// How much an archive may unpack to: a compression bomb (a small zip that inflates
+/// to terabytes, or holds millions of entries) is refused with
+/// [`Error::TooLarge`] before it fills the disk. The declared sizes are checked
+/// before anything is written, and the bytes actually inflated while writing (an
+/// entry that inflates beyond the size it declares is refused too).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnpackLimits {
+    pub entries: usize,
+    pub entry_bytes: u64,
+    pub total_bytes: u64,
+}
+
+impl Default for UnpackLimits {
+    /// 100 000 entries, 2 GiB per entry, 4 GiB in all: some hundred times the largest
+    /// FMUs we know (a binary of tens of MiB, resource tables of some hundreds), and
+    /// the zip format's classic 65 535 entries with room to spare.
+    fn default() -> Self {
+        UnpackLimits {
+            entries: 100_000,
+            entry_bytes: 2 << 30,
+            total_bytes: 4 << 30,
+        }
+    }
+}
+
+impl UnpackLimits {
+    /// The defaults, or both sizes from [`MAX_UNPACKED_ENV`] when it is set.
+    pub fn from_env() -> Result<UnpackLimits> {
+        match std::env::var_os(MAX_UNPACKED_ENV) {
+            None => Ok(UnpackLimits::default()),
+            Some(text) => UnpackLimits::with_mib(&text.to_string_lossy()),
+        }
+    }
+
+    /// The defaults with both sizes `text` MiB (a whole number, as [`MAX_UNPACKED_ENV`]
+    /// gives it).
+    fn with_mib(text: &str) -> Result<UnpackLimits> {
+        let mib = text
+            .trim()
+            .parse::<u64>()
+            .ok()
+            .filter(|&m| m > 0 && m < (1 << 40))
+            .ok_or_else(|| {
+                Error::Setup(format!(
+                    "{MAX_UNPACKED_ENV}={text}: give the most an FMU may unpack to as a whole number of MiB, such as 8192"
+                ))
+            })?;
+        Ok(UnpackLimits {
+            entry_bytes: mib << 20,
+            total_bytes: mib << 20,
+            ..UnpackLimits::default()
+        })
+    }
+}
 
 /// The `binaries/` folder and library extension of the platform we run on.
 #[cfg(all(target_os = "linux", target_pointer_width = "64"))]
@@ -45,7 +104,7 @@ impl Fmu {
         let (dir, entry) = if path.is_dir() {
             (path.to_path_buf(), None)
         } else {
-            let (dir, entry) = unpack_into(path, &cache_root())?;
+            let (dir, entry) = unpack_into(path, &cache_root(), &UnpackLimits::from_env()?)?;
             (dir, Some(entry))
         };
         let md = read_model_description(path, &dir)?;
@@ -176,16 +235,34 @@ fn load_binary(binary: &Path, dir: &Path) -> Result<Library> {
 /// extracted into a temporary sibling folder that is renamed into place only when
 /// complete, so a crash never leaves a half-extracted cache entry.
 /// Entries that would escape the folder (`..`, absolute paths, symbolic links) are
-/// refused before anything is written.
+/// refused before anything is written, and so is an archive that would unpack to more
+/// than [`UnpackLimits::from_env`] allows.
 ///
 /// The folder is safe from `runner cache clean` only while an [`Fmu`] loaded from it
 /// lives ([`Fmu::load`] keeps it locked); this function releases it on return.
 pub fn unpack(fmu: &Path) -> Result<PathBuf> {
-    unpack_into(fmu, &cache_root()).map(|(dir, _)| dir)
+    unpack_with(fmu, &UnpackLimits::from_env()?)
+}
+
+/// [`unpack`] with the given limits.
+pub fn unpack_with(fmu: &Path, limits: &UnpackLimits) -> Result<PathBuf> {
+    unpack_into(fmu, &cache_root(), limits).map(|(dir, _)| dir)
 }
 
 /// [`unpack`] into the cache at `root`; the entry comes locked (see [`cache`]).
-fn unpack_into(fmu: &Path, root: &Path) -> Result<(PathBuf, EntryLock)> {
+fn unpack_into(fmu: &Path, root: &Path, limits: &UnpackLimits) -> Result<(PathBuf, EntryLock)> {
+    // An archive holds at most what it unpacks to (stored entries), so a file larger
+    // than that is refused before it is read into memory.
+    let size = fs::metadata(fmu)
+        .map_err(Error::io(fmu, "read the FMU"))?
+        .len();
+    if size > limits.total_bytes {
+        return Err(Error::TooLarge {
+            path: fmu.to_path_buf(),
+            what: format!("the archive itself is {} MiB", size >> 20),
+            limits: *limits,
+        });
+    }
     let bytes = fs::read(fmu).map_err(Error::io(fmu, "read the FMU"))?;
     let hash = sha256_hex(&bytes);
     // Before anything in it is trusted.
@@ -201,7 +278,7 @@ fn unpack_into(fmu: &Path, root: &Path) -> Result<(PathBuf, EntryLock)> {
             .prefix(&format!(".{hash}-"))
             .tempdir_in(root)
             .map_err(Error::io(root, "create a folder in the FMU cache"))?;
-        extract(fmu, &bytes, staging.path())?;
+        extract(fmu, &bytes, staging.path(), limits)?;
         match fs::rename(staging.path(), &target) {
             Ok(()) => {}
             // Another process finished the same extraction first: use theirs.
@@ -244,15 +321,24 @@ fn unsafe_entry(name: &str) -> Option<&'static str> {
     None
 }
 
-/// Extracts every entry of `fmu` into `dir`, after checking all of them.
-/// Extracts the archive `bytes` (read from `fmu`, which names it in errors).
-fn extract(fmu: &Path, bytes: &[u8], dir: &Path) -> Result<()> {
+/// Extracts the archive `bytes` (read from `fmu`, which names it in errors) into `dir`,
+/// after checking every entry's name and declared size against `limits`.
+fn extract(fmu: &Path, bytes: &[u8], dir: &Path, limits: &UnpackLimits) -> Result<()> {
     let not_a_zip = |e: zip::result::ZipError| Error::NotAZip {
         path: fmu.to_path_buf(),
         reason: e.to_string(),
     };
+    let too_large = |what: String| Error::TooLarge {
+        path: fmu.to_path_buf(),
+        what,
+        limits: *limits,
+    };
     let mut archive = zip::ZipArchive::new(io::Cursor::new(bytes)).map_err(not_a_zip)?;
+    if archive.len() > limits.entries {
+        return Err(too_large(format!("it has {} entries", archive.len())));
+    }
     let mut has_model_description = false;
+    let mut declared_total: u64 = 0;
     let mut entries = Vec::with_capacity(archive.len());
     for i in 0..archive.len() {
         let entry = archive.by_index(i).map_err(not_a_zip)?;
@@ -271,15 +357,29 @@ fn extract(fmu: &Path, bytes: &[u8], dir: &Path) -> Result<()> {
         let Some(relative) = entry.enclosed_name() else {
             return Err(refuse("it is not a relative path inside the archive"));
         };
+        let declared = entry.size();
+        if declared > limits.entry_bytes {
+            return Err(too_large(format!(
+                "the entry \"{name}\" unpacks to {} MiB",
+                declared >> 20
+            )));
+        }
+        declared_total = declared_total.saturating_add(declared);
         has_model_description |= name == "modelDescription.xml";
-        entries.push((relative, entry.is_dir()));
+        entries.push((relative, entry.is_dir(), declared, name));
+    }
+    if declared_total > limits.total_bytes {
+        return Err(too_large(format!(
+            "its entries unpack to {} MiB",
+            declared_total >> 20
+        )));
     }
     if !has_model_description {
         return Err(Error::NoModelDescription {
             path: fmu.to_path_buf(),
         });
     }
-    for (i, (relative, is_dir)) in entries.into_iter().enumerate() {
+    for (i, (relative, is_dir, declared, name)) in entries.into_iter().enumerate() {
         let out = dir.join(relative);
         if is_dir {
             fs::create_dir_all(&out).map_err(Error::io(&out, "create a folder"))?;
@@ -288,12 +388,21 @@ fn extract(fmu: &Path, bytes: &[u8], dir: &Path) -> Result<()> {
         if let Some(parent) = out.parent() {
             fs::create_dir_all(parent).map_err(Error::io(parent, "create a folder"))?;
         }
-        let mut entry = archive.by_index(i).map_err(not_a_zip)?;
+        let entry = archive.by_index(i).map_err(not_a_zip)?;
         let mut file = File::create(&out).map_err(Error::io(&out, "create a file"))?;
-        io::copy(&mut entry, &mut file).map_err(|e| Error::NotAZip {
-            path: fmu.to_path_buf(),
-            reason: format!("cannot extract {}: {e}", out.display()),
-        })?;
+        // One byte more than declared, so that an entry whose header lies about its
+        // size is caught (and one that tells the truth reaches its end, where the
+        // reader checks the CRC).
+        let written =
+            io::copy(&mut entry.take(declared + 1), &mut file).map_err(|e| Error::NotAZip {
+                path: fmu.to_path_buf(),
+                reason: format!("cannot extract {}: {e}", out.display()),
+            })?;
+        if written > declared {
+            return Err(too_large(format!(
+                "the entry \"{name}\" inflates beyond the {declared} bytes its header declares"
+            )));
+        }
     }
     Ok(())
 }
@@ -421,9 +530,14 @@ mod tests {
         );
         let out = tmp.path().join("out");
         fs::create_dir(&out).unwrap();
-        let e = extract(&fmu, &fs::read(&fmu).unwrap(), &out)
-            .unwrap_err()
-            .to_string();
+        let e = extract(
+            &fmu,
+            &fs::read(&fmu).unwrap(),
+            &out,
+            &UnpackLimits::default(),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("\"resources/../../evil.txt\""), "{e}");
         assert!(e.contains("slip.fmu"), "{e}");
         assert!(!tmp.path().join("evil.txt").exists());
@@ -450,9 +564,14 @@ mod tests {
         zip.finish().unwrap();
         let out = tmp.path().join("out");
         fs::create_dir(&out).unwrap();
-        let e = extract(&fmu, &fs::read(&fmu).unwrap(), &out)
-            .unwrap_err()
-            .to_string();
+        let e = extract(
+            &fmu,
+            &fs::read(&fmu).unwrap(),
+            &out,
+            &UnpackLimits::default(),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.contains("\"resources/passwd\"") && e.contains("symbolic link"),
             "{e}"
@@ -467,17 +586,185 @@ mod tests {
         );
     }
 
+    /// A zip of `entries` copies of one deflated entry of `size` zero bytes (deflated
+    /// once, then copied raw: a bomb of any size is quick to make).
+    fn zero_bomb(path: &Path, size: usize, entries: usize) {
+        let one = path.with_extension("one.zip");
+        let mut zip = zip::ZipWriter::new(File::create(&one).unwrap());
+        let deflated =
+            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+        zip.start_file("resources/zeros.bin", deflated).unwrap();
+        let block = vec![0u8; 1 << 20];
+        for _ in 0..size / block.len() {
+            zip.write_all(&block).unwrap();
+        }
+        zip.write_all(&block[..size % block.len()]).unwrap();
+        zip.finish().unwrap();
+        let mut source = zip::ZipArchive::new(File::open(&one).unwrap()).unwrap();
+        let mut bomb = zip::ZipWriter::new(File::create(path).unwrap());
+        bomb.start_file("modelDescription.xml", SimpleFileOptions::default())
+            .unwrap();
+        bomb.write_all(b"<x/>").unwrap();
+        for i in 0..entries {
+            let entry = source.by_index(0).unwrap();
+            bomb.raw_copy_file_rename(entry, format!("resources/zeros{i}.bin"))
+                .unwrap();
+        }
+        bomb.finish().unwrap();
+    }
+
+    fn refused(fmu: &Path, limits: &UnpackLimits) -> (String, PathBuf) {
+        let out = fmu.with_extension("out");
+        fs::create_dir(&out).unwrap();
+        let e = extract(fmu, &fs::read(fmu).unwrap(), &out, limits).unwrap_err();
+        assert!(matches!(e, Error::TooLarge { .. }), "{e}");
+        (e.to_string(), out)
+    }
+
+    #[test]
+    fn refuses_compression_bombs_before_writing() {
+        let tmp = tempfile::tempdir().unwrap();
+        // 200 entries of 30 MiB of zeros: 5.9 GiB from a zip of some 6 MB, beyond the
+        // default 4 GiB in all (each entry is below the 2 GiB per entry).
+        let bomb = tmp.path().join("bomb.fmu");
+        zero_bomb(&bomb, 30 << 20, 200);
+        let zip_size = fs::metadata(&bomb).unwrap().len();
+        assert!(zip_size < 8 << 20, "{zip_size} bytes");
+        let (e, out) = refused(&bomb, &UnpackLimits::default());
+        assert!(
+            e.contains("bomb.fmu")
+                && e.contains("its entries unpack to 6000 MiB")
+                && e.contains("4096 MiB in all")
+                && e.contains(MAX_UNPACKED_ENV),
+            "{e}"
+        );
+        assert_eq!(
+            fs::read_dir(&out).unwrap().count(),
+            0,
+            "nothing was written"
+        );
+
+        // One entry above the limit per entry (here 16 MiB, a deflated 64 MiB).
+        let one = tmp.path().join("one.fmu");
+        zero_bomb(&one, 64 << 20, 1);
+        let limits = UnpackLimits {
+            entry_bytes: 16 << 20,
+            ..UnpackLimits::default()
+        };
+        let (e, out) = refused(&one, &limits);
+        assert!(
+            e.contains("the entry \"resources/zeros0.bin\" unpacks to 64 MiB"),
+            "{e}"
+        );
+        assert_eq!(
+            fs::read_dir(&out).unwrap().count(),
+            0,
+            "nothing was written"
+        );
+        // Within the limits it unpacks, all of it.
+        let out = tmp.path().join("fine");
+        fs::create_dir(&out).unwrap();
+        extract(
+            &one,
+            &fs::read(&one).unwrap(),
+            &out,
+            &UnpackLimits::default(),
+        )
+        .unwrap();
+        let len = fs::metadata(out.join("resources/zeros0.bin"))
+            .unwrap()
+            .len();
+        assert_eq!(len, 64 << 20);
+    }
+
+    #[test]
+    fn refuses_too_many_entries() {
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = tmp.path().join("many.fmu");
+        let names: Vec<String> = (0..100_001).map(|i| format!("r/{i}")).collect();
+        let mut entries: Vec<(&str, &str)> = vec![("modelDescription.xml", "<x/>")];
+        entries.extend(names.iter().map(|n| (n.as_str(), "")));
+        write_zip(&fmu, &entries);
+        let (e, out) = refused(&fmu, &UnpackLimits::default());
+        assert!(
+            e.contains("it has 100002 entries") && e.contains("at most 100000 entries"),
+            "{e}"
+        );
+        assert_eq!(
+            fs::read_dir(&out).unwrap().count(),
+            0,
+            "nothing was written"
+        );
+    }
+
+    #[test]
+    fn refuses_an_entry_that_inflates_beyond_its_declared_size() {
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = tmp.path().join("liar.fmu");
+        zero_bomb(&fmu, 1 << 20, 1);
+        // Declare 1000 bytes where 1 MiB inflates, in the local header (offset 22)
+        // and in the central directory (offset 24), as a hostile archive would.
+        let mut bytes = fs::read(&fmu).unwrap();
+        let mut patched = 0;
+        for (signature, offset) in [(b"PK\x03\x04", 22), (b"PK\x01\x02", 24)] {
+            let mut at = 0;
+            while let Some(i) = bytes[at..].windows(4).position(|w| w == signature) {
+                let field = at + i + offset;
+                if bytes[field..field + 4] == ((1u32 << 20).to_le_bytes()) {
+                    bytes[field..field + 4].copy_from_slice(&1000u32.to_le_bytes());
+                    patched += 1;
+                }
+                at += i + 4;
+            }
+        }
+        assert_eq!(patched, 2, "both size fields of the entry");
+        fs::write(&fmu, &bytes).unwrap();
+        let out = tmp.path().join("out");
+        fs::create_dir(&out).unwrap();
+        let e = extract(&fmu, &bytes, &out, &UnpackLimits::default()).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("liar.fmu") && text.contains("resources/zeros0.bin"),
+            "{text}"
+        );
+        // At most the declared 1000 bytes (and the one beyond) reached the disk.
+        let len = fs::metadata(out.join("resources/zeros0.bin")).map_or(0, |m| m.len());
+        assert!(len <= 1001, "{len} bytes written");
+    }
+
+    #[test]
+    fn unpack_limits_from_the_environment() {
+        let l = UnpackLimits::with_mib("8192").unwrap();
+        assert_eq!(
+            (l.entry_bytes, l.total_bytes, l.entries),
+            (8 << 30, 8 << 30, 100_000)
+        );
+        for bad in ["", "0", "-1", "8G", "1.5"] {
+            let e = UnpackLimits::with_mib(bad).unwrap_err().to_string();
+            assert!(
+                e.contains(MAX_UNPACKED_ENV) && e.contains("whole number of MiB"),
+                "{e}"
+            );
+        }
+    }
+
     #[test]
     fn names_what_is_missing() {
         let tmp = tempfile::tempdir().unwrap();
         let not_zip = tmp.path().join("text.fmu");
         fs::write(&not_zip, "hello").unwrap();
-        let e = extract(&not_zip, b"hello", tmp.path()).unwrap_err();
+        let e = extract(&not_zip, b"hello", tmp.path(), &UnpackLimits::default()).unwrap_err();
         assert!(matches!(e, Error::NotAZip { .. }), "{e}");
 
         let empty = tmp.path().join("empty.fmu");
         write_zip(&empty, &[("resources/a.txt", "a")]);
-        let e = extract(&empty, &fs::read(&empty).unwrap(), tmp.path()).unwrap_err();
+        let e = extract(
+            &empty,
+            &fs::read(&empty).unwrap(),
+            tmp.path(),
+            &UnpackLimits::default(),
+        )
+        .unwrap_err();
         assert!(matches!(e, Error::NoModelDescription { .. }), "{e}");
     }
 
@@ -496,7 +783,7 @@ mod tests {
         let hash = sha256_hex(&fs::read(&fmu).unwrap());
         assert_eq!(hash.len(), 64);
         let root = tmp.path().join("new/cache");
-        let (dir, _entry) = unpack_into(&fmu, &root).unwrap();
+        let (dir, _entry) = unpack_into(&fmu, &root, &UnpackLimits::default()).unwrap();
         assert!(dir.ends_with(&hash));
         assert_eq!(
             fs::read_to_string(dir.join("resources/data/a.txt")).unwrap(),
@@ -512,14 +799,19 @@ mod tests {
             File::open(d).unwrap().set_modified(past).unwrap();
         }
         let mtime = |d: &Path| fs::metadata(d).unwrap().modified().unwrap();
-        assert_eq!(unpack_into(&fmu, &root).unwrap().0, dir);
+        assert_eq!(
+            unpack_into(&fmu, &root, &UnpackLimits::default())
+                .unwrap()
+                .0,
+            dir
+        );
         assert_eq!(mtime(&root), past, "the cache root was written to");
         assert_eq!(mtime(&extracted), past, "the FMU was extracted again");
         assert_ne!(mtime(&dir), past, "the entry's last use is stamped");
         // Positive control: unpacking another FMU does write into the root.
         let other = tmp.path().join("other.fmu");
         write_zip(&other, &[("modelDescription.xml", "<y/>")]);
-        unpack_into(&other, &root).unwrap();
+        unpack_into(&other, &root, &UnpackLimits::default()).unwrap();
         assert_ne!(mtime(&root), past);
         // Created private: nobody else can plant an unpacked FMU in it.
         use std::os::unix::fs::PermissionsExt;
@@ -533,14 +825,14 @@ mod tests {
         let fmu = tmp.path().join("m.fmu");
         write_zip(&fmu, &[("modelDescription.xml", "<x/>")]);
         let root = tmp.path().join("cache");
-        let (dir, entry) = unpack_into(&fmu, &root).unwrap();
+        let (dir, entry) = unpack_into(&fmu, &root, &UnpackLimits::default()).unwrap();
         let cleaned = cache::clean(&root, None).unwrap();
         assert_eq!((cleaned.removed.len(), cleaned.in_use.len()), (0, 1));
         assert!(dir.join("modelDescription.xml").is_file());
         drop(entry);
         assert_eq!(cache::clean(&root, None).unwrap().removed.len(), 1);
         assert!(!dir.exists());
-        let (again, _entry) = unpack_into(&fmu, &root).unwrap();
+        let (again, _entry) = unpack_into(&fmu, &root, &UnpackLimits::default()).unwrap();
         assert_eq!(again, dir);
         assert!(dir.join("modelDescription.xml").is_file(), "unpacked anew");
     }
