@@ -32,6 +32,7 @@ pub use instance::{
     Initializing, Instance, InstanceOptions, Instantiated, Readable, StepOutcome, Stepping,
 };
 pub mod input;
+pub mod process;
 pub mod python;
 pub mod results;
 pub mod sim;

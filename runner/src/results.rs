@@ -7,10 +7,13 @@
 //! failed run leaves everything it had computed in `<out>.partial`. The rows are
 //! formatted straight into one buffer, which goes to the file when it holds
 //! [`BUFFER_SIZE`] bytes, at least every [`FLUSH_INTERVAL`], on error and on drop, so
-//! even a crash inside an FMU leaves all but the last moment's rows.
+//! even a crash inside an FMU leaves all but the last moment's rows; with
+//! [`CsvWriter::keep_on_crash`] it leaves all of them (the rows still in the buffer
+//! are written by a signal handler).
 
 use std::fs::File;
 use std::io::Write;
+use std::os::fd::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -69,6 +72,8 @@ pub struct CsvWriter {
     buffer: Vec<u8>,
     /// When the buffer was last written out, on [`coarse_clock`].
     flushed: Duration,
+    /// The buffer is published to the crash handler after each row.
+    crash_safe: bool,
 }
 
 impl CsvWriter {
@@ -97,7 +102,20 @@ impl CsvWriter {
             // Room for a last row beyond the threshold, so the buffer never grows.
             buffer: Vec::with_capacity(BUFFER_SIZE + 64 * 1024),
             flushed: coarse_clock(),
+            crash_safe: false,
         })
+    }
+
+    /// Keeps every row written so far if this process is ended by a crash (SIGSEGV,
+    /// SIGBUS, SIGILL, SIGFPE, SIGABRT: an FMU that dereferences NULL or calls
+    /// `abort()`) or is told to end (SIGTERM, SIGINT, SIGHUP: a timeout, Ctrl-C): a
+    /// handler for those signals writes the rows still in the buffer to the file, then
+    /// the process ends by the same signal as it would have. One writer of the process
+    /// at a time (the last that called this); the handlers replace the standard
+    /// library's stack-overflow report.
+    pub fn keep_on_crash(&mut self) {
+        crash::register(self.file.as_raw_fd(), &self.buffer);
+        self.crash_safe = true;
     }
 
     /// Where the rows are while the run is going (and after it failed).
@@ -129,6 +147,10 @@ impl CsvWriter {
     /// too: the error ends the run, and a retry could only repeat what went out.)
     fn flush(&mut self) -> Result<()> {
         self.flushed = coarse_clock();
+        if self.crash_safe {
+            // Before the write: a signal during it must not write the rows twice.
+            crash::publish(&[]);
+        }
         let written = self.file.write_all(&self.buffer);
         self.buffer.clear();
         // (The error, and its copy of the path, only if there is one.)
@@ -148,7 +170,90 @@ impl CsvWriter {
 
 impl Drop for CsvWriter {
     fn drop(&mut self) {
+        if self.crash_safe {
+            crash::unregister(self.file.as_raw_fd());
+        }
         let _ = self.file.write_all(&self.buffer);
+    }
+}
+
+/// The signal handler of [`CsvWriter::keep_on_crash`] and what it writes: the file
+/// and the buffer of the registered writer, published after each row. A handler may
+/// only read these atomics and call `write` (async-signal-safe); the buffer's address
+/// is stored before its length, so a signal between the two sees a valid prefix (a
+/// grown buffer begins with the old one's bytes).
+mod crash {
+    use std::sync::atomic::{AtomicI32, AtomicPtr, AtomicUsize, Ordering::SeqCst};
+    use std::sync::Once;
+
+    static FD: AtomicI32 = AtomicI32::new(-1);
+    static PTR: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
+    static LEN: AtomicUsize = AtomicUsize::new(0);
+
+    const SIGNALS: [libc::c_int; 8] = [
+        libc::SIGSEGV,
+        libc::SIGBUS,
+        libc::SIGILL,
+        libc::SIGFPE,
+        libc::SIGABRT,
+        libc::SIGTERM,
+        libc::SIGINT,
+        libc::SIGHUP,
+    ];
+
+    pub fn register(fd: i32, buffer: &[u8]) {
+        static INSTALL: Once = Once::new();
+        publish(buffer);
+        FD.store(fd, SeqCst);
+        INSTALL.call_once(|| {
+            for signal in SIGNALS {
+                // SAFETY: a zeroed sigaction is valid; `save_rows` is an
+                // extern "C" fn(c_int) as SA_SIGINFO-less handlers are. SA_RESETHAND
+                // restores the default action on entry, so the re-raised signal ends
+                // the process; SA_ONSTACK runs it on the alternate stack if the
+                // thread has one (the main thread does: a stack overflow still ends
+                // the process, without the report).
+                unsafe {
+                    let mut action: libc::sigaction = std::mem::zeroed();
+                    action.sa_sigaction = save_rows as *const () as libc::sighandler_t;
+                    action.sa_flags = libc::SA_RESETHAND | libc::SA_ONSTACK;
+                    libc::sigemptyset(&mut action.sa_mask);
+                    libc::sigaction(signal, &action, std::ptr::null_mut());
+                }
+            }
+        });
+    }
+
+    pub fn unregister(fd: i32) {
+        if FD.compare_exchange(fd, -1, SeqCst, SeqCst).is_ok() {
+            LEN.store(0, SeqCst);
+        }
+    }
+
+    #[inline]
+    pub fn publish(buffer: &[u8]) {
+        PTR.store(buffer.as_ptr().cast_mut(), SeqCst);
+        LEN.store(buffer.len(), SeqCst);
+    }
+
+    extern "C" fn save_rows(signal: libc::c_int) {
+        let len = LEN.load(SeqCst);
+        let ptr = PTR.load(SeqCst);
+        let fd = FD.load(SeqCst);
+        let mut done = 0;
+        while fd >= 0 && !ptr.is_null() && done < len {
+            // SAFETY: `ptr..ptr+len` is the registered writer's buffer (or a prefix of
+            // it), alive while the writer is registered; write(2) is async-signal-safe.
+            let n = unsafe { libc::write(fd, ptr.add(done).cast(), len - done) };
+            if n <= 0 {
+                break;
+            }
+            done += n as usize;
+        }
+        // SAFETY: raise(3) is async-signal-safe. The action is the default again
+        // (SA_RESETHAND); the signal is blocked until this handler returns, and then
+        // ends the process as it would have without the handler.
+        unsafe { libc::raise(signal) };
     }
 }
 
@@ -172,6 +277,9 @@ impl Recorder for CsvWriter {
             push_number(&mut self.buffer, v);
         }
         self.buffer.push(b'\n');
+        if self.crash_safe {
+            crash::publish(&self.buffer);
+        }
         self.flush_if_due()
     }
 }
@@ -488,5 +596,53 @@ mod tests {
         let kept = w.abandon();
         assert!(!path.exists(), "the previous out.csv was left in place");
         assert_eq!(std::fs::read_to_string(kept).unwrap(), "\"time\",\"x\"\n");
+    }
+
+    /// The child of [`rows_survive_a_crash`]: writes 1000 rows (in the buffer: far
+    /// from full, and flushed only at the header) into `$CRASH_TEST_CSV`, then ends by
+    /// the signal `$CRASH_TEST_SIGNAL` (`abort` for `abort()`).
+    #[test]
+    #[ignore = "run by rows_survive_a_crash in a child process"]
+    fn crash_child() {
+        let path = std::env::var_os("CRASH_TEST_CSV").unwrap();
+        let mut w = CsvWriter::create(Path::new(&path)).unwrap();
+        w.header(&["x".into()]).unwrap();
+        w.keep_on_crash();
+        for i in 0..1000 {
+            w.row(i as f64, &[2.0 * i as f64]).unwrap();
+        }
+        match std::env::var("CRASH_TEST_SIGNAL").unwrap().as_str() {
+            "abort" => std::process::abort(),
+            // SAFETY: raise(3) with a valid signal number.
+            signal => unsafe { libc::raise(signal.parse().unwrap()) },
+        };
+        panic!("the signal did not end the process");
+    }
+
+    #[test]
+    fn rows_survive_a_crash() {
+        use std::os::unix::process::ExitStatusExt;
+        let tmp = tempfile::tempdir().unwrap();
+        for (how, signal) in [
+            ("11", libc::SIGSEGV),
+            ("abort", libc::SIGABRT),
+            ("15", libc::SIGTERM),
+        ] {
+            let csv = tmp.path().join(format!("{how}.csv"));
+            let status = std::process::Command::new(std::env::current_exe().unwrap())
+                .args(["--exact", "results::tests::crash_child", "--ignored"])
+                .env("CRASH_TEST_CSV", &csv)
+                .env("CRASH_TEST_SIGNAL", how)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .status()
+                .unwrap();
+            // Ended by the same signal as without the handler.
+            assert_eq!(status.signal(), Some(signal), "{how}: {status:?}");
+            let text = std::fs::read_to_string(csv.with_extension("csv.partial")).unwrap();
+            let lines: Vec<&str> = text.lines().collect();
+            assert_eq!(lines.len(), 1001, "{how}: the header and every row");
+            assert_eq!(lines[1000], "999,1998", "{how}");
+        }
     }
 }
