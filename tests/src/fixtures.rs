@@ -13,6 +13,7 @@
 //! | [`lag_fmu`] | `Lag.fmu`: a first-order lag written in C (`tests/fixtures/lag/`), compiled with the system C compiler at test time |
 //! | [`lag_quirky_fmu`] | the same binary with a model description full of unknown attributes and elements |
 //! | [`gain_fmu`] | `Gain.fmu`: `lag.c` built as a static gain `y = k·u`, with direct feedthrough |
+//! | [`misbehave_fmu`] | `Misbehave.fmu`: the lag that, at a chosen step, returns Discard, Error or Fatal, loops forever, calls `abort()` or writes through NULL ([`Misbehave`]) |
 //! | [`python_fmu`] | `Oscillator.fmu`, built by PythonFMU from `tests/fixtures/python/Oscillator.py` |
 //! | [`bad_fmu`] | one FMU per loader error, see [`BadFmu`] |
 //! | [`runner_exe`] | the `runner` CLI, built for the profile the tests run in |
@@ -66,6 +67,8 @@ pub mod lag {
     pub const ILLEGAL_CALLS: &str = "illegal call(s)";
     /// The GUID of [`gain_fmu`](super::gain_fmu) (`lag.c` built with `-DLAG_GAIN`).
     pub const GAIN_GUID: &str = "{9a8b7c6d-5e4f-4a3b-8c2d-1e0f9a8b7c6d}";
+    /// The GUID of [`misbehave_fmu`](super::misbehave_fmu) (`-DLAG_MISBEHAVE`).
+    pub const MISBEHAVE_GUID: &str = "{3c1e5a7b-9d2f-4b6e-8a0c-5f7d9b1e3a5c}";
 
     /// `fmi2DoStep` returns `fmi2Error` for an input `u` above this (and the instance
     /// is then in state error: getters allowed, setters and `fmi2Terminate` not).
@@ -517,6 +520,89 @@ pub fn gain_fmu() -> PathBuf {
         |work| pack_lag(&work.join("Gain.fmu"), &md, &so, true),
     );
     dir.join("Gain.fmu")
+}
+
+/// What [`misbehave_fmu`] does at its step `misbehave_step` (the value of its Integer
+/// parameter `misbehave`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Misbehave {
+    /// Steps like the lag.
+    Nothing = 0,
+    /// `fmi2Discard`, and `fmi2Terminated` false: the step cannot be completed.
+    Discard = 1,
+    /// `fmi2Error`.
+    Error = 2,
+    /// `fmi2Fatal`.
+    Fatal = 3,
+    /// Loops forever inside `fmi2DoStep`.
+    Hang = 4,
+    /// Calls `abort()` (the process gets SIGABRT).
+    Abort = 5,
+    /// Writes through a NULL pointer (SIGSEGV).
+    Null = 6,
+}
+
+impl Misbehave {
+    pub const ALL: [Misbehave; 7] = [
+        Misbehave::Nothing,
+        Misbehave::Discard,
+        Misbehave::Error,
+        Misbehave::Fatal,
+        Misbehave::Hang,
+        Misbehave::Abort,
+        Misbehave::Null,
+    ];
+
+    /// The start value that asks for it, `misbehave=N`.
+    pub fn start(self) -> String {
+        format!("misbehave={}", self as i32)
+    }
+}
+
+/// The model description of [`misbehave_fmu`]: Lag's, with the Integer parameters
+/// `misbehave` and `misbehave_step`.
+fn misbehave_md() -> String {
+    let md = replace_once(LAG_MD, "modelName=\"Lag\"", "modelName=\"Misbehave\"");
+    let md = replace_once(
+        &md,
+        &format!("guid=\"{}\"", lag::GUID),
+        &format!("guid=\"{}\"", lag::MISBEHAVE_GUID),
+    );
+    let md = replace_once(
+        &md,
+        "description=\"First-order lag T*der(y) = k*u - y, exact discretisation per communication step\"",
+        "description=\"The first-order lag, misbehaving on demand at a chosen step (lag.c built with -DLAG_MISBEHAVE)\"",
+    );
+    replace_once(
+        &md,
+        "  </ModelVariables>",
+        r#"    <!-- index 9 -->
+    <ScalarVariable name="misbehave" valueReference="1" description="what fmi2DoStep number misbehave_step does: 0 steps, 1 returns fmi2Discard, 2 fmi2Error, 3 fmi2Fatal, 4 loops forever, 5 calls abort(), 6 writes through NULL" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="6"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="misbehave_step" valueReference="2" description="the fmi2DoStep call that misbehaves (1 for the first)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="1"/>
+    </ScalarVariable>
+  </ModelVariables>"#,
+    )
+}
+
+/// `Misbehave.fmu`: `lag.c` compiled with `-DLAG_MISBEHAVE` (model identifier still
+/// `Lag`, its own GUID [`lag::MISBEHAVE_GUID`]): the lag, which at its fmi2DoStep
+/// number `misbehave_step` (default 1) does what `misbehave` asks ([`Misbehave`]),
+/// after logging it as a warning ("fmi2DoStep: step 3 at t=0.2: misbehave = 6, so I
+/// write through a NULL pointer"). With `misbehave = 0` (the default) it is the lag.
+pub fn misbehave_fmu() -> PathBuf {
+    let guid = format!("\"{}\"", lag::MISBEHAVE_GUID);
+    let so = lag_binary("misbehave", &[("LAG_MISBEHAVE", "1"), ("LAG_GUID", &guid)]);
+    let md = misbehave_md();
+    let dir = cached(
+        "misbehave",
+        &[&read(&so), md.as_bytes(), LAG_RESOURCE.as_bytes()],
+        |work| pack_lag(&work.join("Misbehave.fmu"), &md, &so, true),
+    );
+    dir.join("Misbehave.fmu")
 }
 
 // ------------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 //! `runner`: inspect and simulate FMI 2.0 Co-Simulation FMUs and connected systems.
 
 mod cache;
+mod isolated;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -68,6 +69,18 @@ enum Command {
         /// Call fmi2Instantiate with loggingOn.
         #[arg(long)]
         debug_logging: bool,
+        /// Stop the simulation after this many seconds of wall-clock time (an FMU that
+        /// hangs), keeping the rows before it. Default: no limit.
+        #[arg(long, value_name = "SECONDS", value_parser = scenario::seconds)]
+        timeout: Option<f64>,
+        /// Run the FMU in this process. By default it runs in a child process, so
+        /// that an FMU that crashes (SIGSEGV, abort) or hangs ends with a message
+        /// naming the signal and the last good time, and the rows before it kept.
+        #[arg(long, conflicts_with = "timeout")]
+        in_process: bool,
+        /// The child of an isolated run (in this process, the timeout its parent's).
+        #[arg(long, hide = true)]
+        child: bool,
     },
     /// Runs a system of connected FMUs described by a JSON file.
     System {
@@ -114,6 +127,17 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Simulate {
+            in_process: false,
+            child: false,
+            ref fmu,
+            ref output,
+            timeout,
+            ..
+        } => {
+            let output = output.clone().unwrap_or_else(|| default_output(fmu));
+            return isolated::simulate(&output, timeout);
+        }
         Command::Run {
             script,
             options,
@@ -155,6 +179,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             output_variables,
             all_variables,
             debug_logging,
+            ..
         } => {
             let loaded = Arc::new(Fmu::load(&fmu)?);
             let experiment = Experiment::from_options(
@@ -206,13 +231,15 @@ fn default_output(input: &Path) -> PathBuf {
 }
 
 /// Starts the system and runs it to the end, writing rows as they come; a failed run
-/// keeps `<out>.partial`. The result file is created first, so an unwritable output
-/// is reported before any FMU is instantiated.
+/// keeps `<out>.partial`, and so does a crash of this process, with every row
+/// written before it (see [`CsvWriter::keep_on_crash`]). The result file is created
+/// first, so an unwritable output is reported before any FMU is instantiated.
 fn simulate(
     output: &Path,
     start: impl FnOnce() -> runner::Result<Simulation>,
 ) -> anyhow::Result<()> {
     let mut writer = CsvWriter::create(output)?;
+    writer.keep_on_crash();
     let mut sim = match start() {
         Ok(sim) => sim,
         Err(e) => {

@@ -28,6 +28,16 @@ impl ScriptOptions {
     }
 }
 
+/// A `--timeout`: seconds, a positive number.
+pub fn seconds(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(s) if s > 0.0 && s.is_finite() => Ok(s),
+        _ => Err(format!(
+            "\"{text}\" is not a time: give a positive number of seconds, such as 60 or 0.5"
+        )),
+    }
+}
+
 fn exit(verdict: Verdict) -> ExitCode {
     ExitCode::from(match verdict {
         Verdict::Pass => 0,
