@@ -5,8 +5,10 @@
 
 use std::cell::Cell;
 use std::collections::{HashMap, HashSet};
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
 
 use rhai::{Dynamic, EvalAltResult};
 use runner::Fmu;
@@ -65,6 +67,51 @@ pub struct Options {
     pub progress: bool,
     /// Let the script print (its `print`, tables); `runner test` runs quietly.
     pub echo: bool,
+    /// Where sweep points run.
+    pub isolation: Isolation,
+    /// Print the FMUs' log lines to stderr as they come (in a worker or scenario
+    /// process, whose parent keeps the last lines for the message of a crash).
+    pub fmu_log: bool,
+}
+
+/// Where the points of a sweep run.
+#[derive(Debug, Clone, Default)]
+pub enum Isolation {
+    /// In threads of this process (the library's default; `runner run --in-process`):
+    /// a point that crashes ends the run.
+    #[default]
+    InProcess,
+    /// In worker processes (see [`crate::worker`]), so that a point whose FMU
+    /// crashes or hangs fails alone.
+    Workers(Runner),
+}
+
+/// How to start the `runner` again for a worker process of this run.
+#[derive(Debug, Clone)]
+pub struct Runner {
+    /// The `runner` executable.
+    pub program: PathBuf,
+    /// The options of this run, as flags (`--max-operations N`); the worker gets
+    /// `run SCRIPT --results DIR` before them and its own hidden flags after.
+    pub args: Vec<OsString>,
+    /// The wall time a point may take before its worker is killed; `None`: no limit.
+    pub timeout: Option<Duration>,
+}
+
+/// A worker process's part (`runner run ... --serve-sweep NAME`): it runs the script
+/// from the top, reads the records of the sweeps before `sweep` from `results`, and
+/// at `sweep` computes the points its supervisor hands it.
+#[derive(Debug)]
+pub struct Serve {
+    pub sweep: String,
+    /// The supervisor's [`crate::records::points_hash`] of the sweep's points.
+    pub points_hash: String,
+    /// The run's results folder, where the records go; every other file the script
+    /// writes goes to a scratch folder, its sandbox's.
+    pub results: PathBuf,
+    /// Where the answers to the supervisor go (the process's standard output, taken
+    /// away from everything else: [`runner::process::take_stdout`]).
+    pub answers: Mutex<std::fs::File>,
 }
 
 /// Default [`Options::max_operations`]: some seconds of Rhai at its usual 10-50 million
@@ -79,6 +126,8 @@ impl Default for Options {
             max_operations: MAX_OPERATIONS,
             progress: false,
             echo: true,
+            isolation: Isolation::InProcess,
+            fmu_log: false,
         }
     }
 }
@@ -94,6 +143,8 @@ pub struct Context {
     pub pool: rayon::ThreadPool,
     /// Names of sweeps, boundary searches, plots and files already used.
     names: Mutex<HashSet<String>>,
+    /// Set in a worker process.
+    pub serve: Option<Serve>,
 }
 
 impl Context {
@@ -113,7 +164,17 @@ impl Context {
             fmus: Mutex::new(HashMap::new()),
             pool,
             names: Mutex::new(HashSet::new()),
+            serve: None,
         })
+    }
+
+    /// The folder of the run's results, where the point records are (in a worker
+    /// process not its sandbox's, which is scratch).
+    pub fn results(&self) -> &Path {
+        match &self.serve {
+            Some(serve) => &serve.results,
+            None => &self.sandbox.results,
+        }
     }
 
     pub fn report(&self) -> MutexGuard<'_, Report> {
@@ -131,6 +192,13 @@ impl Context {
             )));
         }
         Ok(())
+    }
+
+    /// Whether an FMU this run loaded returned fmi2Fatal: none of its functions may be
+    /// called again (FMI 2.0), so a worker process stops after the point.
+    pub fn fmu_fatal(&self) -> bool {
+        let fmus = self.fmus.lock().unwrap_or_else(|e| e.into_inner());
+        fmus.values().any(|f| f.library().is_fatal())
     }
 
     /// The FMU named `spec`: a path (ending in `.fmu`, or with a `/`) in the script's

@@ -12,7 +12,7 @@
 //! folders a script may touch, module imports), `context` (the state script functions
 //! share), `errors` (`file:line:col: message` with suggestions), `expr` (signals and
 //! conditions), `system` (building systems), `run` (running them, querying results),
-//! `checks`, `sweep`, `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
+//! `checks`, `sweep` (its points' `records`, its `worker` processes), `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
 //! PNG), `report` (the verdict and `summary.json`), `scenario` (one script run) and
 //! `suite` (`runner test`).
 
@@ -23,6 +23,7 @@ mod engine;
 pub mod errors;
 mod expr;
 mod plot;
+pub mod records;
 pub mod report;
 mod run;
 pub mod sandbox;
@@ -31,8 +32,9 @@ pub mod suite;
 mod sweep;
 mod system;
 mod table;
+pub mod worker;
 
-pub use context::Options;
+pub use context::{Isolation, Options, Runner};
 pub use engine::function_names;
 pub use report::{Report, Verdict};
 pub use scenario::{run_script, Outcome};

@@ -5,10 +5,10 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Check {
     pub name: String,
     pub passed: bool,
@@ -16,7 +16,7 @@ pub struct Check {
     pub values: Map<String, Value>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Figure {
     pub name: String,
     /// A number, or null when the script had none to report (then the figure fails the
@@ -27,7 +27,7 @@ pub struct Figure {
 }
 
 /// A sweep point that failed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FailedPoint {
     pub index: usize,
     pub id: String,
@@ -35,7 +35,7 @@ pub struct FailedPoint {
     pub error: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepSummary {
     pub name: String,
     pub points: usize,
@@ -48,7 +48,7 @@ pub struct SweepSummary {
     pub csv: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BoundarySummary {
     pub name: String,
     /// The end of the final interval on the side where the check holds.
@@ -122,6 +122,30 @@ impl Report {
         self.sweeps.iter().map(|s| s.failed.len()).sum()
     }
 
+    /// The report that a `summary.json` ([`Report::summary`]) holds.
+    pub fn from_summary(summary: &Value) -> Result<Report, String> {
+        fn field<T: serde::de::DeserializeOwned + Default>(
+            summary: &Value,
+            name: &str,
+        ) -> Result<T, String> {
+            match summary.get(name) {
+                None | Some(Value::Null) => Ok(T::default()),
+                Some(v) => serde_json::from_value(v.clone())
+                    .map_err(|e| format!("summary.json: \"{name}\": {e}")),
+            }
+        }
+        Ok(Report {
+            checks: field(summary, "checks")?,
+            figures: field(summary, "figures")?,
+            sweeps: field(summary, "sweeps")?,
+            boundaries: field(summary, "boundaries")?,
+            files: field(summary, "files")?,
+            notes: field(summary, "notes")?,
+            error: field(summary, "error")?,
+            seconds: field(summary, "seconds")?,
+        })
+    }
+
     /// `summary.json`: the script, the verdict, every check, figure, sweep, boundary
     /// search and file, and the error.
     pub fn summary(&self, script: &Path, results: &Path) -> Value {
@@ -141,13 +165,16 @@ impl Report {
     }
 }
 
+/// How the temporary files of [`write_atomic`] begin.
+pub const PARTIAL_PREFIX: &str = ".partial-";
+
 /// Writes `text` to `path` through a temporary file in the same folder and a rename,
 /// so that a reader never sees half of it.
 pub fn write_atomic(path: &Path, text: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = tempfile::Builder::new()
-        .prefix(".partial-")
+        .prefix(PARTIAL_PREFIX)
         .tempfile_in(dir)?;
     tmp.write_all(text)?;
     tmp.as_file().sync_data()?;
@@ -313,6 +340,8 @@ mod tests {
         let s = r.summary(Path::new("a.rhai"), Path::new("out"));
         assert_eq!(s["verdict"], "error");
         assert_eq!(s["checks"][0]["passed"], false);
+        // What runner test reads back from a scenario's process.
+        assert_eq!(Report::from_summary(&s).unwrap(), r);
     }
 
     #[test]

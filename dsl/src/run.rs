@@ -52,7 +52,13 @@ pub struct RunResult(Arc<RunData>);
 
 /// Runs `spec` with the extra start values to its stop time (or a stop event).
 pub fn run(ctx: &Context, spec: &SystemSpec, extra: &[(String, String)]) -> Rr<RunResult> {
-    let (system, experiment) = spec.build(extra)?;
+    let (mut system, experiment) = spec.build(extra)?;
+    if ctx.options.fmu_log {
+        system.options(runner::InstanceOptions {
+            logging_on: false,
+            echo: true,
+        });
+    }
     let err = |e: runner::Error| fail(e.to_string());
     let mut sim = system.start(&experiment, spec.algorithm()).map_err(err)?;
     for w in sim.warnings() {

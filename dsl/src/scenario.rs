@@ -58,6 +58,80 @@ pub fn prepare_results(dir: &Path) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", marker.display()))
 }
 
+/// Compiles and runs the script of `ctx`: `Ok(true)` when a worker process has
+/// served its sweep ([`crate::worker::served`]), `Ok(false)` when the script ran to
+/// its end, else the error that stopped it, described (`file:line:col: message`).
+/// The outer error: the script could not be read.
+fn execute(ctx: &Arc<Context>, script: &Path) -> Result<Result<bool, String>, String> {
+    let engine = crate::engine::build(ctx);
+    let describer = Describer {
+        engine: &engine,
+        main: script,
+        limits: crate::engine::limits(ctx),
+    };
+    let text = std::fs::read_to_string(script)
+        .map_err(|e| format!("{}: cannot read the script: {e}", script.display()))?;
+    Ok(match engine.compile(&text) {
+        Err(e) => Err(describer.parse(&e, &shown(script))),
+        Ok(mut ast) => {
+            let source = script
+                .canonicalize()
+                .unwrap_or_else(|_| script.to_path_buf());
+            ast.set_source(source.display().to_string());
+            match engine.run_ast(&ast) {
+                Ok(()) => Ok(false),
+                Err(e) if crate::worker::is_served(&e) => Ok(true),
+                Err(e) => Err(describer.runtime(&e)),
+            }
+        }
+    })
+}
+
+/// A worker process of a sweep (see [`crate::worker`]): runs the script at `script`
+/// quietly, its files going to a scratch folder, up to the sweep `sweep`, where it
+/// computes the points its supervisor asks for (standard input) into `results` and
+/// answers on standard output. Its FMUs' log goes to standard error.
+pub fn serve_sweep(
+    script: &Path,
+    results: &Path,
+    options: &Options,
+    sweep: &str,
+    points_hash: &str,
+) -> Result<(), String> {
+    runner::process::die_with_parent();
+    let answers = runner::process::take_stdout()
+        .map_err(|e| format!("cannot take the standard output for the supervisor: {e}"))?;
+    let scratch = tempfile::Builder::new()
+        .prefix("runner-worker-")
+        .tempdir()
+        .map_err(|e| format!("cannot make a scratch folder: {e}"))?;
+    let sandbox = Sandbox::new(script, scratch.path())?;
+    let options = Options {
+        echo: false,
+        progress: false,
+        isolation: crate::context::Isolation::InProcess,
+        // Its standard error is its supervisor's record of the FMU's log.
+        fmu_log: true,
+        ..options.clone()
+    };
+    let mut ctx = Context::new(script, sandbox, options)?;
+    ctx.serve = Some(crate::context::Serve {
+        sweep: sweep.to_string(),
+        points_hash: points_hash.to_string(),
+        results: results
+            .canonicalize()
+            .map_err(|e| format!("{}: {e}", results.display()))?,
+        answers: std::sync::Mutex::new(answers),
+    });
+    match execute(&Arc::new(ctx), script)? {
+        Ok(true) => Ok(()),
+        Ok(false) => Err(format!(
+            "the script ended without reaching sweep {sweep}: a script must do the same every time it runs"
+        )),
+        Err(e) => Err(e),
+    }
+}
+
 /// Runs the script at `script`, writing into `results`; never fails: what went wrong
 /// is the report's error.
 pub fn run_script(script: &Path, results: &Path, options: &Options) -> Outcome {
@@ -87,24 +161,7 @@ fn run_in(
     prepare_results(results)?;
     let sandbox = Sandbox::new(script, results)?;
     let ctx = Arc::new(Context::new(script, sandbox, options.clone())?);
-    let engine = crate::engine::build(&ctx);
-    let describer = Describer {
-        engine: &engine,
-        main: script,
-        limits: crate::engine::limits(&ctx),
-    };
-    let text = std::fs::read_to_string(script)
-        .map_err(|e| format!("{}: cannot read the script: {e}", script.display()))?;
-    let error = match engine.compile(&text) {
-        Err(e) => Some(describer.parse(&e, &shown(script))),
-        Ok(mut ast) => {
-            let source = script
-                .canonicalize()
-                .unwrap_or_else(|_| script.to_path_buf());
-            ast.set_source(source.display().to_string());
-            engine.run_ast(&ast).err().map(|e| describer.runtime(&e))
-        }
-    };
+    let error = execute(&ctx, script)?.err();
     let mut report = ctx.report().clone();
     report.error = error;
     report.seconds = clock.elapsed().as_secs_f64();

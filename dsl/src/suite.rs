@@ -1,12 +1,25 @@
 //! `runner test DIR`: every scenario script under a folder (scripts in `lib/` folders
 //! are modules, not scenarios), run one after the other into its own results folder,
 //! as a regression suite: a summary table, JUnit XML, one verdict.
+//!
+//! With [`Isolation::Workers`] (`runner test`'s default) each scenario runs in a
+//! process of its own (`runner run FILE --results DIR --quiet`), so that one whose
+//! FMU crashes, or that hangs past `--timeout`, fails alone with its reason, and the
+//! suite's table and JUnit XML are built from each scenario's `summary.json`.
 
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
 
-use crate::context::Options;
-use crate::report::Verdict;
-use crate::scenario::{run_script, Outcome};
+use runner::process::{self, Tail};
+
+use crate::context::{Isolation, Options, Runner};
+use crate::report::{Report, Verdict};
+use crate::scenario::{prepare_results, run_script, Outcome};
+
+/// The hidden flag of `runner run` for a scenario of `runner test`: no output but
+/// its results folder.
+pub const QUIET_FLAG: &str = "--quiet";
 
 /// The scenarios of a suite run.
 #[derive(Debug, Clone)]
@@ -16,15 +29,23 @@ pub struct Suite {
     pub scenarios: Vec<(String, Outcome)>,
 }
 
-/// The `.rhai` files under `dir`, sorted, leaving out `lib/` folders.
+/// The `.rhai` files under `dir`, sorted, leaving out `lib/` folders. A folder
+/// reached twice (through a symbolic link back up, or two links to one folder) is
+/// searched once.
 pub fn discover(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), String> {
+    fn walk(dir: &Path, seen: &mut HashSet<PathBuf>, out: &mut Vec<PathBuf>) -> Result<(), String> {
+        let real = dir
+            .canonicalize()
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        if !seen.insert(real) {
+            return Ok(());
+        }
         let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         for entry in entries {
             let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
             if path.is_dir() {
                 if path.file_name().is_some_and(|n| n != "lib") {
-                    walk(&path, out)?;
+                    walk(&path, seen, out)?;
                 }
             } else if path.extension().is_some_and(|e| e == "rhai") {
                 out.push(path);
@@ -33,12 +54,96 @@ pub fn discover(dir: &Path) -> Result<Vec<PathBuf>, String> {
         Ok(())
     }
     let mut out = Vec::new();
-    walk(dir, &mut out)?;
+    walk(dir, &mut HashSet::new(), &mut out)?;
     out.sort();
     Ok(out)
 }
 
-/// Runs every scenario under `dir`; each writes into `results/<name>`.
+/// Runs the scenario `script` into `results` in a process of its own; its report is
+/// its `summary.json`, or says how the process ended without one.
+fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Path) -> Outcome {
+    let mut outcome = Outcome {
+        script: script.to_path_buf(),
+        results: results.to_path_buf(),
+        report: Report::default(),
+    };
+    let failed = |mut outcome: Outcome, e: String| {
+        outcome.report.error = Some(e);
+        outcome
+    };
+    let mut cmd = Command::new(&runner.program);
+    cmd.arg("run")
+        .arg(script)
+        .arg("--results")
+        .arg(results)
+        .arg(QUIET_FLAG)
+        .args(&runner.args);
+    if let Some(n) = options.threads {
+        cmd.arg("--threads").arg(n.to_string());
+    }
+    let started = std::time::Instant::now();
+    let mut child = match cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+    {
+        Ok(child) => child,
+        Err(e) => {
+            let e = format!("cannot start {}: {e}", runner.program.display());
+            return failed(outcome, e);
+        }
+    };
+    let mut stderr = child.stderr.take().map(Tail::read);
+    let mut log = || process::last_lines(&stderr.as_mut().map_or_else(Vec::new, |t| t.since(0)));
+    let status = match process::wait_until(&mut child, runner.timeout) {
+        Ok(Some(status)) => status,
+        Ok(None) => {
+            let _ = child.kill();
+            let _ = child.wait();
+            let e = format!(
+                "timed out after {} s (--timeout); its process was killed{}",
+                runner.timeout.map_or(0.0, |t| t.as_secs_f64()),
+                log()
+            );
+            outcome.report.seconds = started.elapsed().as_secs_f64();
+            return failed(outcome, e);
+        }
+        Err(e) => {
+            return failed(
+                outcome,
+                format!("cannot wait for the scenario's process: {e}"),
+            )
+        }
+    };
+    outcome.report.seconds = started.elapsed().as_secs_f64();
+    if let Some(signal) = process::killed_by(status) {
+        let e = format!("the scenario's process died: {signal}{}", log());
+        return failed(outcome, e);
+    }
+    let summary = std::fs::read(results.join("summary.json"))
+        .map_err(|e| e.to_string())
+        .and_then(|text| serde_json::from_slice(&text).map_err(|e| e.to_string()))
+        .and_then(|v| Report::from_summary(&v));
+    match summary {
+        Ok(report) => {
+            outcome.report = report;
+            outcome
+        }
+        Err(e) => {
+            let e = format!(
+                "the scenario's process ended ({}) without a readable summary.json ({e}){}",
+                process::describe(status),
+                log()
+            );
+            failed(outcome, e)
+        }
+    }
+}
+
+/// Runs every scenario under `dir`; each writes into `results/<name>`. The results
+/// folder is emptied first (as `runner run` empties its own), so no folder of a
+/// scenario that is gone stays behind.
 pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite, String> {
     let scripts = discover(dir)?;
     if scripts.is_empty() {
@@ -47,6 +152,7 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
             dir.display()
         ));
     }
+    prepare_results(results)?;
     let scenarios = scripts
         .iter()
         .map(|script| {
@@ -59,7 +165,11 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
                 .map(|c| c.as_os_str().to_string_lossy())
                 .collect::<Vec<_>>()
                 .join("/");
-            let outcome = run_script(script, &results.join(&rel), options);
+            let results = results.join(&rel);
+            let outcome = match &options.isolation {
+                Isolation::Workers(runner) => run_isolated(runner, options, script, &results),
+                Isolation::InProcess => run_script(script, &results, options),
+            };
             (name, outcome)
         })
         .collect();
@@ -266,5 +376,16 @@ mod tests {
             .map(|p| p.strip_prefix(tmp.path()).unwrap().to_path_buf())
             .collect();
         assert_eq!(found, [PathBuf::from("a/c.rhai"), PathBuf::from("b.rhai")]);
+    }
+
+    #[test]
+    fn a_symlink_loop_is_searched_once() {
+        let tmp = tempfile::tempdir().unwrap();
+        let a = tmp.path().join("a");
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::write(a.join("x.rhai"), "").unwrap();
+        std::os::unix::fs::symlink(tmp.path(), a.join("up")).unwrap();
+        let found = discover(tmp.path()).unwrap();
+        assert_eq!(found, [a.join("x.rhai")]);
     }
 }

@@ -4,11 +4,18 @@
 //!
 //! A sweep's points have stable identities: their index in the list, and an id that
 //! is a hash of the point's values. Each point's outcome is written, as soon as it is
-//! known, to its own record `sweeps/<name>/<index>.json` in the results folder (through
-//! a temporary file and a rename, so a record is whole or absent); a point that fails
-//! is recorded with its error and every other point still runs. The rows the script
-//! gets back, the sweep's CSV table and its part of `summary.json` are all built from
-//! those records, in point order.
+//! known, to its own record `sweeps/<name>/<index>.json` in the results folder
+//! ([`crate::records`]); a point that fails is recorded with its error and every other
+//! point still runs. The rows the script gets back, the sweep's CSV table and its part
+//! of `summary.json` are all built from those records, in point order.
+//!
+//! Where the points run is the run's [`Isolation`]: in worker processes
+//! ([`crate::worker`]; `runner run`'s default), where a point whose FMU crashes or
+//! hangs fails alone, or in threads of this process (`--in-process`).
+//!
+//! Each point gets its own copy of the values the function captured (a closure's
+//! variables are shared between its calls otherwise): `count += 1` in a point changes
+//! nothing outside it, and the rows do not depend on the order in which points ran.
 
 use std::io::IsTerminal;
 use std::sync::Arc;
@@ -16,44 +23,16 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use rhai::{Array, Dynamic, Engine, FnPtr, Map, NativeCallContext};
-use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use sha2::{Digest, Sha256};
 
 use crate::checks::to_json;
-use crate::context::{describe_type, fail, number, outside_points, Context, Isolated, Rr};
+use crate::context::{
+    describe_type, fail, number, outside_points, Context, Isolated, Isolation, Rr,
+};
 use crate::errors::Describer;
-use crate::report::{write_atomic, FailedPoint, SweepSummary};
+use crate::records::{self, point_id, PointRecord};
+use crate::report::{FailedPoint, SweepSummary};
 use crate::table::{write_rows_csv, Columns};
-
-/// The record of one sweep point, as written to `sweeps/<name>/<index>.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PointRecord {
-    pub sweep: String,
-    pub index: usize,
-    /// A hash of the point's values (its JSON text): the same point has the same id
-    /// in every run.
-    pub id: String,
-    pub point: Value,
-    pub ok: bool,
-    /// What the function returned (ok points).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub result: Option<Value>,
-    /// Why the point failed.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub error: Option<String>,
-    pub seconds: f64,
-}
-
-/// The id of a point: the first 12 hex digits of the SHA-256 of its JSON text (map
-/// keys sorted, so equal points have equal text).
-pub fn point_id(point: &Value) -> String {
-    let text = serde_json::to_string(point).unwrap_or_default();
-    Sha256::digest(text.as_bytes())[..6]
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
 
 /// A sweep's or file's name: letters, digits, `_`, `-` and `.`, so it makes a file
 /// name everywhere.
@@ -85,10 +64,21 @@ fn grid(axes: Map) -> Rr<Array> {
     if let Some((k, _)) = axes.iter().find(|(_, v)| v.is_empty()) {
         return Err(fail(format!("grid: the axis \"{k}\" has no values")));
     }
-    let total: usize = axes.iter().map(|(_, v)| v.len()).product();
-    if total > crate::engine::MAX_ARRAY {
-        return Err(fail(format!("grid: {total} points are too many")));
-    }
+    let total = axes
+        .iter()
+        .try_fold(1_usize, |n, (_, v)| n.checked_mul(v.len()))
+        .filter(|&n| n <= crate::engine::MAX_ARRAY)
+        .ok_or_else(|| {
+            let sizes: Vec<String> = axes
+                .iter()
+                .map(|(k, v)| format!("{k}: {}", v.len()))
+                .collect();
+            fail(format!(
+                "grid: the axes ({}) make more than {} points",
+                sizes.join(", "),
+                crate::engine::MAX_ARRAY
+            ))
+        })?;
     let mut points = Array::with_capacity(total);
     for n in 0..total {
         let mut rest = n;
@@ -135,9 +125,31 @@ fn progress(ctx: &Context, name: &str, n: usize) -> indicatif::ProgressBar {
     bar
 }
 
-/// Calls `f(point)` as a sweep point: isolated, its error described. The call runs in
-/// a copy of the caller's state (`call_within_context` clones it), so the modules the
-/// script imported are there, and nothing a point does reaches another.
+/// `f` with its own copy of every value it captured: a closure's captured variables
+/// are shared between its calls, so a point that changes one would change it for the
+/// points after it.
+fn own_copy(f: &FnPtr) -> FnPtr {
+    let mut f = f.clone();
+    let copies: Vec<Dynamic> = f.iter_curry().map(deep_copy).collect();
+    f.set_curry(copies);
+    f
+}
+
+/// `value` with no shared part left (a shared value is replaced by a copy of it).
+fn deep_copy(value: &Dynamic) -> Dynamic {
+    let mut copy = value.flatten_clone();
+    copy.deep_scan(|v| {
+        if v.is_shared() {
+            *v = v.flatten_clone();
+        }
+    });
+    copy
+}
+
+/// Calls `f(point)` as a sweep point: isolated, its error described, its value one
+/// that makes a row. The call runs in a copy of the caller's state
+/// (`call_within_context` clones it), so the modules the script imported are there,
+/// and with its own copy of what `f` captured, so nothing a point does reaches another.
 fn call_point(
     ncc: &NativeCallContext,
     ctx: &Context,
@@ -153,10 +165,68 @@ fn call_point(
         }
         .runtime(e)
     };
-    let value: Dynamic = f
+    let value: Dynamic = own_copy(f)
         .call_within_context(ncc, (point.clone(),))
         .map_err(|e| describe(&e))?;
-    to_json(&value).map_err(|e| describe(&e))
+    let value = to_json(&value).map_err(|e| describe(&e))?;
+    check_fields(point, &value)?;
+    Ok(value)
+}
+
+/// A point's returned map may not have a field that its row already has: a parameter
+/// of the point, `ok` or `error`.
+fn check_fields(point: &Dynamic, value: &Value) -> Result<(), String> {
+    let Value::Object(fields) = value else {
+        return Ok(());
+    };
+    let parameters = point.read_lock::<Map>();
+    for k in fields.keys() {
+        if k == "ok" || k == "error" {
+            return Err(format!(
+                "the function returned a field \"{k}\", which the sweep's rows use themselves (whether the point ran, and why not); rename it"
+            ));
+        }
+        if parameters
+            .as_ref()
+            .is_some_and(|p| p.contains_key(k.as_str()))
+        {
+            return Err(format!(
+                "the function returned a field \"{k}\", which is also a parameter of the point; rename it"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Computes point `index` and writes its record into `dir`; a record that cannot be
+/// written makes the point a failed one (what it returned is kept in the row), and is
+/// also the error.
+fn compute_point(
+    ncc: &NativeCallContext,
+    ctx: &Context,
+    f: &FnPtr,
+    (name, dir): (&str, &std::path::Path),
+    index: usize,
+    (point, point_json): (&Dynamic, &Value),
+) -> (PointRecord, Result<(), String>) {
+    let started = Instant::now();
+    let outcome = call_point(ncc, ctx, f, point);
+    let mut record = PointRecord {
+        sweep: name.to_string(),
+        index,
+        id: point_id(point_json),
+        point: point_json.clone(),
+        ok: outcome.is_ok(),
+        error: outcome.as_ref().err().cloned(),
+        result: outcome.ok(),
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    let written = records::write(dir, &record);
+    if let Err(e) = &written {
+        record.ok = false;
+        record.error = Some(e.clone());
+    }
+    (record, written)
 }
 
 /// The row of a point: its values, then what the function returned (the fields of a
@@ -171,12 +241,6 @@ fn row_of(record: &PointRecord) -> Rr<Dynamic> {
     match &record.result {
         Some(Value::Object(fields)) => {
             for (k, v) in fields {
-                if row.contains_key(k.as_str()) {
-                    return Err(fail(format!(
-                        "sweep {}: the function returned a field \"{k}\", which is also a parameter of the point; rename it",
-                        record.sweep
-                    )));
-                }
                 row.insert(k.as_str().into(), to_dynamic(v)?);
             }
         }
@@ -202,6 +266,7 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
     ctx.claim("sweep", name)?;
     let csv = format!("{name}.csv");
     ctx.claim("file", &csv)?;
+    let mut points_json = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         if !p.is_map() {
             return Err(fail(format!(
@@ -209,49 +274,73 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
                 describe_type(p)
             )));
         }
+        points_json.push(to_json(p).map_err(|e| fail(format!("sweep {name}: point {i}: {e}")))?);
     }
     let records_dir = format!("sweeps/{name}");
-    let dir = ctx
-        .sandbox
-        .writable(&format!("{records_dir}/.keep"))
-        .map_err(fail)?;
-    let dir = dir.parent().map(|d| d.to_path_buf()).unwrap_or(dir);
-    let bar = progress(ctx, name, points.len());
+    let dir = records::sweep_dir(ctx.results(), name);
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        fail(format!(
+            "{}: cannot create the sweep's folder: {e}",
+            dir.display()
+        ))
+    })?;
+    let compute = |index: usize| {
+        compute_point(
+            ncc,
+            ctx,
+            &f,
+            (name, &dir),
+            index,
+            (&points[index], &points_json[index]),
+        )
+    };
     let clock = Instant::now();
-    let records: Vec<Result<PointRecord, String>> = ctx.pool.install(|| {
-        points
-            .par_iter()
-            .enumerate()
-            .map(|(index, point)| {
-                let started = Instant::now();
-                let point_json = to_json(point).map_err(|e| e.to_string())?;
-                let outcome = call_point(ncc, ctx, &f, point);
-                let record = PointRecord {
-                    sweep: name.to_string(),
-                    index,
-                    id: point_id(&point_json),
-                    point: point_json,
-                    ok: outcome.is_ok(),
-                    error: outcome.as_ref().err().cloned(),
-                    result: outcome.ok(),
-                    seconds: started.elapsed().as_secs_f64(),
-                };
-                let text = serde_json::to_vec_pretty(&record).map_err(|e| e.to_string())?;
-                let path = dir.join(format!("{index}.json"));
-                write_atomic(&path, &text).map_err(|e| {
-                    format!("{}: cannot write the point's record: {e}", path.display())
-                })?;
-                bar.inc(1);
-                Ok(record)
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
+    let records: Vec<PointRecord> = match (&ctx.serve, &ctx.options.isolation) {
+        (Some(serve), _) if serve.sweep == name => {
+            crate::worker::serve(ctx, serve, &points_json, |index| compute(index).1)?;
+            return Err(crate::worker::served());
+        }
+        (Some(_), _) => {
+            // A sweep before the worker's own: its supervisor finished it.
+            records::read_finished(ctx.results(), name, &points_json)
+                .map_err(fail)?
+                .into_iter()
+                .enumerate()
+                .map(|(index, r)| {
+                    r.ok_or_else(|| {
+                        fail(format!(
+                            "sweep {name}: point {index} has no record in {}: a worker reads the sweeps before its own from their records",
+                            dir.display()
+                        ))
+                    })
+                })
+                .collect::<Rr<_>>()?
+        }
+        (None, Isolation::Workers(runner)) => {
+            let bar = progress(ctx, name, points.len());
+            let records =
+                crate::worker::run_pool(ctx, runner, name, &points_json, &dir, &|| bar.inc(1));
+            bar.finish_and_clear();
+            records.map_err(|e| fail(format!("sweep {name}: {e}")))?
+        }
+        (None, Isolation::InProcess) => {
+            let bar = progress(ctx, name, points.len());
+            let records = ctx.pool.install(|| {
+                (0..points.len())
+                    .into_par_iter()
+                    .map(|index| {
+                        let (record, _) = compute(index);
+                        bar.inc(1);
+                        record
+                    })
+                    .collect()
+            });
+            bar.finish_and_clear();
+            records
+        }
+    };
     let seconds = clock.elapsed().as_secs_f64();
-    let records = records
-        .into_iter()
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(fail)?;
+    remove_leftovers(&dir);
     let rows = records.iter().map(row_of).collect::<Rr<Array>>()?;
     let path = ctx.sandbox.writable(&csv).map_err(fail)?;
     write_rows_csv(&path, &rows, &Columns::Auto)?;
@@ -276,6 +365,23 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
     });
     report.files.push(csv);
     Ok(rows)
+}
+
+/// Removes the temporary files of records whose writer was killed (a worker that
+/// timed out while it wrote one): the folder holds whole records only.
+fn remove_leftovers(dir: &std::path::Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        if entry
+            .file_name()
+            .to_string_lossy()
+            .starts_with(crate::report::PARTIAL_PREFIX)
+        {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
@@ -371,17 +477,5 @@ mod tests {
         assert_eq!(v[6], 0.7);
         assert!((v[3] - 0.4).abs() < 1e-15);
         assert!(linspace(0.0, 1.0, 1).is_err());
-    }
-
-    #[test]
-    fn ids_depend_on_values_only() {
-        let a = serde_json::json!({"x": 1.0, "gear": 3});
-        let b = serde_json::json!({"gear": 3, "x": 1.0});
-        assert_eq!(point_id(&a), point_id(&b));
-        assert_ne!(
-            point_id(&a),
-            point_id(&serde_json::json!({"x": 2.0, "gear": 3}))
-        );
-        assert_eq!(point_id(&a).len(), 12);
     }
 }

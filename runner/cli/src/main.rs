@@ -92,7 +92,9 @@ enum Command {
     /// Runs a scenario script (Rhai): prints its checks, figures and verdict, and
     /// writes its CSV files, plots and summary.json into the results folder. Exit
     /// code 0 pass, 1 a check (or sweep point) failed, 2 the script stopped with an
-    /// error.
+    /// error. Sweep points run in worker processes (see --in-process), each of which
+    /// runs the script again from the top up to its sweep: a script must do the same
+    /// every time it runs (no clock or random numbers in its points).
     Run {
         script: PathBuf,
         #[command(flatten)]
@@ -100,6 +102,8 @@ enum Command {
         /// The results folder. Default: results/<script name> in the current folder.
         #[arg(long)]
         results: Option<PathBuf>,
+        #[command(flatten)]
+        hidden: scenario::Hidden,
     },
     /// Runs every scenario script under a folder (not those in lib/ folders) as a
     /// regression suite: prints a summary table, writes JUnit XML, exits non-zero on
@@ -142,7 +146,8 @@ fn main() -> ExitCode {
             script,
             options,
             results,
-        } => return scenario::run(&script, results, &options),
+            hidden,
+        } => return scenario::run(&script, results, &options, &hidden),
         Command::Test {
             dir,
             options,

@@ -1,31 +1,82 @@
 //! `runner run` and `runner test`: scenario scripts through the dsl crate.
 
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
-use dsl::{Options, Verdict};
+use dsl::{Isolation, Options, Runner, Verdict};
 
 /// Options of every script run.
 #[derive(clap::Args)]
 pub struct ScriptOptions {
-    /// Threads for sweeps. Default: one per core.
+    /// Sweep points computed at once (worker processes, or threads with
+    /// --in-process). Default: one per core.
     #[arg(long)]
     threads: Option<usize>,
     /// Rhai operations a script (and each sweep point) may take before it is stopped
     /// as a runaway.
     #[arg(long, default_value_t = dsl::context::MAX_OPERATIONS)]
     max_operations: u64,
+    /// Wall time, in seconds, that a sweep point (`runner run`) or a scenario
+    /// (`runner test`) may take; one that takes longer is killed and fails with
+    /// "timed out". Default: no limit.
+    #[arg(long, value_name = "SECONDS", value_parser = seconds)]
+    timeout: Option<f64>,
+    /// Compute sweep points in threads of this process (and, in `runner test`, run
+    /// the scenarios in it), as a debugger likes it; an FMU that crashes then ends
+    /// the whole run. By default each point (each scenario) runs in a worker process,
+    /// so that a crash or a hang fails that point alone. (Boundary searches always
+    /// run in this process: they bisect one evaluation after the other.)
+    #[arg(long, conflicts_with = "timeout")]
+    in_process: bool,
 }
 
 impl ScriptOptions {
-    fn options(&self, echo: bool) -> Options {
-        Options {
+    /// The options of a run that prints (`echo`), or of a quiet one (a scenario of
+    /// `runner test`), which prints its FMUs' log to stderr for its parent.
+    fn options(&self, echo: bool) -> Result<Options, String> {
+        let isolation = if self.in_process {
+            Isolation::InProcess
+        } else {
+            let program = std::env::current_exe()
+                .map_err(|e| format!("cannot find the runner's own executable: {e}"))?;
+            Isolation::Workers(Runner {
+                program,
+                args: vec![
+                    OsString::from("--max-operations"),
+                    OsString::from(self.max_operations.to_string()),
+                ],
+                timeout: self.timeout.map(Duration::from_secs_f64),
+            })
+        };
+        Ok(Options {
             threads: self.threads,
             max_operations: self.max_operations,
             progress: echo,
             echo,
-        }
+            isolation,
+            fmu_log: !echo,
+        })
     }
+}
+
+/// The hidden options of `runner run` that the runner gives its own child processes.
+#[derive(clap::Args)]
+pub struct Hidden {
+    /// A worker process of a sweep: compute its points (see dsl::worker).
+    #[arg(
+        long = "serve-sweep",
+        hide = true,
+        requires = "points_hash",
+        requires = "results"
+    )]
+    serve_sweep: Option<String>,
+    #[arg(long = "points-hash", hide = true)]
+    points_hash: Option<String>,
+    /// A scenario of `runner test`: print nothing, only write the results folder.
+    #[arg(long, hide = true)]
+    quiet: bool,
 }
 
 /// A `--timeout`: seconds, a positive number.
@@ -46,13 +97,35 @@ fn exit(verdict: Verdict) -> ExitCode {
     })
 }
 
-pub fn run(script: &Path, results: Option<PathBuf>, options: &ScriptOptions) -> ExitCode {
+fn error(message: String) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(2)
+}
+
+pub fn run(
+    script: &Path,
+    results: Option<PathBuf>,
+    options: &ScriptOptions,
+    hidden: &Hidden,
+) -> ExitCode {
     let results = results.unwrap_or_else(|| {
         let stem = script.file_stem().unwrap_or_default();
         Path::new("results").join(stem)
     });
-    let outcome = dsl::run_script(script, &results, &options.options(true));
-    print!("{}", outcome.report.text(&results));
+    let settings = match options.options(!hidden.quiet) {
+        Ok(o) => o,
+        Err(e) => return error(e),
+    };
+    if let (Some(sweep), Some(hash)) = (&hidden.serve_sweep, &hidden.points_hash) {
+        return match dsl::scenario::serve_sweep(script, &results, &settings, sweep, hash) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => error(e),
+        };
+    }
+    let outcome = dsl::run_script(script, &results, &settings);
+    if !hidden.quiet {
+        print!("{}", outcome.report.text(&results));
+    }
     exit(outcome.report.verdict())
 }
 
@@ -63,7 +136,15 @@ pub fn test(
     options: &ScriptOptions,
 ) -> ExitCode {
     let results = results.unwrap_or_else(|| Path::new("results").join("test"));
-    let suite = match dsl::suite::run_suite(dir, &results, &options.options(false)) {
+    let settings = match options.options(false) {
+        // The suite prints no FMU log: its scenario processes do, for it.
+        Ok(o) => Options {
+            fmu_log: false,
+            ..o
+        },
+        Err(e) => return error(e),
+    };
+    let suite = match dsl::suite::run_suite(dir, &results, &settings) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
