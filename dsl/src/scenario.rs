@@ -24,9 +24,19 @@ pub struct Outcome {
     pub report: Report,
 }
 
-/// Makes `dir` an empty results folder: creates it, or empties one the runner made
-/// before (so no result of an earlier run passes for this one's).
-pub fn prepare_results(dir: &Path) -> Result<(), String> {
+/// The script whose results the folder `dir` holds, as its marker names it (`None`:
+/// no marker, or one that names no script, such as a `runner test` root's).
+pub fn results_owner(dir: &Path) -> Option<PathBuf> {
+    let text = std::fs::read_to_string(dir.join(MARKER)).ok()?;
+    text.lines()
+        .find_map(|l| l.strip_prefix("script: "))
+        .map(PathBuf::from)
+}
+
+/// Makes `dir` an empty results folder for `script` (named in its marker; `None` for
+/// a `runner test` root): creates it, or empties one the runner made before (so no
+/// result of an earlier run passes for this one's).
+pub fn prepare_results(dir: &Path, script: Option<&Path>) -> Result<(), String> {
     let marker = dir.join(MARKER);
     if dir.exists() {
         let mut entries = std::fs::read_dir(dir)
@@ -54,8 +64,14 @@ pub fn prepare_results(dir: &Path) -> Result<(), String> {
     }
     std::fs::create_dir_all(dir)
         .map_err(|e| format!("{}: cannot create the results folder: {e}", dir.display()))?;
-    std::fs::write(&marker, b"made by `runner run`; emptied at each run\n")
-        .map_err(|e| format!("{}: {e}", marker.display()))
+    let mut text = String::from("made by the runner; emptied at each run\n");
+    if let Some(script) = script {
+        let script = script
+            .canonicalize()
+            .unwrap_or_else(|_| script.to_path_buf());
+        text.push_str(&format!("script: {}\n", script.display()));
+    }
+    std::fs::write(&marker, text).map_err(|e| format!("{}: {e}", marker.display()))
 }
 
 /// Compiles and runs the script of `ctx`: `Ok(true)` when a worker process has
@@ -158,7 +174,7 @@ fn run_in(
     if !script.is_file() {
         return Err(format!("{}: no such script", script.display()));
     }
-    prepare_results(results)?;
+    prepare_results(results, Some(script))?;
     let sandbox = Sandbox::new(script, results)?;
     let ctx = Arc::new(Context::new(script, sandbox, options.clone())?);
     let error = execute(&ctx, script)?.err();

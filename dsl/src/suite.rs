@@ -152,7 +152,7 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
             dir.display()
         ));
     }
-    prepare_results(results)?;
+    prepare_results(results, None)?;
     let scenarios = scripts
         .iter()
         .map(|script| {

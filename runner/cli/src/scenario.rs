@@ -97,6 +97,24 @@ fn exit(verdict: Verdict) -> ExitCode {
     })
 }
 
+/// `results/<script name>`, unless it holds the results of another script of the same
+/// name (which a run would replace).
+fn default_results(script: &Path) -> Result<PathBuf, String> {
+    let stem = script.file_stem().unwrap_or_default();
+    let dir = Path::new("results").join(stem);
+    let this = script
+        .canonicalize()
+        .unwrap_or_else(|_| script.to_path_buf());
+    match dsl::scenario::results_owner(&dir) {
+        Some(owner) if owner != this => Err(format!(
+            "{} holds the results of {}, another script of the same name; give this one its own folder with --results (or remove that one)",
+            dir.display(),
+            owner.display()
+        )),
+        _ => Ok(dir),
+    }
+}
+
 fn error(message: String) -> ExitCode {
     eprintln!("error: {message}");
     ExitCode::from(2)
@@ -108,10 +126,13 @@ pub fn run(
     options: &ScriptOptions,
     hidden: &Hidden,
 ) -> ExitCode {
-    let results = results.unwrap_or_else(|| {
-        let stem = script.file_stem().unwrap_or_default();
-        Path::new("results").join(stem)
-    });
+    let results = match results {
+        Some(dir) => dir,
+        None => match default_results(script) {
+            Ok(dir) => dir,
+            Err(e) => return error(e),
+        },
+    };
     let settings = match options.options(!hidden.quiet) {
         Ok(o) => o,
         Err(e) => return error(e),
