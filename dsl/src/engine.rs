@@ -15,8 +15,11 @@ pub const MAX_CALL_LEVELS: usize = 64;
 pub const MAX_STRING: usize = 1 << 20;
 /// The largest array: a run's series of a million rows still fits.
 pub const MAX_ARRAY: usize = 1 << 22;
-/// The largest map.
-pub const MAX_MAP: usize = 1 << 14;
+/// The most map fields in one value. Rhai counts the fields of every map inside a
+/// value together, so this bounds a sweep's rows (one map per point) too: as many as
+/// array items, so that 10 000 points of some dozen fields each fit (with 1 << 14, a
+/// sweep of 10 000 points of 3 fields failed after computing every point).
+pub const MAX_MAP: usize = MAX_ARRAY;
 
 /// The engine for the script of `ctx`.
 pub fn build(ctx: &Arc<Context>) -> Engine {

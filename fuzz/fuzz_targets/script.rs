@@ -14,9 +14,16 @@ use std::sync::OnceLock;
 fn work() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
+        // In memory where there is a tmpfs: every run writes (and syncs) its summary.
+        let shm = Path::new("/dev/shm");
+        let base = if shm.is_dir() {
+            shm.to_path_buf()
+        } else {
+            std::env::temp_dir()
+        };
         let dir = tempfile::Builder::new()
             .prefix("fuzz-script-")
-            .tempdir()
+            .tempdir_in(base)
             .expect("a temporary folder")
             .keep();
         let lib = dir.join("lib");

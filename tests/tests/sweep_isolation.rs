@@ -355,3 +355,16 @@ fn a_crashing_or_hanging_scenario_fails_alone() {
     left.sort();
     assert_eq!(left, [".runner-results", "a_good", "e_good"]);
 }
+
+/// A sweep of 10 000 points returns its rows: Rhai counts the fields of all its maps
+/// together against the map limit (10 000 rows of 3 fields once failed after every
+/// point had run).
+#[test]
+fn ten_thousand_points_make_rows() {
+    let script = br#"
+let rows = sweep("s", grid(#{ n: linspace(0.0, 1.0, 10000) }), |p| #{ twice: 2.0 * p.n });
+check("every row", rows.len() == 10000 && rows.all(|r| r.ok && r.twice == 2.0 * r.n));
+"#;
+    let ran = run_files(&[("script.rhai", script)], &["--in-process"]);
+    assert_eq!(ran.code(), Some(0), "{}", ran.text);
+}

@@ -355,6 +355,7 @@ fn bench() -> Result<()> {
         ("runner", "events_overhead"),
         ("runner", "csv_rows"),
         ("dsl", "fig17_sweep"),
+        ("runner-cli", "sweep_scale"),
     ] {
         run(cargo()
             .args(["bench", "-p", package, "--bench", bench])
