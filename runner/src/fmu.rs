@@ -827,30 +827,32 @@ mod tests {
             &[("modelDescription.xml", "<x/>"), ("resources/a.txt", "a")],
         );
         let root = tmp.path().join("cache");
-        let (dir, entry) = unpack_into(&fmu, &root).unwrap();
+        let (dir, entry) = unpack_into(&fmu, &root, &UnpackLimits::default()).unwrap();
         drop(entry);
         // Its description deleted (by hand, or a disk clean-up), the rest left.
         fs::remove_file(dir.join("modelDescription.xml")).unwrap();
-        let (again, _entry) = unpack_into(&fmu, &root).unwrap();
+        let (again, _entry) = unpack_into(&fmu, &root, &UnpackLimits::default()).unwrap();
         assert_eq!(again, dir);
         assert!(dir.join("modelDescription.xml").is_file(), "unpacked anew");
         drop(_entry);
         // A file where the folder should be.
         fs::remove_dir_all(&dir).unwrap();
         fs::write(&dir, "x").unwrap();
-        assert!(unpack_into(&fmu, &root).is_ok());
+        assert!(unpack_into(&fmu, &root, &UnpackLimits::default()).is_ok());
         assert!(dir.join("resources/a.txt").is_file());
         // Damaged while a process has it loaded (and locked): left to that process,
         // and named with what removes it.
-        let (_, user) = unpack_into(&fmu, &root).unwrap();
+        let (_, user) = unpack_into(&fmu, &root, &UnpackLimits::default()).unwrap();
         fs::remove_file(dir.join("modelDescription.xml")).unwrap();
-        let e = unpack_into(&fmu, &root).unwrap_err().to_string();
+        let e = unpack_into(&fmu, &root, &UnpackLimits::default())
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains(&dir.display().to_string()) && e.contains("`runner cache clean`"),
             "{e}"
         );
         drop(user);
-        assert!(unpack_into(&fmu, &root).is_ok());
+        assert!(unpack_into(&fmu, &root, &UnpackLimits::default()).is_ok());
         // Nothing left beside the entry: no staging or removal folder.
         assert_eq!(fs::read_dir(&root).unwrap().count(), 1);
     }
