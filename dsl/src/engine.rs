@@ -35,7 +35,7 @@ pub fn build(ctx: &Arc<Context>) -> Engine {
         // missing map field when it is read, rather than an empty value later on.
         .set_strict_variables(true)
         .set_fail_on_invalid_map_property(true)
-        .set_module_resolver(Resolver::new(ctx.sandbox.clone()));
+        .set_module_resolver(Resolver::new(ctx.sandbox.clone(), &ctx.script));
     // Code from strings would escape the file:line:col of its errors.
     engine.disable_symbol("eval");
     if ctx.options.echo {

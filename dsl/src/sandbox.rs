@@ -1,24 +1,48 @@
 //! What a script may touch on disk: it reads files in its own folder and in the
 //! results folder, writes only into the results folder, and imports modules from its
-//! own folder or from the nearest `lib/` folder at or above it. Every path is
-//! resolved (symbolic links and `..` included) before it is checked, so no spelling
-//! of a path leads outside.
+//! own folder or from its library folder ([`library`]). Every path is resolved
+//! (symbolic links and `..` included) before it is checked, so no spelling of a path
+//! leads outside. A module that imports itself, directly or through others, is
+//! refused with the chain of imports, and so are chains deeper than
+//! [`MAX_IMPORT_DEPTH`].
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Component, Path, PathBuf};
 use std::sync::Mutex;
 
 use rhai::{Engine, EvalAltResult, Module, Position, Scope, Shared};
 
+/// How deeply modules may import modules that import modules.
+pub const MAX_IMPORT_DEPTH: usize = 16;
+
 /// The folders of one script run.
 #[derive(Debug, Clone)]
 pub struct Sandbox {
     /// The script's folder (canonical).
     pub script_dir: PathBuf,
-    /// The nearest `lib/` folder at or above the script's folder (canonical).
+    /// The script's library folder, if it has one ([`library`]; canonical).
     pub lib_dir: Option<PathBuf>,
     /// The results folder (canonical; it exists).
     pub results: PathBuf,
+}
+
+/// The library folder of a script in `script_dir` (canonical): the nearest `lib/`
+/// folder at or above it, looking no higher than the root of the repository that
+/// holds the script (the nearest folder with a `.git` entry). A script outside any
+/// repository has only the `lib/` folder beside it: the search never wanders into
+/// folders that are not the script's project, such as `/lib`.
+pub fn library(script_dir: &Path) -> Option<PathBuf> {
+    let root = script_dir
+        .ancestors()
+        .find(|a| a.join(".git").exists())
+        .unwrap_or(script_dir);
+    script_dir
+        .ancestors()
+        .take_while(|a| a.starts_with(root))
+        .map(|a| a.join("lib"))
+        .find(|l| l.is_dir())
+        .and_then(|l| l.canonicalize().ok())
 }
 
 impl Sandbox {
@@ -40,11 +64,7 @@ impl Sandbox {
         let results = results
             .canonicalize()
             .map_err(|e| format!("{}: {e}", results.display()))?;
-        let lib_dir = script_dir
-            .ancestors()
-            .map(|a| a.join("lib"))
-            .find(|l| l.is_dir())
-            .and_then(|l| l.canonicalize().ok());
+        let lib_dir = library(&script_dir);
         Ok(Sandbox {
             script_dir,
             lib_dir,
@@ -132,12 +152,10 @@ impl Sandbox {
             }
             refused.get_or_insert(real);
         }
-        let lib = self
-            .lib_dir
-            .as_ref()
-            .map_or("no lib/ folder above it".to_string(), |l| {
-                format!("the library folder {}", l.display())
-            });
+        let lib = self.lib_dir.as_ref().map_or(
+            "no library folder (lib/ beside it, or above it in its repository)".to_string(),
+            |l| format!("the library folder {}", l.display()),
+        );
         Err(match refused {
             Some(real) => format!(
                 "importing \"{path}\" is refused: it is {}, outside the script's folder {} and {lib}",
@@ -156,13 +174,62 @@ impl Sandbox {
 /// evaluated once per script run.
 pub struct Resolver {
     sandbox: Sandbox,
+    /// The script (canonical), the bottom of every chain of imports.
+    script: PathBuf,
     cache: Mutex<HashMap<PathBuf, Shared<Module>>>,
 }
 
+thread_local! {
+    /// The modules this thread is loading, outermost first (a module is evaluated on
+    /// the thread that imports it; sweep points import on their own threads).
+    static LOADING: RefCell<Vec<PathBuf>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Marks a module as being loaded on this thread until dropped.
+struct Loading;
+
+impl Loading {
+    /// Refuses `file` if this thread is loading it already (a cycle) or the chain is
+    /// at its limit.
+    fn enter(script: &Path, file: &Path) -> Result<Loading, String> {
+        LOADING.with(|l| {
+            let mut l = l.borrow_mut();
+            let chain = || {
+                std::iter::once(script)
+                    .chain(l.iter().map(PathBuf::as_path))
+                    .chain(std::iter::once(file))
+                    .map(crate::errors::shown)
+                    .collect::<Vec<_>>()
+                    .join(" → ")
+            };
+            if file == script || l.iter().any(|p| p == file) {
+                return Err(format!("import cycle: {}", chain()));
+            }
+            if l.len() >= MAX_IMPORT_DEPTH {
+                return Err(format!(
+                    "modules import each other more than {MAX_IMPORT_DEPTH} deep: {}",
+                    chain()
+                ));
+            }
+            l.push(file.to_path_buf());
+            Ok(Loading)
+        })
+    }
+}
+
+impl Drop for Loading {
+    fn drop(&mut self) {
+        LOADING.with(|l| l.borrow_mut().pop());
+    }
+}
+
 impl Resolver {
-    pub fn new(sandbox: Sandbox) -> Resolver {
+    pub fn new(sandbox: Sandbox, script: &Path) -> Resolver {
         Resolver {
             sandbox,
+            script: script
+                .canonicalize()
+                .unwrap_or_else(|_| script.to_path_buf()),
             cache: Mutex::new(HashMap::new()),
         }
     }
@@ -188,6 +255,8 @@ impl rhai::ModuleResolver for Resolver {
         {
             return Ok(m.clone());
         }
+        let _loading = Loading::enter(&self.script, &file)
+            .map_err(|e| Box::new(EvalAltResult::ErrorRuntime(e.into(), pos)))?;
         let name = file.display().to_string();
         let in_module =
             |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(name.clone(), e, pos));
@@ -226,6 +295,8 @@ mod tests {
         std::fs::write(dir.join("data.csv"), "time,u\n0,1\n").unwrap();
         std::fs::write(root.join("suite/lib/geo.rhai"), "").unwrap();
         std::fs::write(root.join("secret.txt"), "x").unwrap();
+        // The suite is a repository: its lib/ is the library of the scripts below it.
+        std::fs::write(root.join("suite/.git"), "").unwrap();
         std::os::unix::fs::symlink(root.join("secret.txt"), dir.join("link.txt")).unwrap();
         let sb = Sandbox::new(&dir.join("s.rhai"), &root.join("out")).unwrap();
         assert_eq!(
@@ -256,5 +327,26 @@ mod tests {
         assert!(e.contains("refused"), "{e}");
         let e = sb.module(None, "nothing").unwrap_err();
         assert!(e.contains("no module"), "{e}");
+    }
+
+    #[test]
+    fn the_library_is_looked_for_inside_the_project_only() {
+        let tmp = tempfile::tempdir().unwrap();
+        let root = tmp.path().canonicalize().unwrap();
+        // A lib/ above a script outside any repository is not its library (as /lib is
+        // not the library of a script in /tmp/rv).
+        std::fs::create_dir_all(root.join("lib")).unwrap();
+        std::fs::create_dir_all(root.join("rv")).unwrap();
+        assert_eq!(library(&root.join("rv")), None);
+        // The lib/ beside it is.
+        std::fs::create_dir_all(root.join("rv/lib")).unwrap();
+        assert_eq!(library(&root.join("rv")), Some(root.join("rv/lib")));
+        // In a repository, the nearest lib/ up to the repository's root, not above.
+        let case = root.join("repo/scenarios/case");
+        std::fs::create_dir_all(&case).unwrap();
+        std::fs::create_dir_all(root.join("repo/.git")).unwrap();
+        assert_eq!(library(&case), None, "the lib/ above the repository");
+        std::fs::create_dir_all(root.join("repo/scenarios/lib")).unwrap();
+        assert_eq!(library(&case), Some(root.join("repo/scenarios/lib")));
     }
 }

@@ -148,6 +148,10 @@ fn files_outside_the_allowed_folders_are_refused() {
     let secret = tempfile::Builder::new().suffix(".fmu").tempfile().unwrap();
     std::fs::write(secret.path(), "time,u\n0,1\n").unwrap();
     let outside = secret.path().display().to_string();
+    // A real module outside the allowed folders (a missing file would be "no module").
+    let module = tempfile::Builder::new().suffix(".rhai").tempfile().unwrap();
+    std::fs::write(module.path(), "fn f() { 1 }\n").unwrap();
+    let module = module.path().display().to_string();
     let cases = [
         format!("let rows = read_csv(\"{outside}\");"),
         "let rows = read_csv(\"../../../../../../etc/passwd\");".to_string(),
@@ -155,17 +159,14 @@ fn files_outside_the_allowed_folders_are_refused() {
         format!("let s = system();\ns.add(\"e\", \"{outside}\");"),
         "write_csv(\"../escape.csv\", [#{ a: 1 }]);".to_string(),
         "write_csv(\"/tmp/escape.csv\", [#{ a: 1 }]);".to_string(),
-        "import \"../../../../../../etc/passwd\" as p;".to_string(),
+        format!("import \"{module}\" as p;"),
     ];
     for case in &cases {
         let ran = run_text(case);
         assert_eq!(ran.code(), Some(2), "{case}: {}", ran.text);
         let e = local(&ran, &ran.error());
         assert!(e.starts_with("script.rhai:"), "{case}: {e}");
-        assert!(
-            e.contains("refused") || e.contains("no module"),
-            "{case}: {e}"
-        );
+        assert!(e.contains("refused"), "{case}: {e}");
     }
     // A link in the script's folder to a file outside is refused too.
     let dir = tempfile::tempdir().unwrap();
@@ -297,6 +298,8 @@ fn errors_in_modules_name_the_module_file() {
                 b"import \"geo\" as g;\nlet x = g::f(1.0);\n",
             ),
             ("lib/geo.rhai", b"fn f(x) {\n    x + undefined_thing\n}\n"),
+            // The project's root: the library search stops there.
+            (".git", b""),
         ],
         &[],
     );
@@ -308,6 +311,39 @@ fn errors_in_modules_name_the_module_file() {
     );
     assert!(
         e.contains("script.rhai:1:8: in the module imported here"),
+        "{e}"
+    );
+}
+
+/// A module that imports itself, directly or through another, is an error naming the
+/// chain (not a stack overflow that loses every result).
+#[test]
+fn import_cycles_are_refused() {
+    let ran = run_files(
+        &[
+            ("script.rhai", b"import \"a\" as a;\n"),
+            ("a.rhai", b"import \"a\" as me;\nfn f() { 1 }\n"),
+        ],
+        &[],
+    );
+    assert_eq!(ran.code(), Some(2), "{}", ran.text);
+    let e = local(&ran, &ran.error());
+    assert!(
+        e.contains("import cycle: script.rhai → a.rhai → a.rhai"),
+        "{e}"
+    );
+    let ran = run_files(
+        &[
+            ("script.rhai", b"import \"a\" as a;\n"),
+            ("a.rhai", b"import \"b\" as b;\n"),
+            ("b.rhai", b"import \"a\" as a;\n"),
+        ],
+        &[],
+    );
+    assert_eq!(ran.code(), Some(2), "{}", ran.text);
+    let e = local(&ran, &ran.error());
+    assert!(
+        e.contains("import cycle: script.rhai → a.rhai → b.rhai → a.rhai"),
         "{e}"
     );
 }
