@@ -65,6 +65,14 @@ fn values(list: &Array, what: &str) -> Rr<Vec<Option<f64>>> {
         .collect()
 }
 
+fn finite(v: f64, what: &str) -> Rr<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(fail(format!("{what} must be a finite number, not {v}")))
+    }
+}
+
 /// Pairs of numbers; pairs with a missing value (a failed sweep point) are left out.
 fn pairs(xs: &Array, ys: &Array) -> Rr<Vec<(f64, f64)>> {
     if xs.len() != ys.len() {
@@ -138,19 +146,34 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-fn range(lo: f64, hi: f64) -> std::ops::Range<f64> {
-    if lo.is_finite() && hi.is_finite() && hi > lo {
-        let pad = 0.04 * (hi - lo);
-        (lo - pad)..(hi + pad)
-    } else if lo.is_finite() {
-        (lo - 1.0)..(lo + 1.0)
-    } else {
-        0.0..1.0
+/// The axis from `lo` to `hi` (the least and greatest values on it; infinite if it has
+/// none), padded by 4 % of the span (or by 4 % of the value, at least 1, for a single
+/// value). Refused if the axis cannot be drawn: its ends or its span not finite, or
+/// too narrow to tell its ends apart (plotters would look for tick marks endlessly).
+fn range(axis: &str, lo: f64, hi: f64, pad: bool) -> Result<std::ops::Range<f64>, String> {
+    if lo > hi {
+        // No value on this axis.
+        return Ok(0.0..1.0);
     }
+    let padding = match (pad, hi > lo) {
+        (false, _) => 0.0,
+        (true, true) => 0.04 * (hi - lo),
+        (true, false) => 0.04 * lo.abs().max(1.0 / 0.04),
+    };
+    let (a, b) = (lo - padding, hi + padding);
+    // Rounding: the span must hold a million distinguishable steps.
+    let span = b - a;
+    if !(span.is_finite() && span > 1e-6 * a.abs().max(b.abs()) && span > 0.0) {
+        return Err(format!(
+            "the {axis} axis would go from {lo:?} to {hi:?}: it cannot be drawn (its ends and its span must be finite numbers, and its ends distinguishable); leave out or rescale the values that make it so"
+        ));
+    }
+    Ok(a..b)
 }
 
 impl PlotSpec {
-    fn bounds(&self) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    #[allow(clippy::type_complexity)]
+    fn bounds(&self) -> Result<(std::ops::Range<f64>, std::ops::Range<f64>), String> {
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -186,11 +209,8 @@ impl PlotSpec {
                 }
             }
         }
-        if cells {
-            // Cells fill the plot to its edges.
-            return (x0..x1, y0..y1);
-        }
-        (range(x0, x1), range(y0, y1))
+        // Cells fill the plot to its edges: no padding.
+        Ok((range("x", x0, x1, !cells)?, range("y", y0, y1, !cells)?))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
@@ -199,7 +219,7 @@ impl PlotSpec {
     {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
-        let (xr, yr) = self.bounds();
+        let (xr, yr) = self.bounds()?;
         let (x_lo, x_hi) = (xr.start, xr.end);
         let mut chart = ChartBuilder::on(&root)
             .caption(&self.title, (FONT, 22))
@@ -405,7 +425,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         .register_fn(
             "hline",
             |p: &mut PlotSpec, label: &str, y: Dynamic| -> Rr<()> {
-                let y = number(&y, "the line's y")?;
+                let y = finite(number(&y, "the line's y")?, "the line's y")?;
                 p.layers.push(Layer::HLine {
                     label: label.to_string(),
                     y,
@@ -416,7 +436,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         .register_fn(
             "vline",
             |p: &mut PlotSpec, label: &str, x: Dynamic| -> Rr<()> {
-                let x = number(&x, "the line's x")?;
+                let x = finite(number(&x, "the line's x")?, "the line's x")?;
                 p.layers.push(Layer::VLine {
                     label: label.to_string(),
                     x,
@@ -496,5 +516,27 @@ mod tests {
         ];
         let line = zero_line(&[0.0, 1.0, 2.0], &[0.0, 1.0, 2.0], &z);
         assert_eq!(line, [(0.0, 1.0), (2.0, 0.5)]);
+    }
+
+    #[test]
+    fn axes_that_cannot_be_drawn_are_refused() {
+        assert_eq!(range("x", 0.0, 10.0, true), Ok(-0.4..10.4));
+        assert_eq!(range("x", 2.0, 2.0, true), Ok(1.0..3.0));
+        assert_eq!(range("x", 0.0, 10.0, false), Ok(0.0..10.0));
+        // No values: a unit axis.
+        assert_eq!(
+            range("x", f64::INFINITY, f64::NEG_INFINITY, true),
+            Ok(0.0..1.0)
+        );
+        // hline(1e308) and hline(-1e308): the span is infinite.
+        let e = range("y", -1e308, 1e308, true).unwrap_err();
+        assert!(
+            e.contains("the y axis would go from -1e308 to 1e308"),
+            "{e}"
+        );
+        // Cells whose edges span up to 1e308, unpadded: infinite too.
+        assert!(range("x", -0.5e308, 1.5e308, false).is_err());
+        // Ends that rounding cannot tell apart.
+        assert!(range("x", 1e300, 1e300 * (1.0 + 1e-15), false).is_err());
     }
 }

@@ -348,6 +348,23 @@ fn import_cycles_are_refused() {
     );
 }
 
+/// Plots whose axes cannot be drawn are refused rather than hanging the plot.
+#[test]
+fn plots_with_axes_that_cannot_be_drawn_are_refused() {
+    let ran = run_text("let p = plot(\"h\", \"wide\");\np.hline(\"h\", 1e308);\np.hline(\"g\", -1e308);\np.save();\n");
+    assert_error(
+        &ran,
+        "script.rhai:4:3:",
+        &["plot h: the y axis would go from -1e308 to 1e308"],
+    );
+    let ran = run_text("let p = plot(\"c\", \"wide\");\np.cells(\"c\", [0.0, 1e308], [0.0, 1.0], [[1.0, 1.0], [1.0, 1.0]]);\np.save();\n");
+    assert_error(
+        &ran,
+        "script.rhai:3:3:",
+        &["plot c: the x axis would go from"],
+    );
+}
+
 #[test]
 fn names_are_claimed_once() {
     let ran = run_text("check(\"a\", true);\ncheck(\"a\", true);\n");
