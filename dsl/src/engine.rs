@@ -17,6 +17,10 @@ pub const MAX_STRING: usize = 1 << 20;
 pub const MAX_ARRAY: usize = 1 << 22;
 /// The largest map.
 pub const MAX_MAP: usize = 1 << 14;
+/// The most numbers one run may keep in memory (rows × (recorded variables + time)):
+/// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more
+/// is refused before it starts.
+pub const MAX_RUN_VALUES: usize = 1 << 25;
 
 /// The engine for the script of `ctx`.
 pub fn build(ctx: &Arc<Context>) -> Engine {

@@ -131,13 +131,14 @@ impl Describer<'_> {
                 self.walk(inner, module_file, trail)
             }
             leaf => {
-                let mut pos = leaf.position();
-                if pos.is_none() {
-                    // A native function's error without a position: the nearest call.
-                    pos = Position::NONE;
-                }
                 let message = self.leaf_message(leaf, &file);
-                (Place { file, pos }, message)
+                (
+                    Place {
+                        file,
+                        pos: leaf.position(),
+                    },
+                    message,
+                )
             }
         }
     }
@@ -264,7 +265,6 @@ fn types(text: &str) -> String {
         .replace("&mut ", "")
         .replace("SystemSpec", "System")
         .replace("RunResult", "Run")
-        .replace("Expr", "Signal")
         .replace("PlotSpec", "Plot")
 }
 

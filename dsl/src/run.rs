@@ -4,45 +4,24 @@
 
 use std::sync::Arc;
 
-use fmi2::md::{VarType, Variability};
 use rhai::{Array, Dynamic, Engine, Map};
-use runner::results::{CsvWriter, Recorder};
-use runner::sim::condition::{crossing_time, State};
-use runner::sim::{Condition, Fired};
+use runner::input::Interpolation;
+use runner::results::{CsvWriter, Recorder, Table};
+use runner::sim::condition::State;
+use runner::sim::{Fired, Leaf};
 
 use crate::context::{fail, number, outside_points, Context, Rr};
+use crate::engine::MAX_RUN_VALUES;
+use crate::expr::Condition;
 use crate::report::relative;
 use crate::system::SystemSpec;
 
-/// The rows of a run, kept in memory: one flat row-major vector.
-#[derive(Default)]
-struct Series {
-    columns: Vec<String>,
-    times: Vec<f64>,
-    values: Vec<f64>,
-}
-
-impl Recorder for Series {
-    fn header(&mut self, names: &[String]) -> runner::Result<()> {
-        self.columns = names.to_vec();
-        Ok(())
-    }
-
-    fn row(&mut self, time: f64, values: &[f64]) -> runner::Result<()> {
-        self.times.push(time);
-        self.values.extend_from_slice(values);
-        Ok(())
-    }
-}
-
 struct RunData {
-    columns: Vec<String>,
-    /// Integer and Boolean variables (and discrete Reals) are held between rows.
-    discrete: Vec<bool>,
+    table: Table,
+    /// How each column goes between rows ([`Interpolation::of`] its variable).
+    interpolation: Vec<Interpolation>,
     /// The instance name of a system of one (whose columns are plain variable names).
     single: Option<String>,
-    times: Vec<f64>,
-    values: Vec<f64>,
     fired: Vec<Fired>,
 }
 
@@ -58,11 +37,21 @@ pub fn run(ctx: &Context, spec: &SystemSpec, extra: &[(String, String)]) -> Rr<R
     for w in sim.warnings() {
         note(ctx, w.clone());
     }
-    let rows = ((experiment.stop - experiment.start) / experiment.step).ceil() as usize + 2;
-    let mut series = Series::default();
-    series.times.reserve(rows.min(1 << 24));
+    // The rows are kept in memory: refuse a run that would not fit before it starts.
+    let rows = sim.planned_rows();
+    let width = sim.columns().len() as u64 + 1;
+    if rows.saturating_mul(width) > MAX_RUN_VALUES as u64 {
+        return Err(fail(format!(
+            "the run of {} would record {rows} rows of {width} numbers (time and {} variables), more than the {MAX_RUN_VALUES} numbers a run may keep in memory; record fewer variables (sys.record([...])) or fewer rows (sys.output_interval, sys.step_size, sys.stop_time)",
+            spec.describe(),
+            width - 1
+        )));
+    }
+    let mut table = Table::default();
+    table.names = sim.columns().to_vec();
+    table.reserve(rows as usize);
     let end = sim
-        .run(&mut series)
+        .run(&mut table)
         .map_err(|e| fail(format!("the run failed at t={}: {e}", sim.time())))?;
     if let Some(stop) = end {
         if !stop.terminated {
@@ -76,24 +65,21 @@ pub fn run(ctx: &Context, spec: &SystemSpec, extra: &[(String, String)]) -> Rr<R
             format!("a run ended early at t={}: {stop}", sim.time()),
         );
     }
-    let discrete = series
-        .columns
+    let interpolation = table
+        .names
         .iter()
         .map(|c| {
-            spec.variable(c).is_some_and(|v| {
-                v.var_type() != Some(VarType::Real) || v.variability() == Variability::Discrete
-            })
+            spec.variable(c)
+                .map_or(Interpolation::Linear, Interpolation::of)
         })
         .collect();
     Ok(RunResult(Arc::new(RunData {
-        discrete,
+        interpolation,
         single: match spec.members.as_slice() {
             [(name, _)] => Some(name.clone()),
             _ => None,
         },
-        columns: series.columns,
-        times: series.times,
-        values: series.values,
+        table,
         fired: sim.fired().to_vec(),
     })))
 }
@@ -107,39 +93,41 @@ fn note(ctx: &Context, text: String) {
 }
 
 impl RunData {
-    fn width(&self) -> usize {
-        self.columns.len()
+    fn times(&self) -> &[f64] {
+        &self.table.times
     }
 
-    fn value(&self, row: usize, column: usize) -> f64 {
-        self.values[row * self.width() + column]
+    fn last(&self) -> usize {
+        self.table.len() - 1
     }
 
     /// The column of `name`; in a system of one, `instance.variable` works too.
     fn column(&self, name: &str) -> Rr<usize> {
-        if let Some(i) = self.columns.iter().position(|c| c == name) {
+        let columns = &self.table.names;
+        if let Some(i) = columns.iter().position(|c| c == name) {
             return Ok(i);
         }
         if let (Some(single), Some((instance, var))) = (&self.single, name.split_once('.')) {
             if instance == single {
-                if let Some(i) = self.columns.iter().position(|c| c == var) {
+                if let Some(i) = columns.iter().position(|c| c == var) {
                     return Ok(i);
                 }
             }
         }
-        let suggestion = runner::suggest::nearest(name, self.columns.iter().map(String::as_str))
+        let suggestion = runner::suggest::nearest(name, columns.iter().map(String::as_str))
             .map(|s| format!("did you mean \"{s}\"? "))
             .unwrap_or_default();
         Err(fail(format!(
             "the run recorded no variable \"{name}\"; {suggestion}(recorded: {}; choose what is recorded with sys.record([...]))",
-            self.columns.join(", ")
+            columns.join(", ")
         )))
     }
 
     /// The value of column `c` at time `t`: linear between rows, held for discrete
-    /// variables.
+    /// variables (as the runner reads an input table).
     fn at(&self, c: usize, t: f64) -> Rr<f64> {
-        let (first, last) = (self.times[0], self.times[self.times.len() - 1]);
+        let times = self.times();
+        let (first, last) = (times[0], times[self.last()]);
         // Rounding of the grid: a billionth of the run's length.
         let slack = 1e-9 * (last - first).abs().max(1e-300);
         if !(t >= first - slack && t <= last + slack) {
@@ -147,42 +135,34 @@ impl RunData {
                 "t={t} is outside the run, which goes from {first} to {last}"
             )));
         }
-        let after = self.times.partition_point(|&ti| ti <= t);
-        if after == 0 {
-            return Ok(self.value(0, c));
-        }
-        let i = after - 1;
-        if after == self.times.len() || self.discrete[c] {
-            return Ok(self.value(i, c));
-        }
-        let (t0, t1) = (self.times[i], self.times[i + 1]);
-        let w = (t - t0) / (t1 - t0);
-        Ok(self.value(i, c) + w * (self.value(i + 1, c) - self.value(i, c)))
+        Ok(self.interpolation[c].at(times, t, |i| self.table.value(i, c)))
     }
 
-    /// The first time `condition` holds, the crossing interpolated between rows.
+    /// The first time `condition` holds, the crossing interpolated between rows (for a
+    /// condition on held variables only, the row where it holds).
     fn first(&self, condition: &Condition) -> Rr<Option<f64>> {
-        let test = condition.compile(&mut |name: &str| {
-            self.column(name)
-                .map_err(|e| runner::Error::Setup(e.to_string()))
+        let test = condition.condition.compile(&mut |name: &str| {
+            let at = self
+                .column(name)
+                .map_err(|e| runner::Error::Setup(e.to_string()))?;
+            Ok(Leaf {
+                at,
+                held: self.interpolation[at] == Interpolation::Hold,
+            })
         });
         let test = test.map_err(|e| fail(e.to_string()))?;
         let mut last: Option<(f64, State)> = None;
-        for (row, &t) in self.times.iter().enumerate() {
-            let state = test.eval(t, &|c: usize| self.value(row, c));
+        for (row, &t) in self.times().iter().enumerate() {
+            let state = test.eval(t, &|c: usize| self.table.value(row, c));
             if state.holds {
                 return Ok(Some(match last {
-                    Some((t0, s0)) => crossing_time(t0, s0, t, state),
+                    Some((t0, s0)) => test.crossing(t0, s0, t, state),
                     None => t,
                 }));
             }
             last = Some((t, state));
         }
         Ok(None)
-    }
-
-    fn column_values(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
-        (0..self.times.len()).map(move |row| self.value(row, c))
     }
 }
 
@@ -217,28 +197,33 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         })
         .register_fn("min", |r: &mut RunResult, name: &str| -> Rr<f64> {
             let c = r.0.column(name)?;
-            Ok(r.0.column_values(c).fold(f64::INFINITY, f64::min))
+            Ok(r.0.table.column_values(c).fold(f64::INFINITY, f64::min))
         })
         .register_fn("max", |r: &mut RunResult, name: &str| -> Rr<f64> {
             let c = r.0.column(name)?;
-            Ok(r.0.column_values(c).fold(f64::NEG_INFINITY, f64::max))
+            Ok(r.0.table.column_values(c).fold(f64::NEG_INFINITY, f64::max))
         })
         .register_fn("final", |r: &mut RunResult, name: &str| -> Rr<f64> {
             let c = r.0.column(name)?;
-            Ok(r.0.value(r.0.times.len() - 1, c))
+            Ok(r.0.table.value(r.0.last(), c))
         })
         .register_fn("series", |r: &mut RunResult, name: &str| -> Rr<Array> {
             let c = r.0.column(name)?;
-            Ok(r.0.column_values(c).map(Dynamic::from_float).collect())
+            Ok(r.0
+                .table
+                .column_values(c)
+                .map(Dynamic::from_float)
+                .collect())
         })
         .register_get("times", |r: &mut RunResult| -> Array {
-            r.0.times.iter().map(|&t| Dynamic::from_float(t)).collect()
+            r.0.times()
+                .iter()
+                .map(|&t| Dynamic::from_float(t))
+                .collect()
         })
-        .register_get("end_time", |r: &mut RunResult| {
-            r.0.times[r.0.times.len() - 1]
-        })
+        .register_get("end_time", |r: &mut RunResult| r.0.times()[r.0.last()])
         .register_get("columns", |r: &mut RunResult| -> Array {
-            r.0.columns.iter().map(|c| c.clone().into()).collect()
+            r.0.table.names.iter().map(|c| c.clone().into()).collect()
         })
         .register_get("events", |r: &mut RunResult| -> Array {
             r.0.fired.iter().map(|f| fired_map(f).into()).collect()
@@ -249,10 +234,10 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         .register_fn("to_string", |r: &mut RunResult| {
             format!(
                 "Run({} rows of {} from t={} to t={})",
-                r.0.times.len(),
-                r.0.columns.join(", "),
-                r.0.times[0],
-                r.0.times[r.0.times.len() - 1]
+                r.0.table.len(),
+                r.0.table.names.join(", "),
+                r.0.times()[0],
+                r.0.times()[r.0.last()]
             )
         });
     let c = ctx.clone();
@@ -264,11 +249,9 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
             let path = c.sandbox.writable(file).map_err(fail)?;
             let err = |e: runner::Error| fail(e.to_string());
             let mut w = CsvWriter::create(&path).map_err(err)?;
-            w.header(&r.0.columns).map_err(err)?;
-            let width = r.0.width();
-            for (row, &t) in r.0.times.iter().enumerate() {
-                w.row(t, &r.0.values[row * width..(row + 1) * width])
-                    .map_err(err)?;
+            w.header(&r.0.table.names).map_err(err)?;
+            for (&t, row) in r.0.times().iter().zip(r.0.table.rows()) {
+                w.row(t, row).map_err(err)?;
             }
             let path = w.finish().map_err(err)?;
             let rel = relative(&path, &c.sandbox.results).display().to_string();

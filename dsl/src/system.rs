@@ -5,17 +5,23 @@
 //! A `System` is a value: `let b = a;` copies it, and `sys.run(#{...})` runs a copy
 //! with extra start values, leaving `sys` as it was — the way sweep functions vary
 //! one system in parallel.
+//!
+//! Every variable name is checked where the script gives it (`set`, `connect`,
+//! `record`, `input`, `input_csv`, the actions and conditions of `at` and `when`, the
+//! start values of `run`), against the instances added so far, so a typo is reported
+//! at its own line; `run` checks the whole system again.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use fmi2::md::{ScalarVariable, VarType, Variability};
+use fmi2::md::ScalarVariable;
 use rhai::{Array, Dynamic, Engine, Map};
-use runner::input::{CsvInput, Interpolation, Signal};
-use runner::sim::{Action, Algorithm, Condition, Event, Experiment, Record, Trigger};
+use runner::input::CsvInput;
+use runner::sim::{Action, Algorithm, Event, Experiment, Record, Trigger};
 use runner::Fmu;
 
 use crate::context::{describe_type, fail, number, Context, Rr};
+use crate::expr::Condition;
 use crate::run::{self, RunResult};
 
 /// A system under construction (the script's `System`).
@@ -39,7 +45,41 @@ pub struct SystemSpec {
 impl SystemSpec {
     /// The variable `name` (`instance.variable`, or plain in a system of one).
     pub(crate) fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        variable_of(&self.members, name)
+        runner::sim::find_variable(&self.members, name).ok()
+    }
+
+    /// Refuses a name that is no variable of the instances added so far.
+    fn known(&self, name: &str) -> Rr<()> {
+        self.check(|members| runner::sim::find_variable(members, name).map(|_| ()))
+    }
+
+    /// Refuses a start value the runner would refuse (name, type, when it may be set).
+    fn settable(&self, name: &str, text: &str) -> Rr<()> {
+        self.check(|members| runner::sim::check_start(members, name, text))
+    }
+
+    fn check(&self, test: impl FnOnce(&[(String, Arc<Fmu>)]) -> runner::Result<()>) -> Rr<()> {
+        if self.members.is_empty() {
+            return Err(fail(
+                "the system has no instances yet: add them first, with sys.add(\"name\", \"Engine\")",
+            ));
+        }
+        test(&self.members).map_err(|e| fail(e.to_string()))
+    }
+
+    /// The instances, for messages: `engine (Engine.fmu), car (Driveline.fmu)`.
+    pub(crate) fn describe(&self) -> String {
+        self.members
+            .iter()
+            .map(|(name, fmu)| {
+                let file = fmu.path().file_name().map_or_else(
+                    || fmu.path().display().to_string(),
+                    |f| f.to_string_lossy().into_owned(),
+                );
+                format!("{name} ({file})")
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     /// The runner's system and time grid, with `extra` start values after the
@@ -64,19 +104,7 @@ impl SystemSpec {
             system.connect(from, to);
         }
         for (name, times, values) in &self.inputs {
-            let linear = self.variable(name).is_some_and(|v| {
-                v.var_type() == Some(VarType::Real) && v.variability() == Variability::Continuous
-            });
-            let mut signal = Signal::Table {
-                times: times.clone(),
-                values: values.clone(),
-                interpolation: if linear {
-                    Interpolation::Linear
-                } else {
-                    Interpolation::Hold
-                },
-            };
-            system.input_fn(name, move |t| signal.at(t));
+            system.input_table(name, times.clone(), values.clone());
         }
         for (path, table) in &self.csv_inputs {
             system.input_csv(path, table.clone());
@@ -88,6 +116,9 @@ impl SystemSpec {
         for event in &self.events {
             system.event(event.clone());
         }
+        // The grid's defaults come from the first instance, as `runner simulate` takes
+        // them from its one FMU: the instance a script adds first is the one whose
+        // experiment it runs (the others' DefaultExperiments are not consulted).
         let mut experiment =
             Experiment::from_default(first, self.start_time, self.stop_time, self.step_size);
         experiment.output_interval = self.output_interval;
@@ -100,6 +131,16 @@ impl SystemSpec {
 
     fn event(&mut self, name: Option<&str>, trigger: Trigger, actions: &Dynamic) -> Rr<()> {
         let actions = actions_of(actions)?;
+        for action in &actions {
+            if let Action::Set { name, .. } = action {
+                self.known(name)?;
+            }
+        }
+        if let Trigger::When(c) = &trigger {
+            for name in c.variables() {
+                self.known(name)?;
+            }
+        }
         let name = match name {
             Some(n) => n.to_string(),
             None => match &trigger {
@@ -114,21 +155,6 @@ impl SystemSpec {
         });
         Ok(())
     }
-}
-
-/// The variable `name` of a system's members.
-pub(crate) fn variable_of<'a>(
-    members: &'a [(String, Arc<Fmu>)],
-    name: &str,
-) -> Option<&'a ScalarVariable> {
-    if let [(_, fmu)] = members {
-        if let Ok(v) = fmu.variable(name) {
-            return Some(v);
-        }
-    }
-    let (instance, var) = name.split_once('.')?;
-    let (_, fmu) = members.iter().find(|(n, _)| n == instance)?;
-    fmu.variable(var).ok()
 }
 
 /// A start value as the runner parses it: the text of a number, bool or string.
@@ -236,13 +262,20 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
             "set",
             |s: &mut SystemSpec, name: &str, value: Dynamic| -> Rr<()> {
                 let text = value_text(&value, name)?;
+                s.settable(name, &text)?;
                 s.starts.push((name.to_string(), text));
                 Ok(())
             },
         )
-        .register_fn("connect", |s: &mut SystemSpec, from: &str, to: &str| {
-            s.connections.push((from.to_string(), to.to_string()));
-        })
+        .register_fn(
+            "connect",
+            |s: &mut SystemSpec, from: &str, to: &str| -> Rr<()> {
+                s.known(from)?;
+                s.known(to)?;
+                s.connections.push((from.to_string(), to.to_string()));
+                Ok(())
+            },
+        )
         .register_fn("record", |s: &mut SystemSpec, names: Array| -> Rr<()> {
             let names = names
                 .into_iter()
@@ -252,6 +285,9 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
                         .map_err(|t| fail(format!("record() takes variable names, not {t}")))
                 })
                 .collect::<Rr<Vec<_>>>()?;
+            for n in &names {
+                s.known(n)?;
+            }
             s.record = Some(names);
             Ok(())
         })
@@ -270,6 +306,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
                 if !times.windows(2).all(|w| w[1] >= w[0]) {
                     return Err(fail(format!("input {name}: the times must not decrease")));
                 }
+                s.known(name)?;
                 s.inputs.push((name.to_string(), times.into(), values));
                 Ok(())
             },
@@ -280,6 +317,10 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         move |s: &mut SystemSpec, file: &str| -> Rr<()> {
             let path = c.sandbox.readable(file).map_err(fail)?;
             let table = CsvInput::read(&path).map_err(|e| fail(e.to_string()))?;
+            for name in &table.names {
+                s.known(name)
+                    .map_err(|e| fail(format!("{file}: column \"{name}\": {e}")))?;
+            }
             s.csv_inputs.push((path, table));
             Ok(())
         },
@@ -332,13 +373,13 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         .register_fn(
             "when",
             |s: &mut SystemSpec, c: Condition, actions: Dynamic| -> Rr<()> {
-                s.event(None, Trigger::When(c), &actions)
+                s.event(None, Trigger::When(c.condition), &actions)
             },
         )
         .register_fn(
             "when",
             |s: &mut SystemSpec, name: &str, c: Condition, actions: Dynamic| -> Rr<()> {
-                s.event(Some(name), Trigger::When(c), &actions)
+                s.event(Some(name), Trigger::When(c.condition), &actions)
             },
         );
 
@@ -351,7 +392,11 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     engine.register_fn(
         "run",
         move |s: &mut SystemSpec, starts: Map| -> Rr<RunResult> {
-            run::run(&c, s, &assignments(&starts)?)
+            let starts = assignments(&starts)?;
+            for (name, text) in &starts {
+                s.settable(name, text)?;
+            }
+            run::run(&c, s, &starts)
         },
     );
 }

@@ -81,7 +81,7 @@ fn limit(table: &Table, keep: bool) -> (f64, Vec<u8>) {
     let mut all = Vec::new();
     let mut line = Vec::with_capacity(1024);
     let clock = Instant::now();
-    for (&time, values) in table.times.iter().zip(&table.rows) {
+    for (&time, values) in table.times.iter().zip(table.rows()) {
         line.clear();
         write_number(&mut line, time).expect("a Vec takes every byte");
         for &v in values {

@@ -5,6 +5,8 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use fmi2::md::{ScalarVariable, VarType, Variability};
+
 use crate::error::{Error, Result};
 
 /// How a table is read between its rows.
@@ -14,6 +16,38 @@ pub enum Interpolation {
     Linear,
     /// The value of the last row at or before the time (Integer and Boolean inputs).
     Hold,
+}
+
+impl Interpolation {
+    /// How values of `var` go between communication points: linear for a continuous
+    /// Real; held for everything else (Integers, Booleans, discrete Reals, and
+    /// parameters, which change only where they are set), as FMPy reads its input
+    /// files.
+    pub fn of(var: &ScalarVariable) -> Interpolation {
+        if var.var_type() == Some(VarType::Real) && var.variability() == Variability::Continuous {
+            Interpolation::Linear
+        } else {
+            Interpolation::Hold
+        }
+    }
+
+    /// The value at `t` of a table with rows at `times` and values `value(i)`: the
+    /// first and last values outside the time range; at a repeated time (an event) the
+    /// later row applies.
+    pub fn at(self, times: &[f64], t: f64, value: impl Fn(usize) -> f64) -> f64 {
+        // The number of rows at or before t: the row that applies is the one before.
+        let after = times.partition_point(|&ti| ti <= t);
+        if after == 0 {
+            return value(0);
+        }
+        let i = after - 1;
+        if self == Interpolation::Hold || after == times.len() {
+            return value(i);
+        }
+        // times[i] <= t < times[i + 1], so the division is by a positive width.
+        let w = (t - times[i]) / (times[i + 1] - times[i]);
+        value(i) + w * (value(i + 1) - value(i))
+    }
 }
 
 /// The columns of an input CSV file.
@@ -127,20 +161,7 @@ impl Signal {
                 times,
                 values,
                 interpolation,
-            } => {
-                // The number of rows at or before t: the row that applies is the one before.
-                let after = times.partition_point(|&ti| ti <= t);
-                if after == 0 {
-                    return values[0];
-                }
-                let i = after - 1;
-                if *interpolation == Interpolation::Hold || after == times.len() {
-                    return values[i];
-                }
-                // times[i] <= t < times[i + 1], so the division is by a positive width.
-                let w = (t - times[i]) / (times[i + 1] - times[i]);
-                values[i] + w * (values[i + 1] - values[i])
-            }
+            } => interpolation.at(times, t, |i| values[i]),
         }
     }
 }

@@ -30,19 +30,56 @@ pub trait Recorder {
     fn row(&mut self, time: f64, values: &[f64]) -> Result<()>;
 }
 
-/// Results kept in memory.
+/// Results kept in memory: the rows' values in one vector, row after row (no
+/// allocation per row).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Table {
     pub names: Vec<String>,
     pub times: Vec<f64>,
-    pub rows: Vec<Vec<f64>>,
+    values: Vec<f64>,
 }
 
 impl Table {
+    /// The number of rows.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    /// The values of row `i` (in the order of `names`).
+    pub fn row(&self, i: usize) -> &[f64] {
+        let width = self.names.len();
+        &self.values[i * width..(i + 1) * width]
+    }
+
+    /// Every row, in order.
+    pub fn rows(&self) -> impl ExactSizeIterator<Item = &[f64]> + '_ {
+        (0..self.len()).map(|i| self.row(i))
+    }
+
+    /// The value of column `c` in row `i`.
+    pub fn value(&self, i: usize, c: usize) -> f64 {
+        self.values[i * self.names.len() + c]
+    }
+
+    /// The values of column `c`, in row order.
+    pub fn column_values(&self, c: usize) -> impl ExactSizeIterator<Item = f64> + '_ {
+        (0..self.len()).map(move |i| self.value(i, c))
+    }
+
     /// The values of one column, by name.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let i = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
+        let c = self.names.iter().position(|n| n == name)?;
+        Some(self.column_values(c).collect())
+    }
+
+    /// Room for `rows` more rows, so that recording them allocates nothing.
+    pub fn reserve(&mut self, rows: usize) {
+        self.times.reserve(rows);
+        self.values.reserve(rows.saturating_mul(self.names.len()));
     }
 }
 
@@ -53,8 +90,15 @@ impl Recorder for Table {
     }
 
     fn row(&mut self, time: f64, values: &[f64]) -> Result<()> {
+        if values.len() != self.names.len() {
+            return Err(Error::Setup(format!(
+                "a row of {} values for {} columns",
+                values.len(),
+                self.names.len()
+            )));
+        }
         self.times.push(time);
-        self.rows.push(values.to_vec());
+        self.values.extend_from_slice(values);
         Ok(())
     }
 }

@@ -44,12 +44,29 @@ fn a_misspelt_variable_gets_the_nearest_name() {
 
 #[test]
 fn a_misspelt_fmu_variable_gets_the_nearest_name() {
+    // Reported where the typo is (set on line 3), not where the system runs.
     let ran = run_text("let s = system();\ns.add(\"e\", \"Engine\");\ns.set(\"throtle\", 0.5);\nlet r = s.run();\n");
     assert_error(
         &ran,
-        "script.rhai:4:11:",
+        "script.rhai:3:3:",
         &["no variable \"throtle\"", "did you mean \"throttle\"?"],
     );
+    // The same for connect, record, at and when (each on line 3).
+    for call in [
+        "s.connect(\"e.torque\", \"e.thrott\");",
+        "s.record([\"n\", \"torqe\"]);",
+        "s.at(1.0, set(\"throtle\", 0.2));",
+        "s.when(signal(\"nn\") >= 3000.0, stop());",
+    ] {
+        let ran = run_text(&format!(
+            "let s = system();\ns.add(\"e\", \"Engine\");\n{call}\nlet r = s.run();\n"
+        ));
+        assert_error(
+            &ran,
+            "script.rhai:3:3:",
+            &["has no variable", "did you mean"],
+        );
+    }
     // And in a result query: the recorded names.
     let ran = run_text("let s = system();\ns.add(\"e\", \"Engine\");\nlet r = s.run();\nlet v = r.final(\"torqe\");\n");
     assert_error(
@@ -345,6 +362,40 @@ fn import_cycles_are_refused() {
     assert!(
         e.contains("import cycle: script.rhai → a.rhai → b.rhai → a.rhai"),
         "{e}"
+    );
+}
+
+/// A condition grown in a loop is refused where it grows (the operation limit does
+/// not count the work native code does on it), in a sweep point too, without
+/// overflowing the stack.
+#[test]
+fn conditions_grown_without_bound_are_refused() {
+    let ran = run_text("let e = signal(\"n\");\nfor i in 0..15000 { e = -e; }\n");
+    assert_error(&ran, "script.rhai:2:", &["more than 32 levels deep"]);
+    let ran = run_text("let e = signal(\"n\");\nfor i in 0..20000 { e = e + 1; }\n");
+    assert_error(&ran, "script.rhai:2:", &["more than 32 levels deep"]);
+    let ran =
+        run_text("let c = signal(\"n\") > 1;\nfor i in 0..100 { c = c & (signal(\"n\") > i); }\n");
+    assert_error(&ran, "script.rhai:2:", &["more than 16 comparisons"]);
+    let ran = run_text("let rows = sweep(\"s\", grid(#{ k: [1, 2] }), |p| { let e = signal(\"n\"); for i in 0..15000 { e = -e; } p.k });\n");
+    assert_eq!(ran.code(), Some(1), "{}", ran.text);
+    let failed = ran.summary["sweeps"][0]["failed"].as_array().unwrap();
+    assert_eq!(failed.len(), 2, "{}", ran.text);
+    assert!(failed[0]["error"].as_str().unwrap().contains("levels deep"));
+}
+
+/// A run that would keep more numbers than a run may is refused before it starts,
+/// naming the run and the limit.
+#[test]
+fn runs_too_large_for_memory_are_refused() {
+    let ran = run_text("let s = system();\ns.add(\"e\", \"Engine\");\ns.stop_time = 1e9;\ns.step_size = 1e-3;\nlet r = s.run();\n");
+    assert_error(
+        &ran,
+        "script.rhai:5:11:",
+        &[
+            "the run of e (Engine.fmu) would record",
+            "more than the 33554432 numbers",
+        ],
     );
 }
 

@@ -205,3 +205,81 @@ fn event_targets_are_checked() {
         .start(&Experiment::new(0.0, 1.0, 0.01), Algorithm::GaussSeidel)
         .is_ok());
 }
+
+/// A condition on a discrete output (the Driveline's Integer gear_engaged) fires at
+/// the communication point where it holds: the gear jumps from 0 (shifting) to 4
+/// between two points, and a crossing of 3.5 interpolated between them (7/8 of the
+/// step) would be a time at which nothing was computed.
+#[test]
+fn a_condition_on_a_discrete_output_fires_where_it_holds() {
+    let driveline = Arc::new(Fmu::load(fmu("Driveline")).unwrap());
+    let mut s = System::new();
+    s.add("car", driveline);
+    s.start_value("gear", "3").start_value("v_0", "20");
+    s.event(event(
+        "shift",
+        Trigger::At(0.5),
+        vec![Action::Set {
+            name: "gear".into(),
+            value: 4.0,
+        }],
+    ));
+    s.event(event(
+        "in 4th",
+        Trigger::When(Expr::var("gear_engaged").compare(Cmp::Ge, Expr::Const(3.5))),
+        vec![],
+    ));
+    s.record(runner::sim::Record::Variables(vec!["gear_engaged".into()]));
+    let mut sim = s
+        .start(&Experiment::new(0.0, 2.0, 0.01), Algorithm::GaussSeidel)
+        .unwrap();
+    let mut t = Table::default();
+    sim.run(&mut t).unwrap();
+    let fired = &sim.fired()[1];
+    assert_eq!(fired.name, "in 4th");
+    assert_eq!(fired.time, fired.at, "{fired:?}");
+    // It is the first row with 4th engaged, after rows of shifting (0).
+    let gears = t.column("gear_engaged").unwrap();
+    let first = gears.iter().position(|&g| g == 4.0).unwrap();
+    assert_eq!(t.times[first], fired.at);
+    assert_eq!(gears[first - 1], 0.0, "shifting before: {gears:?}");
+}
+
+/// An action that makes another event's condition true makes it fire at the same
+/// communication point, with that point as its time (not one step later at a time
+/// interpolated from the margin before the action), and chains: the driven Engine's
+/// n follows its speed input at once (n = 30 omega / pi).
+#[test]
+fn a_condition_an_action_makes_true_fires_at_once() {
+    let set_speed = |value: f64| {
+        vec![Action::Set {
+            name: "speed".into(),
+            value,
+        }]
+    };
+    let mut s = System::new();
+    s.add("e", engine());
+    s.start_value("bench", "false").start_value("speed", "200");
+    // 500 rad/s is 4775 rpm; 100 rad/s 955 rpm.
+    s.event(event("fast", Trigger::At(1.0), set_speed(500.0)));
+    let n = |cmp, v| Trigger::When(Expr::var("n").compare(cmp, Expr::Const(v)));
+    s.event(event("above 4000", n(Cmp::Ge, 4000.0), set_speed(100.0)));
+    s.event(event("below 1000", n(Cmp::Le, 1000.0), vec![]));
+    let mut sim = s
+        .start(&Experiment::new(0.0, 2.0, 0.01), Algorithm::GaussSeidel)
+        .unwrap();
+    sim.run(&mut Table::default()).unwrap();
+    let fired: Vec<(&str, f64, f64)> = sim
+        .fired()
+        .iter()
+        .map(|f| (f.name.as_str(), f.time, f.at))
+        .collect();
+    assert_eq!(
+        fired,
+        [
+            ("fast", 1.0, 1.0),
+            ("above 4000", 1.0, 1.0),
+            ("below 1000", 1.0, 1.0)
+        ]
+    );
+}

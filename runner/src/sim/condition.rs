@@ -12,16 +12,28 @@
 //! several: the least margin; any of several: the greatest). Where a condition starts
 //! to hold between two communication points, the crossing is located by linear
 //! interpolation of the margin ([`crossing_time`]): exact for signals linear over the
-//! step, and within O(h²) of the true crossing for smooth ones.
+//! step, and within O(h²) of the true crossing for smooth ones. A condition on held
+//! variables only (Integer, Boolean, discrete Real: [`Leaf::held`]) and not on time
+//! jumps rather than crosses; it is found at the communication point where it holds
+//! ([`Test::crossing`]).
+//!
+//! Sizes are bounded ([`MAX_DEPTH`], [`MAX_NODES`], [`MAX_COMPARISONS`]): a larger
+//! condition is refused when compiled, and the scenario language refuses it while it
+//! is built. Subexpressions are shared (`Arc`), so copying an expression is cheap.
 
 use std::fmt;
+use std::sync::Arc;
 
 use crate::error::{Error, Result};
 
-/// The largest stack an expression may need when evaluated: deeper expressions are
-/// refused when compiled (no script writes one; the bound keeps evaluation on a
-/// fixed-size stack).
+/// How deeply an expression, and separately a condition's `&`/`|` combination, may
+/// nest (no script writes more; the bound keeps every recursion over them short and
+/// evaluation on a fixed-size stack).
 pub const MAX_DEPTH: usize = 32;
+/// The most operands and operators one expression may have.
+pub const MAX_NODES: usize = 256;
+/// The most comparisons one condition may combine.
+pub const MAX_COMPARISONS: usize = 16;
 
 /// An arithmetic expression over variables (by name), the time and constants.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,10 +42,10 @@ pub enum Expr {
     /// The communication point.
     Time,
     /// A variable, `instance.variable` (or the plain name in a system of one).
-    Var(String),
-    Neg(Box<Expr>),
-    Abs(Box<Expr>),
-    Binary(Op, Box<Expr>, Box<Expr>),
+    Var(Arc<str>),
+    Neg(Arc<Expr>),
+    Abs(Arc<Expr>),
+    Binary(Op, Arc<Expr>, Arc<Expr>),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,13 +75,25 @@ pub enum Condition {
     Any(Vec<Condition>),
 }
 
+impl std::ops::Neg for Expr {
+    type Output = Expr;
+
+    fn neg(self) -> Expr {
+        Expr::Neg(Arc::new(self))
+    }
+}
+
 impl Expr {
     pub fn var(name: &str) -> Expr {
-        Expr::Var(name.to_string())
+        Expr::Var(name.into())
     }
 
     pub fn binary(op: Op, a: Expr, b: Expr) -> Expr {
-        Expr::Binary(op, Box::new(a), Box::new(b))
+        Expr::Binary(op, Arc::new(a), Arc::new(b))
+    }
+
+    pub fn abs(a: Expr) -> Expr {
+        Expr::Abs(Arc::new(a))
     }
 
     pub fn compare(self, cmp: Cmp, other: Expr) -> Condition {
@@ -153,23 +177,71 @@ impl Condition {
     }
 
     /// Resolves every variable with `resolve` (called once per distinct name) and
-    /// compiles the expressions.
-    pub fn compile<L: Copy>(&self, resolve: &mut impl FnMut(&str) -> Result<L>) -> Result<Test<L>> {
-        let mut leaves: Vec<(String, L)> = Vec::new();
-        self.compile_with(resolve, &mut leaves)
-    }
-
-    fn compile_with<L: Copy>(
+    /// compiles the expressions. Refuses a condition larger than the bounds of this
+    /// module.
+    pub fn compile<L: Copy>(
         &self,
-        resolve: &mut impl FnMut(&str) -> Result<L>,
-        leaves: &mut Vec<(String, L)>,
+        resolve: &mut impl FnMut(&str) -> Result<Leaf<L>>,
     ) -> Result<Test<L>> {
-        Ok(match self {
-            Condition::Compare(a, cmp, b) => Test::Compare {
-                lhs: Program::compile(a, resolve, leaves)?,
-                cmp: *cmp,
-                rhs: Program::compile(b, resolve, leaves)?,
-            },
+        let mut c = Compiler {
+            resolve,
+            leaves: Vec::new(),
+            comparisons: 0,
+            continuous: false,
+        };
+        let node = c.condition(self, 0)?;
+        Ok(Test {
+            node,
+            jumps: !c.continuous,
+        })
+    }
+}
+
+/// What a variable of a condition resolves to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leaf<L> {
+    /// Where its value is read.
+    pub at: L,
+    /// It holds its value between communication points (an Integer, a Boolean, a
+    /// discrete Real: see [`crate::input::Interpolation::of`]), so it jumps rather than
+    /// crosses a level.
+    pub held: bool,
+}
+
+/// The state of one compilation: the names resolved so far, the comparisons
+/// counted, and whether anything continuous (time, a continuous variable) is read.
+struct Compiler<'r, L, R> {
+    resolve: &'r mut R,
+    leaves: Vec<(Arc<str>, Leaf<L>)>,
+    comparisons: usize,
+    continuous: bool,
+}
+
+fn too_deep() -> Error {
+    Error::Setup(format!(
+        "the condition is nested too deeply (more than {MAX_DEPTH} levels)"
+    ))
+}
+
+impl<L: Copy, R: FnMut(&str) -> Result<Leaf<L>>> Compiler<'_, L, R> {
+    fn condition(&mut self, c: &Condition, level: usize) -> Result<Node<L>> {
+        if level >= MAX_DEPTH {
+            return Err(too_deep());
+        }
+        Ok(match c {
+            Condition::Compare(a, cmp, b) => {
+                self.comparisons += 1;
+                if self.comparisons > MAX_COMPARISONS {
+                    return Err(Error::Setup(format!(
+                        "the condition combines more than {MAX_COMPARISONS} comparisons"
+                    )));
+                }
+                Node::Compare {
+                    lhs: self.program(a)?,
+                    cmp: *cmp,
+                    rhs: self.program(b)?,
+                }
+            }
             Condition::All(cs) | Condition::Any(cs) => {
                 if cs.is_empty() {
                     return Err(Error::Setup(
@@ -178,13 +250,93 @@ impl Condition {
                 }
                 let parts = cs
                     .iter()
-                    .map(|c| c.compile_with(resolve, leaves))
+                    .map(|c| self.condition(c, level + 1))
                     .collect::<Result<Vec<_>>>()?;
-                if matches!(self, Condition::All(_)) {
-                    Test::All(parts)
+                if matches!(c, Condition::All(_)) {
+                    Node::All(parts)
                 } else {
-                    Test::Any(parts)
+                    Node::Any(parts)
                 }
+            }
+        })
+    }
+
+    fn leaf(&mut self, name: &Arc<str>) -> Result<Leaf<L>> {
+        if let Some(&(_, leaf)) = self.leaves.iter().find(|(n, _)| n == name) {
+            return Ok(leaf);
+        }
+        let leaf = (self.resolve)(name)?;
+        self.leaves.push((name.clone(), leaf));
+        Ok(leaf)
+    }
+
+    fn program(&mut self, e: &Expr) -> Result<Program<L>> {
+        let mut code = Vec::new();
+        let depth = self.emit(e, &mut code, 0, 0)?;
+        let code = match code.as_slice() {
+            [Instr::Const(v)] => Code::Const(*v),
+            [Instr::Time] => Code::Time,
+            [Instr::Load(leaf)] => Code::Load(*leaf),
+            _ => Code::Ops { code, depth },
+        };
+        Ok(Program { code })
+    }
+
+    /// Emits `e` at recursion level `level` onto a stack `depth` deep; returns the
+    /// stack depth it needs. The stack is never deeper than the recursion, so the
+    /// level bound is the stack bound too.
+    fn emit(
+        &mut self,
+        e: &Expr,
+        code: &mut Vec<Instr<L>>,
+        level: usize,
+        depth: usize,
+    ) -> Result<usize> {
+        if level >= MAX_DEPTH {
+            return Err(Error::Setup(format!(
+                "the expression is nested too deeply (more than {MAX_DEPTH} levels)"
+            )));
+        }
+        if code.len() >= MAX_NODES {
+            return Err(Error::Setup(format!(
+                "the expression has more than {MAX_NODES} operands and operators"
+            )));
+        }
+        Ok(match e {
+            Expr::Const(v) => {
+                code.push(Instr::Const(*v));
+                depth + 1
+            }
+            Expr::Time => {
+                self.continuous = true;
+                code.push(Instr::Time);
+                depth + 1
+            }
+            Expr::Var(name) => {
+                let leaf = self.leaf(name)?;
+                self.continuous |= !leaf.held;
+                code.push(Instr::Load(leaf.at));
+                depth + 1
+            }
+            Expr::Neg(a) | Expr::Abs(a) => {
+                let d = self.emit(a, code, level + 1, depth)?;
+                code.push(if matches!(e, Expr::Neg(_)) {
+                    Instr::Neg
+                } else {
+                    Instr::Abs
+                });
+                d
+            }
+            Expr::Binary(op, a, b) => {
+                let da = self.emit(a, code, level + 1, depth)?;
+                let db = self.emit(b, code, level + 1, depth + 1)?;
+                code.push(match op {
+                    Op::Add => Instr::Add,
+                    Op::Sub => Instr::Sub,
+                    Op::Mul => Instr::Mul,
+                    Op::Div => Instr::Div,
+                });
+                da.max(db)
             }
         })
     }
@@ -224,78 +376,6 @@ enum Code<L> {
 const SHALLOW: usize = 8;
 
 impl<L: Copy> Program<L> {
-    fn compile(
-        e: &Expr,
-        resolve: &mut impl FnMut(&str) -> Result<L>,
-        leaves: &mut Vec<(String, L)>,
-    ) -> Result<Program<L>> {
-        fn emit<L: Copy>(
-            e: &Expr,
-            resolve: &mut impl FnMut(&str) -> Result<L>,
-            leaves: &mut Vec<(String, L)>,
-            code: &mut Vec<Instr<L>>,
-            depth: usize,
-        ) -> Result<usize> {
-            // Returns the stack depth the subexpression needs, on top of `depth`.
-            if depth >= MAX_DEPTH {
-                return Err(Error::Setup(format!(
-                    "the expression is nested too deeply (more than {MAX_DEPTH} levels)"
-                )));
-            }
-            Ok(match e {
-                Expr::Const(v) => {
-                    code.push(Instr::Const(*v));
-                    depth + 1
-                }
-                Expr::Time => {
-                    code.push(Instr::Time);
-                    depth + 1
-                }
-                Expr::Var(name) => {
-                    let leaf = match leaves.iter().find(|(n, _)| n == name) {
-                        Some(&(_, leaf)) => leaf,
-                        None => {
-                            let leaf = resolve(name)?;
-                            leaves.push((name.clone(), leaf));
-                            leaf
-                        }
-                    };
-                    code.push(Instr::Load(leaf));
-                    depth + 1
-                }
-                Expr::Neg(a) | Expr::Abs(a) => {
-                    let d = emit(a, resolve, leaves, code, depth)?;
-                    code.push(if matches!(e, Expr::Neg(_)) {
-                        Instr::Neg
-                    } else {
-                        Instr::Abs
-                    });
-                    d
-                }
-                Expr::Binary(op, a, b) => {
-                    let da = emit(a, resolve, leaves, code, depth)?;
-                    let db = emit(b, resolve, leaves, code, depth + 1)?;
-                    code.push(match op {
-                        Op::Add => Instr::Add,
-                        Op::Sub => Instr::Sub,
-                        Op::Mul => Instr::Mul,
-                        Op::Div => Instr::Div,
-                    });
-                    da.max(db)
-                }
-            })
-        }
-        let mut code = Vec::new();
-        let depth = emit(e, resolve, leaves, &mut code, 0)?;
-        let code = match code.as_slice() {
-            [Instr::Const(v)] => Code::Const(*v),
-            [Instr::Time] => Code::Time,
-            [Instr::Load(leaf)] => Code::Load(*leaf),
-            _ => Code::Ops { code, depth },
-        };
-        Ok(Program { code })
-    }
-
     /// The value at time `t`, with `load` reading the leaves.
     #[inline(always)]
     pub fn eval(&self, t: f64, load: &impl Fn(L) -> f64) -> f64 {
@@ -348,14 +428,21 @@ fn run<L: Copy, const N: usize>(code: &[Instr<L>], t: f64, load: &impl Fn(L) -> 
 
 /// A compiled condition.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Test<L> {
+pub struct Test<L> {
+    node: Node<L>,
+    /// It reads neither time nor a continuous variable: its margin only jumps.
+    jumps: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Node<L> {
     Compare {
         lhs: Program<L>,
         cmp: Cmp,
         rhs: Program<L>,
     },
-    All(Vec<Test<L>>),
-    Any(Vec<Test<L>>),
+    All(Vec<Node<L>>),
+    Any(Vec<Node<L>>),
 }
 
 /// A condition's state at one time: whether it holds, and its margin.
@@ -368,8 +455,27 @@ pub struct State {
 impl<L: Copy> Test<L> {
     #[inline(always)]
     pub fn eval(&self, t: f64, load: &impl Fn(L) -> f64) -> State {
+        self.node.eval(t, load)
+    }
+
+    /// When the condition, which did not hold at `t0` (state `s0`) and holds at `t1`
+    /// (state `s1`), started to hold: [`crossing_time`], or `t1` for a condition that
+    /// jumps (its variables are all held, and it does not read time): between two
+    /// communication points such a condition has no value to interpolate.
+    pub fn crossing(&self, t0: f64, s0: State, t1: f64, s1: State) -> f64 {
+        if self.jumps {
+            t1
+        } else {
+            crossing_time(t0, s0, t1, s1)
+        }
+    }
+}
+
+impl<L: Copy> Node<L> {
+    #[inline(always)]
+    fn eval(&self, t: f64, load: &impl Fn(L) -> f64) -> State {
         match self {
-            Test::Compare { lhs, cmp, rhs } => {
+            Node::Compare { lhs, cmp, rhs } => {
                 let (a, b) = (lhs.eval(t, load), rhs.eval(t, load));
                 let (holds, margin) = match cmp {
                     Cmp::Ge => (a >= b, a - b),
@@ -379,7 +485,7 @@ impl<L: Copy> Test<L> {
                 };
                 State { holds, margin }
             }
-            Test::All(parts) => {
+            Node::All(parts) => {
                 let mut s = State {
                     holds: true,
                     margin: f64::INFINITY,
@@ -391,7 +497,7 @@ impl<L: Copy> Test<L> {
                 }
                 s
             }
-            Test::Any(parts) => {
+            Node::Any(parts) => {
                 let mut s = State {
                     holds: false,
                     margin: f64::NEG_INFINITY,
@@ -500,12 +606,13 @@ mod tests {
         Expr::var(n)
     }
 
-    /// Compiles with leaves as indices into a value vector.
+    /// Compiles with leaves as indices into a value vector (continuous variables).
     fn test_of(c: &Condition, names: &[&str]) -> Test<usize> {
         c.compile(&mut |n: &str| {
             names
                 .iter()
                 .position(|m| *m == n)
+                .map(|at| Leaf { at, held: false })
                 .ok_or_else(|| Error::Setup(format!("no {n}")))
         })
         .unwrap()
@@ -525,7 +632,7 @@ mod tests {
                 ),
                 Expr::Const(4.0),
             ),
-            Expr::Abs(Box::new(Expr::Neg(Box::new(var("y"))))),
+            Expr::abs(-var("y")),
         );
         let c = e.clone().compare(Cmp::Ge, Expr::Const(5.0));
         let t = test_of(&c, &["x", "y"]);
@@ -588,26 +695,88 @@ mod tests {
         let t = c
             .compile(&mut |n: &str| {
                 calls.push(n.to_string());
-                Ok(calls.len() - 1)
+                Ok(Leaf {
+                    at: calls.len() - 1,
+                    held: false,
+                })
             })
             .unwrap();
         assert_eq!(calls, ["x", "y"]);
         assert!(t.eval(0.0, &|_| 1.0).holds);
         let e = c
-            .compile(&mut |n: &str| -> Result<usize> { Err(Error::Setup(format!("no {n}"))) })
+            .compile(&mut |n: &str| -> Result<Leaf<usize>> { Err(Error::Setup(format!("no {n}"))) })
             .unwrap_err();
         assert_eq!(e.to_string(), "no x");
     }
 
+    fn compile_any(c: &Condition) -> Result<Test<usize>> {
+        c.compile(&mut |_: &str| Ok(Leaf { at: 0, held: false }))
+    }
+
     #[test]
-    fn deep_expressions_are_refused() {
-        let mut e = Expr::Const(1.0);
-        for _ in 0..40 {
-            e = Expr::binary(Op::Add, Expr::Const(1.0), e);
+    fn deep_and_large_conditions_are_refused() {
+        // Right-deep sums need a deep stack; left-deep ones and chains of negations a
+        // deep recursion with a shallow stack: all are bounded by the nesting.
+        let right = (0..40).fold(Expr::Const(1.0), |e, _| {
+            Expr::binary(Op::Add, Expr::Const(1.0), e)
+        });
+        let left = (0..40).fold(Expr::Const(1.0), |e, _| {
+            Expr::binary(Op::Add, e, Expr::Const(1.0))
+        });
+        let negations = (0..40).fold(var("x"), |e, _| -e);
+        for e in [right, left, negations] {
+            let err = compile_any(&e.compare(Cmp::Ge, Expr::Const(0.0))).unwrap_err();
+            assert!(err.to_string().contains("nested too deeply"), "{err}");
         }
-        let c = e.compare(Cmp::Ge, Expr::Const(0.0));
-        let err = c.compile(&mut |_: &str| Ok(0usize)).unwrap_err();
+        // 31 levels are fine (the root is level 0).
+        let ok = (0..31).fold(var("x"), |e, _| -e);
+        assert!(compile_any(&ok.compare(Cmp::Ge, Expr::Const(0.0))).is_ok());
+        // A balanced tree is shallow but may be large: 2^9 - 1 nodes.
+        let mut wide = var("x");
+        for _ in 0..8 {
+            wide = Expr::binary(Op::Add, wide.clone(), wide);
+        }
+        let err = compile_any(&wide.compare(Cmp::Ge, Expr::Const(0.0))).unwrap_err();
+        assert!(err.to_string().contains("more than 256 operands"), "{err}");
+        // Alternating & and | nest; long flat ones count comparisons.
+        let cmp = || var("x").compare(Cmp::Ge, Expr::Const(0.0));
+        let nested = (0..40).fold(cmp(), |c, k| {
+            let inner = Condition::All(vec![c]);
+            if k % 2 == 0 {
+                inner
+            } else {
+                Condition::Any(vec![inner])
+            }
+        });
+        let err = compile_any(&nested).unwrap_err();
         assert!(err.to_string().contains("nested too deeply"), "{err}");
+        let flat = (0..16).fold(cmp(), |c, _| c.and(cmp()));
+        let err = compile_any(&flat).unwrap_err();
+        assert!(
+            err.to_string().contains("more than 16 comparisons"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn conditions_on_held_variables_jump() {
+        // gear >= 3.5 on an Integer: from 3 to 4 it holds at the step's end, not at a
+        // mid-step point nobody computed.
+        let c = var("gear").compare(Cmp::Ge, Expr::Const(3.5));
+        let s = |holds, margin| State { holds, margin };
+        let (before, after) = (s(false, -0.5), s(true, 0.5));
+        let held = c
+            .compile(&mut |_: &str| Ok(Leaf { at: 0, held: true }))
+            .unwrap();
+        assert_eq!(held.crossing(1.0, before, 2.0, after), 2.0);
+        let continuous = compile_any(&c).unwrap();
+        assert_eq!(continuous.crossing(1.0, before, 2.0, after), 1.5);
+        // With time in it, the margin moves between the points: interpolated.
+        let timed = c.and(Expr::Time.compare(Cmp::Ge, Expr::Const(0.0)));
+        let timed = timed
+            .compile(&mut |_: &str| Ok(Leaf { at: 0, held: true }))
+            .unwrap();
+        assert_eq!(timed.crossing(1.0, before, 2.0, after), 1.5);
     }
 
     #[test]

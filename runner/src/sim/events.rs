@@ -7,9 +7,17 @@
 //! it starts to hold between two of them, the crossing is located by interpolating the
 //! condition's margin ([`condition::crossing_time`]) and reported with that time, and
 //! its actions take effect at the communication point that detected it: a fixed-step
-//! co-simulation can change inputs only there. A time event fires at the first
-//! communication point at or after its time. Each event fires once; a condition that
-//! holds at the start time fires there, before the first step.
+//! co-simulation can change inputs only there. A condition on held variables only
+//! (Integers, Booleans, discrete Reals) jumps rather than crosses: it is reported at
+//! the communication point where it holds ([`condition::Test::crossing`]). A time event
+//! fires at the first communication point at or after its time. Each event fires
+//! once; a condition that holds at the start time fires there, before the first step.
+//!
+//! After actions take effect, the outputs they change directly are read again and
+//! every condition still watched is tested once more at the same point: one that the
+//! actions made true fires there (its time is that point), its own actions follow, and
+//! so on until nothing more fires; the others start the next step from their margin
+//! after the actions.
 //!
 //! Everything is resolved in [`super::System::start`]: the variables of the
 //! conditions (read after every step), and the targets of the actions, which must be
@@ -22,9 +30,10 @@ use fmi2::abi::ValueReference;
 use fmi2::rules::CsState;
 
 use super::buffers::{Buffers, Kind, Port, Slot};
-use super::condition::{self, Condition, State, Test};
+use super::condition::{Condition, Leaf, State, Test};
 use super::plan::{allowed_in, var_type, Names, Plan};
 use crate::error::{Error, Result};
+use crate::input::Interpolation;
 use crate::instance::{Instance, Stepping};
 use crate::xml_name;
 
@@ -148,7 +157,10 @@ pub(super) fn resolve(
                             text: name.to_string(),
                             reason: "a condition cannot use a String variable".into(),
                         })?;
-                        Ok(plan.read_slot(port, var, kind))
+                        Ok(Leaf {
+                            at: plan.read_slot(port, var, kind),
+                            held: Interpolation::of(var) == Interpolation::Hold,
+                        })
                     })
                     .map_err(in_event)?;
                 watches.push(Watch {
@@ -232,7 +244,7 @@ impl Events {
         instances: &mut [Instance<Stepping>],
     ) -> Result<bool> {
         self.detect(t, t, outputs);
-        self.apply_due(outputs, instances)
+        self.settle(t, outputs, instances)
     }
 
     /// After the step from `t0` to `t1`, the outputs read: tests the conditions and
@@ -249,7 +261,25 @@ impl Events {
         if !self.detect(t0, t1, outputs) {
             return Ok(false);
         }
-        self.apply_due(outputs, instances)
+        self.settle(t1, outputs, instances)
+    }
+
+    /// Applies what is due at `t`, then tests the watched conditions again on the
+    /// outputs after the actions, until nothing more fires (each event fires once, so
+    /// this ends). True if an event stops the run.
+    #[cold]
+    fn settle(
+        &mut self,
+        t: f64,
+        outputs: &mut [Buffers],
+        instances: &mut [Instance<Stepping>],
+    ) -> Result<bool> {
+        let mut stop = false;
+        while !self.due.is_empty() {
+            stop |= self.apply_due(outputs, instances)?;
+            self.detect(t, t, outputs);
+        }
+        Ok(stop)
     }
 
     /// Records what fired between `t0` and `t1` in `self.fired`; true if anything did.
@@ -262,7 +292,7 @@ impl Events {
             let now = w.test.eval(t1, &load);
             if now.holds {
                 let time = if t1 > t0 {
-                    condition::crossing_time(t0, w.last, t1, now)
+                    w.test.crossing(t0, w.last, t1, now)
                 } else {
                     t1
                 };

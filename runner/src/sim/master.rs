@@ -208,6 +208,12 @@ impl Simulation {
         self.row.columns()
     }
 
+    /// The rows a run from the start to the stop time records: the start, one every
+    /// output interval, and the stop time (fewer if an event stops the run).
+    pub fn planned_rows(&self) -> u64 {
+        1 + self.steps.div_ceil(self.steps_per_output)
+    }
+
     /// The current communication point.
     pub fn time(&self) -> f64 {
         self.time

@@ -50,9 +50,9 @@ mod master;
 mod plan;
 mod recorder;
 
-pub use condition::{Cmp, Condition, Expr, Op};
+pub use condition::{Cmp, Condition, Expr, Leaf, Op};
 pub use events::{Action, Event, Fired, Trigger};
 pub use experiment::{auto_interval, Experiment};
 pub use graph::{gauss_seidel_order, topological_order};
 pub use master::{Algorithm, Progress, Simulation, Stop};
-pub use plan::{Record, System};
+pub use plan::{check_start, find_variable, Record, System};

@@ -42,7 +42,8 @@ pub struct System {
     pub(super) starts: Vec<(String, String)>,
     connections: Vec<(String, String)>,
     pub(super) inputs: Vec<(String, Signal)>,
-    csv_inputs: Vec<(std::path::PathBuf, CsvInput)>,
+    /// Tables, from a CSV file (its path, for messages) or given directly.
+    tables: Vec<(Option<std::path::PathBuf>, CsvInput)>,
     record: Record,
     pub(super) options: InstanceOptions,
     events: Vec<Event>,
@@ -84,10 +85,25 @@ impl System {
         self
     }
 
-    /// External inputs from a CSV table: one per column, linear interpolation for
-    /// Real inputs, hold for Integer and Boolean inputs. `path` is for messages.
+    /// External inputs from a CSV table: one per column, read between rows as
+    /// [`Interpolation::of`] the input says (linear for continuous Reals, held for the
+    /// others). `path` is for messages.
     pub fn input_csv(&mut self, path: &Path, table: CsvInput) -> &mut Self {
-        self.csv_inputs.push((path.to_path_buf(), table));
+        self.tables.push((Some(path.to_path_buf()), table));
+        self
+    }
+
+    /// An external input from a table of times (not decreasing) and values, read
+    /// between rows as [`System::input_csv`] reads a column.
+    pub fn input_table(&mut self, name: &str, times: Arc<[f64]>, values: Vec<f64>) -> &mut Self {
+        self.tables.push((
+            None,
+            CsvInput {
+                names: vec![name.to_string()],
+                times,
+                columns: vec![values],
+            },
+        ));
         self
     }
 
@@ -143,7 +159,7 @@ impl Plan {
             starts,
             connections,
             inputs,
-            csv_inputs,
+            tables,
             record,
             options,
             events,
@@ -167,26 +183,7 @@ impl Plan {
         };
 
         for (name, text) in &starts {
-            let port = names.resolve(name)?;
-            let var = names.variable(port);
-            let value = Value::parse(text, var_type(var)).map_err(|e| Error::BadValue {
-                text: format!("{name}={text}"),
-                reason: format!("{} is a {}: {e}", name, var_type(var)),
-            })?;
-            // As early as the standard allows: guesses and exact values right after
-            // instantiation, inputs in initialization mode.
-            let in_instantiated = allowed_in(CsState::Instantiated, var);
-            if !in_instantiated && !allowed_in(CsState::InitializationMode, var) {
-                return Err(Error::BadValue {
-                    text: format!("{name}={text}"),
-                    reason: format!(
-                        "{name} (causality {}, variability {}, initial {}) cannot be set: FMI 2.0 allows it neither after instantiation nor in initialization mode",
-                        xml_name(var.causality()),
-                        xml_name(var.variability()),
-                        var.initial().map_or("none".to_string(), xml_name)
-                    ),
-                });
-            }
+            let (port, value, in_instantiated) = start_of(&names, name, text)?;
             plan.starts[port.unit].push((port.var, value, in_instantiated));
         }
 
@@ -237,25 +234,29 @@ impl Plan {
 
         // (name, signal, the CSV file it comes from)
         let mut external: Vec<_> = inputs.into_iter().map(|(n, s)| (n, s, None)).collect();
-        for (path, table) in csv_inputs {
+        for (path, table) in tables {
+            let (times, what) = (&table.times, table.names.join(", "));
+            if times.is_empty() || table.columns.iter().any(|c| c.len() != times.len()) {
+                return Err(Error::Setup(format!(
+                    "the input table of {what} needs at least one row and as many values as times"
+                )));
+            }
+            if !times.windows(2).all(|w| w[1] >= w[0]) {
+                return Err(Error::Setup(format!(
+                    "the input table of {what}: its times must not decrease"
+                )));
+            }
             for (name, values) in table.names.into_iter().zip(table.columns) {
-                // Continuous Reals are interpolated; discrete inputs and tunable
-                // parameters hold their value until the next row (as FMPy does).
-                let continuous = names.resolve(&name).is_ok_and(|p| {
-                    let v = names.variable(p);
-                    Kind::of(var_type(v)) == Some(Kind::Real)
-                        && v.variability() == fmi2::md::Variability::Continuous
+                // A name that does not resolve is refused in add_external.
+                let interpolation = names.resolve(&name).map_or(Interpolation::Hold, |p| {
+                    Interpolation::of(names.variable(p))
                 });
                 let signal = Signal::Table {
                     times: table.times.clone(),
                     values,
-                    interpolation: if continuous {
-                        Interpolation::Linear
-                    } else {
-                        Interpolation::Hold
-                    },
+                    interpolation,
                 };
-                external.push((name, signal, Some(path.clone())));
+                external.push((name, signal, path.clone()));
             }
         }
         for (name, signal, csv) in external {
@@ -412,6 +413,50 @@ impl Names<'_> {
             suggestion: nearest(name, all.iter().map(String::as_str)),
         })
     }
+}
+
+/// A start value `name=text`: the variable, the value parsed by its type, and whether
+/// it is set in state instantiated (else in initialization mode).
+fn start_of(names: &Names, name: &str, text: &str) -> Result<(Port, Value, bool)> {
+    let port = names.resolve(name)?;
+    let var = names.variable(port);
+    let value = Value::parse(text, var_type(var)).map_err(|e| Error::BadValue {
+        text: format!("{name}={text}"),
+        reason: format!("{} is a {}: {e}", name, var_type(var)),
+    })?;
+    // As early as the standard allows: guesses and exact values right after
+    // instantiation, inputs in initialization mode.
+    let in_instantiated = allowed_in(CsState::Instantiated, var);
+    if !in_instantiated && !allowed_in(CsState::InitializationMode, var) {
+        return Err(Error::BadValue {
+            text: format!("{name}={text}"),
+            reason: format!(
+                "{name} (causality {}, variability {}, initial {}) cannot be set: FMI 2.0 allows it neither after instantiation nor in initialization mode",
+                xml_name(var.causality()),
+                xml_name(var.variability()),
+                var.initial().map_or("none".to_string(), xml_name)
+            ),
+        });
+    }
+    Ok((port, value, in_instantiated))
+}
+
+/// The variable `name` among `members` (`instance.variable`, or the plain name in a
+/// system of one instance), as [`System::start`] resolves it: an unknown name is an
+/// error that suggests the nearest real one. For builders that check names as they
+/// are given.
+pub fn find_variable<'a>(
+    members: &'a [(String, Arc<Fmu>)],
+    name: &str,
+) -> Result<&'a ScalarVariable> {
+    let port = Names { members }.resolve(name)?;
+    Ok(&members[port.unit].1.model_description().variables()[port.var])
+}
+
+/// Checks the start value `name=text` among `members` as [`System::start`] will: the
+/// name, the value's type, and that FMI 2.0 lets a start value be set for it.
+pub fn check_start(members: &[(String, Arc<Fmu>)], name: &str, text: &str) -> Result<()> {
+    start_of(&Names { members }, name, text).map(|_| ())
 }
 
 pub(super) fn var_type(v: &ScalarVariable) -> VarType {
