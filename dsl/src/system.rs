@@ -116,12 +116,17 @@ impl SystemSpec {
         for event in &self.events {
             system.event(event.clone());
         }
-        // The grid's defaults come from the first instance, as `runner simulate` takes
-        // them from its one FMU: the instance a script adds first is the one whose
+        // The grid as `runner simulate` makes it (an output interval alone is the
+        // step), its defaults from the first instance as `runner simulate` takes them
+        // from its one FMU: the instance a script adds first is the one whose
         // experiment it runs (the others' DefaultExperiments are not consulted).
-        let mut experiment =
-            Experiment::from_default(first, self.start_time, self.stop_time, self.step_size);
-        experiment.output_interval = self.output_interval;
+        let experiment = Experiment::from_options(
+            first,
+            self.start_time,
+            self.stop_time,
+            self.step_size,
+            self.output_interval,
+        );
         Ok((system, experiment))
     }
 
