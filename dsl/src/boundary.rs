@@ -88,9 +88,11 @@ fn search(
     })
 }
 
-/// The first x at which the piecewise-linear ys(x) reaches `level` from below (or
-/// starts at or above it): interpolated between the two points around it. Points
-/// without a number (failed sweep points) are skipped.
+/// The first x at which the piecewise-linear ys(x) reaches `level` from below:
+/// interpolated between the two points around it. None if it never does, and none if
+/// the first point is already at or above it: the crossing then lies before the
+/// sweep, and its first x would be a bound reported as a value. Points without a
+/// number (failed sweep points) are skipped.
 pub fn crossing(xs: &[Option<f64>], ys: &[Option<f64>], level: f64) -> Option<f64> {
     let mut last: Option<(f64, f64)> = None;
     for (x, y) in xs.iter().zip(ys) {
@@ -98,10 +100,8 @@ pub fn crossing(xs: &[Option<f64>], ys: &[Option<f64>], level: f64) -> Option<f6
             continue;
         };
         if y >= level {
-            return Some(match last {
-                Some((x0, y0)) => x0 + (x - x0) * (level - y0) / (y - y0),
-                None => x,
-            });
+            let (x0, y0) = last?;
+            return Some(x0 + (x - x0) * (level - y0) / (y - y0));
         }
         last = Some((x, y));
     }
@@ -187,7 +187,11 @@ mod tests {
         let ys = [Some(-3.0), None, Some(-1.0), Some(1.0)];
         // Between (3, -1) and (4, 1); the failed point at 2 is skipped.
         assert_eq!(crossing(&xs, &ys, 0.0), Some(3.5));
-        assert_eq!(crossing(&xs, &ys, -3.0), Some(1.0));
+        // Between (1, -3) and (3, -1).
+        assert_eq!(crossing(&xs, &ys, -2.0), Some(2.0));
+        // Already at the level at the first point: the edge of the sweep, not a
+        // crossing.
+        assert_eq!(crossing(&xs, &ys, -3.0), None);
         assert_eq!(crossing(&xs, &ys, 5.0), None);
     }
 }
