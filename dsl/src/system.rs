@@ -14,7 +14,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use fmi2::md::ScalarVariable;
+use fmi2::md::{ScalarVariable, VarType};
 use rhai::{Array, Dynamic, Engine, Map};
 use runner::input::CsvInput;
 use runner::sim::{Action, Algorithm, Event, Experiment, Record, Trigger};
@@ -162,6 +162,18 @@ impl SystemSpec {
     }
 }
 
+/// The start value of `var` in its model description, as a script value: a float for
+/// a Real, an integer for an Integer or Enumeration, a bool, or a string.
+fn start_value(var: &ScalarVariable) -> Option<Dynamic> {
+    let text = var.start_text()?;
+    match var.var_type()? {
+        VarType::Real => text.parse::<f64>().ok().map(Dynamic::from_float),
+        VarType::Integer | VarType::Enumeration => text.parse::<i64>().ok().map(Dynamic::from_int),
+        VarType::Boolean => text.parse::<bool>().ok().map(Dynamic::from_bool),
+        VarType::String => Some(text.into()),
+    }
+}
+
 /// A start value as the runner parses it: the text of a number, bool or string.
 pub(crate) fn value_text(value: &Dynamic, name: &str) -> Rr<String> {
     if let Ok(v) = value.as_float() {
@@ -252,6 +264,18 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
             Action::Set { name, value } => format!("set({name}, {value})"),
             Action::Stop => "stop()".to_string(),
         });
+
+    let c = ctx.clone();
+    engine.register_fn("fmu_default", move |fmu: &str, name: &str| -> Rr<Dynamic> {
+        let fmu = c.fmu(fmu)?;
+        let var = fmu.variable(name).map_err(|e| fail(e.to_string()))?;
+        start_value(var).ok_or_else(|| {
+            fail(format!(
+                "{name} of {} has no start value in its model description",
+                fmu.path().display()
+            ))
+        })
+    });
 
     let c = ctx.clone();
     engine.register_fn(

@@ -2,8 +2,9 @@
 // Engine FMU (driven by the driveline's speed) and the Driveline FMU (its defaults
 // are the Florida set: fmu/driveline/src/florida.rs) in a fixed gear.
 
-// The Florida's engine (fmu/driveline/src/florida.rs, engine set): P_emax [W], n_P
-// [rpm], e_n [1].
+// The Florida's engine (fmu/driveline/src/florida.rs, engine set: the Engine FMU's
+// own defaults are a generic engine's): P_emax [W], n_P [rpm], e_n [1]. A test
+// (tests/tests/florida.rs) checks these against that module.
 const P_EMAX = 52e3;
 const N_P = 6000.0;
 const E_N = 0.5;
@@ -23,10 +24,14 @@ fn florida_engine() { engine(global::P_EMAX, global::N_P, global::E_N) }
 // Engine + Driveline for an overtaking from `road` (a map from overtaking::two_way):
 // the engine `e` (a map from engine()) at full throttle, the given gear (shift_law 0:
 // the gear input), starting at road.v_1o on a road of adhesion road.phi and rolling
-// resistance road.f_0; 10 s at 1 ms. The clutch holds 1.5 T_emax (the Driveline's
-// T_clutch rule, 160 N.m for the Florida's 103.5 N.m), so that a stronger engine in
-// the sweep gets a clutch made for it rather than one that slips.
+// resistance road.f_0; 10 s at 1 ms. The clutch is the Driveline's own (160 N.m for
+// the Florida's 103.5 N.m) scaled by the engine's maximum torque over the Florida's,
+// so that the Florida runs with the FMU's default and a stronger engine in a sweep
+// gets a clutch made for it rather than one that slips.
 fn vehicle(road, gear, e) {
+    let florida = florida_engine();
+    let clutch = fmu_default("Driveline", "T_clutch") * T_emax(e.P_emax, e.n_P, e.e_n)
+                 / T_emax(florida.P_emax, florida.n_P, florida.e_n);
     let sys = system();
     sys.add("engine", "Engine");
     sys.add("car", "Driveline");
@@ -35,7 +40,7 @@ fn vehicle(road, gear, e) {
     sys.set("engine.P_emax", e.P_emax);
     sys.set("engine.n_P", e.n_P);
     sys.set("engine.e_n", e.e_n);
-    sys.set("car.T_clutch", 1.5 * T_emax(e.P_emax, e.n_P, e.e_n));
+    sys.set("car.T_clutch", clutch);
     sys.set("car.shift_law", 0);
     sys.set("car.gear", gear);
     sys.set("car.v_0", road.v_1o);

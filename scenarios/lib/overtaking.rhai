@@ -47,10 +47,12 @@ fn following_distance(v_1, v_2, phi, f) {
     (v_1 * v_1 - v_2 * v_2) / (2.0 * global::G * (phi + f))
 }
 
-// The published experiment (paper 1, section 5): the Florida set.
+// The published experiment (paper 1, section 5): the Florida set. The vehicle's
+// initial speed v_1o = 90 km/h, the adhesion and the rolling resistance are the
+// Driveline FMU's defaults (fmu/driveline/src/florida.rs: V_0, PHI, F_0).
 fn florida_set() {
-    #{ L_1: 4.0, L_2: 4.0, x_3o: 150.0, v_1o: kmh(90.0), v_2: kmh(80.0), v_3: kmh(80.0),
-       phi: 0.75, f_0: 0.018 }
+    #{ L_1: 4.0, L_2: 4.0, x_3o: 150.0, v_1o: fmu_default("Driveline", "v_0"), v_2: kmh(80.0),
+       v_3: kmh(80.0), phi: fmu_default("Driveline", "phi"), f_0: fmu_default("Driveline", "f_0") }
 }
 
 // Two-way road: vehicle 3 comes the other way. `p` has L_1, L_2, x_3o, v_1o, v_2, v_3,

@@ -9,21 +9,28 @@ import "florida" as fl;
 let set = ot::florida_set();
 let road = ot::two_way(set);
 
+// The Florida set's values that the cases change: the Driveline's defaults and the
+// Florida engine (lib/florida.rhai).
+fn car(name) { fmu_default("Driveline", name) }
+let florida = fl::florida_engine();
+let heavier = (1.2 * car("m")).round();
+
 // (name, road, extra start values); each changes one thing of the Florida set.
 let cases = [
     ["Florida set", road, #{}],
-    ["mass +20 % (1206 kg)", road, #{ "car.m": 1206.0 }],
-    ["final drive i_0 -10 % (3.39)", road, #{ "car.i_0": 3.765 * 0.9 }],
-    ["efficiency eta 0.80 (from 0.90)", road, #{ "car.eta": 0.80 }],
-    ["drag C_d A +30 %", road, #{ "car.C_d": 0.31 * 1.3 }],
-    ["rolling resistance f_0 doubled (0.036)", ot::two_way(set + #{ f_0: 0.036 }), #{}],
-    ["rotating inertias doubled (J_e, J_w)", road, #{ "car.J_e": 0.24, "car.J_w": 1.4 }],
+    [`mass +20 % (${heavier} kg)`, road, #{ "car.m": heavier }],
+    ["final drive i_0 -10 %", road, #{ "car.i_0": 0.9 * car("i_0") }],
+    [`efficiency eta 0.80 (from ${car("eta")})`, road, #{ "car.eta": 0.80 }],
+    ["drag C_d A +30 %", road, #{ "car.C_d": 1.3 * car("C_d") }],
+    [`rolling resistance f_0 doubled (${2.0 * set.f_0})`, ot::two_way(set + #{ f_0: 2.0 * set.f_0 }), #{}],
+    ["rotating inertias doubled (J_e, J_w)", road,
+     #{ "car.J_e": 2.0 * car("J_e"), "car.J_w": 2.0 * car("J_w") }],
     ["x_1o = 10 m (the paper's value for equal speeds)", ot::two_way(set + #{ x_1o: 10.0 }), #{}],
-    ["e_n = 0.6 (from 0.5)", road, #{ "engine.e_n": 0.6 }],
-    ["n_P = 5500 rpm (from 6000)", road, #{ "engine.n_P": 5500.0 }],
+    [`e_n = 0.6 (from ${florida.e_n})`, road, #{ "engine.e_n": 0.6 }],
+    [`n_P = 5500 rpm (from ${florida.n_P})`, road, #{ "engine.n_P": 5500.0 }],
     ["pedal from cruise (K_th 0.28, rate 5 /s)", road, #{ "engine.throttle": 0.28 }],
     ["together: mass +20 %, eta 0.80, x_1o = 10 m", ot::two_way(set + #{ x_1o: 10.0 }),
-     #{ "car.m": 1206.0, "car.eta": 0.80 }],
+     #{ "car.m": heavier, "car.eta": 0.80 }],
 ];
 
 let rows = [];

@@ -1,6 +1,7 @@
 //! The paper's scenarios through the `runner` binary: verdicts, figures (against the
-//! paper where the model reproduces it, against independent routes to the same number
-//! where it does not), plots, and `runner test scenarios/` with its JUnit XML read by
+//! paper where the model reproduces it, against other numerical routes through the
+//! same model where it does not: cross-checks of grids and interpolation, not
+//! independent sources), plots, and `runner test scenarios/` with its JUnit XML read by
 //! Python's XML parser.
 
 use e2e::fixtures::{output_text, runner_cmd};
@@ -75,7 +76,10 @@ fn fig19_least_throttle_is_fig17_least_power_over_52_kw() {
         println!("{throttle} = {k:.4}: {:.0} W; {power} = {p:.0} W", k * 52e3);
         assert!((k * 52e3 - p).abs() < 300.0, "{k} x 52 kW vs {p}");
     }
-    // The paper: safe only above about 80 % (the model: 4th gear, see scenarios/README.md).
+    // The paper: safe only above about 80 % (the model: 4th gear, see
+    // scenarios/README.md). The band is ±5 percentage points: the paper says "about",
+    // and its Fig. 19 is drawn at 10 % steps of the throttle, so half a step is what a
+    // reading of it can resolve.
     let k = fig19.figure("throttle_min");
     assert!((0.75..=0.85).contains(&k), "throttle_min = {k}");
 }

@@ -214,6 +214,25 @@ fn florida_json_carries_the_florida_module() {
     assert_eq!(keys, ["gear", "shift_law", "v_0"]);
 }
 
+/// The scenarios' Florida engine (scenarios/lib/florida.rhai: the Engine FMU's own
+/// defaults are a generic engine's, so the script names the Florida's) is this
+/// module's engine set, to the digit.
+#[test]
+fn florida_rhai_carries_the_florida_module() {
+    let text =
+        std::fs::read_to_string(e2e::workspace_root().join("scenarios/lib/florida.rhai")).unwrap();
+    let constant = |name: &str| -> f64 {
+        let line = text
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("const {name} = ")))
+            .unwrap_or_else(|| panic!("florida.rhai has no const {name}"));
+        line.trim_end_matches(';').parse().unwrap()
+    };
+    assert_eq!(constant("P_EMAX"), fe::P_EMAX.value);
+    assert_eq!(constant("N_P"), fe::N_P.value);
+    assert_eq!(constant("E_N"), fe::E_N.value);
+}
+
 /// florida.json for 20 s with `edit` applied, every communication step recorded with
 /// the clutch, shift and tyre-force outputs, so that each row's acceleration can be
 /// checked against the torque the Driveline was given for the step before it.
