@@ -39,6 +39,34 @@ fn record(ctx: &Context, name: &str, passed: bool, values: Vec<(&str, Value)>) -
     Ok(passed)
 }
 
+/// Whether the numbers of `values` rise (`rising`) or fall strictly, skipping `()`
+/// (failed sweep points); the index of the first value that breaks the order, and
+/// the values as recorded (`()` as null).
+fn monotone(values: &rhai::Array, rising: bool) -> Rr<(bool, Option<usize>, Vec<Value>)> {
+    let mut last: Option<f64> = None;
+    let mut first_break = None;
+    let mut recorded = Vec::with_capacity(values.len());
+    for (i, v) in values.iter().enumerate() {
+        if v.is_unit() {
+            recorded.push(Value::Null);
+            continue;
+        }
+        let x = number(v, "each value")?;
+        recorded.push(num(x));
+        if let Some(prev) = last {
+            let ordered = if rising { x > prev } else { x < prev };
+            if !ordered && first_break.is_none() {
+                first_break = Some(i);
+            }
+        }
+        last = Some(x);
+    }
+    if last.is_none() {
+        return Err(fail("there are no values to compare (all are missing)"));
+    }
+    Ok((first_break.is_none(), first_break, recorded))
+}
+
 fn num(v: f64) -> Value {
     serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
 }
@@ -128,6 +156,38 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
             )
         },
     );
+    for (symbol, holds) in [
+        ("check_ge", (|a, b| a >= b) as fn(f64, f64) -> bool),
+        ("check_gt", |a, b| a > b),
+        ("check_le", |a, b| a <= b),
+        ("check_lt", |a, b| a < b),
+    ] {
+        let c = ctx.clone();
+        engine.register_fn(
+            symbol,
+            move |name: &str, value: Dynamic, bound: Dynamic| -> Rr<bool> {
+                let v = number(&value, "the value")?;
+                let b = number(&bound, "the bound")?;
+                record(
+                    &c,
+                    name,
+                    holds(v, b),
+                    vec![("value", num(v)), ("bound", num(b))],
+                )
+            },
+        );
+    }
+    for (symbol, rising) in [("check_increasing", true), ("check_decreasing", false)] {
+        let c = ctx.clone();
+        engine.register_fn(symbol, move |name: &str, values: rhai::Array| -> Rr<bool> {
+            let (passed, first_break, recorded) = monotone(&values, rising)?;
+            let mut v = vec![("values", Value::Array(recorded))];
+            if let Some(i) = first_break {
+                v.push(("first_break_at", Value::from(i)));
+            }
+            record(&c, name, passed, v)
+        });
+    }
 
     let figure = |ctx: &Context, name: &str, value: &Dynamic, unit: Option<&str>| -> Rr<()> {
         outside_points("report")?;

@@ -45,13 +45,14 @@ report("n_steady_60", w * 30.0 / PI(), "rpm");
 // against the crossing in a run at 0.1 ms: they agree to 0.1 ms (the linear
 // interpolation's error is about h^2/8 |n''/n'|, some 1e-5 s here).
 let fired = run.events.filter(|e| e.name == "4000 rpm");
-check("the 4000 rpm event fired once", fired.len() == 1);
+check("the 4000 rpm event fired once", fired.len() == 1, #{ fired: fired.len() });
 let fine = evented;
 fine.step_size = 1e-4;
 let t_fine = fine.run().first(signal("n") >= 4000.0);
 check_near("the event's crossing time", fired[0].time, t_fine, 1e-4);
 check("the event acted at the communication point after the crossing",
-      fired[0].at >= fired[0].time && fired[0].at - fired[0].time < 0.01 + 1e-12);
+      fired[0].at >= fired[0].time && fired[0].at - fired[0].time < 0.01 + 1e-12,
+      #{ crossing: fired[0].time, acted: fired[0].at, step: 0.01 });
 report("t_4000rpm", fired[0].time, "s");
 
 let p = plot("bench", "Engine on the test bench: throttle step 20 % to 60 % at 2 s");

@@ -19,7 +19,8 @@ for gear in [3, 4] {
         let run = fl::vehicle(road, gear, fl::florida_engine() + #{ P_emax: P }).run();
         ot::basic_margin(road, run.at("car.s", road.t_b))
     });
-    check(`gear ${gear}: the check holds above the least power`, b.holds_above);
+    check(`gear ${gear}: the check holds above the least power`, b.holds_above,
+          #{ holds_above: b.holds_above, low: b.low, high: b.high });
     report(`P_emax_min_gear${gear}_x3o_150`, b.value, "W");
     p_min[`${gear}`] = b.value;
 }
@@ -62,8 +63,7 @@ for gear in [3, 4] {
               weak == (x > 150.0), #{ x_3o_min: x, below_P_emax_min: weak });
     }
 }
-check("more power, shorter x_3o (each gear)",
-      x_min.x_3o_min_gear3_35kW > x_min.x_3o_min_gear3_45kW && x_min.x_3o_min_gear3_45kW > x_min.x_3o_min_gear3_52kW
-      && x_min.x_3o_min_gear3_52kW > x_min.x_3o_min_gear3_60kW
-      && x_min.x_3o_min_gear4_35kW > x_min.x_3o_min_gear4_45kW && x_min.x_3o_min_gear4_45kW > x_min.x_3o_min_gear4_52kW
-      && x_min.x_3o_min_gear4_52kW > x_min.x_3o_min_gear4_60kW);
+for gear in [3, 4] {
+    check_decreasing(`more power, shorter x_3o (gear ${gear}: 35, 45, 52, 60 kW)`,
+                     [35, 45, 52, 60].map(|kw| x_min[`x_3o_min_gear${gear}_${kw}kW`]));
+}

@@ -32,8 +32,8 @@ report("pass_time", t_pass, "s");
 
 check_near("S_1 starts at 0", run.at("car.s", 0.0), 0.0, 1e-12);
 check_near("vehicle 1 starts at v_1o", run.at("car.v", 0.0), road.v_1o, 1e-9);
-check("vehicle 1 accelerates", run.at("car.v", road.t_b) > road.v_1o);
-check("S_1 beats constant speed", s_1 > road.v_1o * road.t_b);
+check_gt("vehicle 1 accelerates: v_1(t_b) > v_1o", run.at("car.v", road.t_b), road.v_1o);
+check_gt("S_1 beats constant speed: S_1(t_b) > v_1o t_b", s_1, road.v_1o * road.t_b);
 // The strict criterion in the run against its closed form at t_b: the rear of
 // vehicle 1 passes the front of vehicle 2 before t_b exactly when the strict margin
 // at t_b is positive (vehicle 1 is faster than vehicle 2 all along).

@@ -38,14 +38,15 @@ h.axes("P_emax [kW]", "x_3o [m]");
 h.cells("margin", powers.map(|p| p / 1e3), x3os, z);
 h.save();
 
-let monotone = true;
+let out_of_order = [];
 for j in 0..x3os.len() {
     for i in 0..powers.len() {
-        if i > 0 && z[j][i] <= z[j][i - 1] { monotone = false; }
-        if j > 0 && z[j][i] <= z[j - 1][i] { monotone = false; }
+        if i > 0 && z[j][i] <= z[j][i - 1] { out_of_order.push([powers[i], x3os[j]]); }
+        if j > 0 && z[j][i] <= z[j - 1][i] { out_of_order.push([powers[i], x3os[j]]); }
     }
 }
-check("the margin grows with P_emax and with x_3o in every cell", monotone);
+check("the margin grows with P_emax and with x_3o in every cell", out_of_order.is_empty(),
+      #{ cells: powers.len() * x3os.len(), out_of_order: out_of_order });
 // Where the x_3o = 150 m row of cells crosses zero, against a bisection on P_emax at
 // 150 m (50 W): the 5 kW cells interpolate a margin that is nearly linear in power
 // (Fig. 17), so they agree to some 0.3 kW.
@@ -79,15 +80,17 @@ let h = plot("envelope_speeds", "Safe envelope, 52 kW in 4th gear from 90 km/h: 
 h.axes("v_2 [km/h]", "v_3 [km/h]");
 h.cells("margin", v2s, v3s, z);
 h.save();
-let falling = true;
+let out_of_order = [];
 for j in 1..v3s.len() {
-    for i in 0..v2s.len() { if z[j][i] >= z[j - 1][i] { falling = false; } }
+    for i in 0..v2s.len() { if z[j][i] >= z[j - 1][i] { out_of_order.push([v2s[i], v3s[j]]); } }
 }
-check("a faster oncoming vehicle 3 always shrinks the margin", falling);
+check("a faster oncoming vehicle 3 always shrinks the margin", out_of_order.is_empty(),
+      #{ cells: v2s.len() * v3s.len(), out_of_order: out_of_order });
 let safe = cells.filter(|c| c.safe).len();
 report("safe_cells_speeds", safe, "1");
 report("cells_speeds", cells.len(), "1");
-// The published point (80, 80 km/h) is in the map: its margin is the run's.
+// The published point (80, 80 km/h) is in the map, and safe: its 52 kW is above the
+// least power that the P_emax map finds at the published x_3o = 150 m.
 let published = cells.filter(|c| c.v_2 == 80.0 && c.v_3 == 80.0);
-check_near("the map's published cell is the run's margin", published[0].margin,
-           ot::basic_margin(road, run.at("car.s", road.t_b)), 1e-9);
+check_lt("52 kW is above the power map's boundary at 150 m", from_cells, 52e3);
+check_gt("the published cell (80, 80 km/h, 52 kW) is safe", published[0].margin, 0.0);

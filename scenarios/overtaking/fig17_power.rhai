@@ -30,9 +30,7 @@ for gear in [3, 4] {
     let p_min = crossing(column(in_gear, "P_emax"), margins, 0.0);
     mins[`${gear}`] = p_min;
     report(`P_emax_min_gear${gear}`, p_min, "W");
-    let rising = true;
-    for i in 1..margins.len() { if margins[i] < margins[i - 1] { rising = false; } }
-    check(`gear ${gear}: the margin grows with P_emax (paper: more power, more acceleration)`, rising);
+    check_increasing(`gear ${gear}: the margin grows with P_emax (paper: more power, more acceleration)`, margins);
 }
 p.hline("S_b (vehicles 2 and 3 meet)", road.S_b);
 p.save();

@@ -22,9 +22,7 @@ for gear in [3, 4] {
     let margins = column(in_gear, "margin");
     p.line(if gear == 3 { "3rd gear" } else { "4th gear" },
            column(in_gear, "throttle").map(|k| 100.0 * k), margins);
-    let rising = true;
-    for i in 1..margins.len() { if margins[i] <= margins[i - 1] { rising = false; } }
-    check(`gear ${gear}: a wider throttle gives a larger margin`, rising);
+    check_increasing(`gear ${gear}: a wider throttle gives a larger margin`, margins);
     mins[`${gear}`] = crossing(column(in_gear, "throttle"), margins, 0.0);
 }
 p.hline("safe above", 0.0);
@@ -32,4 +30,5 @@ p.save();
 report("throttle_min", mins["4"], "1");
 report("throttle_min_gear3", mins["3"], "1");
 check("4th gear needs a wider throttle than 3rd",
-      mins["3"] != () && mins["4"] != () && mins["4"] > mins["3"]);
+      mins["3"] != () && mins["4"] != () && mins["4"] > mins["3"],
+      #{ throttle_min_gear3: mins["3"], throttle_min_gear4: mins["4"] });

@@ -23,7 +23,7 @@ check_near("S_3(0) = x_1o + x_3o", ot::S_3(road, 0.0), road.x_1o + 150.0, 1e-12)
 
 // At constant speed vehicle 1 covers 25 * 3.285 = 82.125 m: 3.58 m short.
 check_rel("S_1 at constant speed = 82.125 m", road.S_1_constant, 82.125, 1e-12);
-check("constant speed is not safe", !ot::basic_safe(road, road.S_1_constant));
+check_lt("constant speed is not safe: S_1 < S_b", road.S_1_constant, road.S_b);
 // The constant acceleration a_needed makes v t_b + a t_b^2 / 2 = S_b exactly.
 let s_a = road.v_1o * road.t_b + 0.5 * road.a_needed * road.t_b * road.t_b;
 check_near("a_needed closes the gap", ot::basic_margin(road, s_a), 0.0, 1e-9);
@@ -35,19 +35,23 @@ let strict = ot::two_way(ot::florida_set() + #{ return_gap: 2.0 });
 check_near("strict margin = basic - L_1 - gap", ot::strict_margin(strict, 100.0),
            ot::basic_margin(strict, 100.0) - 6.0, 1e-12);
 check("safe by the basic criterion, not by the strict one",
-      ot::basic_safe(strict, strict.S_b + 1.0) && !ot::strict_safe(strict, strict.S_b + 1.0));
+      ot::basic_safe(strict, strict.S_b + 1.0) && !ot::strict_safe(strict, strict.S_b + 1.0),
+      #{ basic_margin: ot::basic_margin(strict, strict.S_b + 1.0),
+         strict_margin: ot::strict_margin(strict, strict.S_b + 1.0) });
 
 // One-way road: vehicle 3 at 60 km/h ahead; vehicle 2 closes 146 m at 20 km/h:
 // t_b = 146 * 3.6 / 20 = 26.28 s.
 let one = ot::one_way(ot::florida_set() + #{ v_3: ot::kmh(60.0) });
 check_rel("t_b = 26.28 s (one-way)", one.t_b, 26.28, 1e-12);
 check_rel("one-way S_3(t_b) = S_b", ot::S_3(one, one.t_b), one.S_b, 1e-12);
-let refused = false;
-try { ot::one_way(ot::florida_set()); } catch (e) { refused = `${e}`.contains("v_2 > v_3"); }
-check("one-way without a slower vehicle 3 is refused", refused);
-let slower = false;
-try { ot::following_distance(20.0, 25.0, 0.75, 0.018); } catch { slower = true; }
-check("an overtaking vehicle slower than vehicle 2 is refused", slower);
+let refused = "";
+try { ot::one_way(ot::florida_set()); } catch (e) { refused = `${e}`; }
+check("one-way without a slower vehicle 3 is refused", refused.contains("v_2 > v_3"),
+      #{ error: refused });
+let slower = "";
+try { ot::following_distance(20.0, 25.0, 0.75, 0.018); } catch (e) { slower = `${e}`; }
+check("an overtaking vehicle slower than vehicle 2 is refused", slower != "",
+      #{ error: slower });
 
 report("x_1o", road.x_1o, "m");
 report("t_b", road.t_b, "s");

@@ -141,6 +141,35 @@ fn runner_test_scenarios_passes_with_well_formed_junit() {
         "{checked}"
     );
     assert!(checked.contains(" failures=0 errors=0"), "{checked}");
+    // Every check of every scenario is reported with the values it compared.
+    let mut summaries = Vec::new();
+    find_summaries(&tmp.path().join("results"), &mut summaries);
+    assert_eq!(summaries.len(), scenarios, "{summaries:?}");
+    for path in summaries {
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for check in summary["checks"].as_array().unwrap() {
+            let values = check["values"].as_object();
+            assert!(
+                values.is_some_and(|v| !v.is_empty()),
+                "{}: check {} has no values",
+                path.display(),
+                check["name"]
+            );
+        }
+    }
+}
+
+/// The summary.json files under `dir`.
+fn find_summaries(dir: &std::path::Path, found: &mut Vec<std::path::PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            find_summaries(&path, found);
+        } else if path.file_name().is_some_and(|n| n == "summary.json") {
+            found.push(path);
+        }
+    }
 }
 
 /// The number of scenario scripts under `dir`, not counting `lib/` folders.
