@@ -5,11 +5,11 @@
 //! read; a system without events has none, and its stepping loop tests only that (see
 //! `master`). A condition event tests its condition at every communication point; when
 //! it starts to hold between two of them, the crossing is located by interpolating the
-//! condition's margin ([`condition::crossing_time`]) and reported with that time, and
+//! condition's margin ([`super::condition::crossing_time`]) and reported with that time, and
 //! its actions take effect at the communication point that detected it: a fixed-step
 //! co-simulation can change inputs only there. A condition on held variables only
 //! (Integers, Booleans, discrete Reals) jumps rather than crosses: it is reported at
-//! the communication point where it holds ([`condition::Test::crossing`]). A time event
+//! the communication point where it holds ([`super::condition::Test::crossing`]). A time event
 //! fires at the first communication point at or after its time. Each event fires
 //! once; a condition that holds at the start time fires there, before the first step.
 //!
