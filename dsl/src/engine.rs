@@ -20,6 +20,10 @@ pub const MAX_ARRAY: usize = 1 << 22;
 /// array items, so that 10 000 points of some dozen fields each fit (with 1 << 14, a
 /// sweep of 10 000 points of 3 fields failed after computing every point).
 pub const MAX_MAP: usize = MAX_ARRAY;
+/// The most numbers one run may keep in memory (rows × (recorded variables + time)):
+/// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more
+/// is refused before it starts.
+pub const MAX_RUN_VALUES: usize = 1 << 25;
 
 /// The engine for the script of `ctx`.
 pub fn build(ctx: &Arc<Context>) -> Engine {
@@ -38,7 +42,7 @@ pub fn build(ctx: &Arc<Context>) -> Engine {
         // missing map field when it is read, rather than an empty value later on.
         .set_strict_variables(true)
         .set_fail_on_invalid_map_property(true)
-        .set_module_resolver(Resolver::new(ctx.sandbox.clone()));
+        .set_module_resolver(Resolver::new(ctx.sandbox.clone(), &ctx.script));
     // Code from strings would escape the file:line:col of its errors.
     engine.disable_symbol("eval");
     if ctx.options.echo {

@@ -44,12 +44,29 @@ fn a_misspelt_variable_gets_the_nearest_name() {
 
 #[test]
 fn a_misspelt_fmu_variable_gets_the_nearest_name() {
+    // Reported where the typo is (set on line 3), not where the system runs.
     let ran = run_text("let s = system();\ns.add(\"e\", \"Engine\");\ns.set(\"throtle\", 0.5);\nlet r = s.run();\n");
     assert_error(
         &ran,
-        "script.rhai:4:11:",
+        "script.rhai:3:3:",
         &["no variable \"throtle\"", "did you mean \"throttle\"?"],
     );
+    // The same for connect, record, at and when (each on line 3).
+    for call in [
+        "s.connect(\"e.torque\", \"e.thrott\");",
+        "s.record([\"n\", \"torqe\"]);",
+        "s.at(1.0, set(\"throtle\", 0.2));",
+        "s.when(signal(\"nn\") >= 3000.0, stop());",
+    ] {
+        let ran = run_text(&format!(
+            "let s = system();\ns.add(\"e\", \"Engine\");\n{call}\nlet r = s.run();\n"
+        ));
+        assert_error(
+            &ran,
+            "script.rhai:3:3:",
+            &["has no variable", "did you mean"],
+        );
+    }
     // And in a result query: the recorded names.
     let ran = run_text("let s = system();\ns.add(\"e\", \"Engine\");\nlet r = s.run();\nlet v = r.final(\"torqe\");\n");
     assert_error(
@@ -148,6 +165,10 @@ fn files_outside_the_allowed_folders_are_refused() {
     let secret = tempfile::Builder::new().suffix(".fmu").tempfile().unwrap();
     std::fs::write(secret.path(), "time,u\n0,1\n").unwrap();
     let outside = secret.path().display().to_string();
+    // A real module outside the allowed folders (a missing file would be "no module").
+    let module = tempfile::Builder::new().suffix(".rhai").tempfile().unwrap();
+    std::fs::write(module.path(), "fn f() { 1 }\n").unwrap();
+    let module = module.path().display().to_string();
     let cases = [
         format!("let rows = read_csv(\"{outside}\");"),
         "let rows = read_csv(\"../../../../../../etc/passwd\");".to_string(),
@@ -155,17 +176,14 @@ fn files_outside_the_allowed_folders_are_refused() {
         format!("let s = system();\ns.add(\"e\", \"{outside}\");"),
         "write_csv(\"../escape.csv\", [#{ a: 1 }]);".to_string(),
         "write_csv(\"/tmp/escape.csv\", [#{ a: 1 }]);".to_string(),
-        "import \"../../../../../../etc/passwd\" as p;".to_string(),
+        format!("import \"{module}\" as p;"),
     ];
     for case in &cases {
         let ran = run_text(case);
         assert_eq!(ran.code(), Some(2), "{case}: {}", ran.text);
         let e = local(&ran, &ran.error());
         assert!(e.starts_with("script.rhai:"), "{case}: {e}");
-        assert!(
-            e.contains("refused") || e.contains("no module"),
-            "{case}: {e}"
-        );
+        assert!(e.contains("refused"), "{case}: {e}");
     }
     // A link in the script's folder to a file outside is refused too.
     let dir = tempfile::tempdir().unwrap();
@@ -297,6 +315,8 @@ fn errors_in_modules_name_the_module_file() {
                 b"import \"geo\" as g;\nlet x = g::f(1.0);\n",
             ),
             ("lib/geo.rhai", b"fn f(x) {\n    x + undefined_thing\n}\n"),
+            // The project's root: the library search stops there.
+            (".git", b""),
         ],
         &[],
     );
@@ -309,6 +329,90 @@ fn errors_in_modules_name_the_module_file() {
     assert!(
         e.contains("script.rhai:1:8: in the module imported here"),
         "{e}"
+    );
+}
+
+/// A module that imports itself, directly or through another, is an error naming the
+/// chain (not a stack overflow that loses every result).
+#[test]
+fn import_cycles_are_refused() {
+    let ran = run_files(
+        &[
+            ("script.rhai", b"import \"a\" as a;\n"),
+            ("a.rhai", b"import \"a\" as me;\nfn f() { 1 }\n"),
+        ],
+        &[],
+    );
+    assert_eq!(ran.code(), Some(2), "{}", ran.text);
+    let e = local(&ran, &ran.error());
+    assert!(
+        e.contains("import cycle: script.rhai → a.rhai → a.rhai"),
+        "{e}"
+    );
+    let ran = run_files(
+        &[
+            ("script.rhai", b"import \"a\" as a;\n"),
+            ("a.rhai", b"import \"b\" as b;\n"),
+            ("b.rhai", b"import \"a\" as a;\n"),
+        ],
+        &[],
+    );
+    assert_eq!(ran.code(), Some(2), "{}", ran.text);
+    let e = local(&ran, &ran.error());
+    assert!(
+        e.contains("import cycle: script.rhai → a.rhai → b.rhai → a.rhai"),
+        "{e}"
+    );
+}
+
+/// A condition grown in a loop is refused where it grows (the operation limit does
+/// not count the work native code does on it), in a sweep point too, without
+/// overflowing the stack.
+#[test]
+fn conditions_grown_without_bound_are_refused() {
+    let ran = run_text("let e = signal(\"n\");\nfor i in 0..15000 { e = -e; }\n");
+    assert_error(&ran, "script.rhai:2:", &["more than 32 levels deep"]);
+    let ran = run_text("let e = signal(\"n\");\nfor i in 0..20000 { e = e + 1; }\n");
+    assert_error(&ran, "script.rhai:2:", &["more than 32 levels deep"]);
+    let ran =
+        run_text("let c = signal(\"n\") > 1;\nfor i in 0..100 { c = c & (signal(\"n\") > i); }\n");
+    assert_error(&ran, "script.rhai:2:", &["more than 16 comparisons"]);
+    let ran = run_text("let rows = sweep(\"s\", grid(#{ k: [1, 2] }), |p| { let e = signal(\"n\"); for i in 0..15000 { e = -e; } p.k });\n");
+    assert_eq!(ran.code(), Some(1), "{}", ran.text);
+    let failed = ran.summary["sweeps"][0]["failed"].as_array().unwrap();
+    assert_eq!(failed.len(), 2, "{}", ran.text);
+    assert!(failed[0]["error"].as_str().unwrap().contains("levels deep"));
+}
+
+/// A run that would keep more numbers than a run may is refused before it starts,
+/// naming the run and the limit.
+#[test]
+fn runs_too_large_for_memory_are_refused() {
+    let ran = run_text("let s = system();\ns.add(\"e\", \"Engine\");\ns.stop_time = 1e9;\ns.step_size = 1e-3;\nlet r = s.run();\n");
+    assert_error(
+        &ran,
+        "script.rhai:5:11:",
+        &[
+            "the run of e (Engine.fmu) would record",
+            "more than the 33554432 numbers",
+        ],
+    );
+}
+
+/// Plots whose axes cannot be drawn are refused rather than hanging the plot.
+#[test]
+fn plots_with_axes_that_cannot_be_drawn_are_refused() {
+    let ran = run_text("let p = plot(\"h\", \"wide\");\np.hline(\"h\", 1e308);\np.hline(\"g\", -1e308);\np.save();\n");
+    assert_error(
+        &ran,
+        "script.rhai:4:3:",
+        &["plot h: the y axis would go from -1e308 to 1e308"],
+    );
+    let ran = run_text("let p = plot(\"c\", \"wide\");\np.cells(\"c\", [0.0, 1e308], [0.0, 1.0], [[1.0, 1.0], [1.0, 1.0]]);\np.save();\n");
+    assert_error(
+        &ran,
+        "script.rhai:3:3:",
+        &["plot c: the x axis would go from"],
     );
 }
 
