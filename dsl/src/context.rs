@@ -5,8 +5,10 @@
 
 use std::cell::Cell;
 use std::collections::{BTreeMap, HashMap, HashSet};
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
 
 use rhai::{Dynamic, EvalAltResult};
 use runner::Fmu;
@@ -71,6 +73,62 @@ pub struct Options {
     pub resume: bool,
     /// A merge: compute no point; every record comes from the shards.
     pub merge: bool,
+    /// Where sweep points run.
+    pub isolation: Isolation,
+    /// Print the FMUs' log lines to stderr as they come (in a worker or scenario
+    /// process, whose parent keeps the last lines for the message of a crash).
+    pub fmu_log: bool,
+}
+
+/// Where the points of a sweep run.
+#[derive(Debug, Clone, Default)]
+pub enum Isolation {
+    /// In threads of this process (the library's default; `runner run --in-process`):
+    /// a point that crashes ends the run.
+    #[default]
+    InProcess,
+    /// In worker processes (see [`crate::worker`]), so that a point whose FMU
+    /// crashes or hangs fails alone.
+    Workers(Runner),
+}
+
+/// How to start the `runner` again for a worker process of this run.
+#[derive(Debug, Clone)]
+pub struct Runner {
+    /// The `runner` executable.
+    pub program: PathBuf,
+    /// The options of this run, as flags (`--max-operations N`); the worker gets
+    /// `run SCRIPT --results DIR` before them and its own hidden flags after.
+    pub args: Vec<OsString>,
+    /// The wall time a point may take before its worker is killed; `None`: no limit.
+    pub timeout: Option<Duration>,
+}
+
+/// Why a script run stopped before its end, as planned: not an error.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Early {
+    /// A worker process has served its sweep (the rest of the script is its
+    /// supervisor's; [`crate::worker`]).
+    Served,
+    /// A shard has computed its part of an incomplete sweep (the rest of the script
+    /// runs at `runner merge`; [`crate::shard`]).
+    Shard(crate::shard::Stop),
+}
+
+/// A worker process's part (`runner run ... --serve-sweep NAME`): it runs the script
+/// from the top, reads the records of the sweeps before `sweep` from `results`, and
+/// at `sweep` computes the points its supervisor hands it.
+#[derive(Debug)]
+pub struct Serve {
+    pub sweep: String,
+    /// The supervisor's [`crate::records::points_hash`] of the sweep's points.
+    pub points_hash: String,
+    /// The run's results folder, where the records go; every other file the script
+    /// writes goes to a scratch folder, its sandbox's.
+    pub results: PathBuf,
+    /// Where the answers to the supervisor go (the process's standard output, taken
+    /// away from everything else: [`runner::process::take_stdout`]).
+    pub answers: Mutex<std::fs::File>,
 }
 
 /// Default [`Options::max_operations`]: some seconds of Rhai at its usual 10-50 million
@@ -88,6 +146,8 @@ impl Default for Options {
             shard: None,
             resume: false,
             merge: false,
+            isolation: Isolation::InProcess,
+            fmu_log: false,
         }
     }
 }
@@ -105,8 +165,10 @@ pub struct Context {
     names: Mutex<HashSet<String>>,
     /// The modules imported so far (path → digest of the text), for the script hash.
     pub modules: Arc<Mutex<BTreeMap<String, String>>>,
-    /// Set when a shard stops at an incomplete sweep.
-    pub stopped: Mutex<Option<crate::shard::Stop>>,
+    /// Why the script stopped before its end as planned, once it has ([`Context::stop`]).
+    early: Mutex<Option<Early>>,
+    /// Set in a worker process.
+    pub serve: Option<Serve>,
 }
 
 impl Context {
@@ -127,12 +189,46 @@ impl Context {
             pool,
             names: Mutex::new(HashSet::new()),
             modules: Arc::default(),
-            stopped: Mutex::new(None),
+            early: Mutex::new(None),
+            serve: None,
         })
+    }
+
+    /// The folder of the run's results, where the point records are (in a worker
+    /// process not its sandbox's, which is scratch).
+    pub fn results(&self) -> &Path {
+        match &self.serve {
+            Some(serve) => &serve.results,
+            None => &self.sandbox.results,
+        }
     }
 
     pub fn report(&self) -> MutexGuard<'_, Report> {
         self.report.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Stops the script run here, as planned, for the reason `why`: the error that
+    /// Rhai passes up to the end of the run (`ErrorTerminated`, which no `try`/`catch`
+    /// of the script can catch), after which [`Context::early`] says why it is no
+    /// failure.
+    pub fn stop(&self, why: Early) -> Box<EvalAltResult> {
+        let message = match &why {
+            Early::Served => format!(
+                "sweep {} served",
+                self.serve.as_ref().map_or("", |s| s.sweep.as_str())
+            ),
+            Early::Shard(stop) => format!("sweep {} is incomplete", stop.sweep),
+        };
+        *self.early.lock().unwrap_or_else(|e| e.into_inner()) = Some(why);
+        Box::new(EvalAltResult::ErrorTerminated(
+            message.into(),
+            rhai::Position::NONE,
+        ))
+    }
+
+    /// Why the run stopped early as planned ([`Context::stop`]), if it did.
+    pub fn early(&self) -> Option<Early> {
+        self.early.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     /// The hash of the script and the modules it imported so far
@@ -155,6 +251,13 @@ impl Context {
             )));
         }
         Ok(())
+    }
+
+    /// Whether an FMU this run loaded returned fmi2Fatal: none of its functions may be
+    /// called again (FMI 2.0), so a worker process stops after the point.
+    pub fn fmu_fatal(&self) -> bool {
+        let fmus = self.fmus.lock().unwrap_or_else(|e| e.into_inner());
+        fmus.values().any(|f| f.library().is_fatal())
     }
 
     /// The FMU named `spec`: a path (ending in `.fmu`, or with a `/`) in the script's

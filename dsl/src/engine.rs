@@ -15,12 +15,15 @@ pub const MAX_CALL_LEVELS: usize = 64;
 pub const MAX_STRING: usize = 1 << 20;
 /// The largest array: a run's series of a million rows still fits.
 pub const MAX_ARRAY: usize = 1 << 22;
-/// The most map fields a value may hold. Rhai counts the fields of every map inside
-/// a value (the rows of a sweep are an array of maps), so this bounds the points
-/// times the fields of a sweep's rows, not one map: as large as an array, so that a
-/// sweep of 100 000 points of a few parameters and results fits (`runner merge` of
-/// 1 000 shards of 100 points each; the README's scale figures).
-pub const MAX_MAP: usize = 1 << 22;
+/// The most map fields in one value. Rhai counts the fields of every map inside a
+/// value together, so this bounds a sweep's rows (one map per point) too: as many as
+/// array items, so that 10 000 points of some dozen fields each fit (with 1 << 14, a
+/// sweep of 10 000 points of 3 fields failed after computing every point).
+pub const MAX_MAP: usize = MAX_ARRAY;
+/// The most numbers one run may keep in memory (rows × (recorded variables + time)):
+/// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more
+/// is refused before it starts.
+pub const MAX_RUN_VALUES: usize = 1 << 25;
 
 /// The engine for the script of `ctx`.
 pub fn build(ctx: &Arc<Context>) -> Engine {
@@ -39,7 +42,11 @@ pub fn build(ctx: &Arc<Context>) -> Engine {
         // missing map field when it is read, rather than an empty value later on.
         .set_strict_variables(true)
         .set_fail_on_invalid_map_property(true)
-        .set_module_resolver(Resolver::new(ctx.sandbox.clone(), ctx.modules.clone()));
+        .set_module_resolver(Resolver::new(
+            ctx.sandbox.clone(),
+            &ctx.script,
+            ctx.modules.clone(),
+        ));
     // Code from strings would escape the file:line:col of its errors.
     engine.disable_symbol("eval");
     if ctx.options.echo {

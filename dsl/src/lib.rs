@@ -12,10 +12,10 @@
 //! folders a script may touch, module imports), `context` (the state script functions
 //! share), `errors` (`file:line:col: message` with suggestions), `expr` (signals and
 //! conditions), `system` (building systems), `run` (running them, querying results),
-//! `checks`, `sweep`, `shard` (shards, resume, merge), `boundary`, `table` (terminal
-//! tables and CSV), `plot` (SVG and PNG), `criteria` (the crash library's criteria on
-//! any series), `report` (the verdict and `summary.json`), `scenario` (one script run)
-//! and `suite` (`runner test`).
+//! `checks`, `sweep` (its points' `records`, its `worker` processes), `shard` (shards,
+//! resume, merge), `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
+//! PNG), `criteria` (the crash library's criteria on any series), `report` (the
+//! verdict and `summary.json`), `scenario` (one script run) and `suite` (`runner test`).
 
 mod boundary;
 mod checks;
@@ -25,6 +25,7 @@ mod engine;
 pub mod errors;
 mod expr;
 mod plot;
+pub mod records;
 pub mod report;
 mod run;
 pub mod sandbox;
@@ -34,9 +35,10 @@ pub mod suite;
 mod sweep;
 mod system;
 mod table;
+pub mod worker;
 
-pub use context::Options;
+pub use context::{Isolation, Options, Runner};
 pub use engine::function_names;
+pub use records::{point_id, PointRecord};
 pub use report::{Report, Verdict};
 pub use scenario::{run_script, Outcome};
-pub use sweep::{point_id, PointRecord};

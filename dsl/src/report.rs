@@ -124,6 +124,32 @@ impl Report {
         self.sweeps.iter().map(|s| s.failed.len()).sum()
     }
 
+    /// The report that a `summary.json` ([`Report::summary`]) holds (without wall
+    /// times: they are in `timing.json`).
+    pub fn from_summary(summary: &Value) -> Result<Report, String> {
+        fn field<T: serde::de::DeserializeOwned + Default>(
+            summary: &Value,
+            name: &str,
+        ) -> Result<T, String> {
+            match summary.get(name) {
+                None | Some(Value::Null) => Ok(T::default()),
+                Some(v) => serde_json::from_value(v.clone())
+                    .map_err(|e| format!("summary.json: \"{name}\": {e}")),
+            }
+        }
+        Ok(Report {
+            checks: field(summary, "checks")?,
+            figures: field(summary, "figures")?,
+            sweeps: field(summary, "sweeps")?,
+            boundaries: field(summary, "boundaries")?,
+            files: field(summary, "files")?,
+            notes: field(summary, "notes")?,
+            error: field(summary, "error")?,
+            // Not in summary.json, which is the same on every run: in timing.json.
+            seconds: 0.0,
+        })
+    }
+
     /// `summary.json`: the script, the verdict, every check, figure, sweep, boundary
     /// search and file, and the error. No wall time and no path but the script's as
     /// it was named: the same script gives the same bytes on every machine, run whole
@@ -153,13 +179,16 @@ impl Report {
     }
 }
 
+/// How the temporary files of [`write_atomic`] begin.
+pub const PARTIAL_PREFIX: &str = ".partial-";
+
 /// Writes `text` to `path` through a temporary file in the same folder and a rename,
 /// so that a reader never sees half of it.
 pub fn write_atomic(path: &Path, text: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = tempfile::Builder::new()
-        .prefix(".partial-")
+        .prefix(PARTIAL_PREFIX)
         .tempfile_in(dir)?;
     tmp.write_all(text)?;
     tmp.as_file().sync_data()?;
@@ -339,6 +368,8 @@ mod tests {
         let s = r.summary(Path::new("a.rhai"));
         assert_eq!(s["verdict"], "error");
         assert_eq!(s["checks"][0]["passed"], false);
+        // What runner test reads back from a scenario's process.
+        assert_eq!(Report::from_summary(&s).unwrap(), r);
     }
 
     #[test]

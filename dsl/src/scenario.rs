@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::context::{Context, Options};
+use crate::context::{Context, Early, Options};
 use crate::errors::{shown, Describer};
 use crate::report::{write_atomic, Report};
 use crate::sandbox::Sandbox;
@@ -28,15 +28,29 @@ pub struct Outcome {
     pub stopped: Option<Stop>,
 }
 
-/// Makes `dir` an empty results folder: creates it, or empties one the runner made
-/// before (so no result of an earlier run passes for this one's).
-pub fn prepare_results(dir: &Path) -> Result<(), String> {
-    prepare_results_keeping(dir, &[])
+/// The script whose results the folder `dir` holds, as its marker names it (`None`:
+/// no marker, or one that names no script, such as a `runner test` root's).
+pub fn results_owner(dir: &Path) -> Option<PathBuf> {
+    let text = std::fs::read_to_string(dir.join(MARKER)).ok()?;
+    text.lines()
+        .find_map(|l| l.strip_prefix("script: "))
+        .map(PathBuf::from)
+}
+
+/// Makes `dir` an empty results folder for `script` (named in its marker; `None` for
+/// a `runner test` root): creates it, or empties one the runner made before (so no
+/// result of an earlier run passes for this one's).
+pub fn prepare_results(dir: &Path, script: Option<&Path>) -> Result<(), String> {
+    prepare_results_keeping(dir, script, &[])
 }
 
 /// [`prepare_results`], keeping the entries named in `keep` (the point records of
 /// `sweeps/` for `--resume`).
-pub fn prepare_results_keeping(dir: &Path, keep: &[&str]) -> Result<(), String> {
+pub fn prepare_results_keeping(
+    dir: &Path,
+    script: Option<&Path>,
+    keep: &[&str],
+) -> Result<(), String> {
     let marker = dir.join(MARKER);
     if dir.exists() {
         let mut entries = std::fs::read_dir(dir)
@@ -64,8 +78,89 @@ pub fn prepare_results_keeping(dir: &Path, keep: &[&str]) -> Result<(), String> 
     }
     std::fs::create_dir_all(dir)
         .map_err(|e| format!("{}: cannot create the results folder: {e}", dir.display()))?;
-    std::fs::write(&marker, b"made by `runner run`; emptied at each run\n")
-        .map_err(|e| format!("{}: {e}", marker.display()))
+    let mut text = String::from("made by the runner; emptied at each run\n");
+    if let Some(script) = script {
+        let script = script
+            .canonicalize()
+            .unwrap_or_else(|_| script.to_path_buf());
+        text.push_str(&format!("script: {}\n", script.display()));
+    }
+    std::fs::write(&marker, text).map_err(|e| format!("{}: {e}", marker.display()))
+}
+
+/// Compiles and runs the script of `ctx`: `Ok(None)` when the script ran to its end
+/// or stopped early as planned ([`Context::early`]: a worker process has served its
+/// sweep, a shard has computed its part), else the error that stopped it, described
+/// (`file:line:col: message`). The outer error: the script could not be read.
+fn execute(ctx: &Arc<Context>, script: &Path) -> Result<Option<String>, String> {
+    let engine = crate::engine::build(ctx);
+    let describer = Describer {
+        engine: &engine,
+        main: script,
+        limits: crate::engine::limits(ctx),
+    };
+    let text = std::fs::read_to_string(script)
+        .map_err(|e| format!("{}: cannot read the script: {e}", script.display()))?;
+    Ok(match engine.compile(&text) {
+        Err(e) => Some(describer.parse(&e, &shown(script))),
+        Ok(mut ast) => {
+            let source = script
+                .canonicalize()
+                .unwrap_or_else(|_| script.to_path_buf());
+            ast.set_source(source.display().to_string());
+            match engine.run_ast(&ast) {
+                Ok(()) => None,
+                Err(_) if ctx.early().is_some() => None,
+                Err(e) => Some(describer.runtime(&e)),
+            }
+        }
+    })
+}
+
+/// A worker process of a sweep (see [`crate::worker`]): runs the script at `script`
+/// quietly, its files going to a scratch folder, up to the sweep `sweep`, where it
+/// computes the points its supervisor asks for (standard input) into `results` and
+/// answers on standard output. Its FMUs' log goes to standard error.
+pub fn serve_sweep(
+    script: &Path,
+    results: &Path,
+    options: &Options,
+    sweep: &str,
+    points_hash: &str,
+) -> Result<(), String> {
+    runner::process::die_with_parent();
+    let answers = runner::process::take_stdout()
+        .map_err(|e| format!("cannot take the standard output for the supervisor: {e}"))?;
+    let scratch = tempfile::Builder::new()
+        .prefix("runner-worker-")
+        .tempdir()
+        .map_err(|e| format!("cannot make a scratch folder: {e}"))?;
+    let sandbox = Sandbox::new(script, scratch.path())?;
+    let options = Options {
+        echo: false,
+        progress: false,
+        isolation: crate::context::Isolation::InProcess,
+        // Its standard error is its supervisor's record of the FMU's log.
+        fmu_log: true,
+        ..options.clone()
+    };
+    let mut ctx = Context::new(script, sandbox, options)?;
+    ctx.serve = Some(crate::context::Serve {
+        sweep: sweep.to_string(),
+        points_hash: points_hash.to_string(),
+        results: results
+            .canonicalize()
+            .map_err(|e| format!("{}: {e}", results.display()))?,
+        answers: std::sync::Mutex::new(answers),
+    });
+    let ctx = Arc::new(ctx);
+    match (execute(&ctx, script)?, ctx.early()) {
+        (None, Some(Early::Served)) => Ok(()),
+        (Some(e), _) => Err(e),
+        (None, _) => Err(format!(
+            "the script ended without reaching sweep {sweep}: a script must do the same every time it runs"
+        )),
+    }
 }
 
 /// Runs the script at `script`, writing into `results`; never fails: what went wrong
@@ -99,38 +194,19 @@ fn run_in(
         return Err(format!("{}: no such script", script.display()));
     }
     if options.resume || options.merge {
-        prepare_results_keeping(results, &["sweeps"])?;
+        prepare_results_keeping(results, Some(script), &["sweeps"])?;
     } else {
-        prepare_results(results)?;
+        prepare_results(results, Some(script))?;
     }
     let sandbox = Sandbox::new(script, results)?;
     let ctx = Arc::new(Context::new(script, sandbox, options.clone())?);
-    let engine = crate::engine::build(&ctx);
-    let describer = Describer {
-        engine: &engine,
-        main: script,
-        limits: crate::engine::limits(&ctx),
+    let error = execute(&ctx, script)?;
+    let stopped = match ctx.early() {
+        Some(Early::Shard(stop)) => Some(stop),
+        _ => None,
     };
-    let text = std::fs::read_to_string(script)
-        .map_err(|e| format!("{}: cannot read the script: {e}", script.display()))?;
-    let error = match engine.compile(&text) {
-        Err(e) => Some(describer.parse(&e, &shown(script))),
-        Ok(mut ast) => {
-            let source = script
-                .canonicalize()
-                .unwrap_or_else(|_| script.to_path_buf());
-            ast.set_source(source.display().to_string());
-            engine.run_ast(&ast).err().map(|e| describer.runtime(&e))
-        }
-    };
-    let stopped = ctx
-        .stopped
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .clone();
     let mut report = ctx.report().clone();
-    // A shard that stopped at an incomplete sweep ended as planned.
-    report.error = if stopped.is_some() { None } else { error };
+    report.error = error;
     report.seconds = clock.elapsed().as_secs_f64();
     let dir = &ctx.sandbox.results;
     let write = |name: &str, value: &serde_json::Value| {

@@ -21,14 +21,12 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-use rhai::EvalAltResult;
-
-use crate::context::{fail, Context, Options, Rr};
+use crate::context::{fail, Context, Early, Options, Rr};
+use crate::records::{self, PointRecord};
 use crate::report::write_atomic;
 use crate::report::Report;
 use crate::scenario::Outcome;
 use crate::suite::Suite;
-use crate::sweep::{point_id, PointRecord};
 
 /// Shard `index` of `count` (0 <= index < count).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -136,7 +134,9 @@ pub struct Plan {
 
 /// The plan of sweep `name` over `points` (as JSON) with records in `dir`.
 /// `reuse`: read records there (--resume, merge); `shard`: the points to compute
-/// (all without one); `compute`: false in a merge, which computes nothing.
+/// (all without one); `compute`: false in a merge, which computes nothing. A record
+/// file that is not this script's record of the point ([`records::read`]: another
+/// point, sweep or script, or no record at all) is stale: the point is computed again.
 pub fn plan(
     dir: &Path,
     name: &str,
@@ -149,25 +149,14 @@ pub fn plan(
     let mut found = Vec::with_capacity(points.len());
     let mut stale = 0;
     for (index, point) in points.iter().enumerate() {
-        let record = reuse
-            .then(|| std::fs::read(dir.join(format!("{index}.json"))).ok())
-            .flatten()
-            .map(|bytes| serde_json::from_slice::<PointRecord>(&bytes).ok());
-        let usable = match record {
-            None => None,
-            Some(r) => {
-                let r = r.filter(|r| {
-                    r.sweep == name
-                        && r.index == index
-                        && r.id == point_id(point)
-                        && r.script_hash == hash
-                });
-                if r.is_none() {
-                    stale += 1;
-                }
-                r
-            }
+        let usable = if reuse {
+            records::read(dir, name, index, point, hash).ok().flatten()
+        } else {
+            None
         };
+        if reuse && usable.is_none() && records::record_path(dir, index).exists() {
+            stale += 1;
+        }
         found.push(usable);
     }
     let compute = (0..points.len())
@@ -184,11 +173,7 @@ pub fn plan(
 /// writing was cut short (a killed run) are removed first.
 pub fn plan_for(ctx: &Context, dir: &Path, name: &str, points: &[Value], hash: &str) -> Plan {
     let o = &ctx.options;
-    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        if entry.file_name().to_string_lossy().starts_with(".partial-") {
-            let _ = std::fs::remove_file(entry.path());
-        }
-    }
+    records::remove_leftovers(dir);
     plan(
         dir,
         name,
@@ -208,7 +193,7 @@ pub fn complete(
     ctx: &Context,
     name: &str,
     plan: Plan,
-    computed: Vec<Result<PointRecord, String>>,
+    computed: Vec<PointRecord>,
 ) -> Rr<Vec<PointRecord>> {
     let Plan {
         mut found, stale, ..
@@ -216,7 +201,6 @@ pub fn complete(
     let reused = found.iter().filter(|r| r.is_some()).count();
     let fresh = computed.len();
     for record in computed {
-        let record = record.map_err(fail)?;
         let i = record.index;
         found[i] = Some(record);
     }
@@ -247,16 +231,12 @@ pub fn complete(
             if total - have > missing.len() { ", ..." } else { "" }
         )));
     }
-    *ctx.stopped.lock().unwrap_or_else(|e| e.into_inner()) = Some(Stop {
+    // Not catchable by the script's try/catch: the rest of the script needs the sweep.
+    Err(ctx.stop(Early::Shard(Stop {
         sweep: name.to_string(),
         points: have,
         of: total,
-    });
-    // Not catchable by the script's try/catch: the rest of the script needs the sweep.
-    Err(Box::new(EvalAltResult::ErrorTerminated(
-        format!("sweep {name} is incomplete").into(),
-        rhai::Position::NONE,
-    )))
+    })))
 }
 
 /// The manifest file of a results folder.
@@ -456,23 +436,7 @@ pub fn test_manifest(suite: &Suite, results: &Path, options: &Options) -> Result
 pub fn read_summary(path: &Path) -> Result<Report, String> {
     let text = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let v: Value = serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    fn field<T: serde::de::DeserializeOwned + Default>(v: &Value, key: &str) -> Result<T, String> {
-        match v.get(key) {
-            None | Some(Value::Null) => Ok(T::default()),
-            Some(x) => serde_json::from_value(x.clone()).map_err(|e| format!("\"{key}\": {e}")),
-        }
-    }
-    let err = |e: String| format!("{}: {e}", path.display());
-    Ok(Report {
-        checks: field(&v, "checks").map_err(err)?,
-        figures: field(&v, "figures").map_err(err)?,
-        sweeps: field(&v, "sweeps").map_err(err)?,
-        boundaries: field(&v, "boundaries").map_err(err)?,
-        files: field(&v, "files").map_err(err)?,
-        notes: field(&v, "notes").map_err(err)?,
-        error: field(&v, "error").map_err(err)?,
-        seconds: 0.0,
-    })
+    Report::from_summary(&v).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Copies the folder `from` into `to` (hard links where it can: results are written
@@ -496,7 +460,7 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), String> {
 /// into `out`: the union of their scenarios, as the suite one machine would have run.
 pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, String> {
     let first = &shards[0].1;
-    crate::scenario::prepare_results(out)?;
+    crate::scenario::prepare_results(out, None)?;
     let mut names = Vec::new();
     for (dir, m) in shards {
         for name in &m.scenarios {
@@ -537,6 +501,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::records::point_id;
 
     #[test]
     fn shards_parse_and_partition() {

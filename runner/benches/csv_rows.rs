@@ -85,7 +85,7 @@ fn format_rows(table: &Table, keep: bool, write: impl Fn(&mut Vec<u8>, f64)) -> 
     let mut all = Vec::new();
     let mut line = Vec::with_capacity(1024);
     let clock = Instant::now();
-    for (&time, values) in table.times.iter().zip(&table.rows) {
+    for (&time, values) in table.times.iter().zip(table.rows()) {
         line.clear();
         write(&mut line, time);
         for &v in values {

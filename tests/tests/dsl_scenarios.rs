@@ -1,6 +1,7 @@
 //! The paper's scenarios through the `runner` binary: verdicts, figures (against the
-//! paper where the model reproduces it, against independent routes to the same number
-//! where it does not), plots, and `runner test scenarios/` with its JUnit XML read by
+//! paper where the model reproduces it, against other numerical routes through the
+//! same model where it does not: cross-checks of grids and interpolation, not
+//! independent sources), plots, and `runner test scenarios/` with its JUnit XML read by
 //! Python's XML parser.
 
 use e2e::fixtures::{output_text, runner_cmd};
@@ -75,7 +76,10 @@ fn fig19_least_throttle_is_fig17_least_power_over_52_kw() {
         println!("{throttle} = {k:.4}: {:.0} W; {power} = {p:.0} W", k * 52e3);
         assert!((k * 52e3 - p).abs() < 300.0, "{k} x 52 kW vs {p}");
     }
-    // The paper: safe only above about 80 % (the model: 4th gear, see scenarios/README.md).
+    // The paper: safe only above about 80 % (the model: 4th gear, see
+    // scenarios/README.md). The band is ±5 percentage points: the paper says "about",
+    // and its Fig. 19 is drawn at 10 % steps of the throttle, so half a step is what a
+    // reading of it can resolve.
     let k = fig19.figure("throttle_min");
     assert!((0.75..=0.85).contains(&k), "throttle_min = {k}");
 }
@@ -139,6 +143,35 @@ fn runner_test_scenarios_passes_with_well_formed_junit() {
         "{checked}"
     );
     assert!(checked.contains(" failures=0 errors=0"), "{checked}");
+    // Every check of every scenario is reported with the values it compared.
+    let mut summaries = Vec::new();
+    find_summaries(&tmp.path().join("results"), &mut summaries);
+    assert_eq!(summaries.len(), scenarios, "{summaries:?}");
+    for path in summaries {
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for check in summary["checks"].as_array().unwrap() {
+            let values = check["values"].as_object();
+            assert!(
+                values.is_some_and(|v| !v.is_empty()),
+                "{}: check {} has no values",
+                path.display(),
+                check["name"]
+            );
+        }
+    }
+}
+
+/// The summary.json files under `dir`.
+fn find_summaries(dir: &std::path::Path, found: &mut Vec<std::path::PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            find_summaries(&path, found);
+        } else if path.file_name().is_some_and(|n| n == "summary.json") {
+            found.push(path);
+        }
+    }
 }
 
 /// The number of scenario scripts under `dir`, not counting `lib/` folders.

@@ -356,6 +356,7 @@ fn bench() -> Result<()> {
         ("runner", "csv_rows"),
         ("dsl", "fig17_sweep"),
         ("e2e", "shard_cost"),
+        ("runner-cli", "sweep_scale"),
     ] {
         run(cargo()
             .args(["bench", "-p", package, "--bench", bench])

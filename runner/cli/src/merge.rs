@@ -86,7 +86,7 @@ fn try_merge(
             first.script.display()
         ));
     }
-    dsl::scenario::prepare_results(&out)?;
+    dsl::scenario::prepare_results(&out, Some(&first.script))?;
     let mut records = 0;
     for (dir, _) in &shards {
         records += gather_records(dir, &out)?;
