@@ -36,8 +36,13 @@ for name in ["x_max", "t_x_max", "x_perm", "t_x_perm", "restitution"] {
 // pulse; its integrals are low by at most (w_u dt)^2 / 12 = 4e-5 (where the unloading
 // is steepest), raised to the power 2.5 by GSI and HIC (1e-4), and the HIC windows
 // start and end on samples (the optimum is flat there: second order). 2e-4 relative.
-check("the longest windows are the best ones (premise of the HIC closed form)",
-      cr::linear_hic_longest(closed, 0.015) && cr::linear_hic_longest(closed, 0.036));
+// The premise of the HIC closed form: the longest window is the best one, which holds
+// when its ends stand above 0.6 times its mean (checked with the values compared).
+for W in [0.015, 0.036] {
+    let h = cr::hic_window(closed, W);
+    check_gt(`the longest ${W} s window is the best one (premise of the HIC closed form): its end height above 0.6 times its mean`,
+             h.end_height, 0.6 * h.mean);
+}
 for name in ["GSI", "HIC15", "HIC36", "clip3ms_g"] {
     check_rel(`${name} = the closed form`, c[name], closed[name], 2e-4);
 }

@@ -145,8 +145,8 @@ fn linear_area(c, t) {
 // equal heights at its ends (rising side at t2 - W, falling side at t2: one root,
 // found by bisection to 1e-15 s), and the HIC of that window is (area)^2.5 / W^1.5.
 // Taking the longest window is right while the pulse at the window's ends exceeds
-// 0.6 times its mean over it (the derivative of HIC in the length); linear_hic_longest
-// tells.
+// 0.6 times its mean over it (the derivative of HIC in the length); hic_window gives
+// both (end_height, mean).
 fn linear_hic(c, W) { hic_window(c, W).hic }
 
 fn hic_window(c, W) {
@@ -159,12 +159,6 @@ fn hic_window(c, W) {
     let t2 = 0.5 * (lo + hi);
     let area = linear_area(c, t2) - linear_area(c, t2 - W);
     #{ hic: area ** 2.5 / W ** 1.5, t1: t2 - W, t2: t2, end_height: linear_pulse(c, t2), mean: area / W }
-}
-
-// Whether the longest window is the best: the ends' height above 0.6 times the mean.
-fn linear_hic_longest(c, W) {
-    let h = hic_window(c, W);
-    h.end_height > 0.6 * h.mean
 }
 
 // The peak deceleration [m/s2] of a mass on a linear spring k with a dashpot of
