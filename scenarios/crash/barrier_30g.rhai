@@ -35,7 +35,8 @@ check_rel("vehicle: x_max = v0 / w", r.final("x_max"), closed.x_max, 1e-5);
 check_rel("vehicle: x_perm = x_max (1 - 1/100)", r.final("x_perm"), closed.x_perm, 1e-5);
 check_rel("vehicle: restitution = sqrt(1/100)", r.final("restitution"), closed.restitution, 1e-5);
 check_rel("vehicle: delta_v = -(1 + e) v0", r.final("delta_v"), closed.delta_v, 1e-5);
-check("vehicle: the deceleration keeps one sign (paper 3's design criterion)", r.final("one_sign") == 1.0);
+check("vehicle: the deceleration keeps one sign (paper 3's design criterion)", r.final("one_sign") == 1.0,
+      #{ one_sign: r.final("one_sign"), a_max_g: r.max("a_g"), a_min_g: r.min("a_g") });
 rows.push(#{ set: "vehicle", k: k, a_peak_g: r.final("a_peak_g"), t_peak: r.final("t_peak"),
              x_max: r.final("x_max"), HIC15: r.final("HIC15") });
 

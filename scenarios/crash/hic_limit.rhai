@@ -51,7 +51,7 @@ check_near("the HIC15 window starts where the closed form's does (within a sampl
 check_rel("delta_v = -(1 + e) v0", c.delta_v, closed.delta_v, 1e-5);
 check_rel("x_max = v0 / w", d.x_max, closed.x_max, 1e-5);
 check_rel("restitution = sqrt(1/100)", d.restitution, closed.restitution, 1e-5);
-check("one sign", c.one_sign);
+check("one sign", c.one_sign, #{ one_sign: c.one_sign });
 
 // A half-sine pulse a = -A sin(pi t / T), A = 30 g, T = 80 ms, sampled every 0.1 ms,
 // against its closed forms: delta_v = -2 A T / pi; GSI = A^2.5 T (2/pi) I with I the

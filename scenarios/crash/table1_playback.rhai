@@ -63,7 +63,8 @@ report("worst_acceleration_difference_g_standard", worst_a_standard, "g");
 check_near("x_max = 112.6 mm", r.final("x_max") * 1000.0, 112.6, 1e-9);
 check_near("t_x_max = 80 ms", r.final("t_x_max"), 0.080, 1e-12);
 check_near("x_perm: about 75 mm (the last sample, 75.8 mm)", r.final("x_perm") * 1000.0, 75.8, 1e-9);
-check("the acceleration changes sign", r.final("one_sign") == 0.0);
+check("the acceleration changes sign", r.final("one_sign") == 0.0,
+      #{ one_sign: r.final("one_sign"), a_max_g: r.max("a_g"), a_min_g: r.min("a_g") });
 // The peak in the printed column is -36.4 g at 56 ms; derived: within the 0.425 g.
 check_near("the peak, |a| at 56 ms, against the printed 36.4 g", r.final("a_peak_g"), 36.4, 0.425);
 check_near("t_peak = 56 ms", r.final("t_peak"), 0.056, 1e-12);

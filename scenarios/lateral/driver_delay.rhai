@@ -46,7 +46,8 @@ check("tau = 0.2 s: the driver brings the car back to the path",
 
 // The search: stable at 0.2 s, unstable at 1.0 s; bisection to 1 ms.
 let b = boundary("tau_critical", 0.2, 1.0, 1e-3, margin);
-check("the loop is stable below the boundary, unstable above", !b.holds_above);
+check("the loop is stable below the boundary, unstable above", !b.holds_above,
+      #{ holds_above: b.holds_above, tau_critical: b.value });
 report("tau_critical_runs", b.value, "s");
 // The two agree within the search's 1 ms plus the FMU's delay line: it holds the
 // perceived error linearly between samples 1 ms apart (h_max), a phase error of about
@@ -56,8 +57,8 @@ check_near("critical delay by runs = phase-margin delay", b.value, analytic.tau,
 // Just below and just above (5 % of tau_c): decaying and growing.
 let below = base.run(#{ tau: 0.95 * analytic.tau });
 let above = base.run(#{ tau: 1.05 * analytic.tau });
-check("5 % below tau_c the oscillation decays", margin.call(0.95 * analytic.tau) > 0.0);
-check("5 % above tau_c it grows", margin.call(1.05 * analytic.tau) < 0.0);
+check_gt("5 % below tau_c the oscillation decays", margin.call(0.95 * analytic.tau), 0.0);
+check_lt("5 % above tau_c it grows", margin.call(1.05 * analytic.tau), 0.0);
 
 let p = plot("driver_delay_latdev", "Driver model (eq. 8) after a 1 m offset at 20 m/s: delays below and above the critical one");
 p.axes("t [s]", "latdev [m]");

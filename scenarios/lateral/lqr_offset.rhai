@@ -19,7 +19,7 @@ let c = lat::coefficients(car, V);
 let r = lat::lqr_run(car, V, 1.0, 0.0);
 let K = lat::gain(r);
 
-check("P_converged", r.final("P_converged") == 1.0);
+check("P_converged", r.final("P_converged") == 1.0, #{ P_converged: r.final("P_converged") });
 for i in 0..4 { report(`K_${i + 1}`, K[i]); }
 // 1e-12: rounding of the Newton-Kleinman polish on gains of order 1.
 check_near("K_1 = sqrt(Q_1 / R)", K[0], sqrt(w.Q_1 / w.R), 1e-12);

@@ -15,7 +15,7 @@ let V = lat::V_HIGH;
 let r = lat::lqr_run(car, V, 0.0, 5.0);
 let offset = lat::lqr_run(car, V, 1.0, 0.0);
 
-check("P_converged", r.final("P_converged") == 1.0);
+check("P_converged", r.final("P_converged") == 1.0, #{ P_converged: r.final("P_converged") });
 check_near("latvel starts at vy_0", r.at("latvel", 0.0), 5.0, 1e-12);
 // Back on the path: the slowest closed-loop mode (some -2 1/s) leaves e^-20 of the
 // disturbance after 10 s; 1e-6 is far above that.

@@ -25,8 +25,10 @@ sys.stop_time = 10.0;
 let r = sys.run();
 
 check("beta is the pulse: a on [t_0, t_0 + d), 0 elsewhere",
-      r.at("beta", t0 - 0.01) == 0.0 && r.at("beta", t0 + 0.05) == a && r.at("beta", t0 + d + 0.01) == 0.0);
-check("nothing moves before the pulse", r.at("latdev", t0) == 0.0 && r.at("yawan", t0) == 0.0);
+      r.at("beta", t0 - 0.01) == 0.0 && r.at("beta", t0 + 0.05) == a && r.at("beta", t0 + d + 0.01) == 0.0,
+      #{ before: r.at("beta", t0 - 0.01), during: r.at("beta", t0 + 0.05), after: r.at("beta", t0 + d + 0.01), a: a });
+check("nothing moves before the pulse", r.at("latdev", t0) == 0.0 && r.at("yawan", t0) == 0.0,
+      #{ latdev: r.at("latdev", t0), yawan: r.at("yawan", t0) });
 
 let line = lat::steering(c, a * d / car.i_s, -(a / car.i_s) * (t0 * d + d * d / 2.0));
 // 25 time constants of the slowest handling mode after the pulse: its residue is

@@ -95,9 +95,10 @@ h.line("manoeuvre's boundary (the check at t_d)", powers.map(|p| p / 1e3),
 // Drawn last, over the others: every cell where the two judgements differ.
 h.points("disagree: paper safe, manoeuvre does not pass", kw.call(disagreeing), xs.call(disagreeing));
 h.save();
-check("every map point ran", rows.all(|r| r.ok));
+check("every map point ran", rows.all(|r| r.ok), #{ points: rows.len(), failed: rows.filter(|r| !r.ok).len() });
 check("the full manoeuvre never passes where the paper's criterion fails",
-      cells.all(|c| c.paper_safe || !c.passes));
+      cells.all(|c| c.paper_safe || !c.passes),
+      #{ cells: cells.len(), passes_where_paper_fails: cells.filter(|c| !c.paper_safe && c.passes).len() });
 report("cells", cells.len(), "1");
 report("cells_paper_safe", cells.filter(|c| c.paper_safe).len(), "1");
 report("cells_manoeuvre_passes", passing.len(), "1");
