@@ -353,7 +353,11 @@ fn a_crashing_or_hanging_scenario_fails_alone() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     left.sort();
-    assert_eq!(left, [".runner-results", "a_good", "e_good"]);
+    // manifest.json: what `runner merge` reads of a suite (the scenarios, the options).
+    assert_eq!(
+        left,
+        [".runner-results", "a_good", "e_good", "manifest.json"]
+    );
 }
 
 /// A sweep of 10 000 points returns its rows: Rhai counts the fields of all its maps
