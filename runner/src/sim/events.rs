@@ -27,15 +27,13 @@
 use std::collections::HashMap;
 
 use fmi2::abi::ValueReference;
-use fmi2::rules::CsState;
 
 use super::buffers::{Buffers, Kind, Port, Slot};
 use super::condition::{Condition, Leaf, State, Test};
-use super::plan::{allowed_in, var_type, Names, Plan};
+use super::plan::{var_type, Names, Plan};
 use crate::error::{Error, Result};
 use crate::input::Interpolation;
 use crate::instance::{Instance, Stepping};
-use crate::xml_name;
 
 /// When an event fires.
 #[derive(Debug, Clone, PartialEq)]
@@ -198,26 +196,16 @@ fn resolve_set(
     name: &str,
     value: f64,
 ) -> Result<SetValue> {
-    let port = names.resolve(name)?;
-    let var = names.variable(port);
+    let (port, var, kind) = names.settable(name, "an event")?;
     let bad = |reason: String| Error::BadValue {
         text: name.to_string(),
         reason,
     };
-    if !allowed_in(CsState::StepComplete, var) {
-        return Err(bad(format!(
-            "an event can set only inputs and tunable parameters, not a variable of causality {} and variability {}",
-            xml_name(var.causality()),
-            xml_name(var.variability())
-        )));
-    }
     if let Some(by) = driven.get(&port) {
         return Err(bad(format!(
             "it is driven by {by}, which would overwrite the event's value at the next step"
         )));
     }
-    let kind = Kind::of(var_type(var))
-        .ok_or_else(|| bad("an event cannot set a String variable".into()))?;
     if !value.is_finite() {
         return Err(bad(format!("the value {value} is not a finite number")));
     }

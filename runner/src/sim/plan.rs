@@ -313,28 +313,12 @@ impl Plan {
         signal: Signal,
         driven: &mut HashMap<Port, String>,
     ) -> Result<()> {
-        let port = names.resolve(name)?;
-        let var = names.variable(port);
-        let bad = |reason: String| Error::BadValue {
-            text: name.to_string(),
-            reason,
-        };
-        // FMI 2.0 lets a master set inputs and tunable parameters between steps (as
-        // FMPy does for input-file columns of either).
-        if !allowed_in(CsState::StepComplete, var) {
-            return Err(bad(format!(
-                "an external input must drive an input or a tunable parameter, not a variable of causality {} and variability {}",
-                xml_name(var.causality()),
-                xml_name(var.variability())
-            )));
-        }
-        let Some(kind) = Kind::of(var_type(var)) else {
-            return Err(bad("String inputs are not supported".into()));
-        };
+        let (port, var, kind) = names.settable(name, "an external input")?;
         if let Some(other) = driven.insert(port, "an external input".into()) {
-            return Err(bad(format!(
-                "the input is driven twice: by {other} and by an external input"
-            )));
+            return Err(Error::BadValue {
+                text: name.to_string(),
+                reason: format!("the input is driven twice: by {other} and by an external input"),
+            });
         }
         self.signals.push(signal);
         self.add_input(port, var, kind, Source::External(self.signals.len() - 1));
@@ -412,6 +396,33 @@ impl Names<'_> {
             name: name.to_string(),
             suggestion: nearest(name, all.iter().map(String::as_str)),
         })
+    }
+
+    /// `name` as a variable that a master may set between steps, for `setter` (the
+    /// message's subject: "an event", "an external input"). FMI 2.0 lets a master set
+    /// inputs and tunable parameters there (as FMPy does for input-file columns of
+    /// either); String variables are not set by the master.
+    pub(super) fn settable(
+        &self,
+        name: &str,
+        setter: &str,
+    ) -> Result<(Port, &ScalarVariable, Kind)> {
+        let port = self.resolve(name)?;
+        let var = self.variable(port);
+        let bad = |reason: String| Error::BadValue {
+            text: name.to_string(),
+            reason,
+        };
+        if !allowed_in(CsState::StepComplete, var) {
+            return Err(bad(format!(
+                "{setter} can set only inputs and tunable parameters, not a variable of causality {} and variability {}",
+                xml_name(var.causality()),
+                xml_name(var.variability())
+            )));
+        }
+        let kind = Kind::of(var_type(var))
+            .ok_or_else(|| bad(format!("{setter} cannot set a String variable")))?;
+        Ok((port, var, kind))
     }
 }
 
