@@ -1116,6 +1116,24 @@ pub fn runner_simulate(
     })
 }
 
+/// `runner system FILE --output OUT`, which must succeed: the table it wrote and its
+/// stderr.
+pub fn runner_system(file: &Path, out: &Path) -> (Table, String) {
+    let (status, stdout, stderr) = output_text(
+        runner_cmd()
+            .arg("system")
+            .arg(file)
+            .arg("--output")
+            .arg(out),
+    );
+    assert!(
+        status.status.success(),
+        "runner system {} failed:\n{stdout}\n{stderr}",
+        file.display()
+    );
+    (Table::read(out), stderr)
+}
+
 /// [`runner_simulate`] with nothing in the environment but `PATH` = `path`, `HOME` and
 /// the cache variable ([`clean_env`]).
 pub fn runner_simulate_clean(

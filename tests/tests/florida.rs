@@ -29,21 +29,11 @@ fn run_in(dir: &tempfile::TempDir, edit: impl FnOnce(&mut Value)) -> (Table, std
     let file = dir.path().join("florida.json");
     let out = dir.path().join("out.csv");
     std::fs::write(&file, serde_json::to_string_pretty(&j).unwrap()).unwrap();
-    let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("system")
-            .arg(&file)
-            .arg("--output")
-            .arg(&out),
-    );
-    assert!(
-        status.status.success(),
-        "runner system failed:\n{stdout}\n{stderr}"
-    );
+    let (table, stderr) = fixtures::runner_system(&file, &out);
     // engine_speed is a state of the Driveline (no dependence on engine_torque), so
     // the Engine's torque -> speed feedthrough closes no loop of direct feedthrough.
     assert!(!stderr.contains("algebraic loop"), "{stderr}");
-    (Table::read(&out), file)
+    (table, file)
 }
 
 fn run(edit: impl FnOnce(&mut Value)) -> Table {

@@ -4,7 +4,6 @@
 //! checked against FMPy running that FMU alone (needs the venv's FMPy).
 
 use e2e::fixtures::{self, Experiment, Table};
-use std::path::Path;
 
 /// Runs the scenario file with `algorithm` in place of Gauss–Seidel, from a copy in
 /// a temporary folder (its relative FMU path made absolute).
@@ -22,18 +21,7 @@ fn run(algorithm: &str) -> Table {
     let file = dir.path().join("two_engines.json");
     std::fs::write(&file, text).unwrap();
     let out = dir.path().join("out.csv");
-    let (status, stdout, stderr) = fixtures::output_text(
-        fixtures::runner_cmd()
-            .arg("system")
-            .arg(&file)
-            .arg("--output")
-            .arg(&out),
-    );
-    assert!(
-        status.status.success(),
-        "runner system failed:\n{stdout}\n{stderr}"
-    );
-    Table::read(Path::new(&out))
+    fixtures::runner_system(&file, &out).0
 }
 
 #[test]
