@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 struct Dirs {
-    _keep: tempfile::TempDir,
     cache: PathBuf,
     input: PathBuf,
 }
@@ -17,16 +16,12 @@ struct Dirs {
 fn dirs() -> &'static Dirs {
     static DIRS: OnceLock<Dirs> = OnceLock::new();
     DIRS.get_or_init(|| {
-        let keep = tempfile::tempdir().expect("a temporary folder");
-        let cache = keep.path().join("cache");
-        let input = keep.path().join("in.fmu");
+        let keep = fuzz::scratch_dir("fuzz-archive-", &std::env::temp_dir());
+        let cache = keep.join("cache");
+        let input = keep.join("in.fmu");
         // SAFETY: set once, before any other thread of this process reads it.
         unsafe { std::env::set_var("FMU_RUNNER_CACHE", &cache) };
-        Dirs {
-            _keep: keep,
-            cache,
-            input,
-        }
+        Dirs { cache, input }
     })
 }
 

@@ -21,11 +21,7 @@ fn work() -> &'static Path {
         } else {
             std::env::temp_dir()
         };
-        let dir = tempfile::Builder::new()
-            .prefix("fuzz-script-")
-            .tempdir_in(base)
-            .expect("a temporary folder")
-            .keep();
+        let dir = fuzz::scratch_dir("fuzz-script-", &base);
         let lib = dir.join("lib");
         std::fs::create_dir_all(&lib).expect("lib");
         let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/lib");
