@@ -472,19 +472,20 @@ impl<L: Copy> Test<L> {
 }
 
 impl<L: Copy> Node<L> {
+    /// A comparison is evaluated in place, so that the usual condition, one
+    /// comparison, costs no call; only combinations recurse.
     #[inline(always)]
     fn eval(&self, t: f64, load: &impl Fn(L) -> f64) -> State {
         match self {
-            Node::Compare { lhs, cmp, rhs } => {
-                let (a, b) = (lhs.eval(t, load), rhs.eval(t, load));
-                let (holds, margin) = match cmp {
-                    Cmp::Ge => (a >= b, a - b),
-                    Cmp::Gt => (a > b, a - b),
-                    Cmp::Le => (a <= b, b - a),
-                    Cmp::Lt => (a < b, b - a),
-                };
-                State { holds, margin }
-            }
+            Node::Compare { lhs, cmp, rhs } => compare(lhs, *cmp, rhs, t, load),
+            _ => self.combine(t, load),
+        }
+    }
+
+    #[inline(never)]
+    fn combine(&self, t: f64, load: &impl Fn(L) -> f64) -> State {
+        match self {
+            Node::Compare { lhs, cmp, rhs } => compare(lhs, *cmp, rhs, t, load),
             Node::All(parts) => {
                 let mut s = State {
                     holds: true,
@@ -511,6 +512,24 @@ impl<L: Copy> Node<L> {
             }
         }
     }
+}
+
+#[inline(always)]
+fn compare<L: Copy>(
+    lhs: &Program<L>,
+    cmp: Cmp,
+    rhs: &Program<L>,
+    t: f64,
+    load: &impl Fn(L) -> f64,
+) -> State {
+    let (a, b) = (lhs.eval(t, load), rhs.eval(t, load));
+    let (holds, margin) = match cmp {
+        Cmp::Ge => (a >= b, a - b),
+        Cmp::Gt => (a > b, a - b),
+        Cmp::Le => (a <= b, b - a),
+        Cmp::Lt => (a < b, b - a),
+    };
+    State { holds, margin }
 }
 
 /// Where a condition that did not hold at `t0` (state `s0`) and holds at `t1` (state

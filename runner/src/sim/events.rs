@@ -271,8 +271,37 @@ impl Events {
     }
 
     /// Records what fired between `t0` and `t1` in `self.fired`; true if anything did.
+    /// The step of every run, where nothing fires, only tests: it evaluates each
+    /// watch and keeps its state, and looks at the next time event; recording what
+    /// fired is [`Events::fire`], out of the step's way.
     #[inline(always)]
     fn detect(&mut self, t0: f64, t1: f64, outputs: &[Buffers]) -> bool {
+        let load = |s: Slot| outputs[s.unit].get(s.kind, s.index);
+        let mut fires = false;
+        for w in &mut self.watches {
+            let now = w.test.eval(t1, &load);
+            if now.holds {
+                fires = true;
+                break;
+            }
+            w.last = now;
+        }
+        let time_due = self
+            .times
+            .last()
+            .is_some_and(|&(time, _)| time <= t1 + 1e-9 * self.step);
+        if fires || time_due {
+            self.fire(t0, t1, outputs);
+        }
+        !self.due.is_empty()
+    }
+
+    /// [`Events::detect`] where something fires: every watch tested again (on the
+    /// same values, so those that did not hold keep the state they had), those that
+    /// hold fired with their crossing times, and the time events due.
+    #[cold]
+    #[inline(never)]
+    fn fire(&mut self, t0: f64, t1: f64, outputs: &[Buffers]) {
         let load = |s: Slot| outputs[s.unit].get(s.kind, s.index);
         let mut k = 0;
         while k < self.watches.len() {
@@ -313,7 +342,6 @@ impl Events {
                 stop: self.events[event].stop,
             });
         }
-        !self.due.is_empty()
     }
 
     /// Applies the actions of the events just detected, in the order they were
