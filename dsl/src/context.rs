@@ -73,6 +73,11 @@ pub struct Options {
     pub resume: bool,
     /// A merge: compute no point; every record comes from the shards.
     pub merge: bool,
+    /// In a merge, the sweep at which the shards stopped (from their manifests; none:
+    /// they ran the whole script). The merge must find every record of each sweep up
+    /// to that one; only a later sweep may have none (the next stage of a script
+    /// whose shards run in stages).
+    pub shards_stopped_at: Option<String>,
     /// Where sweep points run.
     pub isolation: Isolation,
     /// Print the FMUs' log lines to stderr as they come (in a worker or scenario
@@ -146,6 +151,7 @@ impl Default for Options {
             shard: None,
             resume: false,
             merge: false,
+            shards_stopped_at: None,
             isolation: Isolation::InProcess,
             fmu_log: false,
         }
@@ -251,6 +257,12 @@ impl Context {
             )));
         }
         Ok(())
+    }
+
+    /// Whether an output of kind `what` named `name` was made in this run so far.
+    pub fn claimed(&self, what: &str, name: &str) -> bool {
+        let names = self.names.lock().unwrap_or_else(|e| e.into_inner());
+        names.contains(&format!("{what}:{name}"))
     }
 
     /// Whether an FMU this run loaded returned fmi2Fatal: none of its functions may be

@@ -149,15 +149,18 @@ pub fn plan(
     let mut found = Vec::with_capacity(points.len());
     let mut stale = 0;
     for (index, point) in points.iter().enumerate() {
-        let usable = if reuse {
+        let record = if reuse {
             records::read(dir, name, index, point, hash).ok().flatten()
         } else {
             None
         };
-        if reuse && usable.is_none() && records::record_path(dir, index).exists() {
+        if reuse && record.is_none() && records::record_path(dir, index).exists() {
             stale += 1;
         }
-        found.push(usable);
+        // A run that computes retries the failures of its own points (a timeout on a
+        // loaded node, a worker killed with its job): a merge takes them as they are.
+        let retry = compute && shard.is_none_or(|s| s.owns(index));
+        found.push(record.filter(|r| r.ok || !retry));
     }
     let compute = (0..points.len())
         .filter(|&i| compute && found[i].is_none() && shard.is_none_or(|s| s.owns(i)))
@@ -218,6 +221,24 @@ pub fn complete(
     }
     if have == total {
         return Ok(found.into_iter().flatten().collect());
+    }
+    // A merge that has no record of a sweep the shards computed (this one or one
+    // before the sweep they stopped at): the script, or a module it imports, changed
+    // since they ran.
+    let next_stage = ctx
+        .options
+        .shards_stopped_at
+        .as_deref()
+        .is_some_and(|at| at != name && ctx.claimed("sweep", at));
+    if ctx.options.merge && have == 0 && !next_stage {
+        return Err(fail(format!(
+            "merge: sweep {name}: none of the shards' records of its {total} points was made by this script as it is now{}: the script, or a module it imports, has changed since the shards ran; run the shards again",
+            if stale > 0 {
+                format!(" ({stale} are another version's)")
+            } else {
+                String::new()
+            }
+        )));
     }
     if ctx.options.merge && have > 0 {
         let missing: Vec<String> = (0..total)
@@ -300,7 +321,12 @@ pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String
     }
     let mut all = Vec::new();
     for d in dirs {
-        all.push((d.clone(), Manifest::read(d)?));
+        let m = Manifest::read(d)?;
+        if let Some(s) = &m.shard {
+            Shard::new(s.index, s.count)
+                .map_err(|e| format!("{}: {e}", d.join(MANIFEST).display()))?;
+        }
+        all.push((d.clone(), m));
     }
     let (first_dir, first) = (&all[0].0, &all[0].1);
     let count = first.shard.as_ref().map_or(1, |s| s.count);
@@ -360,8 +386,11 @@ pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String
 
 /// Puts the point records under `from/sweeps/` into `to/sweeps/` (hard links, as
 /// records are never changed after their rename; a copy across file systems). A
-/// record already there stays. Returns how many were added.
-pub fn gather_records(from: &Path, to: &Path) -> Result<usize, String> {
+/// record already there stays. With `owner`, only the records of the points that
+/// shard owns: a merge takes each point's record from its own shard first, which
+/// computed it last (a copy of an older record of it may sit in another shard's
+/// folder, as after a second stage). Returns how many were added.
+pub fn gather_records(from: &Path, to: &Path, owner: Option<&Shard>) -> Result<usize, String> {
     let sweeps = from.join("sweeps");
     let Ok(entries) = std::fs::read_dir(&sweeps) else {
         return Ok(0);
@@ -383,6 +412,10 @@ pub fn gather_records(from: &Path, to: &Path) -> Result<usize, String> {
             // Only whole records: `<index>.json` (a temporary file starts with a dot).
             let text = name.to_string_lossy();
             if text.starts_with('.') || !text.ends_with(".json") {
+                continue;
+            }
+            let index = text.trim_end_matches(".json").parse::<usize>();
+            if owner.is_some_and(|s| index.is_ok_and(|i| !s.owns(i))) {
                 continue;
             }
             let dest = target.join(&name);
@@ -460,16 +493,41 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), String> {
 /// into `out`: the union of their scenarios, as the suite one machine would have run.
 pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, String> {
     let first = &shards[0].1;
+    // Each scenario in one shard, and, where the suite's folder is here, every
+    // scenario of it in some shard: shards of another version of the folder (a file
+    // added or removed between them) would drop a scenario or count it twice.
+    let mut names: Vec<&String> = shards.iter().flat_map(|(_, m)| &m.scenarios).collect();
+    // The order of `runner test`: the files sorted by path.
+    let file = |name: &str| PathBuf::from(format!("{name}.rhai"));
+    names.sort_by_key(|n| file(n));
+    if let Some(twice) = names.windows(2).find(|w| w[0] == w[1]) {
+        return Err(format!(
+            "the scenario {} is in two shards' results: the shards ran different versions of {}",
+            twice[0],
+            first.script.display()
+        ));
+    }
+    if first.script.is_dir() {
+        let suite: Vec<String> = crate::suite::discover(&first.script)?
+            .iter()
+            .map(|s| crate::suite::scenario_name(&first.script, s))
+            .collect();
+        let missing: Vec<&String> = suite.iter().filter(|n| !names.contains(n)).collect();
+        let extra: Vec<&&String> = names.iter().filter(|n| !suite.contains(n)).collect();
+        if !missing.is_empty() || !extra.is_empty() {
+            return Err(format!(
+                "the shards' scenarios are not those of {} now (in no shard: {missing:?}; not in the folder: {extra:?}); run the shards again",
+                first.script.display()
+            ));
+        }
+    }
     crate::scenario::prepare_results(out, None)?;
-    let mut names = Vec::new();
     for (dir, m) in shards {
         for name in &m.scenarios {
             copy_tree(&dir.join(name), &out.join(name))?;
-            names.push(name.clone());
         }
     }
-    // The order of `runner test`: the files sorted by path.
-    names.sort_by(|a, b| Path::new(a).cmp(Path::new(b)));
+    let names: Vec<String> = names.into_iter().cloned().collect();
     let mut scenarios = Vec::new();
     for name in names {
         let results = out.join(&name);
@@ -588,6 +646,23 @@ mod tests {
         let p = plan(tmp.path(), "s", &points, "h", false, None, true);
         assert_eq!(p.compute, [0, 1, 2, 3, 4, 5]);
         assert_eq!(p.stale, 0);
+        // A failed point is retried by the run that owns it, kept by the others and
+        // by a merge.
+        let mut failed = record("s", 5, &points[5], "h");
+        failed.ok = false;
+        failed.error = Some("timed out".into());
+        write(5, &failed);
+        let p = plan(tmp.path(), "s", &points, "h", true, None, true);
+        assert_eq!(p.compute, [1, 2, 3, 4, 5]);
+        assert_eq!(p.stale, 4, "a failed record of this script is not stale");
+        let p = plan(tmp.path(), "s", &points, "h", true, Some(&s), true);
+        assert_eq!(p.compute, [1, 3, 5], "shard 1/2 owns point 5");
+        let even = Shard { index: 0, count: 2 };
+        let p = plan(tmp.path(), "s", &points, "h", true, Some(&even), true);
+        assert_eq!(p.compute, [2, 4]);
+        assert!(p.found[5].as_ref().is_some_and(|r| !r.ok));
+        let p = plan(tmp.path(), "s", &points, "h", true, None, false);
+        assert!(p.found[5].as_ref().is_some_and(|r| !r.ok));
     }
 
     fn manifest(shard: Option<Shard>) -> Manifest {
@@ -629,5 +704,13 @@ mod tests {
             e.contains("manifest.json") && e.contains("results folder"),
             "{e}"
         );
+        // A manifest edited by hand to an impossible shard is refused, not a panic.
+        for (index, count) in [(3, 3), (0, 0)] {
+            manifest(Some(Shard { index, count }))
+                .write(&dirs[3])
+                .unwrap();
+            let e = check_shards(&dirs[3..]).unwrap_err();
+            assert!(e.contains("manifest.json: the shard"), "{e}");
+        }
     }
 }

@@ -149,6 +149,18 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
     }
 }
 
+/// A scenario's name in a suite: its path under `dir`, without `.rhai`, with `/`.
+pub fn scenario_name(dir: &Path, script: &Path) -> String {
+    script
+        .strip_prefix(dir)
+        .unwrap_or(script)
+        .with_extension("")
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy())
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
 /// Runs every scenario under `dir`; each writes into `results/<name>`. The results
 /// folder is emptied first (as `runner run` empties its own), so no folder of a
 /// scenario that is gone stays behind.
@@ -185,11 +197,7 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
                 .strip_prefix(dir)
                 .unwrap_or(script)
                 .with_extension("");
-            let name = rel
-                .components()
-                .map(|c| c.as_os_str().to_string_lossy())
-                .collect::<Vec<_>>()
-                .join("/");
+            let name = scenario_name(dir, script);
             let results = results.join(&rel);
             let outcome = match &each.isolation {
                 Isolation::Workers(runner) => run_isolated(runner, &each, script, &results),

@@ -178,8 +178,11 @@ fn test_shards_merge_to_the_whole_suite() {
         ("a.rhai", "check(\"one\", 1 + 1 == 2); report(\"x\", 1.5, \"m\");"),
         ("b/c.rhai", "check(\"two <&>\", 1 + 1 == 3);"),
         ("b/d.rhai", "let rows = sweep(\"s\", grid(#{ k: [1, 2, 3] }), |p| #{ y: p.k * 2 }); check(\"doubled\", column(rows, \"y\") == [2, 4, 6]);"),
-        ("e.rhai", "report(\"none\", ());"),
-        ("f.rhai", "check(\"fine\", true);"),
+        // Names whose order as files differs from their order as names: a file
+        // beside a folder of its name ("b" < "b.rhai" but "b/c" > "b"), and "a-b"
+        // before "a" ('-' < '.').
+        ("b.rhai", "report(\"none\", ());"),
+        ("a-b.rhai", "check(\"fine\", true);"),
     ];
     for (name, text) in scripts {
         let p = dir.join(name);
@@ -201,7 +204,7 @@ fn test_shards_merge_to_the_whole_suite() {
     let mut shards = Vec::new();
     for k in 0..3 {
         let (_, text) = test(&format!("s{k}"), &["--shard", &format!("{k}/3")]);
-        // Files sorted: a, b/c, b/d, e, f; shard k has files k and k + 3.
+        // Files sorted: a-b, a, b/c, b/d, b; shard k has files k and k + 3.
         let n = [2, 2, 1][k];
         assert!(text.contains(&format!("{n} scenarios")), "{text}");
         shards.push(tmp.path().join(format!("s{k}")));
@@ -240,6 +243,18 @@ fn test_shards_merge_to_the_whole_suite() {
         &[tmp.path().join("merged.xml").to_str().unwrap()],
     );
     assert!(checked.contains("suites=5 "), "{checked}");
+    // A scenario added after the shards ran is in none of them: the merge says so.
+    std::fs::write(dir.join("g.rhai"), "check(\"late\", true);").unwrap();
+    let mut cmd = runner(&["merge"]);
+    cmd.args(&shards)
+        .arg("--results")
+        .arg(tmp.path().join("merged2"));
+    let (code, text) = run(cmd);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(
+        text.contains("in no shard: [\"g\"]") && text.contains("run the shards again"),
+        "{text}"
+    );
 }
 
 /// A script of two sweeps in 2 shards: the shards stop at the first, the merge
@@ -311,6 +326,24 @@ fn two_stage_scripts_merge_stage_by_stage() {
     let (code, text) = merge(&[path("t0"), path("t1")], &path("m2"));
     assert_eq!(code, whole_code, "{text}");
     assert_same_results(&path("whole"), &path("m2"));
+    // The merged folder may not hold a shard: preparing it would empty the shard.
+    let (code, text) = merge(&[path("t0"), path("t1")], tmp.path());
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains("is, or holds, one of the shards'"), "{text}");
+    // The script edited after the shards ran (a comment is enough): no record is
+    // this script's, at either stage, and the merge says so instead of passing.
+    let text_now = std::fs::read_to_string(&script).unwrap();
+    std::fs::write(&script, format!("{text_now}// edited\n")).unwrap();
+    for (a, b) in [("s0", "s1"), ("t0", "t1")] {
+        let (code, text) = merge(&[path(a), path(b)], &path("m-edited"));
+        assert_eq!(code, Some(2), "{text}");
+        assert!(
+            text.contains("merge: sweep a: none of the shards' records of its 5 points was made by this script as it is now")
+                && text.contains("has changed since the shards ran"),
+            "{text}"
+        );
+    }
+    std::fs::write(&script, text_now).unwrap();
     // A record lost from a shard: the merge names the point and stops with an error.
     std::fs::remove_file(path("t1").join("sweeps/b/1.json")).unwrap();
     let (code, text) = merge(&[path("t0"), path("t1")], &path("m3"));

@@ -59,14 +59,14 @@ fn try_merge(
             stem
         })
     });
-    // Preparing the output empties it: it must not be one of the inputs.
-    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
+    // Preparing the output empties it: it must neither be one of the inputs nor hold one.
+    let inside = |shard: &Path, out: &Path| match (shard.canonicalize(), out.canonicalize()) {
+        (Ok(shard), Ok(out)) => shard.starts_with(out),
         _ => false,
     };
-    if let Some((d, _)) = shards.iter().find(|(d, _)| same(d, &out)) {
+    if let Some((d, _)) = shards.iter().find(|(d, _)| inside(d, &out)) {
         return Err(format!(
-            "the merged results folder {} is one of the shards' ({}); choose another with --results",
+            "the merged results folder {} is, or holds, one of the shards' ({}); choose another with --results",
             out.display(),
             d.display()
         ));
@@ -88,8 +88,12 @@ fn try_merge(
     }
     dsl::scenario::prepare_results(&out, Some(&first.script))?;
     let mut records = 0;
+    for (dir, m) in &shards {
+        let own = m.shard.clone().unwrap_or(Shard { index: 0, count: 1 });
+        records += gather_records(dir, &out, Some(&own))?;
+    }
     for (dir, _) in &shards {
-        records += gather_records(dir, &out)?;
+        records += gather_records(dir, &out, None)?;
     }
     println!(
         "merge: {} shards of {}, {records} point records",
@@ -98,6 +102,7 @@ fn try_merge(
     );
     let mut options = Options {
         merge: true,
+        shards_stopped_at: first.stopped.as_ref().map(|s| s.sweep.clone()),
         ..Options::default()
     };
     if let Some(m) = first.options.get("max_operations").and_then(|v| v.as_u64()) {
