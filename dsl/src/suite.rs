@@ -172,6 +172,18 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
             dir.display()
         ));
     }
+    // Scenario x writes into results/x: a scenario x.rhai beside a folder x/ of
+    // scenarios would write into theirs.
+    let names: Vec<String> = scripts.iter().map(|s| scenario_name(dir, s)).collect();
+    for (script, name) in scripts.iter().zip(&names) {
+        let folder = format!("{name}/");
+        if names.iter().any(|other| other.starts_with(&folder)) {
+            return Err(format!(
+                "{}: its results folder would be that of the scenarios in the folder {folder} beside it; rename one of them",
+                script.display()
+            ));
+        }
+    }
     // With --resume the scenarios' folders stay (each scenario's run keeps its point
     // records); the rest goes.
     let kept: Vec<String> = if options.resume {

@@ -178,10 +178,9 @@ fn test_shards_merge_to_the_whole_suite() {
         ("a.rhai", "check(\"one\", 1 + 1 == 2); report(\"x\", 1.5, \"m\");"),
         ("b/c.rhai", "check(\"two <&>\", 1 + 1 == 3);"),
         ("b/d.rhai", "let rows = sweep(\"s\", grid(#{ k: [1, 2, 3] }), |p| #{ y: p.k * 2 }); check(\"doubled\", column(rows, \"y\") == [2, 4, 6]);"),
-        // Names whose order as files differs from their order as names: a file
-        // beside a folder of its name ("b" < "b.rhai" but "b/c" > "b"), and "a-b"
-        // before "a" ('-' < '.').
-        ("b.rhai", "report(\"none\", ());"),
+        ("e.rhai", "report(\"none\", ());"),
+        // A name whose order as a file differs from its order as a name: "a-b.rhai"
+        // before "a.rhai" ('-' < '.'), "a" before "a-b".
         ("a-b.rhai", "check(\"fine\", true);"),
     ];
     for (name, text) in scripts {
@@ -204,7 +203,7 @@ fn test_shards_merge_to_the_whole_suite() {
     let mut shards = Vec::new();
     for k in 0..3 {
         let (_, text) = test(&format!("s{k}"), &["--shard", &format!("{k}/3")]);
-        // Files sorted: a-b, a, b/c, b/d, b; shard k has files k and k + 3.
+        // Files sorted: a-b, a, b/c, b/d, e; shard k has files k and k + 3.
         let n = [2, 2, 1][k];
         assert!(text.contains(&format!("{n} scenarios")), "{text}");
         shards.push(tmp.path().join(format!("s{k}")));
@@ -243,6 +242,17 @@ fn test_shards_merge_to_the_whole_suite() {
         &[tmp.path().join("merged.xml").to_str().unwrap()],
     );
     assert!(checked.contains("suites=5 "), "{checked}");
+    // A scenario beside a folder of its name would share its results folder.
+    std::fs::write(dir.join("b.rhai"), "check(\"b\", true);").unwrap();
+    let (code, text) = test("clash", &[]);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(
+        text.contains(
+            "b.rhai: its results folder would be that of the scenarios in the folder b/ beside it"
+        ),
+        "{text}"
+    );
+    std::fs::remove_file(dir.join("b.rhai")).unwrap();
     // A scenario added after the shards ran is in none of them: the merge says so.
     std::fs::write(dir.join("g.rhai"), "check(\"late\", true);").unwrap();
     let mut cmd = runner(&["merge"]);
