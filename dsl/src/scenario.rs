@@ -184,6 +184,25 @@ pub fn run_script(script: &Path, results: &Path, options: &Options) -> Outcome {
     outcome
 }
 
+/// A shard resumed in its results folder is the shard that folder holds: a Slurm
+/// task submitted again on its own gets another array (`--array=3` has one task,
+/// shard 0/1), which would compute the whole sweep into one shard's folder and
+/// then fail the merge.
+fn check_resumed_shard(results: &Path, options: &Options) -> Result<(), String> {
+    let Ok(before) = Manifest::read(results) else {
+        return Ok(());
+    };
+    let now = options.shard.as_ref().map(|a| &a.shard);
+    match (&before.shard, now) {
+        (Some(b), Some(n)) if b.count != n.count => Err(format!(
+            "{} holds the results of shard {b}, and this run is shard {n} ({}): a resumed shard must be the same part of the same count; resubmit the whole array, or give --shard {b}",
+            results.display(),
+            options.shard.as_ref().map_or("", |a| a.source.as_str())
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn run_in(
     script: &Path,
     results: &Path,
@@ -192,6 +211,9 @@ fn run_in(
 ) -> Result<(Report, Option<Stop>), String> {
     if !script.is_file() {
         return Err(format!("{}: no such script", script.display()));
+    }
+    if options.resume && !options.merge {
+        check_resumed_shard(results, options)?;
     }
     if options.resume || options.merge {
         prepare_results_keeping(results, Some(script), &["sweeps"])?;

@@ -303,6 +303,19 @@ fn two_stage_scripts_merge_stage_by_stage() {
             "{text}"
         );
     }
+    // A shard resumed with another count (a Slurm task resubmitted on its own is
+    // shard 0/1) is refused: it would compute the whole sweep into shard 0/2's folder.
+    assert!(Command::new("cp")
+        .args(["-a", &p("s0"), &p("s0-again")])
+        .status()
+        .unwrap()
+        .success());
+    let (code, text) = go(&["--shard", "0/1", "--resume", "--results", &p("s0-again")]);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(
+        text.contains("holds the results of shard 0/2, and this run is shard 0/1 (--shard 0/1)"),
+        "{text}"
+    );
     let (code, text) = merge(&[path("s0"), path("s1")], &path("m1"));
     assert_eq!(code, Some(0), "{text}");
     assert!(
