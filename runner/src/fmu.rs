@@ -509,24 +509,10 @@ mod tests {
                 ("resources/../../evil.txt", "boo"),
             ],
         );
-        let out = tmp.path().join("out");
-        fs::create_dir(&out).unwrap();
-        let e = extract(
-            &fmu,
-            &fs::read(&fmu).unwrap(),
-            &out,
-            &UnpackLimits::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused_unwritten(&fmu, &UnpackLimits::default()).to_string();
         assert!(e.contains("\"resources/../../evil.txt\""), "{e}");
         assert!(e.contains("slip.fmu"), "{e}");
         assert!(!tmp.path().join("evil.txt").exists());
-        assert_eq!(
-            fs::read_dir(&out).unwrap().count(),
-            0,
-            "nothing was written"
-        );
     }
 
     #[test]
@@ -543,28 +529,13 @@ mod tests {
         )
         .unwrap();
         zip.finish().unwrap();
-        let out = tmp.path().join("out");
-        fs::create_dir(&out).unwrap();
-        let e = extract(
-            &fmu,
-            &fs::read(&fmu).unwrap(),
-            &out,
-            &UnpackLimits::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused_unwritten(&fmu, &UnpackLimits::default()).to_string();
         assert!(
             e.contains("\"resources/passwd\"") && e.contains("symbolic link"),
             "{e}"
         );
-        // Nothing was written: not the link, not the description before it (every
-        // entry is checked before any is extracted).
-        assert!(fs::symlink_metadata(out.join("resources/passwd")).is_err());
-        assert_eq!(
-            fs::read_dir(&out).unwrap().count(),
-            0,
-            "nothing was written"
-        );
+        // Nothing was written (refused_unwritten): not the link, not the description
+        // before it (every entry is checked before any is extracted).
     }
 
     /// A zip of `entries` copies of one deflated entry of `size` zero bytes (deflated
@@ -594,12 +565,25 @@ mod tests {
         bomb.finish().unwrap();
     }
 
-    fn refused(fmu: &Path, limits: &UnpackLimits) -> (String, PathBuf) {
+    /// The error of extracting `fmu` into a new folder, which must stay empty (every
+    /// entry is checked before any is written).
+    fn refused_unwritten(fmu: &Path, limits: &UnpackLimits) -> Error {
         let out = fmu.with_extension("out");
         fs::create_dir(&out).unwrap();
         let e = extract(fmu, &fs::read(fmu).unwrap(), &out, limits).unwrap_err();
+        assert_eq!(
+            fs::read_dir(&out).unwrap().count(),
+            0,
+            "nothing was written"
+        );
+        e
+    }
+
+    /// [`refused_unwritten`] for an archive over the limits.
+    fn refused(fmu: &Path, limits: &UnpackLimits) -> String {
+        let e = refused_unwritten(fmu, limits);
         assert!(matches!(e, Error::TooLarge { .. }), "{e}");
-        (e.to_string(), out)
+        e.to_string()
     }
 
     #[test]
@@ -611,18 +595,13 @@ mod tests {
         zero_bomb(&bomb, 30 << 20, 200);
         let zip_size = fs::metadata(&bomb).unwrap().len();
         assert!(zip_size < 8 << 20, "{zip_size} bytes");
-        let (e, out) = refused(&bomb, &UnpackLimits::default());
+        let e = refused(&bomb, &UnpackLimits::default());
         assert!(
             e.contains("bomb.fmu")
                 && e.contains("its entries unpack to 6000 MiB")
                 && e.contains("4096 MiB in all")
                 && e.contains(MAX_UNPACKED_ENV),
             "{e}"
-        );
-        assert_eq!(
-            fs::read_dir(&out).unwrap().count(),
-            0,
-            "nothing was written"
         );
 
         // One entry above the limit per entry (here 16 MiB, a deflated 64 MiB).
@@ -632,15 +611,10 @@ mod tests {
             entry_bytes: 16 << 20,
             ..UnpackLimits::default()
         };
-        let (e, out) = refused(&one, &limits);
+        let e = refused(&one, &limits);
         assert!(
             e.contains("the entry \"resources/zeros0.bin\" unpacks to 64 MiB"),
             "{e}"
-        );
-        assert_eq!(
-            fs::read_dir(&out).unwrap().count(),
-            0,
-            "nothing was written"
         );
         // Within the limits it unpacks, all of it.
         let out = tmp.path().join("fine");
@@ -666,15 +640,10 @@ mod tests {
         let mut entries: Vec<(&str, &str)> = vec![("modelDescription.xml", "<x/>")];
         entries.extend(names.iter().map(|n| (n.as_str(), "")));
         write_zip(&fmu, &entries);
-        let (e, out) = refused(&fmu, &UnpackLimits::default());
+        let e = refused(&fmu, &UnpackLimits::default());
         assert!(
             e.contains("it has 100002 entries") && e.contains("at most 100000 entries"),
             "{e}"
-        );
-        assert_eq!(
-            fs::read_dir(&out).unwrap().count(),
-            0,
-            "nothing was written"
         );
     }
 
