@@ -122,6 +122,14 @@ pub struct CsvWriter {
     crash_safe: bool,
 }
 
+/// Where a [`CsvWriter`] for `path` writes its rows while the run goes (renamed to
+/// `path` when it finishes; kept, with the rows so far, when it fails or crashes).
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    PathBuf::from(partial)
+}
+
 impl CsvWriter {
     /// Creates `<path>.partial`; [`CsvWriter::finish`] renames it to `path`.
     ///
@@ -134,9 +142,7 @@ impl CsvWriter {
 
     /// [`CsvWriter::create`] with the clock that times [`FLUSH_INTERVAL`].
     fn create_with_clock(path: &Path, clock: fn() -> Duration) -> Result<CsvWriter> {
-        let mut partial = path.as_os_str().to_owned();
-        partial.push(".partial");
-        let partial = PathBuf::from(partial);
+        let partial = partial_path(path);
         for stale in [path, &partial] {
             match std::fs::remove_file(stale) {
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => {

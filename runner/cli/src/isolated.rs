@@ -4,7 +4,7 @@
 //! rows before it kept in `<out>.partial`. A run that ends normally is the child's
 //! own, byte for byte: its output, its messages, its exit code.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, ExitCode};
 use std::time::Duration;
 
@@ -53,7 +53,7 @@ pub fn simulate(output: &Path, timeout: Option<f64>) -> ExitCode {
         ),
         (false, Some(signal)) => format!("the FMU crashed: {signal}"),
     };
-    let partial = partial_path(output);
+    let partial = runner::results::partial_path(output);
     let after = match last_row_time(&partial) {
         Some(t) => format!(" after t = {t} (the last row written)"),
         None if partial.is_file() => " before the first row was written".to_string(),
@@ -72,13 +72,6 @@ pub fn simulate(output: &Path, timeout: Option<f64>) -> ExitCode {
     } else {
         failed(format!("{what} before it wrote any result"))
     }
-}
-
-/// Where [`runner::results::CsvWriter`] writes the rows of `output` while a run goes.
-fn partial_path(output: &Path) -> PathBuf {
-    let mut partial = output.as_os_str().to_owned();
-    partial.push(".partial");
-    PathBuf::from(partial)
 }
 
 /// The time of the last complete row of a result file (its first column), if it has
@@ -110,7 +103,7 @@ mod tests {
         std::fs::write(&p, "\"time\",\"y\"\n0,1\n0.1,2\n").unwrap();
         assert_eq!(last_row_time(&p), Some(0.1));
         assert_eq!(
-            partial_path(Path::new("a/b.csv")),
+            runner::results::partial_path(Path::new("a/b.csv")),
             Path::new("a/b.csv.partial")
         );
     }

@@ -197,10 +197,7 @@ pub fn test(
     };
     let suite = match dsl::suite::run_suite(dir, &results, &settings) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return error(e),
     };
     report_suite(&suite, junit)
 }
