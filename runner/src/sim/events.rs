@@ -107,8 +107,9 @@ pub(super) struct Events {
     fired: Vec<Fired>,
     /// Events detected whose actions are still to apply.
     due: Vec<usize>,
-    /// The step size, for the tolerance of time events.
-    step: f64,
+    /// How late a time event may be found and still be due at a communication point:
+    /// rounding of the grid (start + k * step), a billionth of a step.
+    slack: f64,
 }
 
 /// Resolves the events of a system: variables of conditions get read slots, targets
@@ -186,7 +187,7 @@ pub(super) fn resolve(
         times,
         fired: Vec::new(),
         due: Vec::new(),
-        step,
+        slack: 1e-9 * step,
     }))
 }
 
@@ -289,7 +290,7 @@ impl Events {
         let time_due = self
             .times
             .last()
-            .is_some_and(|&(time, _)| time <= t1 + 1e-9 * self.step);
+            .is_some_and(|&(time, _)| time <= t1 + self.slack);
         if fires || time_due {
             self.fire(t0, t1, outputs);
         }
@@ -327,10 +328,9 @@ impl Events {
             w.last = now;
             k += 1;
         }
-        // A time event is due at the first point not before it, up to rounding of the
-        // grid (start + k * step) — a billionth of a step.
+        // A time event is due at the first point not before it, up to the slack.
         while let Some(&(time, event)) = self.times.last() {
-            if time > t1 + 1e-9 * self.step {
+            if time > t1 + self.slack {
                 break;
             }
             self.times.pop();
@@ -396,7 +396,7 @@ mod tests {
             times: vec![(0.3, 0), (0.1, 1), (0.1, 2)],
             fired: Vec::new(),
             due: Vec::new(),
-            step: 0.1,
+            slack: 1e-9 * 0.1,
         };
         events
             .times
