@@ -124,6 +124,15 @@ impl Report {
         self.sweeps.iter().map(|s| s.failed.len()).sum()
     }
 
+    /// The report of the `summary.json` at `path` (what `runner test` reads of each
+    /// scenario's process, and a merge of test shards of each scenario).
+    pub fn read(path: &Path) -> Result<Report, String> {
+        let text = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let v: Value =
+            serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        Report::from_summary(&v).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
     /// The report that a `summary.json` ([`Report::summary`]) holds (without wall
     /// times: they are in `timing.json`).
     pub fn from_summary(summary: &Value) -> Result<Report, String> {

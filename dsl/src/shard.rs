@@ -423,9 +423,7 @@ pub fn gather_records(from: &Path, to: &Path, owner: Option<&Shard>) -> Result<u
                 continue;
             }
             let src = record.path();
-            if std::fs::hard_link(&src, &dest).is_err() {
-                std::fs::copy(&src, &dest).map_err(|e| io(&dest, e))?;
-            }
+            link_or_copy(&src, &dest)?;
             added += 1;
         }
     }
@@ -465,11 +463,13 @@ pub fn test_manifest(suite: &Suite, results: &Path, options: &Options) -> Result
     .write(results)
 }
 
-/// The report a scenario's `summary.json` holds (what a merge of test shards reads).
-pub fn read_summary(path: &Path) -> Result<Report, String> {
-    let text = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let v: Value = serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    Report::from_summary(&v).map_err(|e| format!("{}: {e}", path.display()))
+/// `dest` as a hard link to `src` (results are written once, by rename, and never
+/// changed), or a copy where the two are on different file systems.
+fn link_or_copy(src: &Path, dest: &Path) -> Result<(), String> {
+    if std::fs::hard_link(src, dest).is_err() {
+        std::fs::copy(src, dest).map_err(|e| format!("{}: {e}", dest.display()))?;
+    }
+    Ok(())
 }
 
 /// Copies the folder `from` into `to` (hard links where it can: results are written
@@ -482,8 +482,8 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), String> {
         let (src, dest) = (entry.path(), to.join(entry.file_name()));
         if src.is_dir() {
             copy_tree(&src, &dest)?;
-        } else if std::fs::hard_link(&src, &dest).is_err() {
-            std::fs::copy(&src, &dest).map_err(|e| io(&dest, e))?;
+        } else {
+            link_or_copy(&src, &dest)?;
         }
     }
     Ok(())
@@ -532,7 +532,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
     for name in names {
         let results = out.join(&name);
         let summary = results.join("summary.json");
-        let report = read_summary(&summary).unwrap_or_else(|e| Report {
+        let report = Report::read(&summary).unwrap_or_else(|e| Report {
             error: Some(format!("the scenario left no summary ({e})")),
             ..Report::default()
         });

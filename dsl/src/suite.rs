@@ -125,10 +125,7 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
         let e = format!("the scenario's process died: {signal}{}", log());
         return failed(outcome, e);
     }
-    let summary = std::fs::read(results.join("summary.json"))
-        .map_err(|e| e.to_string())
-        .and_then(|text| serde_json::from_slice(&text).map_err(|e| e.to_string()))
-        .and_then(|v| Report::from_summary(&v));
+    let summary = Report::read(&results.join("summary.json"));
     match summary {
         Ok(report) => {
             // The wall time is not in summary.json (it is the same on every run).
