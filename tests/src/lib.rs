@@ -148,3 +148,13 @@ fn finish(mut cmd: Command) -> String {
     print!("{stdout}");
     stdout
 }
+
+/// Asserts `actual` within the relative tolerance `tol` of `expected` (printing both,
+/// for `--nocapture` runs that report the figures).
+pub fn assert_rel(what: &str, actual: f64, expected: f64, tol: f64) {
+    println!("{what}: {actual} (expected {expected})");
+    assert!(
+        (actual - expected).abs() <= tol * expected.abs(),
+        "{what}: {actual} vs {expected} (relative tolerance {tol})"
+    );
+}

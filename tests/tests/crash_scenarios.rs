@@ -4,19 +4,12 @@
 //! and the mechanics of a mass on a linear spring with the HIC found by brute force
 //! over windows (the scripts' closed form assumes the longest window is the best).
 
+use e2e::assert_rel;
 use e2e::scenario::run_scenario;
 
 /// Standard gravity [m/s2] and the ECE R33 impact speed [m/s].
 const G: f64 = 9.80665;
 const V0: f64 = 13.42;
-
-fn assert_rel(what: &str, actual: f64, expected: f64, tol: f64) {
-    println!("{what}: {actual} (expected {expected})");
-    assert!(
-        (actual - expected).abs() <= tol * expected.abs(),
-        "{what}: {actual} vs {expected} (relative tolerance {tol})"
-    );
-}
 
 /// Paper 3, Table 1's displacement column [mm] at 8 ms.
 const TABLE1_X_MM: [f64; 21] = [

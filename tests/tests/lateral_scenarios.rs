@@ -4,20 +4,13 @@
 //! exponential of the crate's single-track matrix (nalgebra), the LQR cost from a
 //! Lyapunov equation, and the crate's own critical-delay analysis.
 
+use e2e::assert_rel;
 use e2e::scenario::run_scenario;
 use lateral::vehicle::Vehicle;
 use nalgebra::{DMatrix, DVector};
 
 /// Rajamani's sedan: the FMU's default, and the car scenarios/lib/lateral.rhai sets.
 const SEDAN: Vehicle = Vehicle::RAJAMANI_SEDAN;
-
-fn assert_rel(what: &str, actual: f64, expected: f64, tol: f64) {
-    println!("{what}: {actual} (expected {expected})");
-    assert!(
-        (actual - expected).abs() <= tol * expected.abs(),
-        "{what}: {actual} vs {expected} (relative tolerance {tol})"
-    );
-}
 
 /// Figs. 4-8: the deviation's slope, the deviation at 10 s and the final heading
 /// against x(t) = e^{At} x0 of the crate's matrix. nalgebra's scaling-and-squaring

@@ -255,11 +255,7 @@ fn test_shards_merge_to_the_whole_suite() {
     std::fs::remove_file(dir.join("b.rhai")).unwrap();
     // A scenario added after the shards ran is in none of them: the merge says so.
     std::fs::write(dir.join("g.rhai"), "check(\"late\", true);").unwrap();
-    let mut cmd = runner(&["merge"]);
-    cmd.args(&shards)
-        .arg("--results")
-        .arg(tmp.path().join("merged2"));
-    let (code, text) = run(cmd);
+    let (code, text) = merge(&shards, &tmp.path().join("merged2"));
     assert_eq!(code, Some(2), "{text}");
     assert!(
         text.contains("in no shard: [\"g\"]") && text.contains("run the shards again"),
