@@ -11,8 +11,8 @@
 //! - `fuzz [--seconds S | --runs N] [TARGET...]`: pack, then run every fuzz target
 //!   of `fuzz/` (or the ones named) with cargo-fuzz on the stable toolchain
 //!   (`--sanitizer none`), S seconds (default 15) or N executions each, corpus in
-//!   `fuzz/corpus/<target>` seeded from `fuzz/seeds/<target>` (the script target from
-//!   `scenarios/`); fails on any crash,
+//!   `fuzz/corpus/<target>` seeded from `fuzz/seeds/<target>` and the repository's own
+//!   scripts, systems and model descriptions; fails on any crash,
 //!   panic or hang and prints the executions per target.
 //! - `bench`: pack, venv, then the benchmarks (`FMPY_PYTHON` set): `step_overhead`
 //!   (time per communication step of the Engine called directly, through the runner
@@ -314,18 +314,21 @@ fn fuzz(args: &[String]) -> Result<()> {
     for t in &targets {
         let corpus = fuzz_dir.join("corpus").join(t);
         std::fs::create_dir_all(&corpus).map_err(|e| format!("{}: {e}", corpus.display()))?;
-        // The script target's seeds are the scenarios themselves (libFuzzer reads a
-        // corpus folder recursively and writes only into the first), not copies that
-        // drift from them.
-        let seeds = if t == "script" {
-            root().join("scenarios")
-        } else {
-            fuzz_dir.join("seeds").join(t)
+        // Seeds: fuzz/seeds/<target>, and the repository's own files of the target's
+        // kind where it has them, read in place rather than copied (libFuzzer reads a
+        // corpus folder recursively and writes only into the first).
+        let own: &[&str] = match t.as_str() {
+            "script" | "system_json" => &["scenarios"],
+            "model_description" => &["tests/fixtures/lag"],
+            _ => &[],
         };
+        let seeds = std::iter::once(fuzz_dir.join("seeds").join(t))
+            .chain(own.iter().map(|d| root().join(d)))
+            .filter(|d| d.is_dir());
         let out = cargo()
             .args(["fuzz", "run", "--sanitizer", "none", "-O", t])
             .arg(&corpus)
-            .arg(seeds)
+            .args(seeds)
             // A hang is an input that takes 10 s; memory beyond 2 GiB is a failure too.
             .args([
                 "--",
