@@ -64,8 +64,10 @@ for front in [true, false] {
                      |k| cr::two_mass(800.0, 200.0, front, v0, k, 0.25).run().final("a_peak_g") - target);
     let r = cr::two_mass(800.0, 200.0, front, v0, b.value, 0.25).run();
     runs[name] = r;
-    // The boundary's 100 N/m moves the peak by at most 1e-4 relative (a ~ sqrt(k)).
-    check_rel(`${name}: designed for 30 g`, r.final("a_peak_g"), target, 1e-3);
+    // The boundary's bracket of 100 N/m leaves k within 50 N/m of the root, at most
+    // 1.7e-4 of k, so the peak (a ~ sqrt(k)) within 0.9e-4: 1e-4. The bisection runs on
+    // the sampled peak itself, so the 0.1 ms sampling does not add to it.
+    check_rel(`${name}: designed for 30 g`, r.final("a_peak_g"), target, 1e-4);
     rows.push(#{ set: name, k: b.value, a_peak_g: r.final("a_peak_g"), t_peak: r.final("t_peak"),
                  x_max: r.final("x_max"), HIC15: r.final("HIC15") });
 }
