@@ -60,8 +60,7 @@ rows.push(#{ set: "damped", k: k_d, a_peak_g: r.final("a_peak_g"), t_peak: r.fin
 // Two masses: the body's stiffness for 30 g by bisection on runs.
 for front in [true, false] {
     let name = if front { "front_engine" } else { "rear_engine" };
-    let b = boundary(`k_${name}`, 1e5, 3e6, 100.0,
-                     |k| cr::two_mass(800.0, 200.0, front, v0, k, 0.25).run().final("a_peak_g") - target);
+    let b = cr::design_two_mass(front, v0, target);
     let r = cr::two_mass(800.0, 200.0, front, v0, b.value, 0.25).run();
     runs[name] = r;
     // The boundary's bracket of 100 N/m leaves k within 50 N/m of the root, at most

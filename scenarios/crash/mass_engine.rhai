@@ -41,8 +41,7 @@ check("one structure: peak = v sqrt(k/m) (5e-4)", worst_a <= 5e-4, #{ worst_rela
 let design = #{};
 for front in [true, false] {
     let name = if front { "front" } else { "rear" };
-    let b = boundary(`k_${name}_engine`, 1e5, 3e6, 100.0,
-                     |kk| cr::two_mass(800.0, 200.0, front, cr::V_ECE, kk, 0.25).run().final("a_peak_g") - 30.0);
+    let b = cr::design_two_mass(front, cr::V_ECE, 30.0);
     design[name] = b.value;
     report(`k_${name}_engine`, b.value, "N/m");
 }
@@ -51,7 +50,7 @@ let scaled = |M, front| {
     let s = M / 1000.0;
     let name = if front { "front" } else { "rear" };
     let sys = cr::two_mass(0.8 * M, 0.2 * M, front, v, s * design[name], 0.3);
-    sys.set("F_engine", s * 20e3);
+    sys.set("F_engine", s * cr::F_ENGINE);
     sys.run().final("x_max")
 };
 let x_front = scaled.call(1000.0, true);

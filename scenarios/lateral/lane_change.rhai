@@ -36,12 +36,8 @@ check_near("ramp: heading straight again", ramp.final("yawan"), 0.0, 1e-6);
 // Superposition, at the rows of the step's run from t_s on (the offset run's rows are
 // the same grid, shifted by 100 steps). 1e-9 m: both runs step exactly, so rounding of
 // the matrix exponentials (1e-12 of 3.5 m per step over 1100 steps) is all that differs.
-let worst = 0.0;
-for t in step.times {
-    if t >= t_s && t <= 11.0 {
-        worst = max(worst, abs(step.at("latdev", t) - lane * (1.0 - offset.at("latdev", t - t_s))));
-    }
-}
+let shifted = |t| lane * (1.0 - offset.at("latdev", t - t_s));
+let worst = lat::worst_between(step, "latdev", t_s, 11.0, shifted);
 check("step response = 3.5 m x (1 - the 1 m offset response, 1 s later)", worst <= 1e-9,
       #{ largest_difference_m: worst });
 
@@ -50,27 +46,23 @@ check("step response = 3.5 m x (1 - the 1 m offset response, 1 s later)", worst 
 for run in [["step", step], ["ramp", ramp]] {
     let r = run[1];
     report(`${run[0]}_settling_time_2pc`, lat::settling_time(r, "latdev", lane, 0.02 * lane) - t_s, "s");
-    report(`${run[0]}_overshoot`, max(0.0, r.max("latdev") - lane) / lane);
-    report(`${run[0]}_latac_peak`, max(abs(r.min("latac")), abs(r.max("latac"))), "m/s2");
+    report(`${run[0]}_overshoot`, lat::overshoot(r, "latdev", 0.0, lane));
+    report(`${run[0]}_latac_peak`, lat::peak(r, "latac"), "m/s2");
 }
-let peak_step = max(abs(step.min("latac")), abs(step.max("latac")));
-let peak_ramp = max(abs(ramp.min("latac")), abs(ramp.max("latac")));
+let peak_step = lat::peak(step, "latac");
+let peak_ramp = lat::peak(ramp, "latac");
 check("the ramp needs less lateral acceleration than the step", peak_ramp < peak_step,
       #{ step_m_s2: peak_step, ramp_m_s2: peak_ramp });
 // The ramp is followed closely: the largest path error while y_ref moves.
-let lag = 0.0;
-for t in ramp.times {
-    let y_ref = if t <= t_s { 0.0 } else if t >= t_s + ramp_time { lane } else { lane * (t - t_s) / ramp_time };
-    lag = max(lag, abs(ramp.at("latdev", t) - y_ref));
-}
-report("ramp_largest_path_error", lag, "m");
+let y_ref = |t| if t <= t_s { 0.0 } else if t >= t_s + ramp_time { lane } else { lane * (t - t_s) / ramp_time };
+report("ramp_largest_path_error", lat::worst_against(ramp, "latdev", 0.0, y_ref), "m");
 
 let p = plot("lane_change_latdev", "3.5 m lane change by y_ref with the LQR at 20 m/s");
 p.axes("t [s]", "latdev [m]");
 p.line("step of y_ref at 1 s", step.times, step.series("latdev"));
 p.line("ramp of y_ref over 1-4 s", ramp.times, ramp.series("latdev"));
 let ts = linspace(t_s, 11.0, 41);
-p.points("3.5 (1 - y_1(t - 1)), y_1 the 1 m offset run", ts, ts.map(|t| lane * (1.0 - offset.at("latdev", t - t_s))));
+p.points("3.5 (1 - y_1(t - 1)), y_1 the 1 m offset run", ts, ts.map(shifted));
 p.hline("new lane", lane);
 p.save();
 let q = plot("lane_change_latac", "3.5 m lane change: lateral acceleration");

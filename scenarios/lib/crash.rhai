@@ -52,10 +52,11 @@ export const UNLOAD_RATIO = 100.0;
 // 200 kg (typical value: 20 % of a 1000 kg car, a cast-iron 1.3-1.6 l four-cylinder with
 // its gearbox) on mounts of 10 Hz with the body held and damping ratio 0.2 (typical
 // values of rubber mounts); a front engine reaches the barrier after 0.4 m of body
-// crush and then crushes 200 kN/m (20 kN at 0.1 m: radiator, fan, cross member).
+// crush and then crushes 200 kN/m (F_ENGINE at 0.1 m: radiator, fan, cross member).
+export const F_ENGINE = 20e3;
 fn engine(m_engine, front) {
     #{ m_engine: m_engine, engine_front: front, omega_mount: 2.0 * PI() * 10.0, zeta_mount: 0.2,
-       gap_engine: 0.4, F_engine: 20e3, x_engine: 0.1 }
+       gap_engine: 0.4, F_engine: global::F_ENGINE, x_engine: 0.1 }
 }
 
 // The Crash FMU in mode 1: a body of mass m [kg] at v0 [m/s] on a straight structure
@@ -87,6 +88,14 @@ fn two_mass(m, m_engine, front, v0, k, duration) {
     let e = engine(m_engine, front);
     for key in e.keys() { sys.set(key, e[key]); }
     sys
+}
+
+// The 1000 kg two-mass car (800 kg body, 200 kg engine block, front or rear) designed
+// for a peak of target_g g at v0 [m/s]: the body's stiffness by bisection on runs, to a
+// bracket of 100 N/m in 0.1-3 MN/m, as the boundary `k_front_engine` or `k_rear_engine`.
+fn design_two_mass(front, v0, target_g) {
+    let name = if front { "k_front_engine" } else { "k_rear_engine" };
+    boundary(name, 1e5, 3e6, 100.0, |k| two_mass(800.0, 200.0, front, v0, k, 0.25).run().final("a_peak_g") - target_g)
 }
 
 // The undamped mass on a linear structure, loading k and unloading ratio * k, in closed

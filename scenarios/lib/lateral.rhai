@@ -237,16 +237,22 @@ fn peak_between(run, name, from, to) {
     worst
 }
 
-// The largest |difference| between a series and f(t) on the rows with t >= from.
-fn worst_against(run, name, from, f) {
+// The largest |value| of a series over the whole run.
+fn peak(run, name) { max(abs(run.min(name)), abs(run.max(name))) }
+
+// The largest |difference| between a series and f(t) on the rows with t in [from, to].
+fn worst_between(run, name, from, to, f) {
     let t = run.times;
     let y = run.series(name);
     let worst = 0.0;
     for i in 0..t.len() {
-        if t[i] >= from { worst = max(worst, abs(y[i] - f.call(t[i]))); }
+        if t[i] >= from && t[i] <= to { worst = max(worst, abs(y[i] - f.call(t[i]))); }
     }
     worst
 }
+
+// The same on the rows with t >= from.
+fn worst_against(run, name, from, f) { worst_between(run, name, from, run.times[-1], f) }
 
 // The LQR cost J = integral of x'Qx + R delta^2 dt of a run under the weights w (a
 // map with Q_1..Q_4, R), by the trapezoid rule on its rows.
