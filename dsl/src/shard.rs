@@ -533,7 +533,9 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
         let results = out.join(&name);
         let summary = results.join("summary.json");
         let report = Report::read(&summary).unwrap_or_else(|e| Report {
-            error: Some(format!("the scenario left no summary ({e})")),
+            error: Some(format!(
+                "its shard left no summary of the scenario (was the shard stopped while it ran?): {e}"
+            )),
             ..Report::default()
         });
         let outcome = Outcome {

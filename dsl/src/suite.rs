@@ -14,7 +14,7 @@ use std::process::{Command, Stdio};
 use runner::process::{self, Tail};
 
 use crate::context::{Isolation, Options, Runner};
-use crate::report::{Report, Verdict};
+use crate::report::{write_atomic, Report, Verdict};
 use crate::scenario::{prepare_results_keeping, run_script, Outcome};
 
 /// The hidden flag of `runner run` for a scenario of `runner test`: no output but
@@ -68,8 +68,24 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
         report: Report::default(),
         stopped: None,
     };
+    // The reason is written as the scenario's summary.json too: a merge of test
+    // shards reads each scenario's folder, and would otherwise find no summary there.
     let failed = |mut outcome: Outcome, e: String| {
         outcome.report.error = Some(e);
+        outcome.report.files = vec!["summary.json".into()];
+        let summary = outcome.report.summary(script);
+        let written = std::fs::create_dir_all(results).and_then(|()| {
+            write_atomic(
+                &results.join("summary.json"),
+                &serde_json::to_vec_pretty(&summary)?,
+            )
+        });
+        if let (Err(w), Some(e)) = (written, &mut outcome.report.error) {
+            e.push_str(&format!(
+                "\n(and its summary.json could not be written: {}: {w})",
+                results.display()
+            ));
+        }
         outcome
     };
     let mut cmd = Command::new(&runner.program);

@@ -256,7 +256,8 @@ check_near("y(1)", s.run().final("lag.y"), {}, 1e-12);
 }
 
 /// In `runner test`, a scenario that crashes or hangs fails alone with its reason;
-/// the others run; the table and the JUnit XML say so; a scenario that is gone
+/// the others run; the table, the JUnit XML and its summary.json say so, and so does
+/// the merge of the suite run in two shards; a scenario that is gone
 /// leaves no results behind at the next run.
 #[test]
 fn a_crashing_or_hanging_scenario_fails_alone() {
@@ -330,12 +331,45 @@ fn a_crashing_or_hanging_scenario_fails_alone() {
         xml.contains("SIGABRT (signal 6)") && xml.contains("timed out after 5 s"),
         "{xml}"
     );
-    // The passing scenarios' own results.
-    let summary: Value = serde_json::from_str(
-        &std::fs::read_to_string(results.join("a_good/summary.json")).unwrap(),
-    )
-    .unwrap();
-    assert_eq!(summary["verdict"], "pass");
+    // The passing scenarios' own results, and the failing ones' reasons as their
+    // summaries (what a merge of test shards reads).
+    let summary = |name: &str| -> Value {
+        let path = results.join(name).join("summary.json");
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    assert_eq!(summary("a_good")["verdict"], "pass");
+    for (name, reason) in [
+        ("b_abort", "SIGABRT (signal 6)"),
+        ("c_hang", "timed out after 5 s"),
+        ("d_null", "SIGSEGV (signal 11)"),
+    ] {
+        let s = summary(name);
+        assert_eq!(s["verdict"], "error", "{s}");
+        assert!(s["error"].as_str().unwrap().contains(reason), "{s}");
+    }
+    // In two shards (a, c, e and b, d), merged: the same JUnit XML, reasons and all.
+    let shards: Vec<_> = (0..2).map(|k| tmp.path().join(format!("s{k}"))).collect();
+    for (k, dir) in shards.iter().enumerate() {
+        let mut cmd = runner_cmd();
+        cmd.arg("test").arg(&suite).arg("--results").arg(dir).args([
+            "--timeout",
+            "5",
+            "--shard",
+            &format!("{k}/2"),
+        ]);
+        assert_eq!(output_within(&mut cmd, LIMIT).status.code(), Some(2));
+    }
+    let merged_junit = tmp.path().join("merged.xml");
+    let mut cmd = runner_cmd();
+    cmd.arg("merge")
+        .args(&shards)
+        .arg("--results")
+        .arg(tmp.path().join("merged"))
+        .arg("--junit")
+        .arg(&merged_junit);
+    let merged = output_within(&mut cmd, LIMIT);
+    assert_eq!(merged.status.code(), Some(2), "{merged:?}");
+    assert_eq!(std::fs::read_to_string(&merged_junit).unwrap(), xml);
 
     // Without the failing ones, the suite passes, and their folders are gone.
     for name in ["b_abort", "c_hang", "d_null"] {
