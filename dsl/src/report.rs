@@ -127,10 +127,15 @@ impl Report {
     /// The report of the `summary.json` at `path` (what `runner test` reads of each
     /// scenario's process, and a merge of test shards of each scenario).
     pub fn read(path: &Path) -> Result<Report, String> {
-        let text = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let v: Value =
-            serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        Report::from_summary(&v).map_err(|e| format!("{}: {e}", path.display()))
+        Report::read_unnamed(path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// [`Report::read`] with an error that does not name the file (a scenario's
+    /// reason in `runner test`, which is the same wherever its results folder is).
+    pub fn read_unnamed(path: &Path) -> Result<Report, String> {
+        let text = std::fs::read(path).map_err(|e| e.to_string())?;
+        let v: Value = serde_json::from_slice(&text).map_err(|e| e.to_string())?;
+        Report::from_summary(&v)
     }
 
     /// The report that a `summary.json` ([`Report::summary`]) holds (without wall

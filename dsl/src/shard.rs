@@ -534,7 +534,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
         let summary = results.join("summary.json");
         let report = Report::read(&summary).unwrap_or_else(|e| Report {
             error: Some(format!(
-                "its shard left no summary of the scenario (was the shard stopped while it ran?): {e}"
+                "the shard's folder holds no readable summary.json of the scenario (it could not be written, or the folder changed after the shard ran): {e}"
             )),
             ..Report::default()
         });

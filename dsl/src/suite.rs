@@ -5,7 +5,9 @@
 //! With [`Isolation::Workers`] (`runner test`'s default) each scenario runs in a
 //! process of its own (`runner run FILE --results DIR --quiet`), so that one whose
 //! FMU crashes, or that hangs past `--timeout`, fails alone with its reason, and the
-//! suite's table and JUnit XML are built from each scenario's `summary.json`.
+//! suite's table and JUnit XML are built from each scenario's `summary.json`; one
+//! that left none (it crashed, hung or never started) gets its reason written as its
+//! `summary.json`, which is what a merge of test shards reads.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -15,7 +17,7 @@ use runner::process::{self, Tail};
 
 use crate::context::{Isolation, Options, Runner};
 use crate::report::{write_atomic, Report, Verdict};
-use crate::scenario::{prepare_results_keeping, run_script, Outcome};
+use crate::scenario::{prepare_results, prepare_results_keeping, run_script, Outcome};
 
 /// The hidden flag of `runner run` for a scenario of `runner test`: no output but
 /// its results folder.
@@ -68,24 +70,8 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
         report: Report::default(),
         stopped: None,
     };
-    // The reason is written as the scenario's summary.json too: a merge of test
-    // shards reads each scenario's folder, and would otherwise find no summary there.
     let failed = |mut outcome: Outcome, e: String| {
         outcome.report.error = Some(e);
-        outcome.report.files = vec!["summary.json".into()];
-        let summary = outcome.report.summary(script);
-        let written = std::fs::create_dir_all(results).and_then(|()| {
-            write_atomic(
-                &results.join("summary.json"),
-                &serde_json::to_vec_pretty(&summary)?,
-            )
-        });
-        if let (Err(w), Some(e)) = (written, &mut outcome.report.error) {
-            e.push_str(&format!(
-                "\n(and its summary.json could not be written: {}: {w})",
-                results.display()
-            ));
-        }
         outcome
     };
     let mut cmd = Command::new(&runner.program);
@@ -130,10 +116,13 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
             return failed(outcome, e);
         }
         Err(e) => {
+            // Not left running: it would write into its folder while the next runs.
+            let _ = child.kill();
+            let _ = child.wait();
             return failed(
                 outcome,
                 format!("cannot wait for the scenario's process: {e}"),
-            )
+            );
         }
     };
     outcome.report.seconds = started.elapsed().as_secs_f64();
@@ -141,7 +130,7 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
         let e = format!("the scenario's process died: {signal}{}", log());
         return failed(outcome, e);
     }
-    let summary = Report::read(&results.join("summary.json"));
+    let summary = Report::read_unnamed(&results.join("summary.json"));
     match summary {
         Ok(report) => {
             // The wall time is not in summary.json (it is the same on every run).
@@ -159,6 +148,40 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
             );
             failed(outcome, e)
         }
+    }
+}
+
+/// Writes a failed scenario's reason as its `summary.json` where its folder holds no
+/// readable one (its process crashed, hung, or never started; an in-process run
+/// failed before writing it): a merge of test shards reads each scenario's folder,
+/// and gives the reason as the whole run does.
+fn keep_reason(outcome: &mut Outcome) {
+    let summary = outcome.results.join("summary.json");
+    if outcome.report.error.is_none() || Report::read_unnamed(&summary).is_ok() {
+        return;
+    }
+    let files = vec!["summary.json".to_string()];
+    let report = Report {
+        files: files.clone(),
+        ..outcome.report.clone()
+    };
+    let written = if outcome.results.exists() {
+        Ok(())
+    } else {
+        prepare_results(&outcome.results, Some(&outcome.script))
+    }
+    .and_then(|()| {
+        let text = serde_json::to_vec_pretty(&report.summary(&outcome.script))
+            .map_err(|e| e.to_string())?;
+        write_atomic(&summary, &text).map_err(|e| e.to_string())
+    });
+    match (written, &mut outcome.report.error) {
+        (Ok(()), _) => outcome.report.files = files,
+        (Err(w), Some(e)) => e.push_str(&format!(
+            "\n(and its summary.json could not be written: {}: {w})",
+            outcome.results.display()
+        )),
+        (Err(_), None) => {}
     }
 }
 
@@ -215,10 +238,11 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
             // The path itself, not the name (a file name need not be UTF-8).
             let rel = script.strip_prefix(dir).unwrap_or(script);
             let results = results.join(rel.with_extension(""));
-            let outcome = match &each.isolation {
+            let mut outcome = match &each.isolation {
                 Isolation::Workers(runner) => run_isolated(runner, &each, script, &results),
                 Isolation::InProcess => run_script(script, &results, &each),
             };
+            keep_reason(&mut outcome);
             (name, outcome)
         })
         .collect();
@@ -398,6 +422,52 @@ impl Suite {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A failed scenario's reason becomes its summary.json where there is none or an
+    /// unreadable one (the same bytes wherever the results root is), and a readable
+    /// one is left as it is.
+    #[test]
+    fn a_reason_is_kept_where_no_summary_is() {
+        let tmp = tempfile::tempdir().unwrap();
+        let failed = |root: &str| Outcome {
+            script: PathBuf::from("suite/x.rhai"),
+            results: tmp.path().join(root).join("x"),
+            report: Report {
+                error: Some("the scenario's process died: SIGSEGV (signal 11)".into()),
+                ..Report::default()
+            },
+            stopped: None,
+        };
+        let (mut a, mut b) = (failed("one"), failed("two"));
+        keep_reason(&mut a);
+        // An unreadable summary is replaced.
+        std::fs::create_dir_all(&b.results).unwrap();
+        std::fs::write(b.results.join("summary.json"), "{ half").unwrap();
+        keep_reason(&mut b);
+        let text = |o: &Outcome| std::fs::read(o.results.join("summary.json")).unwrap();
+        assert_eq!(text(&a), text(&b));
+        let kept = Report::read(&a.results.join("summary.json")).unwrap();
+        assert_eq!(kept.error, a.report.error);
+        assert_eq!(kept.verdict(), Verdict::Error);
+        assert_eq!(a.report.files, ["summary.json"]);
+        // The folder made here is a results folder of the runner's.
+        assert!(a.results.join(crate::scenario::MARKER).is_file());
+        // A readable summary is the scenario's own: not replaced.
+        let mut c = failed("three");
+        std::fs::create_dir_all(&c.results).unwrap();
+        let own = Report::default().summary(&c.script).to_string();
+        std::fs::write(c.results.join("summary.json"), &own).unwrap();
+        keep_reason(&mut c);
+        assert_eq!(
+            std::fs::read_to_string(c.results.join("summary.json")).unwrap(),
+            own
+        );
+        // No error, nothing written.
+        let mut d = failed("four");
+        d.report.error = None;
+        keep_reason(&mut d);
+        assert!(!d.results.exists());
+    }
 
     #[test]
     fn xml_text_is_escaped_and_clean() {

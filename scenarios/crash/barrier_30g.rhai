@@ -61,7 +61,7 @@ rows.push(#{ set: "damped", k: k_d, a_peak_g: r.final("a_peak_g"), t_peak: r.fin
 for front in [true, false] {
     let name = if front { "front_engine" } else { "rear_engine" };
     let b = cr::design_two_mass(front, v0, target);
-    let r = cr::two_mass(800.0, 200.0, front, v0, b.value, 0.25).run();
+    let r = cr::car_1000(front, v0, b.value).run();
     runs[name] = r;
     // The boundary's bracket of 100 N/m leaves k within 50 N/m of the root, at most
     // 1.7e-4 of k, so the peak (a ~ sqrt(k)) within 0.9e-4: 1e-4. The bisection runs on

@@ -53,7 +53,7 @@ let peak_step = lat::peak(step, "latac");
 let peak_ramp = lat::peak(ramp, "latac");
 check("the ramp needs less lateral acceleration than the step", peak_ramp < peak_step,
       #{ step_m_s2: peak_step, ramp_m_s2: peak_ramp });
-// The ramp is followed closely: the largest path error while y_ref moves.
+// How closely the ramp is followed: the largest |latdev - y_ref| of the run.
 let y_ref = |t| if t <= t_s { 0.0 } else if t >= t_s + ramp_time { lane } else { lane * (t - t_s) / ramp_time };
 report("ramp_largest_path_error", lat::worst_against(ramp, "latdev", 0.0, y_ref), "m");
 

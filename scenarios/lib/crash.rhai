@@ -90,12 +90,16 @@ fn two_mass(m, m_engine, front, v0, k, duration) {
     sys
 }
 
-// The 1000 kg two-mass car (800 kg body, 200 kg engine block, front or rear) designed
-// for a peak of target_g g at v0 [m/s]: the body's stiffness by bisection on runs, to a
-// bracket of 100 N/m in 0.1-3 MN/m, as the boundary `k_front_engine` or `k_rear_engine`.
+// The 1000 kg two-mass car: an 800 kg body of stiffness k [N/m] with a 200 kg engine
+// block, front or rear, at v0 [m/s], for 0.25 s.
+fn car_1000(front, v0, k) { two_mass(800.0, 200.0, front, v0, k, 0.25) }
+
+// That car designed for a peak of target_g g at v0 [m/s]: the body's stiffness by
+// bisection on runs, to a bracket of 100 N/m in 0.1-3 MN/m, as the boundary
+// `k_front_engine` or `k_rear_engine`.
 fn design_two_mass(front, v0, target_g) {
     let name = if front { "k_front_engine" } else { "k_rear_engine" };
-    boundary(name, 1e5, 3e6, 100.0, |k| two_mass(800.0, 200.0, front, v0, k, 0.25).run().final("a_peak_g") - target_g)
+    boundary(name, 1e5, 3e6, 100.0, |k| car_1000(front, v0, k).run().final("a_peak_g") - target_g)
 }
 
 // The undamped mass on a linear structure, loading k and unloading ratio * k, in closed

@@ -252,7 +252,7 @@ fn worst_between(run, name, from, to, f) {
 }
 
 // The same on the rows with t >= from.
-fn worst_against(run, name, from, f) { worst_between(run, name, from, run.times[-1], f) }
+fn worst_against(run, name, from, f) { worst_between(run, name, from, run.end_time, f) }
 
 // The LQR cost J = integral of x'Qx + R delta^2 dt of a run under the weights w (a
 // map with Q_1..Q_4, R), by the trapezoid rule on its rows.

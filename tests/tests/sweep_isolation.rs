@@ -357,7 +357,8 @@ fn a_crashing_or_hanging_scenario_fails_alone() {
             "--shard",
             &format!("{k}/2"),
         ]);
-        assert_eq!(output_within(&mut cmd, LIMIT).status.code(), Some(2));
+        let out = output_within(&mut cmd, LIMIT);
+        assert_eq!(out.status.code(), Some(2), "{out:?}");
     }
     let merged_junit = tmp.path().join("merged.xml");
     let mut cmd = runner_cmd();
