@@ -160,28 +160,30 @@ fn keep_reason(outcome: &mut Outcome) {
     if outcome.report.error.is_none() || Report::read_unnamed(&summary).is_ok() {
         return;
     }
-    let files = vec!["summary.json".to_string()];
     let report = Report {
-        files: files.clone(),
+        files: vec!["summary.json".into()],
         ..outcome.report.clone()
     };
-    let written = if outcome.results.exists() {
+    let made = if outcome.results.exists() {
         Ok(())
     } else {
         prepare_results(&outcome.results, Some(&outcome.script))
-    }
-    .and_then(|()| {
+    };
+    let written = made.and_then(|()| {
         let text = serde_json::to_vec_pretty(&report.summary(&outcome.script))
             .map_err(|e| e.to_string())?;
         write_atomic(&summary, &text).map_err(|e| e.to_string())
     });
-    match (written, &mut outcome.report.error) {
-        (Ok(()), _) => outcome.report.files = files,
-        (Err(w), Some(e)) => e.push_str(&format!(
-            "\n(and its summary.json could not be written: {}: {w})",
-            outcome.results.display()
-        )),
-        (Err(_), None) => {}
+    match written {
+        Ok(()) => outcome.report = report,
+        Err(w) => {
+            let results = outcome.results.display();
+            if let Some(e) = &mut outcome.report.error {
+                e.push_str(&format!(
+                    "\n(and its summary.json could not be written: {results}: {w})"
+                ));
+            }
+        }
     }
 }
 

@@ -271,18 +271,20 @@ fn a_crashing_or_hanging_scenario_fails_alone() {
     std::fs::copy(misbehave_fmu(), suite.join("Misbehave.fmu")).unwrap();
     let results = tmp.path().join("results");
     let junit = tmp.path().join("junit.xml");
-    let test = |extra: &[&str]| {
+    // The suite into a results folder (and its JUnit XML), with more options.
+    let test_into = |results: &Path, junit: &Path, extra: &[&str]| {
         let mut cmd = runner_cmd();
         cmd.arg("test")
             .arg(&suite)
             .arg("--results")
-            .arg(&results)
+            .arg(results)
             .arg("--junit")
-            .arg(&junit)
+            .arg(junit)
             .args(["--timeout", "5"])
             .args(extra);
         output_within(&mut cmd, LIMIT)
     };
+    let test = |extra: &[&str]| test_into(&results, &junit, extra);
     let out = test(&[]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(
@@ -350,14 +352,11 @@ fn a_crashing_or_hanging_scenario_fails_alone() {
     // In two shards (a, c, e and b, d), merged: the same JUnit XML, reasons and all.
     let shards: Vec<_> = (0..2).map(|k| tmp.path().join(format!("s{k}"))).collect();
     for (k, dir) in shards.iter().enumerate() {
-        let mut cmd = runner_cmd();
-        cmd.arg("test").arg(&suite).arg("--results").arg(dir).args([
-            "--timeout",
-            "5",
-            "--shard",
-            &format!("{k}/2"),
-        ]);
-        let out = output_within(&mut cmd, LIMIT);
+        let out = test_into(
+            dir,
+            &dir.with_extension("xml"),
+            &["--shard", &format!("{k}/2")],
+        );
         assert_eq!(out.status.code(), Some(2), "{out:?}");
     }
     let merged_junit = tmp.path().join("merged.xml");
