@@ -23,6 +23,8 @@ struct RunData {
     /// The instance name of a system of one (whose columns are plain variable names).
     single: Option<String>,
     fired: Vec<Fired>,
+    /// Why an FMU ended the run before its stop time (fmi2Terminated), if one did.
+    terminated: Option<String>,
 }
 
 /// A finished run (the script's `Run`); cheap to copy.
@@ -59,6 +61,7 @@ pub fn run(ctx: &Context, spec: &SystemSpec, extra: &[(String, String)]) -> Rr<R
     let end = sim
         .run(&mut table)
         .map_err(|e| fail(format!("the run failed at t={}: {e}", sim.time())))?;
+    let mut terminated = None;
     if let Some(stop) = end {
         if !stop.terminated {
             return Err(fail(format!(
@@ -70,6 +73,7 @@ pub fn run(ctx: &Context, spec: &SystemSpec, extra: &[(String, String)]) -> Rr<R
             ctx,
             format!("a run ended early at t={}: {stop}", sim.time()),
         );
+        terminated = Some(stop.to_string());
     }
     let interpolation = table
         .names
@@ -87,6 +91,7 @@ pub fn run(ctx: &Context, spec: &SystemSpec, extra: &[(String, String)]) -> Rr<R
         },
         table,
         fired: sim.fired().to_vec(),
+        terminated,
     })))
 }
 
@@ -99,6 +104,16 @@ fn note(ctx: &Context, text: String) {
 }
 
 impl RunData {
+    /// Why the run ended before its stop time: the event that stopped it, or the
+    /// FMU that ended it; empty if it ran to its stop time.
+    fn stop_reason(&self) -> String {
+        match (self.fired.iter().find(|f| f.stop), &self.terminated) {
+            (Some(f), _) => format!("the event \"{}\" at t={}", f.name, f.at),
+            (None, Some(why)) => why.clone(),
+            (None, None) => String::new(),
+        }
+    }
+
     fn times(&self) -> &[f64] {
         &self.table.times
     }
@@ -234,9 +249,8 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         .register_get("events", |r: &mut RunResult| -> Array {
             r.0.fired.iter().map(|f| fired_map(f).into()).collect()
         })
-        .register_get("stopped", |r: &mut RunResult| {
-            r.0.fired.iter().any(|f| f.stop)
-        })
+        .register_get("stopped", |r: &mut RunResult| !r.0.stop_reason().is_empty())
+        .register_get("stop_reason", |r: &mut RunResult| r.0.stop_reason())
         .register_fn("to_string", |r: &mut RunResult| {
             format!(
                 "Run({} rows of {} from t={} to t={})",

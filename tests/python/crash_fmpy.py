@@ -214,5 +214,52 @@ def check_rejects(fmu):
         assert_refused(fmu, cases)
 
 
+def check_terminated_calls(fmu):
+    """The calls around the record's end, one by one through FMPy's FMU2Slave, as
+    FMI 2.0 sections 4.2.3 and 4.2.4 have them: the step past the end is fmi2Discard;
+    fmi2Terminated is then true and fmi2LastSuccessfulTime the end (0.16 s); the
+    outputs can still be read (state stepFailed); another step is fmi2Error (allowed
+    in stepComplete only); fmi2Terminate and fmi2FreeInstance are fine."""
+    import contextlib
+    import io
+
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2Error, fmi2LastSuccessfulTime, fmi2Terminated
+
+    md = fmpy.read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(fmu),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ends")
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        t = 0.0
+        for _ in range(20):
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=0.008)
+            t += 0.008
+        try:
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=0.008)
+            raise AssertionError("the step past the record's end was accepted")
+        except FMICallException as e:
+            assert e.status == fmi2Discard, f"status {e.status}, not fmi2Discard"
+        assert slave.getBooleanStatus(fmi2Terminated), "fmi2Terminated is false"
+        close(slave.getRealStatus(fmi2LastSuccessfulTime), 0.16, 1e-15, "fmi2LastSuccessfulTime")
+        close(slave.getReal([vr["x_perm"]])[0], 0.0758, 1e-12, "x_perm after the end")
+        try:
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=0.008)
+            raise AssertionError("a step after the end was accepted")
+        except FMICallException as e:
+            assert e.status == fmi2Error, f"status {e.status}, not fmi2Error"
+        slave.terminate()
+        slave.freeInstance()
+    log = out.getvalue()
+    assert "table1.csv ends at 0.16 s" in log, log
+    assert "illegal call sequence" in log, log
+    print("Crash past its record through FMU2Slave: fmi2Discard, fmi2Terminated, last successful time 0.16 s")
+
+
 if __name__ == "__main__":
     globals()["check_" + sys.argv[1]](sys.argv[2])

@@ -54,12 +54,12 @@ impl LoadingCurve {
     pub fn new(points: [(f64, f64); 3]) -> Result<Self, Error> {
         let [(x1, f1), (x2, f2), (x3, f3)] = points;
         if !(0.0 < x1 && x1 < x2 && x2 < x3) {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "the loading curve needs 0 < x_load1 < x_load2 < x_load3; got {x1}, {x2}, {x3} m"
             )));
         }
         if !(f1 > 0.0 && f2 > 0.0 && f3 > f2) {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "the loading curve needs F_load1, F_load2 > 0 and F_load3 > F_load2 (it must \
                  keep rising beyond x_load3); got {f1}, {f2}, {f3} N"
             )));
@@ -174,7 +174,7 @@ impl Spring {
     /// loading slope (1: as elastic as the curve allows; large: fully plastic).
     pub fn new(loading: LoadingCurve, unload_ratio: f64) -> Result<Self, Error> {
         if !(unload_ratio.is_finite() && unload_ratio >= 1.0) {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "unload_ratio = {unload_ratio} must be at least 1 (the unloading stiffness \
                  may not be below the steepest loading slope)"
             )));
@@ -293,14 +293,14 @@ impl Impact {
         engine: Option<EngineBlock>,
     ) -> Result<Self, Error> {
         if !(mass > 0.0 && speed > 0.0 && damping >= 0.0) {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "the impact needs m > 0, v0 > 0, damping >= 0; got {mass} kg, {speed} m/s, \
                  {damping} N.s/m"
             )));
         }
         if let Some(e) = engine {
             if !(e.mass > 0.0 && e.k_mount > 0.0 && e.c_mount >= 0.0) {
-                return Err(Error(format!(
+                return Err(Error::new(format!(
                     "the engine block needs m_engine > 0, a mount stiffness > 0 and damping >= 0; \
                      got {} kg, {} N/m, {} N.s/m",
                     e.mass, e.k_mount, e.c_mount
@@ -545,7 +545,7 @@ impl Impact {
     pub fn run(&self, h: f64, duration: f64) -> Result<Run, Error> {
         let n = (duration / h).round();
         if !(h > 0.0 && duration > 0.0 && n <= MAX_SUBSTEPS as f64) {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "a run needs a step h > 0 and a duration > 0 of at most {MAX_SUBSTEPS:e} steps; got h = {h} s, \
                  duration = {duration} s"
             )));

@@ -85,7 +85,9 @@ fn finite(what: &str, value: f64) -> Result<f64, Error> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(Error(format!("{what} = {value} is not a finite number")))
+        Err(Error::new(format!(
+            "{what} = {value} is not a finite number"
+        )))
     }
 }
 
@@ -312,7 +314,9 @@ impl Pulse {
     /// `g` \[m/s²\] converts to g: the criteria defined in g (GSI, HIC, the g outputs).
     pub fn new(g: f64) -> Result<Self, Error> {
         if !(g.is_finite() && g > 0.0) {
-            return Err(Error(format!("g = {g} m/s2 must be a positive number")));
+            return Err(Error::new(format!(
+                "g = {g} m/s2 must be a positive number"
+            )));
         }
         Ok(Pulse {
             g,
@@ -336,7 +340,7 @@ impl Pulse {
         let ag = a / self.g;
         if let Some((t0, a0)) = self.last {
             if t <= t0 {
-                return Err(Error(format!(
+                return Err(Error::new(format!(
                     "t = {t} s does not come after the previous sample at {t0} s"
                 )));
             }
@@ -413,7 +417,7 @@ impl Deformation {
         finite(&format!("v at t = {t} s"), v)?;
         match self.last {
             Some((t0, _)) if t <= t0 => {
-                return Err(Error(format!(
+                return Err(Error::new(format!(
                     "t = {t} s does not come after the previous sample at {t0} s"
                 )))
             }
@@ -461,27 +465,27 @@ impl Deformation {
 pub fn check_series(t: &[f64], series: &[(&str, &[f64])], min: usize) -> Result<(), Error> {
     for (name, s) in series {
         if s.len() != t.len() {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "{name} has {} samples and t has {}",
                 s.len(),
                 t.len()
             )));
         }
         if let Some(i) = s.iter().position(|v| !v.is_finite()) {
-            return Err(Error(format!("{name}[{i}] = {} is not finite", s[i])));
+            return Err(Error::new(format!("{name}[{i}] = {} is not finite", s[i])));
         }
     }
     if t.len() < min {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "the series has {} samples, at least {min} are needed",
             t.len()
         )));
     }
     if let Some(i) = t.iter().position(|v| !v.is_finite()) {
-        return Err(Error(format!("t[{i}] = {} is not finite", t[i])));
+        return Err(Error::new(format!("t[{i}] = {} is not finite", t[i])));
     }
     if let Some(i) = (1..t.len()).find(|&i| t[i] <= t[i - 1]) {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "t[{i}] = {} s does not come after t[{}] = {} s",
             t[i],
             i - 1,
@@ -542,7 +546,7 @@ pub fn gsi(t: &[f64], a_g: &[f64]) -> Result<f64, Error> {
 pub fn clip(t: &[f64], a: &[f64], duration: f64) -> Result<f64, Error> {
     check_series(t, &[("a", a)], 1)?;
     if !(duration.is_finite() && duration > 0.0) {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "clip duration {duration} s must be positive"
         )));
     }
@@ -558,7 +562,9 @@ pub fn clip(t: &[f64], a: &[f64], duration: f64) -> Result<f64, Error> {
 pub fn hic(t: &[f64], a_g: &[f64], window: f64) -> Result<Hic, Error> {
     check_series(t, &[("a", a_g)], 1)?;
     if !(window.is_finite() && window > 0.0) {
-        return Err(Error(format!("HIC window {window} s must be positive")));
+        return Err(Error::new(format!(
+            "HIC window {window} s must be positive"
+        )));
     }
     let mut h = HicSearch::new(&[window]);
     let mut area = 0.0;

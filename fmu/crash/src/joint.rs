@@ -80,7 +80,7 @@ pub fn arrival(r: &Record) -> Result<Arrival, Error> {
     let n = r.t.len();
     let index = (0..n - 1).fold(0, |best, i| if d.v[i] > d.v[best] { i } else { best });
     if index == 0 || index + 1 >= n {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "{}: the speed is highest from the record's first sample; a joint needs one \
              before it",
             r.name
@@ -93,7 +93,7 @@ pub fn arrival(r: &Record) -> Result<Arrival, Error> {
         .fold(f64::NEG_INFINITY, f64::max);
     let (x, last) = (r.x[index], r.x[n - 1]);
     if !(v > 0.0 && x_max > x && last < x_max) {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "{}: from its highest speed ({v} m/s at {} s) the record must reach a larger \
              deformation and leave it again",
             r.name, r.t[index]
@@ -187,7 +187,7 @@ impl Joint {
             Unload::Ratio(r) => r,
             Unload::ToTheRecordsSet => {
                 if a.set >= a.stroke {
-                    return Err(Error(format!(
+                    return Err(Error::new(format!(
                         "{}: the record ends at its largest deformation; nothing to unload to",
                         self.name
                     )));

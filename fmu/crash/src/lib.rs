@@ -24,7 +24,9 @@
 //!   differentiated by the paper's forward differences, or, with `cfc_filter`, by the
 //!   J211 route with channel class `cfc`. The outputs x, v, a interpolate the analysed
 //!   samples linearly (on the 8 ms grid of the default experiment they are Table 1's
-//!   rows); a step past the record's end is refused.
+//!   rows). The record's end is the FMU's: a step past it ends there with
+//!   fmi2Discard and fmi2Terminated = true (FMI 2.0 section 4.2.3), so that FMPy and
+//!   the runner end the run at it.
 //! - 1, barrier impact: the lumped-mass model at `v0` (13.42 m/s, ECE R33) against the
 //!   loading curve (x_load1, F_load1) … (x_load3, F_load3), unloading `unload_ratio`
 //!   times stiffer than its steepest slope, damping ratio `zeta`, and with a positive
@@ -269,7 +271,7 @@ pub struct State {
 }
 
 fn model_error(what: &str, e: Error) -> Error {
-    Error(format!("{what}: {e}"))
+    Error::new(format!("{what}: {e}"))
 }
 
 impl Crash {
@@ -467,11 +469,12 @@ impl Model for Crash {
                 let last = p.t.len() - 1;
                 let slack = REACHED * (p.t[last] - p.t[last - 1]);
                 if end > p.t[last] + slack {
-                    return Err(format!(
-                        "mode 0: the record {} ends at {} s; a step to {end} s goes past it",
-                        p.name, p.t[last]
-                    )
-                    .into());
+                    // The record's end is the model's: the importer ends the run there.
+                    p.play(state, p.t[last])?;
+                    return Err(Error::ended(
+                        p.t[last],
+                        format!("mode 0: the record {} ends at {} s", p.name, p.t[last]),
+                    ));
                 }
                 p.play(state, end)
             }

@@ -133,7 +133,7 @@ impl Cfc {
     /// The J211-1 coefficients for class `cfc` \[Hz\] at sample interval `dt` \[s\].
     pub fn new(cfc: f64, dt: f64) -> Result<Cfc, Error> {
         if !(cfc.is_finite() && cfc > 0.0 && dt.is_finite() && dt > 0.0) {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "CFC {cfc} at a sample interval of {dt} s: both must be positive"
             )));
         }
@@ -154,7 +154,7 @@ impl Cfc {
             } else {
                 format!("the J211 classes {}", classes.join(", "))
             };
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "CFC {cfc} needs a sample rate of at least {} Hz; the record has {rate} Hz \
                  (sample interval {dt} s), which allows {allowed}",
                 MIN_RATE_PER_CFC * cfc
@@ -224,7 +224,7 @@ pub fn uniform_interval(t: &[f64]) -> Result<f64, Error> {
     crate::criteria::check_series(t, &[], 2)?;
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     if let Some(i) = (1..t.len()).find(|&i| ((t[i] - t[i - 1]) - dt).abs() > MAX_JITTER * dt) {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "the CFC filter needs a uniform sample interval: t[{i}] - t[{}] = {} s differs from \
              the mean interval {dt} s by more than {} %",
             i - 1,
@@ -243,7 +243,7 @@ pub fn filtered_differences(t: &[f64], x: &[f64], cfc: f64) -> Result<Derivative
     let filter = Cfc::new(cfc, dt)?;
     let pad = filter.full_padding();
     if x.len() <= pad {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "the record lasts {} s ({} samples); the CFC filter pads each end with {PADDING} s \
              ({pad} samples at {dt} s) of its mirror image (SAE J211/1's minimum), which \
              needs a record of at least {} samples",

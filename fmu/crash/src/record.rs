@@ -37,7 +37,7 @@ pub fn checksum(bytes: &[u8]) -> u64 {
 /// process (for the FMU: of the importer that loaded it).
 pub fn read(path: &Path) -> Result<Record, Error> {
     let name = path.display().to_string();
-    let text = std::fs::read(path).map_err(|e| Error(format!("{name}: cannot read: {e}")))?;
+    let text = std::fs::read(path).map_err(|e| Error::new(format!("{name}: cannot read: {e}")))?;
     parse(&text, &name)
 }
 
@@ -67,7 +67,7 @@ pub fn parse(text: &[u8], name: &str) -> Result<Record, Error> {
                 .position()
                 .map(|p| format!(", line {}", p.line()))
                 .unwrap_or_default();
-            Error(format!("{name}{at}: {e}"))
+            Error::new(format!("{name}{at}: {e}"))
         })?;
         let line = row.position().map_or(0, |p| p.line());
         last_line = line;
@@ -78,7 +78,7 @@ pub fn parse(text: &[u8], name: &str) -> Result<Record, Error> {
             continue;
         }
         if row.len() != 2 {
-            return Err(Error(format!(
+            return Err(Error::new(format!(
                 "{name}, line {line}: {} cells, expected 2 (time [s], displacement [m])",
                 row.len()
             )));
@@ -87,15 +87,17 @@ pub fn parse(text: &[u8], name: &str) -> Result<Record, Error> {
             let text = &row[column - 1];
             let at = format!("{name}, line {line}, column {column}");
             match number(text) {
-                _ if text.is_empty() => Err(Error(format!("{at}: empty cell"))),
+                _ if text.is_empty() => Err(Error::new(format!("{at}: empty cell"))),
                 Some(v) if v.is_finite() => Ok(v),
-                _ => Err(Error(format!("{at}: \"{text}\" is not a finite number"))),
+                _ => Err(Error::new(format!(
+                    "{at}: \"{text}\" is not a finite number"
+                ))),
             }
         };
         let (t, x) = (cell(1)?, cell(2)?);
         if let Some(&t0) = record.t.last() {
             if t <= t0 {
-                return Err(Error(format!(
+                return Err(Error::new(format!(
                     "{name}, line {line}, column 1: time {t} s does not increase (the sample \
                      before is at {t0} s)"
                 )));
@@ -105,10 +107,10 @@ pub fn parse(text: &[u8], name: &str) -> Result<Record, Error> {
         record.x.push(x);
     }
     if record.t.is_empty() {
-        return Err(Error(format!("{name}: the record is empty")));
+        return Err(Error::new(format!("{name}: the record is empty")));
     }
     if record.t.len() < MIN_SAMPLES {
-        return Err(Error(format!(
+        return Err(Error::new(format!(
             "{name}, line {last_line}: the record ends after {} samples; at least {MIN_SAMPLES} \
              are needed",
             record.t.len()

@@ -113,7 +113,7 @@ impl Set {
     pub fn designed_for(&self, target_g: f64) -> Result<Set, Error> {
         let peak = |f: f64| self.scaled(f).peak_g();
         let refuse = |what: &str| {
-            Error(format!(
+            Error::new(format!(
                 "{}: no stiffness of the body's structure gives {target_g} g ({what})",
                 self.name
             ))

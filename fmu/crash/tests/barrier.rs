@@ -322,7 +322,8 @@ fn the_vehicle_sets_are_designed_for_30_g() {
     };
     let e = hard.designed_for(30.0).unwrap_err();
     assert!(
-        e.0.contains("no stiffness of the body's structure gives 30 g"),
+        e.message()
+            .contains("no stiffness of the body's structure gives 30 g"),
         "{e}"
     );
 }

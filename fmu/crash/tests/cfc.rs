@@ -160,14 +160,18 @@ fn the_response_lies_in_j211s_corridor_at_10_khz() {
 fn too_low_a_sample_rate_is_refused() {
     let e = Cfc::new(60.0, 1.0 / 599.0).unwrap_err();
     assert!(
-        e.0.contains("CFC 60 needs a sample rate of at least 600 Hz"),
+        e.message()
+            .contains("CFC 60 needs a sample rate of at least 600 Hz"),
         "{e}"
     );
     assert!(Cfc::new(60.0, 1.0 / 600.0).is_ok());
     let e = Cfc::new(180.0, 1e-3).unwrap_err();
-    assert!(e.0.ends_with("which allows the J211 classes 60"), "{e}");
+    assert!(
+        e.message().ends_with("which allows the J211 classes 60"),
+        "{e}"
+    );
     let e = pulse::uniform_interval(&[0.0, 1e-4, 2.1e-4]).unwrap_err();
-    assert!(e.0.contains("uniform sample interval"), "{e}");
+    assert!(e.message().contains("uniform sample interval"), "{e}");
 }
 
 #[test]
@@ -245,8 +249,10 @@ fn a_record_shorter_than_the_padding_is_refused() {
     let (t, x) = series(100);
     let e = pulse::filtered_differences(&t, &x, 60.0).unwrap_err();
     assert!(
-        e.0.contains("pads each end with 0.01 s (100 samples at 0.0001 s)")
-            && e.0.contains("needs a record of at least 101 samples"),
+        e.message()
+            .contains("pads each end with 0.01 s (100 samples at 0.0001 s)")
+            && e.message()
+                .contains("needs a record of at least 101 samples"),
         "{e}"
     );
     let (t, x) = series(101);

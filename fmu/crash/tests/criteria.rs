@@ -198,21 +198,21 @@ fn sign_changes_and_zero_crossings() {
 #[test]
 fn malformed_series_are_refused() {
     let e = criteria::pulse(&[0.0, 1.0], &[0.0], G).unwrap_err();
-    assert_eq!(e.0, "a has 1 samples and t has 2");
+    assert_eq!(e.message(), "a has 1 samples and t has 2");
     let e = criteria::pulse(&[0.0, 0.0], &[0.0, 1.0], G).unwrap_err();
-    assert_eq!(e.0, "t[1] = 0 s does not come after t[0] = 0 s");
+    assert_eq!(e.message(), "t[1] = 0 s does not come after t[0] = 0 s");
     let e = criteria::pulse(&[0.0, 1.0], &[f64::NAN, 1.0], G).unwrap_err();
-    assert_eq!(e.0, "a[0] = NaN is not finite");
+    assert_eq!(e.message(), "a[0] = NaN is not finite");
     let e = criteria::pulse(&[], &[], G).unwrap_err();
-    assert!(e.0.contains("at least 1"), "{e}");
+    assert!(e.message().contains("at least 1"), "{e}");
     let e = criteria::pulse(&[0.0], &[1.0], 0.0).unwrap_err();
-    assert!(e.0.contains("g = 0"), "{e}");
+    assert!(e.message().contains("g = 0"), "{e}");
     let mut p = criteria::Pulse::new(G).unwrap();
     p.push(0.1, 1.0).unwrap();
     assert!(p
         .push(0.1, 1.0)
         .unwrap_err()
-        .0
+        .message()
         .contains("does not come after"));
 }
 
@@ -243,7 +243,7 @@ fn the_single_criteria_are_the_accumulators_values() {
     // The same pulse given in g through the accumulator with g = 1.
     assert_eq!(gsi, criteria::pulse(&t, &a_g, 1.0).unwrap().gsi);
     let e = criteria::peak(&[0.0, 1.0], &[1.0]).unwrap_err();
-    assert_eq!(e.0, "a has 1 samples and t has 2");
+    assert_eq!(e.message(), "a has 1 samples and t has 2");
 }
 
 /// measure{t : |a(t)| ≥ c} of the piecewise-linear interpolant, segment by segment

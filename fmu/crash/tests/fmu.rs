@@ -63,9 +63,47 @@ fn the_default_plays_back_table1_row_by_row() {
     assert_eq!(fmu[T_X_PERM], def.t_x_perm);
     assert_eq!(fmu[RESTITUTION], def.restitution);
     assert_eq!(fmu[ONE_SIGN], 0.0);
-    // Past the record's end: refused.
-    let e = fmu.step(0.008).unwrap_err().to_string();
-    assert!(e.contains("ends at 0.16 s"), "{e}");
+    // Past the record's end: the FMU ends there (fmi2Discard, terminated), and
+    // steps no further.
+    // (The master's 20 steps of 8 ms end a rounding past 0.16 s: nothing is left.)
+    let e = fmu.step(0.008).unwrap_err();
+    assert!(
+        matches!(e, fmu_export::Error::Ended { at, .. } if (at - 0.16).abs() < 1e-15),
+        "{e}"
+    );
+    assert!(e.to_string().contains("table1.csv ends at 0.16 s"), "{e}");
+    assert!(fmu.terminated());
+    assert!((fmu.time() - 0.16).abs() < 1e-15);
+    assert_eq!(fmu[X_PERM], def.x_perm);
+    let again = fmu.step(0.008).unwrap_err().to_string();
+    assert!(again.contains("illegal call sequence"), "{again}");
+}
+
+#[test]
+fn a_step_across_the_records_end_ends_at_it() {
+    // From 0.152 s, a step of 12 ms ends at the last sample (0.16 s), with the
+    // outputs and criteria of the whole record, as a run that steps onto it.
+    let mut across = playback(&[], None).unwrap();
+    let mut onto = playback(&[], None).unwrap();
+    for _ in 0..19 {
+        across.step(0.008).unwrap();
+        onto.step(0.008).unwrap();
+    }
+    onto.step(0.008).unwrap();
+    let e = across.step(0.012).unwrap_err();
+    assert!(
+        matches!(e, fmu_export::Error::Ended { at, .. } if at == 0.16),
+        "{e}"
+    );
+    assert!(across.terminated() && !onto.terminated());
+    // onto's time is 20 steps of 8 ms: 0.16 to rounding.
+    assert_eq!(across.time(), 0.16);
+    assert!((onto.time() - 0.16).abs() < 1e-15);
+    // Bit for bit (NaN, the start of a variable never computed, is its own).
+    assert_eq!(
+        format!("{:?}", across.values()),
+        format!("{:?}", onto.values())
+    );
 }
 
 #[test]

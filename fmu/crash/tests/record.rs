@@ -7,7 +7,9 @@
 use crash::record;
 
 fn refused(text: &str) -> String {
-    record::parse(text.as_bytes(), "r.csv").unwrap_err().0
+    record::parse(text.as_bytes(), "r.csv")
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
@@ -63,5 +65,9 @@ fn malformed_records_name_file_line_and_column() {
 #[test]
 fn a_missing_file_is_named() {
     let e = record::read(std::path::Path::new("/no/such/record.csv")).unwrap_err();
-    assert!(e.0.starts_with("/no/such/record.csv: cannot read: "), "{e}");
+    assert!(
+        e.message()
+            .starts_with("/no/such/record.csv: cannot read: "),
+        "{e}"
+    );
 }

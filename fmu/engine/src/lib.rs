@@ -481,7 +481,7 @@ mod tests {
         v[N_MAX] = 2000.0;
         assert!(Engine::new(&v, &Env::default())
             .unwrap_err()
-            .0
+            .message()
             .contains("n_idle = 3000 rpm"));
         v[N_IDLE] = 800.0;
         v[N_MAX] = 6500.0;
@@ -489,14 +489,14 @@ mod tests {
         v[H_MAX] = 0.1;
         assert!(Engine::new(&v, &Env::default())
             .unwrap_err()
-            .0
+            .message()
             .contains("h_max = 0.1 s is too large"));
         v[H_MAX] = 1e-3;
         v[N_IDLE] = 800.0;
         v[N_MAX] = 11000.0;
         assert!(Engine::new(&v, &Env::default())
             .unwrap_err()
-            .0
+            .message()
             .contains("n_max = 11000 rpm"));
     }
 
@@ -702,7 +702,7 @@ mod tests {
         let mut bad = Values::start(VARIABLES);
         bad[J_E] = 1e-3;
         bad[H_MAX] = 0.1;
-        let msg = Engine::new(&bad, &Env::default()).unwrap_err().0;
+        let msg = Engine::new(&bad, &Env::default()).unwrap_err().to_string();
         assert!(
             msg.contains("h_max = 0.1 s is too large for J_e = 0.001 kg.m2"),
             "{msg}"

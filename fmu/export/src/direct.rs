@@ -3,7 +3,7 @@
 //! log kept in memory. For the model crates' tests.
 
 use crate::error::Error;
-use crate::instance::{Instance, LogLine, Sink};
+use crate::instance::{allowed, bit, Instance, LogLine, Sink};
 use crate::snapshot::Snapshot;
 use crate::{Env, Model, Values, Var};
 use std::cell::RefCell;
@@ -74,10 +74,21 @@ impl<M: Model> Direct<M> {
         self.inst.refresh_outputs()
     }
 
-    /// One communication step of `h` from the current time.
+    /// One communication step of `h` from the current time, where `fmi2DoStep` is
+    /// allowed. A model that ends within the step ([`crate::ModelError::ended`])
+    /// gives [`Error::Ended`] and is then [`Direct::terminated`].
     pub fn step(&mut self, h: f64) -> Result<(), Error> {
+        let state = self.inst.live.state;
+        if allowed::STEP & bit(state) == 0 {
+            return Err(Error::IllegalCall(state));
+        }
         let t = self.inst.live.time;
         self.inst.do_step(t, h)
+    }
+
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`: the model ended within a step.
+    pub fn terminated(&self) -> bool {
+        self.inst.terminated()
     }
 
     pub fn time(&self) -> f64 {

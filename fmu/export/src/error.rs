@@ -49,6 +49,15 @@ pub enum Error {
     Retune(ModelError),
     #[error("step from t = {t} with h = {h} failed: {source}")]
     StepFailed { t: f64, h: f64, source: ModelError },
+    /// The model ended within a step ([`ModelError::ended`]): fmi2Discard, and the
+    /// instance is terminated at `at`.
+    #[error("{why}: the FMU ends at t = {at}, within the step from t = {t} with h = {h}")]
+    Ended {
+        t: f64,
+        h: f64,
+        at: f64,
+        why: String,
+    },
     #[error("{0:#x} is not an FMU state of this instance (or was freed)")]
     UnknownState(usize),
     #[error(transparent)]
@@ -77,11 +86,11 @@ pub enum DescriptionError {
 
 impl Error {
     /// The fmi2 status a function returns with this error: fmi2Discard where the
-    /// standard says so (a status the slave cannot return, FMI 2.0 section 2.1.3),
-    /// else fmi2Error.
+    /// standard says so (a status the slave cannot return, FMI 2.0 section 2.1.3; a
+    /// step the slave ends the simulation in, section 4.2.3), else fmi2Error.
     pub fn status(&self) -> Status {
         match self {
-            Error::StatusNotAvailable(_) => Status::DISCARD,
+            Error::StatusNotAvailable(_) | Error::Ended { .. } => Status::DISCARD,
             _ => Status::ERROR,
         }
     }

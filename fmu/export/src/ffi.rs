@@ -905,13 +905,12 @@ pub unsafe fn get_boolean_status<M: Model>(
 ) -> Status {
     // SAFETY: the module's contract.
     unsafe {
-        call::<M>(c, "fmi2GetBooleanStatus", allowed::STATUS, |_| {
+        call::<M>(c, "fmi2GetBooleanStatus", allowed::STATUS, |i| {
             let v = out(v, "value")?;
             if kind != TERMINATED {
                 return not_available("fmi2GetBooleanStatus", kind);
             }
-            // Our models never ask to end a simulation early.
-            *v = FALSE;
+            *v = if i.terminated() { TRUE } else { FALSE };
             Ok(Status::OK)
         })
     }

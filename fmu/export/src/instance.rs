@@ -20,27 +20,33 @@ pub(crate) const fn bit(s: CsState) -> u32 {
 
 /// Where each function may be called: the masks of the FMI 2.0 Co-Simulation table
 /// of allowed function calls (section 4.2.4), for a synchronous FMU (`fmi2DoStep`
-/// never returns fmi2Pending, so StepInProgress, StepFailed and StepCanceled never
-/// occur: a failed step leads to Error).
+/// never returns fmi2Pending, so StepInProgress and StepCanceled never occur). A
+/// step that fails leads to Error; StepFailed is where a model that ended within a
+/// step ([`crate::ModelError::ended`]) waits for fmi2Terminate.
 pub(crate) mod allowed {
     use super::bit;
     use fmi2::rules::CsState::*;
     pub const ANY_BUT_FATAL: u32 = bit(Instantiated)
         | bit(InitializationMode)
         | bit(StepComplete)
+        | bit(StepFailed)
         | bit(Terminated)
         | bit(Error);
     pub const FREE: u32 = ANY_BUT_FATAL | bit(Fatal);
     pub const INSTANTIATED: u32 = bit(Instantiated);
     pub const INIT: u32 = bit(InitializationMode);
     pub const STEP: u32 = bit(StepComplete);
-    pub const TERMINATE: u32 = bit(StepComplete);
-    pub const GET: u32 = bit(InitializationMode) | bit(StepComplete) | bit(Terminated) | bit(Error);
+    pub const TERMINATE: u32 = bit(StepComplete) | bit(StepFailed);
+    pub const GET: u32 = bit(InitializationMode)
+        | bit(StepComplete)
+        | bit(StepFailed)
+        | bit(Terminated)
+        | bit(Error);
     pub const SET: u32 = bit(Instantiated) | bit(InitializationMode) | bit(StepComplete);
     /// fmi2CancelStep: only while a step is in progress, which never happens here.
     pub const CANCEL: u32 = bit(StepInProgress);
     /// fmi2Get*Status: after a step (complete or failed) and in terminated.
-    pub const STATUS: u32 = bit(StepComplete) | bit(Terminated) | bit(Error);
+    pub const STATUS: u32 = bit(StepComplete) | bit(StepFailed) | bit(Terminated) | bit(Error);
 }
 
 pub(crate) const CAT_EVENTS: usize = 0;
@@ -129,9 +135,13 @@ impl<M: Model> Instance<M> {
     /// are always passed: the importer needs the reason.
     pub(crate) fn log(&self, status: Status, category: usize, message: &str) {
         let always = matches!(category, CAT_ERROR | CAT_FATAL);
-        if !(always || self.logging[category]) {
-            return;
+        if always || self.logging[category] {
+            self.emit(status, category, message);
         }
+    }
+
+    /// Passes a message to the sink whatever its category's setting.
+    fn emit(&self, status: Status, category: usize, message: &str) {
         let category_name = LOG_CATEGORIES[category].0;
         match &self.sink {
             Sink::Memory(lines) => lines.borrow_mut().push(LogLine {
@@ -163,12 +173,13 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn log_error(&self, function: &str, e: &Error) {
-        let category = if e.status() == Status::DISCARD {
-            CAT_DISCARD
-        } else {
-            CAT_ERROR
-        };
-        self.log(e.status(), category, &format!("{function}: {e}"));
+        let message = format!("{function}: {e}");
+        match e {
+            // Why the simulation ends is for the importer to show, like an error.
+            Error::Ended { .. } => self.emit(e.status(), CAT_DISCARD, &message),
+            _ if e.status() == Status::DISCARD => self.log(e.status(), CAT_DISCARD, &message),
+            _ => self.log(e.status(), CAT_ERROR, &message),
+        }
     }
 
     pub(crate) fn memory_log(&self) -> Vec<LogLine> {
@@ -488,14 +499,40 @@ impl<M: Model> Instance<M> {
             // StepComplete always has both; a state restored without them is refused.
             return Err(Error::IllegalCall(self.live.state));
         };
-        if let Err(source) = model.step(state, &mut self.live.values, t, h) {
-            self.live.state = CsState::Error;
-            return Err(Error::StepFailed { t, h, source });
-        }
-        self.live.time = t + h;
-        model.outputs(state, &mut self.live.values, self.live.time);
+        let (time, ended) = match model.step(state, &mut self.live.values, t, h) {
+            Ok(()) => (t + h, None),
+            // An end within the step (up to the master's rounding) is the model's
+            // last successful time; anywhere else it is the model's bug.
+            Err(source) => match source.ended_at() {
+                Some(at) if at >= t - tol && at <= t + h + tol => {
+                    (at.clamp(t, t + h), Some(source))
+                }
+                _ => {
+                    self.live.state = CsState::Error;
+                    return Err(Error::StepFailed { t, h, source });
+                }
+            },
+        };
+        self.live.time = time;
+        model.outputs(state, &mut self.live.values, time);
         self.outputs_stale = false;
-        Ok(())
+        match ended {
+            None => Ok(()),
+            Some(source) => {
+                self.live.state = CsState::StepFailed;
+                Err(Error::Ended {
+                    t,
+                    h,
+                    at: time,
+                    why: source.message().to_string(),
+                })
+            }
+        }
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated): the model ended within a step.
+    pub(crate) fn terminated(&self) -> bool {
+        self.live.state == CsState::StepFailed
     }
 
     // --- FMU state -----------------------------------------------------------------
@@ -546,7 +583,7 @@ impl<M: Model> Instance<M> {
         }
         let initialized = matches!(
             s.state,
-            CsState::StepComplete | CsState::Terminated | CsState::Error
+            CsState::StepComplete | CsState::StepFailed | CsState::Terminated | CsState::Error
         );
         if initialized != s.model_state.is_some() {
             return Err(inconsistent(format!(
@@ -561,7 +598,8 @@ impl<M: Model> Instance<M> {
             (None, false) => None,
         };
         if let (Some(m), Some(state)) = (&model, &s.model_state) {
-            m.check_state(state).map_err(|e| inconsistent(e.0))?;
+            m.check_state(state)
+                .map_err(|e| inconsistent(e.message().to_string()))?;
         }
         self.live = Snapshot { model, ..s };
         self.outputs_stale = true;

@@ -86,7 +86,7 @@ mod tests {
         assert_eq!(substeps(1.0000001e-3, 1e-3).unwrap(), 2, "a real excess");
         assert_eq!(substeps(1e-4, 1e-3).unwrap(), 1, "shorter than h_max");
         assert_eq!(substeps(0.025, 0.01).unwrap(), 3);
-        let e = substeps(1e4, 1e-6).unwrap_err().0;
+        let e = substeps(1e4, 1e-6).unwrap_err().to_string();
         assert!(
             e.contains("1e10 substeps") && e.contains("h_max = 0.000001 s"),
             "{e}"

@@ -218,32 +218,60 @@ fn percent_decode(s: &str) -> Option<String> {
 }
 
 /// Why a model refused to be built, initialised or stepped: a message naming the
-/// variables concerned (`format!(…).into()` makes one).
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{0}")]
-pub struct ModelError(pub String);
+/// variables concerned (`format!(…).into()` makes one). From [`Model::step`] it may
+/// instead say that the model ends within the step ([`ModelError::ended`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct ModelError {
+    message: String,
+    ended_at: Option<f64>,
+}
 
 impl ModelError {
     pub fn new(message: impl Into<String>) -> ModelError {
-        ModelError(message.into())
+        ModelError {
+            message: message.into(),
+            ended_at: None,
+        }
+    }
+
+    /// The model's validity ends at `at`, within the step (the end of a record, a
+    /// finite horizon), and `step` has advanced the state to `at`. The kit answers
+    /// the step with fmi2Discard, then fmi2Terminated = true and
+    /// fmi2LastSuccessfulTime = `at`, the way FMI 2.0 (section 4.2.3) has a slave
+    /// end a simulation: the importer ends the run there, with its results.
+    pub fn ended(at: f64, why: impl Into<String>) -> ModelError {
+        ModelError {
+            message: why.into(),
+            ended_at: Some(at),
+        }
+    }
+
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+
+    /// Where the model ends, for an error made by [`ModelError::ended`].
+    pub fn ended_at(&self) -> Option<f64> {
+        self.ended_at
     }
 }
 
 impl From<String> for ModelError {
     fn from(s: String) -> ModelError {
-        ModelError(s)
+        ModelError::new(s)
     }
 }
 
 impl From<&str> for ModelError {
     fn from(s: &str) -> ModelError {
-        ModelError(s.to_string())
+        ModelError::new(s)
     }
 }
 
 impl From<RangeError> for ModelError {
     fn from(e: RangeError) -> ModelError {
-        ModelError(e.to_string())
+        ModelError::new(e.to_string())
     }
 }
 
@@ -291,7 +319,9 @@ pub trait Model: Sized + Send + Sync + 'static {
         Ok(())
     }
 
-    /// Advances the state from `time` to `time + h`.
+    /// Advances the state from `time` to `time + h`. A model that cannot go that
+    /// far (its record or horizon ends within the step) advances to its end and
+    /// returns [`ModelError::ended`].
     fn step(
         &self,
         state: &mut Self::State,
@@ -322,6 +352,6 @@ mod env_tests {
         assert_eq!(p("file:///bad%zz"), None);
         assert_eq!(Env::from_uri(None).resources(), None);
         let e = Env::new(None).resource("table1.csv").unwrap_err();
-        assert!(e.0.contains("\"table1.csv\""), "{e}");
+        assert!(e.message().contains("\"table1.csv\""), "{e}");
     }
 }

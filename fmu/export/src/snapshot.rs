@@ -14,15 +14,17 @@ use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"FMUEXST2";
 
-/// The FMI states a snapshot may hold: never Fatal (fmi2GetFMUstate is not allowed
-/// there, so a stored Fatal can only be a forgery), nor the asynchronous states that
-/// this kit never enters.
-const STATES: [CsState; 5] = [
+/// The FMI states a snapshot may hold, by their code: never Fatal (fmi2GetFMUstate
+/// is not allowed there, so a stored Fatal can only be a forgery), nor the
+/// asynchronous states that this kit never enters. New states go at the end, so that
+/// a serialized state keeps its meaning.
+const STATES: [CsState; 6] = [
     CsState::Instantiated,
     CsState::InitializationMode,
     CsState::StepComplete,
     CsState::Terminated,
     CsState::Error,
+    CsState::StepFailed,
 ];
 
 /// Everything an instance evolves: the FMI state, the times, the values and the

@@ -101,7 +101,7 @@ variables! {
         .describe("false: the steady gain of the algebraic Riccati equation; true: the time-varying gain of eq. 17 for the horizon ending at t_f")
         .source("paper 2, eqs. 11-18; steady by default, as the paper's results use");
     T_F = Variable::real("t_f", "s").parameter(10.0).range(-1e9, 1e9)
-        .describe("End of the finite horizon, P(t_f) = S (used when finite_horizon; must be after the start time); after t_f the gain stays R^-1 B' S")
+        .describe("End of the finite horizon, P(t_f) = S (used when finite_horizon; must be after the start time); the FMU ends at t_f (fmi2Terminated)")
         .source("typical value: the length of the default experiment");
     S_1 = Variable::real("S_1", "1/m2").parameter(0.0).range(0.0, 1e12)
         .describe("Terminal weight on y, P(t_f) = diag(S_1..S_4)")
@@ -321,6 +321,16 @@ impl Model for LateralDynamics {
     }
 
     fn step(&self, state: &mut State, v: &mut Values, time: f64, h: f64) -> Result<(), ModelError> {
+        // The finite horizon's end is the model's: a step past it ends there.
+        if let Some(t_f) = self.dynamics.past_horizon(time + h) {
+            if t_f > time {
+                self.dynamics.advance(state, inputs(v), time, t_f - time)?;
+            }
+            return Err(ModelError::ended(
+                t_f,
+                format!("the finite horizon ends at t_f = {t_f} s, after which the optimal control problem is not defined (the steady gain, finite_horizon = false, has no end)"),
+            ));
+        }
         Ok(self.dynamics.advance(state, inputs(v), time, h)?)
     }
 }
@@ -467,6 +477,41 @@ mod tests {
                 d[K_1]
             );
             assert_eq!(d[P_CONVERGED], 1.0);
+        }
+    }
+
+    #[test]
+    fn the_finite_horizon_ends_the_fmu_at_t_f() {
+        // Steps of 0.3 s to t_f = 1 s: the fourth ends at t_f (fmi2Discard with
+        // fmi2Terminated), in the state of a run that steps onto t_f, bit for bit.
+        let horizon = [(FINITE_HORIZON, 1.0), (T_F, 1.0), (Y_REF, 1.0)];
+        let mut across = Fmu::new(&horizon).unwrap();
+        let mut onto = Fmu::new(&horizon).unwrap();
+        for h in [0.3, 0.3, 0.3] {
+            across.step(h).unwrap();
+            onto.step(h).unwrap();
+        }
+        onto.step(1.0 - onto.time()).unwrap();
+        let e = across.step(0.3).unwrap_err();
+        assert!(
+            matches!(e, fmu_export::Error::Ended { at, .. } if at == 1.0),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("finite horizon ends at t_f = 1 s"),
+            "{e}"
+        );
+        assert!(across.terminated() && !onto.terminated());
+        assert_eq!(across.time(), 1.0);
+        // Bit for bit (NaN, the start of a variable never computed, is its own).
+        assert_eq!(
+            format!("{:?}", across.values()),
+            format!("{:?}", onto.values())
+        );
+        // The steady gain has no end.
+        let mut steady = Fmu::new(&[(Y_REF, 1.0)]).unwrap();
+        for _ in 0..5 {
+            steady.step(0.3).unwrap();
         }
     }
 

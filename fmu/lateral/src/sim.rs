@@ -35,7 +35,7 @@
 //! h_max). P(t) is the closed-form solution of the backward Riccati equation (paper
 //! eq. 17), [`DreFlow`], evaluated where it is needed: no integration, no step size
 //! and no stored schedule. For t > t_f the problem is not defined (with S = 0 the gain
-//! would go open), so steps past t_f are refused.
+//! would go open), so steps past t_f are refused; the FMU ends there instead.
 
 use crate::control::{Driver, SteeringLoop, LOOP_STATES};
 use crate::riccati::{self, care, gain_factors, DreFlow, RiccatiError};
@@ -558,16 +558,26 @@ impl Dynamics {
         }
     }
 
+    /// The end t_f of the finite horizon if a step to `end` goes past it (beyond
+    /// rounding): the optimal control problem is not defined after it.
+    pub fn past_horizon(&self, end: f64) -> Option<f64> {
+        match &self.gain {
+            Gain::Finite(hz)
+                if self.config.controller.lqr() && end > hz.t_f * (1.0 + 1e-12) + 1e-12 =>
+            {
+                Some(hz.t_f)
+            }
+            _ => None,
+        }
+    }
+
     /// Advances `state` from `t` to `t + h` with the inputs held.
     pub fn advance(&self, state: &mut State, inputs: Inputs, t: f64, h: f64) -> Result<(), String> {
         let end = t + h;
-        if let Gain::Finite(hz) = &self.gain {
-            if self.config.controller.lqr() && end > hz.t_f * (1.0 + 1e-12) + 1e-12 {
-                return Err(format!(
-                    "the step to {end} s goes past the finite horizon's end t_f = {} s, after which the optimal control problem is not defined: stop at t_f or use the steady gain (finite_horizon = false)",
-                    hz.t_f
-                ));
-            }
+        if let Some(t_f) = self.past_horizon(end) {
+            return Err(format!(
+                "the step to {end} s goes past the finite horizon's end t_f = {t_f} s, after which the optimal control problem is not defined: stop at t_f or use the steady gain (finite_horizon = false)"
+            ));
         }
         let v = self.speed(inputs);
         // The exponential of a full cell, where the loop is the same in every cell of

@@ -153,7 +153,7 @@ impl Vehicle {
         // The RK4 grid: equal substeps of at most h_max, as many as the kit allows in
         // one step (a step too long for h_max is refused before anything changes),
         // split further at every located event and at the end of a shift.
-        let h_sub = h / substeps(h, self.p.h_max).map_err(|e| e.0)? as f64;
+        let h_sub = h / substeps(h, self.p.h_max).map_err(|e| e.message().to_string())? as f64;
         let mut events = 0;
         if let Some(drive) = self.requested(st, u)? {
             if drive != self.destination(st) {
