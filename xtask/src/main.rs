@@ -7,7 +7,9 @@
 //!   (`scenarios/overtaking/fig17_power.rhai`), with `runner run`; the results (CSV,
 //!   plots, summary.json) go to `target/demo/fig17_power/`.
 //! - `venv`: create `target/venv` with the Python tools of `tests/requirements.txt`.
-//! - `test`: pack, venv, then `cargo test --workspace --release` with `FMPY_PYTHON` set.
+//! - `test`: pack, venv, then `cargo test --workspace --release --no-fail-fast` with
+//!   `FMPY_PYTHON` set, ending with one summary of what failed and what could not run
+//!   here (see [`test`]).
 //! - `fuzz [--seconds S | --runs N] [TARGET...]`: pack, then run every fuzz target
 //!   of `fuzz/` (or the ones named) with cargo-fuzz on the stable toolchain
 //!   (`--sanitizer none`), S seconds (default 15) or N executions each, corpus in
@@ -19,6 +21,8 @@
 //!   and through FMPy), `events_overhead` (what condition events cost per step) and
 //!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores), and
 //!   `csv_rows` (what writing every row to CSV costs against formatting alone).
+
+mod test;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -252,10 +256,7 @@ fn demo() -> Result<()> {
 fn test(extra: &[String]) -> Result<()> {
     pack()?;
     let python = venv()?;
-    run(cargo()
-        .args(["test", "--workspace", "--release"])
-        .args(extra)
-        .env("FMPY_PYTHON", python))
+    test::run(extra, &python)
 }
 
 /// The fuzz targets of `fuzz/fuzz_targets/`, by file name.
