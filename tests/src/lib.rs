@@ -3,9 +3,11 @@
 //!
 //! `cargo xtask test` packs the FMUs and installs FMPy into `target/venv` before it
 //! runs `cargo test`. A test that needs one of them fails — never skips — when it is
-//! missing, so a CI run without the install step is red.
+//! missing, so a CI run without the install step is red. A test that needs more than
+//! the README's prerequisites says it did not run ([`prerequisites`]).
 
 pub mod fixtures;
+pub mod prerequisites;
 pub mod scenario;
 pub mod shards;
 

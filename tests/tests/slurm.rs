@@ -1,49 +1,155 @@
 //! A real batch engine, no mock: the Fig. 17 sweep submitted to Slurm as a job array
 //! (`sbatch --array=0-2 --wait` with deploy/slurm/sweep.sbatch, the template users
 //! copy), its 3 parts merged with `runner merge` and compared, file by file, with the
-//! sweep run whole. The cluster is a single node from Debian's packages that `.ci/run`
-//! starts (deploy/slurm/local-cluster.sh); without one the test fails and says how
-//! to start it.
+//! sweep run whole. Where Slurm's daemons are installed (Debian's slurm-wlm and
+//! munge), the test starts a private single-node cluster of its own in a temporary
+//! folder (`deploy/slurm/local-cluster.sh start --dir`: its own configuration, ports,
+//! spool and munge socket; no root needed) and stops it afterwards; with only Slurm's
+//! client commands it uses the cluster that answers. Without Slurm it does not run,
+//! and says so ([`e2e::prerequisites`]).
 
+use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Duration;
 
 use e2e::fixtures::runner_exe;
+use e2e::prerequisites::not_run;
 use e2e::scenario::output_within;
 use e2e::shards::{assert_same_results, fig17, merge, FIG17};
 use e2e::workspace_root;
 
-/// Fails, saying how to start a cluster, unless a Slurm controller answers with a
-/// node that takes jobs.
-fn require_cluster() {
-    const HOW: &str = "start a single-node cluster with `sudo deploy/slurm/local-cluster.sh` (it needs Debian's slurm-wlm and munge: `sudo apt-get install slurm-wlm munge`); .ci/run does both";
-    let out = Command::new("sinfo")
-        .args(["-h", "-o", "%t"])
-        .output()
-        .unwrap_or_else(|e| panic!("no Slurm here (sinfo: {e}): {HOW}"));
-    let states = String::from_utf8_lossy(&out.stdout).to_string();
-    let up = states
-        .split_whitespace()
-        .any(|s| s.starts_with("idle") || s.starts_with("mix") || s.starts_with("alloc"));
-    assert!(
-        out.status.success() && up,
-        "no Slurm cluster answers (sinfo: {}{}): {HOW}",
-        states.trim(),
-        String::from_utf8_lossy(&out.stderr).trim()
-    );
+const TEST: &str = "slurm job array (tests/slurm.rs)";
+const INSTALL: &str = "`sudo apt-get install slurm-wlm munge`, then `cargo xtask test`, which starts a private single-node cluster";
+
+/// Slurm's daemons live in /usr/sbin, which an ordinary user's PATH may lack.
+fn search_path() -> OsString {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let dirs = std::env::split_paths(&path)
+        .chain(["/usr/sbin", "/sbin"].map(PathBuf::from))
+        .collect::<Vec<_>>();
+    std::env::join_paths(dirs).unwrap()
+}
+
+fn installed(tool: &str) -> bool {
+    std::env::split_paths(&search_path()).any(|d| d.join(tool).is_file())
+}
+
+/// Where the test's jobs go.
+enum Cluster {
+    /// Started by the test in its own folder; stopped when dropped.
+    Private {
+        dir: tempfile::TempDir,
+        conf: PathBuf,
+    },
+    /// The cluster that answers here (`sinfo` with a node that takes jobs).
+    Answering,
+}
+
+impl Cluster {
+    /// A private cluster where Slurm's daemons are installed, else the cluster
+    /// that answers; `None` (reported as not run) where there is neither.
+    fn here() -> Option<Cluster> {
+        if !installed("sbatch") {
+            not_run(TEST, "no Slurm here, sbatch is not installed", INSTALL);
+            return None;
+        }
+        if ["slurmctld", "slurmd", "munged"]
+            .iter()
+            .all(|t| installed(t))
+        {
+            return Some(Cluster::start_private());
+        }
+        let out = Command::new("sinfo").args(["-h", "-o", "%t"]).output();
+        let states = out
+            .as_ref()
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+            .unwrap_or_default();
+        let up = states
+            .split_whitespace()
+            .any(|s| s.starts_with("idle") || s.starts_with("mix") || s.starts_with("alloc"));
+        if out.is_ok_and(|o| o.status.success()) && up {
+            return Some(Cluster::Answering);
+        }
+        not_run(
+            TEST,
+            &format!(
+                "Slurm's client commands are here, but neither its daemons (slurmctld, slurmd, munged) for a private cluster nor a cluster that answers (sinfo: {})",
+                states.trim()
+            ),
+            INSTALL,
+        );
+        None
+    }
+
+    fn start_private() -> Cluster {
+        let dir = tempfile::Builder::new().prefix("slurm-").tempdir().unwrap();
+        let out = output_within(
+            Command::new(workspace_root().join("deploy/slurm/local-cluster.sh"))
+                .args(["start", "--dir"])
+                .arg(dir.path())
+                .env("PATH", search_path()),
+            Duration::from_secs(120),
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let conf = stdout
+            .lines()
+            .find_map(|l| l.strip_prefix("SLURM_CONF="))
+            .map(PathBuf::from);
+        match conf {
+            Some(conf) if out.status.success() => {
+                println!("a private Slurm cluster in {}", dir.path().display());
+                Cluster::Private { dir, conf }
+            }
+            _ => panic!(
+                "Slurm's daemons are installed, but a private cluster did not start ({}):\n{stdout}\n{}",
+                out.status,
+                String::from_utf8_lossy(&out.stderr)
+            ),
+        }
+    }
+
+    /// Points a Slurm command at this cluster.
+    fn apply<'a>(&self, cmd: &'a mut Command) -> &'a mut Command {
+        match self {
+            Cluster::Private { conf, .. } => cmd.env("SLURM_CONF", conf),
+            Cluster::Answering => cmd,
+        }
+    }
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        if let Cluster::Private { dir, .. } = self {
+            let stopped = Command::new(workspace_root().join("deploy/slurm/local-cluster.sh"))
+                .args(["stop", "--dir"])
+                .arg(dir.path())
+                .env("PATH", search_path())
+                .status();
+            if !stopped.is_ok_and(|s| s.success()) {
+                eprintln!(
+                    "the private Slurm cluster in {} may still run: `deploy/slurm/local-cluster.sh stop --dir {}`",
+                    dir.path().display(),
+                    dir.path().display()
+                );
+            }
+        }
+    }
 }
 
 #[test]
 fn fig17_as_a_slurm_job_array_merges_to_the_whole_run() {
-    require_cluster();
+    let Some(cluster) = Cluster::here() else {
+        return;
+    };
     let tmp = tempfile::tempdir().unwrap();
     let whole = tmp.path().join("whole");
     let (code, text) = fig17(&whole, &[]);
     assert_eq!(code, Some(0), "{text}");
     let root = tmp.path().join("slurm");
     let mut sbatch = Command::new("sbatch");
-    sbatch
+    cluster
+        .apply(&mut sbatch)
         .current_dir(workspace_root())
         .arg("--array=0-2")
         .arg("--wait")
