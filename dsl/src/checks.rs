@@ -1,6 +1,7 @@
-//! `check(...)` and its tolerance forms, and `report(name, value)`: what decides a
-//! scenario's verdict. Each check is recorded with the values it compared; each
-//! returns whether it passed, so a script can go on accordingly.
+//! `check(...)` and its tolerance forms, `report(name, value)` and `regress(name,
+//! options)`: what decides a scenario's verdict. Each check is recorded with the
+//! values it compared; each returns whether it passed, so a script can go on
+//! accordingly.
 
 use std::sync::Arc;
 
@@ -8,7 +9,7 @@ use rhai::{Dynamic, Engine, Map};
 use serde_json::Value;
 
 use crate::context::{describe_type, fail, number, outside_points, Context, Rr};
-use crate::report::{Check, Figure};
+use crate::report::{Check, Figure, Tolerance};
 
 /// A Rhai value as JSON (numbers, strings, bools, arrays and maps of them).
 pub fn to_json(value: &Dynamic) -> Rr<Value> {
@@ -61,8 +62,13 @@ fn monotone(values: &rhai::Array, rising: bool) -> Rr<(bool, Option<usize>, Vec<
         }
         last = Some(x);
     }
-    if last.is_none() {
-        return Err(fail("there are no values to compare (all are missing)"));
+    let numbers = recorded.iter().filter(|v| !v.is_null()).count();
+    if numbers < 2 {
+        return Err(fail(format!(
+            "an order needs at least two numbers to compare, and there {} ({} values, the rest missing)",
+            if numbers == 1 { "is one" } else { "are none" },
+            values.len()
+        )));
     }
     Ok((first_break.is_none(), first_break, recorded))
 }
@@ -71,7 +77,57 @@ fn num(v: f64) -> Value {
     serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
 }
 
+/// `regress(name, #{ rel, abs, time, columns, skip })`: how a file or figure is
+/// compared with its reference; every key is optional.
+fn regress(ctx: &Context, name: &str, options: &Map) -> Rr<()> {
+    outside_points("regress")?;
+    let mut t = Tolerance::default_for(name);
+    for (key, value) in options {
+        let positive = |what: &str| -> Rr<f64> {
+            let x = number(value, what)?;
+            if x.is_finite() && x >= 0.0 {
+                Ok(x)
+            } else {
+                Err(fail(format!(
+                    "regress(\"{name}\"): {key} = {x} must be a number of at least 0"
+                )))
+            }
+        };
+        match key.as_str() {
+            "rel" => t.rel = positive("rel")?,
+            "abs" => t.abs = positive("abs")?,
+            "time" => t.time = Some(positive("time")?),
+            "skip" => {
+                t.skip = value.as_bool().map_err(|_| {
+                    fail(format!("regress(\"{name}\"): skip is true or false"))
+                })?
+            }
+            "columns" => {
+                let list = value.clone().try_cast::<rhai::Array>().ok_or_else(|| {
+                    fail(format!("regress(\"{name}\"): columns is an array of names"))
+                })?;
+                t.columns = list.iter().map(|c| c.to_string()).collect();
+            }
+            other => {
+                return Err(fail(format!(
+                    "regress(\"{name}\"): no option \"{other}\"; the options are rel, abs, time, columns and skip"
+                )))
+            }
+        }
+    }
+    let mut report = ctx.report();
+    if report.regress.iter().any(|r| r.name == name) {
+        return Err(fail(format!("regress(\"{name}\") was already called")));
+    }
+    report.regress.push(t);
+    Ok(())
+}
+
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
+    let c = ctx.clone();
+    engine.register_fn("regress", move |name: &str, options: Map| -> Rr<()> {
+        regress(&c, name, &options)
+    });
     let c = ctx.clone();
     engine.register_fn("check", move |name: &str, passed: bool| -> Rr<bool> {
         record(&c, name, passed, Vec::new())

@@ -16,8 +16,10 @@
 //! `checks`, `sweep` (its points' `records`, its `worker` processes), `shard` (shards,
 //! resume, merge), `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
 //! PNG), `criteria` (the crash library's criteria on any series), `report` (the
-//! verdict and `summary.json`), `scenario` (one script run) and `suite` (`runner test`).
+//! verdict and `summary.json`), `scenario` (one script run), `suite` (`runner test`)
+//! and `baseline` (its reference results).
 
+pub mod baseline;
 mod boundary;
 mod checks;
 pub mod context;

@@ -87,6 +87,42 @@ impl Verdict {
     }
 }
 
+/// The relative tolerance of a comparison where the script states none.
+pub const REL: f64 = 1e-6;
+/// The absolute tolerance of a comparison where the script states none.
+pub const ABS: f64 = 1e-9;
+/// How one result is compared with its reference ([`crate::baseline`]): a script's
+/// `regress(name, #{ … })`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Tolerance {
+    /// A file the script wrote, or a figure's name.
+    pub name: String,
+    pub rel: f64,
+    pub abs: f64,
+    /// The tube's half-width in time [s] (series); none: the reference's largest step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
+    /// Compare only these columns (empty: every column).
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub columns: Vec<String>,
+    /// Leave this result out of the comparison (and of the baseline).
+    #[serde(skip_serializing_if = "std::ops::Not::not", default)]
+    pub skip: bool,
+}
+
+impl Tolerance {
+    pub fn default_for(name: &str) -> Tolerance {
+        Tolerance {
+            name: name.to_string(),
+            rel: REL,
+            abs: ABS,
+            time: None,
+            columns: Vec::new(),
+            skip: false,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Report {
     pub checks: Vec<Check>,
@@ -97,6 +133,8 @@ pub struct Report {
     pub files: Vec<String>,
     /// Notes for the user (an algebraic loop, a run that ended early).
     pub notes: Vec<String>,
+    /// How the script asks its results to be compared with their references.
+    pub regress: Vec<Tolerance>,
     pub error: Option<String>,
     /// Wall time of the script run.
     pub seconds: f64,
@@ -158,6 +196,7 @@ impl Report {
             boundaries: field(summary, "boundaries")?,
             files: field(summary, "files")?,
             notes: field(summary, "notes")?,
+            regress: field(summary, "regress")?,
             error: field(summary, "error")?,
             // Not in summary.json, which is the same on every run: in timing.json.
             seconds: 0.0,
@@ -178,6 +217,7 @@ impl Report {
             "boundaries": self.boundaries,
             "files": self.files,
             "notes": self.notes,
+            "regress": self.regress,
             "error": self.error,
         })
     }

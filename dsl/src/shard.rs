@@ -549,6 +549,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
     let suite = Suite {
         dir: first.script.clone(),
         scenarios,
+        baseline: None,
     };
     let mut options = Options::default();
     if let Some(m) = first.options.get("max_operations").and_then(Value::as_u64) {

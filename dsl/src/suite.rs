@@ -15,6 +15,7 @@ use std::process::{Command, Stdio};
 
 use runner::process::{self, Tail};
 
+use crate::baseline::{self, Compared, Status};
 use crate::context::{Isolation, Options, Runner};
 use crate::report::{write_atomic, Report, Verdict};
 use crate::scenario::{prepare_results, prepare_results_keeping, run_script, Outcome};
@@ -29,9 +30,22 @@ pub struct Suite {
     pub dir: PathBuf,
     /// Each scenario's name (its path under `dir`, without `.rhai`) and outcome.
     pub scenarios: Vec<(String, Outcome)>,
+    /// The scenarios against their references, where they were compared or blessed.
+    pub baseline: Option<Baselines>,
 }
 
-/// The `.rhai` files under `dir`, sorted, leaving out `lib/` folders. A folder
+/// The scenarios of a suite against the references under `dir`, in the order of
+/// [`Suite::scenarios`].
+#[derive(Debug, Clone)]
+pub struct Baselines {
+    pub dir: PathBuf,
+    pub compared: Vec<Compared>,
+}
+
+/// Where a suite keeps its references unless told otherwise: `DIR/baseline`.
+pub const BASELINE_DIR: &str = "baseline";
+
+/// The `.rhai` files under `dir`, sorted, leaving out `lib/` and `baseline/` folders. A folder
 /// reached twice (through a symbolic link back up, or two links to one folder) is
 /// searched once.
 pub fn discover(dir: &Path) -> Result<Vec<PathBuf>, String> {
@@ -46,7 +60,10 @@ pub fn discover(dir: &Path) -> Result<Vec<PathBuf>, String> {
         for entry in entries {
             let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
             if path.is_dir() {
-                if path.file_name().is_some_and(|n| n != "lib") {
+                if path
+                    .file_name()
+                    .is_some_and(|n| n != "lib" && n != BASELINE_DIR)
+                {
                     walk(&path, seen, out)?;
                 }
             } else if path.extension().is_some_and(|e| e == "rhai") {
@@ -251,9 +268,37 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
     let suite = Suite {
         dir: dir.to_path_buf(),
         scenarios,
+        baseline: None,
     };
     crate::shard::test_manifest(&suite, results, options)?;
     Ok(suite)
+}
+
+/// What `runner test` does with reference results.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum BaselineUse {
+    /// Compare with the references under this folder.
+    Compare(PathBuf),
+    /// Write each passing scenario's results as its reference under this folder.
+    Bless(PathBuf),
+    /// Neither.
+    Off,
+}
+
+impl BaselineUse {
+    /// From `runner test`'s options: `--baseline BASE`, `--bless`, `--no-baseline`;
+    /// by default the suite's own `DIR/baseline` where it exists.
+    pub fn of(dir: &Path, base: Option<PathBuf>, bless: bool, off: bool) -> BaselineUse {
+        let given = base.is_some();
+        let base = base.unwrap_or_else(|| dir.join(BASELINE_DIR));
+        if bless {
+            BaselineUse::Bless(base)
+        } else if off || !(given || base.is_dir()) {
+            BaselineUse::Off
+        } else {
+            BaselineUse::Compare(base)
+        }
+    }
 }
 
 /// Text that XML 1.0 can hold: escaped, without the control characters it forbids.
@@ -266,10 +311,91 @@ fn xml(text: &str) -> String {
 }
 
 impl Suite {
+    /// Compares every scenario with its reference, or blesses it, as `how` says.
+    pub fn apply_baseline(&mut self, how: &BaselineUse) -> Result<(), String> {
+        let (dir, bless) = match how {
+            BaselineUse::Compare(d) => (d, false),
+            BaselineUse::Bless(d) => (d, true),
+            BaselineUse::Off => return Ok(()),
+        };
+        let mut compared = Vec::with_capacity(self.scenarios.len());
+        for (name, o) in &self.scenarios {
+            let reference = baseline::reference(dir, name);
+            compared.push(if !bless {
+                baseline::compare(&o.results, &o.report, &reference)
+            } else if o.report.verdict() == Verdict::Pass && !o.report.checks.is_empty() {
+                baseline::bless(&o.results, &o.report, &reference)?;
+                Compared::of(Status::Blessed)
+            } else {
+                Compared::of(Status::NotBlessed)
+            });
+        }
+        self.baseline = Some(Baselines {
+            dir: dir.clone(),
+            compared,
+        });
+        Ok(())
+    }
+
+    fn compared(&self, i: usize) -> Option<&Compared> {
+        self.baseline.as_ref().and_then(|b| b.compared.get(i))
+    }
+
+    /// A scenario that checks nothing and has nothing compared: its pass would say
+    /// nothing.
+    fn nothing_checked(&self, i: usize) -> bool {
+        let r = &self.scenarios[i].1.report;
+        let compared = self.compared(i).map_or(0, |c| c.numbers);
+        r.error.is_none() && r.checks.is_empty() && compared == 0
+    }
+
+    /// A scenario's verdict: its own, failed as well by a changed or missing
+    /// reference and by checking nothing.
+    pub fn verdict_of(&self, i: usize) -> Verdict {
+        let own = self.scenarios[i].1.report.verdict();
+        let baseline_fails = self.compared(i).is_some_and(|c| c.status.fails());
+        if own == Verdict::Pass && (baseline_fails || self.nothing_checked(i)) {
+            Verdict::Fail
+        } else {
+            own
+        }
+    }
+
+    /// Why the suite failed a scenario besides its own report.
+    fn suite_reasons(&self, i: usize) -> String {
+        let mut out = String::new();
+        if self.nothing_checked(i) {
+            out.push_str("  nothing checked: the scenario has no check and no result compared with a reference\n");
+        }
+        if let Some(c) = self.compared(i) {
+            match c.status {
+                Status::New => out.push_str(&format!(
+                    "  baseline: no reference in {}: accept this run's with `runner test {} --bless`\n",
+                    baseline::reference(&self.baseline_dir(), &self.scenarios[i].0).display(),
+                    self.dir.display()
+                )),
+                Status::Missing => out.push_str(
+                    "  baseline: the scenario stopped before writing what its reference holds\n",
+                ),
+                Status::NotBlessed => out.push_str(
+                    "  baseline: not blessed (a scenario whose checks fail has nothing to accept)\n",
+                ),
+                _ => out.push_str(&c.text()),
+            }
+        }
+        out
+    }
+
+    fn baseline_dir(&self) -> PathBuf {
+        self.baseline
+            .as_ref()
+            .map(|b| b.dir.clone())
+            .unwrap_or_default()
+    }
+
     pub fn verdict(&self) -> Verdict {
-        self.scenarios
-            .iter()
-            .map(|(_, o)| o.report.verdict())
+        (0..self.scenarios.len())
+            .map(|i| self.verdict_of(i))
             .max_by_key(|v| match v {
                 Verdict::Pass => 0,
                 Verdict::Fail => 1,
@@ -288,31 +414,44 @@ impl Suite {
             .unwrap_or(8)
             .max(8);
         let mut out = format!(
-            "{:<width$}  {:<7}  {:>6}  {:>6}  {:>7}  {:>8}\n",
-            "scenario", "verdict", "checks", "failed", "figures", "time [s]"
+            "{:<width$}  {:<7}  {:>6}  {:>6}  {:>7}  {:<8}  {:>8}\n",
+            "scenario", "verdict", "checks", "failed", "figures", "baseline", "time [s]"
         );
-        for (name, o) in &self.scenarios {
+        for (i, (name, o)) in self.scenarios.iter().enumerate() {
             let r = &o.report;
             out.push_str(&format!(
-                "{name:<width$}  {:<7}  {:>6}  {:>6}  {:>7}  {:>8.2}\n",
-                r.verdict().word(),
+                "{name:<width$}  {:<7}  {:>6}  {:>6}  {:>7}  {:<8}  {:>8.2}\n",
+                self.verdict_of(i).word(),
                 r.checks.len(),
                 r.failed_checks() + r.failed_points(),
                 r.figures.len(),
+                self.compared(i).map_or("-", |c| c.status.word()),
                 r.seconds
             ));
         }
-        for (name, o) in &self.scenarios {
-            if o.report.verdict() != Verdict::Pass {
+        for (i, (name, o)) in self.scenarios.iter().enumerate() {
+            if self.verdict_of(i) != Verdict::Pass {
                 out.push_str(&format!("\n--- {name} ({})\n", o.script.display()));
                 out.push_str(&o.report.text(&o.results));
+                out.push_str(&self.suite_reasons(i));
             }
         }
-        let failing = self
-            .scenarios
-            .iter()
-            .filter(|(_, o)| o.report.verdict() != Verdict::Pass)
+        let failing = (0..self.scenarios.len())
+            .filter(|&i| self.verdict_of(i) != Verdict::Pass)
             .count();
+        if let Some(b) = &self.baseline {
+            let blessed = b
+                .compared
+                .iter()
+                .filter(|c| c.status == Status::Blessed)
+                .count();
+            let what = if blessed > 0 || b.compared.iter().any(|c| c.status == Status::NotBlessed) {
+                format!("{blessed} references written to")
+            } else {
+                "compared with the references in".to_string()
+            };
+            out.push_str(&format!("\nbaseline: {what} {}\n", b.dir.display()));
+        }
         out.push_str(&format!(
             "\n{} scenarios, {} passed, {failing} failed: {}\n",
             self.scenarios.len(),
@@ -330,7 +469,7 @@ impl Suite {
     pub fn junit(&self) -> String {
         let mut suites = String::new();
         let (mut all_tests, mut all_failures, mut all_errors) = (0, 0, 0);
-        for (name, o) in &self.scenarios {
+        for (i, (name, o)) in self.scenarios.iter().enumerate() {
             let r = &o.report;
             let class = name.replace('/', ".");
             let mut cases = String::new();
@@ -403,6 +542,33 @@ impl Suite {
                             detail.join("\n"),
                         )
                     }),
+                );
+            }
+            if self.nothing_checked(i) {
+                case(
+                    "nothing checked",
+                    Some((
+                        "failure",
+                        "the scenario has no check and no result compared with a reference".into(),
+                        String::new(),
+                    )),
+                );
+            }
+            if let Some(c) = self.compared(i) {
+                let message = match c.status {
+                    Status::Changed => format!(
+                        "changed: {} problems, {} of {} numbers outside their tolerance",
+                        c.problems.len(),
+                        c.outside,
+                        c.numbers
+                    ),
+                    s => s.word().to_string(),
+                };
+                case(
+                    "baseline",
+                    c.status
+                        .fails()
+                        .then(|| ("failure", message, self.suite_reasons(i))),
                 );
             }
             all_tests += tests;

@@ -224,7 +224,7 @@ fn test_shards_merge_to_the_whole_suite() {
             .take_while(|l| !l.starts_with("JUnit"))
             .map(|l| {
                 let mut words: Vec<&str> = l.split_whitespace().collect();
-                if words.len() == 6 && words[5].parse::<f64>().is_ok() {
+                if words.len() == 7 && words[6].parse::<f64>().is_ok() {
                     words.pop();
                 }
                 words.join(" ")

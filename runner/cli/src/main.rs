@@ -125,6 +125,8 @@ enum Command {
         /// Write the results as JUnit XML to this file.
         #[arg(long)]
         junit: Option<PathBuf>,
+        #[command(flatten)]
+        baseline: scenario::BaselineArgs,
     },
     /// Combines the results folders of the shards of one `runner run --shard` (or
     /// `runner test --shard`) into what one machine would have written: the same
@@ -175,7 +177,8 @@ fn main() -> ExitCode {
             shard,
             results,
             junit,
-        } => return scenario::test(&dir, results, junit, &options, &shard),
+            baseline,
+        } => return scenario::test(&dir, results, junit, &options, &shard, &baseline),
         Command::Merge {
             dirs,
             results,

@@ -72,7 +72,11 @@ fn try_merge(
         ));
     }
     if first.kind == "test" {
-        let suite = merge_tests(&shards, &out)?;
+        let mut suite = merge_tests(&shards, &out)?;
+        // The references the whole run compares with by default (the merge runs
+        // where the shards did, as the suite's folder is named relative to it).
+        let how = dsl::suite::BaselineUse::of(&suite.dir, None, false, false);
+        suite.apply_baseline(&how)?;
         return Ok(report_suite(&suite, junit));
     }
     if junit.is_some() {

@@ -179,12 +179,34 @@ pub fn run(
     crate::merge::finish(&outcome, settings.shard.as_ref().map(|a| &a.shard))
 }
 
+/// What `runner test` compares each scenario's results with (see dsl/README.md,
+/// "Reference results").
+#[derive(clap::Args)]
+pub struct BaselineArgs {
+    /// Compare each scenario's figures and CSV files with the references under BASE
+    /// (BASE/<scenario>/). Default: DIR/baseline, where it exists.
+    #[arg(long, value_name = "BASE")]
+    baseline: Option<PathBuf>,
+    /// Write each passing scenario's results as its reference (under --baseline, or
+    /// DIR/baseline), to accept a deliberate change; review it with `git diff`.
+    #[arg(
+        long,
+        visible_alias = "update-baseline",
+        conflicts_with = "no_baseline"
+    )]
+    bless: bool,
+    /// Compare with no reference.
+    #[arg(long, conflicts_with = "baseline")]
+    no_baseline: bool,
+}
+
 pub fn test(
     dir: &Path,
     results: Option<PathBuf>,
     junit: Option<PathBuf>,
     options: &ScriptOptions,
     shard: &ShardArgs,
+    baseline: &BaselineArgs,
 ) -> ExitCode {
     let results = results.unwrap_or_else(|| Path::new("results").join("test"));
     let settings = match options.sharded(false, shard) {
@@ -195,10 +217,19 @@ pub fn test(
         },
         Err(e) => return error(e),
     };
-    let suite = match dsl::suite::run_suite(dir, &results, &settings) {
+    let how = dsl::suite::BaselineUse::of(
+        dir,
+        baseline.baseline.clone(),
+        baseline.bless,
+        baseline.no_baseline,
+    );
+    let mut suite = match dsl::suite::run_suite(dir, &results, &settings) {
         Ok(s) => s,
         Err(e) => return error(e),
     };
+    if let Err(e) = suite.apply_baseline(&how) {
+        return error(e);
+    }
     report_suite(&suite, junit)
 }
 

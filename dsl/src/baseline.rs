@@ -1,0 +1,788 @@
+//! Reference results: what each scenario reports and writes, stored under a baseline
+//! folder and compared with today's run, so that a changed model shows even where
+//! every check still holds. `BASE/<scenario>/figures.json` holds the scenario's
+//! figures and boundary searches; its CSV files lie beside it at the paths the
+//! scenario wrote them. `runner test --bless` writes them anew (text with stable
+//! formatting, no wall times or paths: a change is reviewed with `git diff`).
+//!
+//! How results are compared, unless the script says otherwise (`regress`):
+//!
+//! - figures, boundaries and table cells: `|x − ref| ≤ abs + rel·|ref|`, with
+//!   [`REL`] and [`ABS`]: rounding and another platform's libm pass, a model change
+//!   does not;
+//! - a CSV file whose first column is `time`, a series: a tube after csv-compare's.
+//!   Each of today's values must lie within the reference's range over
+//!   `[t − δt, t + δt]` widened by `δy = abs + rel·(the reference column's range)`,
+//!   with `δt` the reference's largest time step: an event a step earlier or later
+//!   passes where the curve is otherwise the same;
+//! - a file gone or new, a column added or removed, rows missing, NaN against a
+//!   number: each is named, never ignored.
+//!
+//! The check values are not stored: each check judges its own.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+
+use crate::report::Report;
+pub use crate::report::{Tolerance, ABS, REL};
+
+/// The file of a scenario's figures in its baseline folder.
+pub const FIGURES: &str = "figures.json";
+/// How many deviations a changed scenario lists.
+pub const WORST: usize = 5;
+
+/// One number outside its tolerance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Deviation {
+    /// The file (or `figures`).
+    pub file: String,
+    pub column: String,
+    /// Where: `t=…` in a series, `row N` in a table, empty for a figure.
+    pub at: String,
+    pub value: f64,
+    pub reference: f64,
+    /// The allowed distance (the tube's δy, or abs + rel·|ref|).
+    pub width: f64,
+    /// How far outside, in widths (infinite for NaN against a number).
+    pub excess: f64,
+}
+
+impl std::fmt::Display for Deviation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let at = if self.at.is_empty() {
+            String::new()
+        } else {
+            format!(" at {}", self.at)
+        };
+        write!(
+            f,
+            "{}: {}{at}: {} against the reference {} (allowed ±{:.3e}, {:.3e} times that outside)",
+            self.file, self.column, self.value, self.reference, self.width, self.excess
+        )
+    }
+}
+
+/// What became of a scenario against its reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Every result within its tolerance.
+    Pass,
+    /// A result moved, or a file or column came or went.
+    Changed,
+    /// No reference for this scenario yet.
+    New,
+    /// The scenario wrote nothing to compare (it stopped with an error).
+    Missing,
+    /// `--bless` wrote its reference.
+    Blessed,
+    /// `--bless` left it: its checks failed, so there is nothing to accept.
+    NotBlessed,
+}
+
+impl Status {
+    pub fn word(self) -> &'static str {
+        match self {
+            Status::Pass => "pass",
+            Status::Changed => "changed",
+            Status::New => "new",
+            Status::Missing => "missing",
+            Status::Blessed => "blessed",
+            Status::NotBlessed => "kept",
+        }
+    }
+
+    /// Whether this fails the scenario.
+    pub fn fails(self) -> bool {
+        !matches!(self, Status::Pass | Status::Blessed)
+    }
+}
+
+/// A scenario compared with its reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compared {
+    pub status: Status,
+    /// How many numbers were compared.
+    pub numbers: usize,
+    /// Files gone or new, columns added or removed, rows missing, by name.
+    pub problems: Vec<String>,
+    /// The numbers outside their tolerance, worst first ([`WORST`] of them).
+    pub deviations: Vec<Deviation>,
+    /// How many numbers were outside in all.
+    pub outside: usize,
+    /// The tubes of the series compared: file, δt and the relative δy.
+    pub tubes: Vec<String>,
+}
+
+impl Compared {
+    /// A scenario with nothing compared.
+    pub fn of(status: Status) -> Compared {
+        Compared {
+            status,
+            numbers: 0,
+            problems: Vec::new(),
+            deviations: Vec::new(),
+            outside: 0,
+            tubes: Vec::new(),
+        }
+    }
+
+    /// What a person reads of it: the problems, the worst deviations, the tubes.
+    pub fn text(&self) -> String {
+        let mut out = String::new();
+        for p in &self.problems {
+            out.push_str(&format!("  baseline: {p}\n"));
+        }
+        if self.outside > 0 {
+            out.push_str(&format!(
+                "  baseline: {} of {} numbers outside their tolerance; the worst:\n",
+                self.outside, self.numbers
+            ));
+            for d in &self.deviations {
+                out.push_str(&format!("    {d}\n"));
+            }
+        }
+        if self.status.fails() && !self.tubes.is_empty() {
+            out.push_str(&format!("  baseline tubes: {}\n", self.tubes.join("; ")));
+        }
+        out
+    }
+}
+
+/// The results a scenario's reference holds: the CSV files it wrote (less those its
+/// script skips) and its figures.
+fn compared_files(report: &Report) -> Vec<String> {
+    let mut files: Vec<String> = report
+        .files
+        .iter()
+        .filter(|f| f.ends_with(".csv"))
+        .filter(|f| !tolerance(report, f).skip)
+        .cloned()
+        .collect();
+    files.sort();
+    files.dedup();
+    files
+}
+
+fn tolerance(report: &Report, name: &str) -> Tolerance {
+    report
+        .regress
+        .iter()
+        .find(|t| t.name == name)
+        .cloned()
+        .unwrap_or_else(|| Tolerance::default_for(name))
+}
+
+/// `figures.json`: the figures (less those skipped) and the boundary searches.
+fn figures_json(report: &Report) -> Value {
+    let figures: Map<String, Value> = report
+        .figures
+        .iter()
+        .filter(|f| !tolerance(report, &f.name).skip)
+        .map(|f| (f.name.clone(), f.value.clone()))
+        .collect();
+    let boundaries: Map<String, Value> = report
+        .boundaries
+        .iter()
+        .map(|b| {
+            let v = serde_json::json!({ "value": b.value, "low": b.low, "high": b.high });
+            (b.name.clone(), v)
+        })
+        .collect();
+    serde_json::json!({ "figures": figures, "boundaries": boundaries })
+}
+
+/// Writes the reference of the scenario whose results are in `results` into
+/// `reference` (emptied first, so that a file it no longer writes goes).
+pub fn bless(results: &Path, report: &Report, reference: &Path) -> Result<(), String> {
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    match std::fs::remove_dir_all(reference) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(reference, e)),
+        _ => {}
+    }
+    std::fs::create_dir_all(reference).map_err(|e| io(reference, e))?;
+    let mut text =
+        serde_json::to_string_pretty(&figures_json(report)).map_err(|e| e.to_string())?;
+    text.push('\n');
+    let figures = reference.join(FIGURES);
+    std::fs::write(&figures, text).map_err(|e| io(&figures, e))?;
+    for file in compared_files(report) {
+        let (from, to) = (results.join(&file), reference.join(&file));
+        if let Some(dir) = to.parent() {
+            std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        }
+        std::fs::copy(&from, &to).map_err(|e| io(&from, e))?;
+    }
+    Ok(())
+}
+
+/// Compares the results in `results` with the reference in `reference`.
+pub fn compare(results: &Path, report: &Report, reference: &Path) -> Compared {
+    if !reference.join(FIGURES).is_file() {
+        return Compared::of(Status::New);
+    }
+    if report.error.is_some() {
+        return Compared::of(Status::Missing);
+    }
+    let mut c = Compared::of(Status::Pass);
+    let mut found = Vec::new();
+    match read_json(&reference.join(FIGURES)) {
+        Ok(stored) => {
+            let now = figures_json(report);
+            for part in ["figures", "boundaries"] {
+                compare_map(report, part, &stored[part], &now[part], &mut c, &mut found);
+            }
+        }
+        Err(e) => c.problems.push(e),
+    }
+    let files = compared_files(report);
+    for file in &files {
+        let (now, then) = (results.join(file), reference.join(file));
+        if !then.is_file() {
+            c.problems
+                .push(format!("{file}: new, not in the reference"));
+            continue;
+        }
+        match (read_table(&now), read_table(&then)) {
+            (Ok(now), Ok(then)) => compare_tables(
+                file,
+                &tolerance(report, file),
+                &now,
+                &then,
+                &mut c,
+                &mut found,
+            ),
+            (Err(e), _) | (_, Err(e)) => c.problems.push(format!("{file}: {e}")),
+        }
+    }
+    for file in stored_files(reference) {
+        if !files.contains(&file) {
+            c.problems
+                .push(format!("{file}: in the reference, not written by this run"));
+        }
+    }
+    found.sort_by(|a: &Deviation, b| b.excess.total_cmp(&a.excess));
+    c.outside = found.len();
+    found.truncate(WORST);
+    c.deviations = found;
+    if !c.problems.is_empty() || c.outside > 0 {
+        c.status = Status::Changed;
+    }
+    c
+}
+
+fn read_json(path: &Path) -> Result<Value, String> {
+    let text = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The CSV files under a reference folder, by their path inside it.
+fn stored_files(reference: &Path) -> Vec<String> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<String>) {
+        for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(root, &path, out);
+            } else if path.extension().is_some_and(|e| e == "csv") {
+                if let Ok(rel) = path.strip_prefix(root) {
+                    let parts: Vec<_> = rel
+                        .components()
+                        .map(|c| c.as_os_str().to_string_lossy())
+                        .collect();
+                    out.push(parts.join("/"));
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(reference, reference, &mut out);
+    out.sort();
+    out
+}
+
+/// Figures or boundaries, by name: each number within its tolerance, anything else
+/// equal, and every name in both.
+fn compare_map(
+    report: &Report,
+    part: &str,
+    stored: &Value,
+    now: &Value,
+    c: &mut Compared,
+    found: &mut Vec<Deviation>,
+) {
+    let empty = Map::new();
+    let (stored, now) = (
+        stored.as_object().unwrap_or(&empty),
+        now.as_object().unwrap_or(&empty),
+    );
+    for (name, then) in stored {
+        let Some(value) = now.get(name) else {
+            c.problems.push(format!(
+                "{part}: \"{name}\" is in the reference, not reported by this run"
+            ));
+            continue;
+        };
+        let tol = tolerance(report, name);
+        compare_value(part, name, &tol, value, then, c, found);
+    }
+    for name in now.keys().filter(|n| !stored.contains_key(*n)) {
+        c.problems
+            .push(format!("{part}: \"{name}\" is new, not in the reference"));
+    }
+}
+
+fn compare_value(
+    part: &str,
+    name: &str,
+    tol: &Tolerance,
+    now: &Value,
+    then: &Value,
+    c: &mut Compared,
+    found: &mut Vec<Deviation>,
+) {
+    match (now, then) {
+        (Value::Number(a), Value::Number(b)) => {
+            let (a, b) = (
+                a.as_f64().unwrap_or(f64::NAN),
+                b.as_f64().unwrap_or(f64::NAN),
+            );
+            c.numbers += 1;
+            if let Some(d) = outside(a, b, tol.abs + tol.rel * b.abs()) {
+                found.push(Deviation {
+                    file: part.to_string(),
+                    column: name.to_string(),
+                    at: String::new(),
+                    value: a,
+                    reference: b,
+                    ..d
+                });
+            }
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                compare_value(part, &format!("{name}[{i}]"), tol, x, y, c, found);
+            }
+        }
+        (Value::Object(a), Value::Object(b)) if a.len() == b.len() => {
+            for (k, y) in b {
+                match a.get(k) {
+                    Some(x) => compare_value(part, &format!("{name}.{k}"), tol, x, y, c, found),
+                    None => c
+                        .problems
+                        .push(format!("{part}: \"{name}\" has no \"{k}\"")),
+                }
+            }
+        }
+        _ if now == then => {}
+        _ => c
+            .problems
+            .push(format!("{part}: \"{name}\" is {now}, the reference {then}")),
+    }
+}
+
+/// A deviation (with only width and excess set) if `a` is farther than `width` from
+/// `b`; NaN equals NaN and nothing else.
+fn outside(a: f64, b: f64, width: f64) -> Option<Deviation> {
+    let excess = match (a.is_nan(), b.is_nan()) {
+        (true, true) => return None,
+        (false, false) if (a - b).abs() <= width => return None,
+        (false, false) => (a - b).abs() / width - 1.0,
+        _ => f64::INFINITY,
+    };
+    Some(Deviation {
+        file: String::new(),
+        column: String::new(),
+        at: String::new(),
+        value: a,
+        reference: b,
+        width,
+        excess,
+    })
+}
+
+/// A CSV file: its column names and its rows of cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+pub fn read_table(path: &Path) -> Result<Table, String> {
+    let text = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse_table(&text)
+}
+
+pub fn parse_table(text: &[u8]) -> Result<Table, String> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(text);
+    let names = reader
+        .headers()
+        .map_err(|e| format!("its header: {e}"))?
+        .iter()
+        .map(|s| s.trim().to_string())
+        .collect();
+    let rows = reader
+        .records()
+        .enumerate()
+        .map(|(i, r)| {
+            r.map(|r| r.iter().map(|s| s.trim().to_string()).collect())
+                .map_err(|e| format!("row {}: {e}", i + 2))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Table { names, rows })
+}
+
+fn number(cell: &str) -> Option<f64> {
+    match cell {
+        "true" => Some(1.0),
+        "false" => Some(0.0),
+        _ => cell.parse().ok(),
+    }
+}
+
+fn compare_tables(
+    file: &str,
+    tol: &Tolerance,
+    now: &Table,
+    then: &Table,
+    c: &mut Compared,
+    found: &mut Vec<Deviation>,
+) {
+    let wanted = |n: &String| tol.columns.is_empty() || tol.columns.contains(n);
+    for n in then.names.iter().filter(|n| wanted(n)) {
+        if !now.names.contains(n) {
+            c.problems.push(format!("{file}: column \"{n}\" is gone"));
+        }
+    }
+    for n in now.names.iter().filter(|n| wanted(n)) {
+        if !then.names.contains(n) {
+            c.problems.push(format!("{file}: column \"{n}\" is new"));
+        }
+    }
+    let columns: Vec<(usize, usize, &String)> = then
+        .names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| wanted(n))
+        .filter_map(|(j, n)| Some((now.names.iter().position(|m| m == n)?, j, n)))
+        .collect();
+    let series = then.names.first().is_some_and(|n| n == "time")
+        && now.names.first().is_some_and(|n| n == "time");
+    if series {
+        compare_series(file, tol, now, then, &columns, c, found);
+    } else {
+        compare_cells(file, tol, now, then, &columns, c, found);
+    }
+}
+
+fn compare_cells(
+    file: &str,
+    tol: &Tolerance,
+    now: &Table,
+    then: &Table,
+    columns: &[(usize, usize, &String)],
+    c: &mut Compared,
+    found: &mut Vec<Deviation>,
+) {
+    if now.rows.len() != then.rows.len() {
+        c.problems.push(format!(
+            "{file}: {} rows, the reference {}",
+            now.rows.len(),
+            then.rows.len()
+        ));
+    }
+    for (r, (a, b)) in now.rows.iter().zip(&then.rows).enumerate() {
+        for &(i, j, name) in columns {
+            let (x, y) = (
+                a.get(i).map_or("", String::as_str),
+                b.get(j).map_or("", String::as_str),
+            );
+            match (number(x), number(y)) {
+                (Some(x), Some(y)) => {
+                    c.numbers += 1;
+                    if let Some(d) = outside(x, y, tol.abs + tol.rel * y.abs()) {
+                        found.push(Deviation {
+                            file: file.to_string(),
+                            column: name.clone(),
+                            at: format!("row {}", r + 1),
+                            ..d
+                        });
+                    }
+                }
+                _ if x == y => {}
+                _ => c.problems.push(format!(
+                    "{file}: {name}, row {}: \"{x}\", the reference \"{y}\"",
+                    r + 1
+                )),
+            }
+        }
+    }
+}
+
+/// A column of numbers (NaN where a cell is none).
+fn numbers(t: &Table, j: usize) -> Vec<f64> {
+    t.rows
+        .iter()
+        .map(|r| r.get(j).and_then(|s| number(s)).unwrap_or(f64::NAN))
+        .collect()
+}
+
+fn compare_series(
+    file: &str,
+    tol: &Tolerance,
+    now: &Table,
+    then: &Table,
+    columns: &[(usize, usize, &String)],
+    c: &mut Compared,
+    found: &mut Vec<Deviation>,
+) {
+    let (t, tr) = (numbers(now, 0), numbers(then, 0));
+    let (Some(&first), Some(&last)) = (tr.first(), tr.last()) else {
+        c.problems
+            .push(format!("{file}: the reference has no rows"));
+        return;
+    };
+    let step = tr.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    let dt = tol.time.unwrap_or(step);
+    let end = t.last().copied().unwrap_or(f64::NAN);
+    // The tube is for shifts within the run: its ends are the reference's (up to
+    // the rounding of a master's time), or rows are missing or added.
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
+    if t.is_empty() || !same(end, last) || !same(t[0], first) {
+        c.problems.push(format!(
+            "{file}: the run's rows go from t={} to t={end}, the reference's from t={first} to t={last}",
+            t.first().copied().unwrap_or(f64::NAN)
+        ));
+    }
+    c.tubes.push(format!(
+        "{file}: ±{dt:e} s, ±{:e} of each column's range + {:e}",
+        tol.rel, tol.abs
+    ));
+    for &(i, j, name) in columns.iter().filter(|(_, j, _)| *j != 0) {
+        let (y, yr) = (numbers(now, i), numbers(then, j));
+        let (lo, hi) = yr
+            .iter()
+            .filter(|v| !v.is_nan())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let range = if hi >= lo { hi - lo } else { 0.0 };
+        let width = tol.abs + tol.rel * range;
+        for (k, (&tk, &yk)) in t.iter().zip(&y).enumerate() {
+            if tk < first - dt || tk > last + dt {
+                continue;
+            }
+            c.numbers += 1;
+            let (band_lo, band_hi, at_t) = band(&tr, &yr, tk, dt);
+            let d = if yk.is_nan() || at_t.is_nan() {
+                outside(yk, at_t, width)
+            } else if yk < band_lo - width || yk > band_hi + width {
+                let distance = (band_lo - yk).max(yk - band_hi);
+                Some(Deviation {
+                    width,
+                    excess: distance / width - 1.0,
+                    value: yk,
+                    reference: at_t,
+                    file: String::new(),
+                    column: String::new(),
+                    at: String::new(),
+                })
+            } else {
+                None
+            };
+            if let Some(d) = d {
+                found.push(Deviation {
+                    file: file.to_string(),
+                    column: name.clone(),
+                    at: format!("t={tk} (row {})", k + 1),
+                    value: yk,
+                    reference: at_t,
+                    ..d
+                });
+            }
+        }
+    }
+}
+
+/// The reference's least and greatest value over `[t − dt, t + dt]` (its vertices
+/// inside and its values at the ends, linear between rows; NaN rows left out) and
+/// its value at `t`.
+fn band(tr: &[f64], yr: &[f64], t: f64, dt: f64) -> (f64, f64, f64) {
+    let at = |s: f64| {
+        let n = tr.len();
+        let j = tr.partition_point(|&x| x <= s).clamp(1, n.max(2) - 1);
+        if n == 1 {
+            return yr[0];
+        }
+        let (t0, t1) = (tr[j - 1], tr[j]);
+        let w = if t1 > t0 {
+            ((s - t0) / (t1 - t0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        yr[j - 1] + w * (yr[j] - yr[j - 1])
+    };
+    let (a, b) = (
+        tr.partition_point(|&x| x < t - dt),
+        tr.partition_point(|&x| x <= t + dt),
+    );
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for v in yr[a..b].iter().copied().chain([at(t - dt), at(t + dt)]) {
+        if !v.is_nan() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    (lo, hi, at(t))
+}
+
+/// The reference folder of scenario `name` under `base`.
+pub fn reference(base: &Path, name: &str) -> PathBuf {
+    name.split('/')
+        .fold(base.to_path_buf(), |p, part| p.join(part))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(text: &str) -> Table {
+        parse_table(text.as_bytes()).unwrap()
+    }
+
+    fn run(now: &str, then: &str, tol: &Tolerance) -> Compared {
+        let mut c = Compared::of(Status::Pass);
+        let mut found = Vec::new();
+        compare_tables("x.csv", tol, &table(now), &table(then), &mut c, &mut found);
+        found.sort_by(|a, b| b.excess.total_cmp(&a.excess));
+        c.outside = found.len();
+        c.deviations = found;
+        c
+    }
+
+    /// A step in u at t = 0.3 on a 0.1 s grid, and the same step one row later.
+    const STEP: &str = "time,u\n0,0\n0.1,0\n0.2,0\n0.3,1\n0.4,1\n0.5,1\n";
+    const LATER: &str = "time,u\n0,0\n0.1,0\n0.2,0\n0.3,0\n0.4,1\n0.5,1\n";
+
+    #[test]
+    fn an_event_a_step_later_is_inside_the_tube() {
+        let c = run(LATER, STEP, &Tolerance::default_for("x.csv"));
+        assert!(c.problems.is_empty() && c.outside == 0, "{c:?}");
+        assert_eq!(c.numbers, 6);
+        // Two steps later is not.
+        let two = "time,u\n0,0\n0.1,0\n0.2,0\n0.3,0\n0.4,0\n0.5,1\n";
+        let c = run(two, STEP, &Tolerance::default_for("x.csv"));
+        assert_eq!(c.outside, 1, "{c:?}");
+        assert_eq!(c.deviations[0].at, "t=0.4 (row 5)");
+    }
+
+    #[test]
+    fn a_curve_moved_by_a_per_cent_is_outside_and_named() {
+        // v settles at 2 from t = 1 s; today it settles 1 % higher. Where the
+        // reference is flat over a step either way, the tube is as thin as its δy.
+        let then = "time,v,w\n0,1,5\n1,2,5\n2,2,5\n3,2,5\n";
+        let now = "time,v,w\n0,1,5\n1,2,5\n2,2.02,5\n3,2.02,5\n";
+        let c = run(now, then, &Tolerance::default_for("x.csv"));
+        assert_eq!(c.outside, 2, "{c:?}");
+        let worst = &c.deviations[0];
+        assert_eq!(
+            (worst.column.as_str(), worst.value, worst.reference),
+            ("v", 2.02, 2.0)
+        );
+        // The tube's width: 1e-6 of v's range (1) plus 1e-9.
+        assert!((worst.width - (1e-6 + 1e-9)).abs() < 1e-15);
+        // Loose enough a tolerance lets it pass.
+        let loose = Tolerance {
+            rel: 0.05,
+            ..Tolerance::default_for("x.csv")
+        };
+        assert_eq!(run(now, then, &loose).outside, 0);
+    }
+
+    #[test]
+    fn columns_rows_and_nan_are_reported_by_name() {
+        let then = "time,v,w\n0,1,5\n1,2,5\n2,3,5\n";
+        let c = run(
+            "time,v,z\n0,1,0\n1,NaN,0\n",
+            then,
+            &Tolerance::default_for("x.csv"),
+        );
+        assert!(
+            c.problems
+                .contains(&"x.csv: column \"w\" is gone".to_string()),
+            "{c:?}"
+        );
+        assert!(
+            c.problems
+                .contains(&"x.csv: column \"z\" is new".to_string()),
+            "{c:?}"
+        );
+        assert!(
+            c.problems
+                .iter()
+                .any(|p| p.contains("from t=0 to t=1, the reference's from t=0 to t=2")),
+            "{c:?}"
+        );
+        assert_eq!(c.outside, 1);
+        assert!(c.deviations[0].value.is_nan() && c.deviations[0].excess.is_infinite());
+        // Only the columns asked for.
+        let only_v = Tolerance {
+            columns: vec!["v".into()],
+            ..Tolerance::default_for("x.csv")
+        };
+        let c = run("time,v,z\n0,1,0\n1,2,0\n2,3,0\n", then, &only_v);
+        assert!(c.problems.is_empty() && c.outside == 0, "{c:?}");
+    }
+
+    #[test]
+    fn tables_compare_cell_by_cell() {
+        let then = "P_emax,ok\n30000,true\n40000,false\n";
+        assert_eq!(run(then, then, &Tolerance::default_for("x.csv")).outside, 0);
+        let c = run(
+            "P_emax,ok\n30000.1,true\n40000,true\n",
+            then,
+            &Tolerance::default_for("x.csv"),
+        );
+        assert_eq!(c.outside, 2);
+        assert_eq!(c.deviations.iter().filter(|d| d.at == "row 1").count(), 1);
+        let c = run(
+            "P_emax,ok\n30000,true\n",
+            then,
+            &Tolerance::default_for("x.csv"),
+        );
+        assert_eq!(c.problems, ["x.csv: 1 rows, the reference 2"]);
+    }
+
+    #[test]
+    fn figures_within_and_outside() {
+        let mut c = Compared::of(Status::Pass);
+        let mut found = Vec::new();
+        let tol = Tolerance::default_for("f");
+        let v = |x: f64| serde_json::json!(x);
+        compare_value(
+            "figures",
+            "f",
+            &tol,
+            &v(1.0 + 5e-7),
+            &v(1.0),
+            &mut c,
+            &mut found,
+        );
+        compare_value("figures", "g", &tol, &v(1.01), &v(1.0), &mut c, &mut found);
+        compare_value(
+            "figures",
+            "h",
+            &tol,
+            &serde_json::json!("a"),
+            &serde_json::json!("b"),
+            &mut c,
+            &mut found,
+        );
+        assert_eq!(c.numbers, 2);
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].column, "g");
+        assert_eq!(c.problems, ["figures: \"h\" is \"a\", the reference \"b\""]);
+    }
+}
