@@ -157,7 +157,7 @@ pub mod lag {
 }
 
 /// `target/fixtures/<name>-<hash>/`, built by `build` into a temporary folder first.
-fn cached(name: &str, key: &[&[u8]], build: impl FnOnce(&Path)) -> PathBuf {
+pub(crate) fn cached(name: &str, key: &[&[u8]], build: impl FnOnce(&Path)) -> PathBuf {
     static MEMO: OnceLock<Mutex<HashSet<PathBuf>>> = OnceLock::new();
     let memo = MEMO.get_or_init(|| Mutex::new(HashSet::new()));
     cached_in(memo, &target_dir().join("fixtures"), name, key, build)
@@ -292,12 +292,12 @@ fn compile_lag(work: &Path, out: &Path, defines: &[(&str, &str)]) {
 }
 
 /// Entries of a zip archive to write: name and content, or a symlink.
-enum Entry<'a> {
+pub(crate) enum Entry<'a> {
     File(&'a str, &'a [u8]),
     Symlink(&'a str, &'a str),
 }
 
-fn write_zip(path: &Path, entries: &[Entry<'_>]) {
+pub(crate) fn write_zip(path: &Path, entries: &[Entry<'_>]) {
     use zip::write::SimpleFileOptions;
     let file =
         fs::File::create(path).unwrap_or_else(|e| panic!("cannot create {}: {e}", path.display()));
@@ -355,7 +355,7 @@ fn check_lag_sources() {
 
 /// Replaces exactly one occurrence of `from` (panics if there is none, so a fixture
 /// cannot silently stop being broken when the description changes).
-fn replace_once(text: &str, from: &str, to: &str) -> String {
+pub(crate) fn replace_once(text: &str, from: &str, to: &str) -> String {
     assert_eq!(
         text.matches(from).count(),
         1,

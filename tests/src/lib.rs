@@ -10,6 +10,7 @@ pub mod fixtures;
 pub mod prerequisites;
 pub mod scenario;
 pub mod shards;
+pub mod variants;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

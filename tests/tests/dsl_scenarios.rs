@@ -107,8 +107,9 @@ fn the_diagram_reports_the_published_meeting_point() {
     assert!(d.results.join("diagram.png").is_file());
 }
 
-/// `runner test scenarios/`: every scenario passes, and the JUnit XML is well-formed
-/// and consistent (Python's xml.etree parses it; its counts match its test cases).
+/// `runner test scenarios/`: every scenario passes, within its stored reference, and
+/// the JUnit XML is well-formed and consistent (Python's xml.etree parses it; its
+/// counts match its test cases).
 #[test]
 fn runner_test_scenarios_passes_with_well_formed_junit() {
     let tmp = tempfile::tempdir().unwrap();
@@ -135,6 +136,18 @@ fn runner_test_scenarios_passes_with_well_formed_junit() {
         text.contains(&format!(
             "{scenarios} scenarios, {scenarios} passed, 0 failed"
         )),
+        "{text}"
+    );
+    // Each scenario within its stored reference (scenarios/baseline), compared by
+    // default.
+    assert!(
+        text.contains("baseline: compared with the references in"),
+        "{text}"
+    );
+    let rows: Vec<&str> = text.lines().skip(1).take(scenarios).collect();
+    assert!(
+        rows.iter()
+            .all(|r| r.split_whitespace().nth(5) == Some("pass")),
         "{text}"
     );
     let checked = run_python_file("junit_check.py", &[junit.to_str().unwrap()]);
@@ -229,6 +242,52 @@ fn a_failing_scenario_fails_the_suite() {
     );
     assert!(
         checked.contains("failed: bad: check two <&> \"quoted\""),
+        "{checked}"
+    );
+}
+
+/// No vacuous verdicts: a scenario that checks nothing fails the suite, figures or
+/// not ("nothing checked", also in the JUnit XML), and an order of one number is an
+/// error, not a pass.
+#[test]
+fn a_scenario_that_checks_nothing_fails_the_suite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("suite");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("good.rhai"), "check(\"one\", 1 + 1 == 2);").unwrap();
+    std::fs::write(dir.join("quiet.rhai"), "report(\"x\", 1.0);").unwrap();
+    std::fs::write(
+        dir.join("single.rhai"),
+        "check_increasing(\"one value\", [1.0, ()]);",
+    )
+    .unwrap();
+    let junit = tmp.path().join("junit.xml");
+    let mut cmd = runner_cmd();
+    cmd.arg("test")
+        .arg(&dir)
+        .arg("--results")
+        .arg(tmp.path().join("r"))
+        .arg("--junit")
+        .arg(&junit);
+    let (out, stdout, _) = output_text(&mut cmd);
+    assert_eq!(out.status.code(), Some(2), "{stdout}");
+    assert!(
+        stdout.contains("3 scenarios, 1 passed, 2 failed"),
+        "{stdout}"
+    );
+    let quiet = stdout.split("--- quiet").nth(1).unwrap_or_default();
+    assert!(
+        quiet.contains("nothing checked: the scenario has no check and no result compared"),
+        "{stdout}"
+    );
+    let single = stdout.split("--- single").nth(1).unwrap_or_default();
+    assert!(
+        single.contains("an order needs at least two numbers to compare, and there is one"),
+        "{stdout}"
+    );
+    let checked = run_python_file("junit_check.py", &[junit.to_str().unwrap()]);
+    assert!(
+        checked.contains("failed: quiet: nothing checked"),
         "{checked}"
     );
 }
