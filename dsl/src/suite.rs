@@ -1,6 +1,7 @@
 //! `runner test DIR`: every scenario script under a folder (scripts in `lib/` folders
-//! are modules, not scenarios), run one after the other into its own results folder,
-//! as a regression suite: a summary table, JUnit XML, one verdict.
+//! are modules, not scenarios), run on all cores (`--jobs`), each into its own results
+//! folder, as a regression suite: a summary table, JUnit XML, one verdict, each
+//! scenario compared with its reference results ([`crate::baseline`]).
 //!
 //! With [`Isolation::Workers`] (`runner test`'s default) each scenario runs in a
 //! process of its own (`runner run FILE --results DIR --quiet`), so that one whose
@@ -217,10 +218,17 @@ pub fn scenario_name(dir: &Path, script: &Path) -> String {
         .join("/")
 }
 
-/// Runs every scenario under `dir`; each writes into `results/<name>`. The results
-/// folder is emptied first (as `runner run` empties its own), so no folder of a
-/// scenario that is gone stays behind.
-pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite, String> {
+/// Runs every scenario under `dir`, `jobs` at a time (in worker processes; with
+/// [`Isolation::InProcess`] one after the other); each writes into
+/// `results/<name>`. The results folder is emptied first (as `runner run` empties
+/// its own), so no folder of a scenario that is gone stays behind. The outcomes are
+/// in the scenarios' order, whatever order they finished in.
+pub fn run_suite(
+    dir: &Path,
+    results: &Path,
+    options: &Options,
+    jobs: usize,
+) -> Result<Suite, String> {
     let scripts = discover(dir)?;
     if scripts.is_empty() {
         return Err(format!(
@@ -249,22 +257,34 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
     };
     prepare_results_keeping(results, None, &kept)?;
     // With --shard: this shard's files, each run whole.
-    let (scripts, each) = crate::shard::files_of(scripts, options);
-    let scenarios = scripts
-        .iter()
-        .map(|script| {
-            let name = scenario_name(dir, script);
-            // The path itself, not the name (a file name need not be UTF-8).
-            let rel = script.strip_prefix(dir).unwrap_or(script);
-            let results = results.join(rel.with_extension(""));
-            let mut outcome = match &each.isolation {
-                Isolation::Workers(runner) => run_isolated(runner, &each, script, &results),
-                Isolation::InProcess => run_script(script, &results, &each),
-            };
-            keep_reason(&mut outcome);
-            (name, outcome)
-        })
-        .collect();
+    let (scripts, mut each) = crate::shard::files_of(scripts, options);
+    let jobs = match each.isolation {
+        Isolation::Workers(_) => jobs.clamp(1, scripts.len().max(1)),
+        Isolation::InProcess => 1,
+    };
+    // The cores shared out: each scenario's sweeps get their part of them, rather
+    // than every scenario one thread per core.
+    if jobs > 1 && each.threads.is_none() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        each.threads = Some((cores / jobs).max(1));
+    }
+    let run_one = |script: &PathBuf| {
+        let name = scenario_name(dir, script);
+        // The path itself, not the name (a file name need not be UTF-8).
+        let rel = script.strip_prefix(dir).unwrap_or(script);
+        let results = results.join(rel.with_extension(""));
+        let mut outcome = match &each.isolation {
+            Isolation::Workers(runner) => run_isolated(runner, &each, script, &results),
+            Isolation::InProcess => run_script(script, &results, &each),
+        };
+        keep_reason(&mut outcome);
+        (name, outcome)
+    };
+    let scenarios = if jobs == 1 {
+        scripts.iter().map(run_one).collect()
+    } else {
+        in_parallel(&scripts, jobs, run_one)
+    };
     let suite = Suite {
         dir: dir.to_path_buf(),
         scenarios,
@@ -272,6 +292,25 @@ pub fn run_suite(dir: &Path, results: &Path, options: &Options) -> Result<Suite,
     };
     crate::shard::test_manifest(&suite, results, options)?;
     Ok(suite)
+}
+
+/// `f` of every item, `jobs` items at a time, in the items' order.
+fn in_parallel<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::Mutex::new(Vec::with_capacity(items.len()));
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(item) = items.get(i) else { break };
+                let r = f(item);
+                done.lock().unwrap_or_else(|e| e.into_inner()).push((i, r));
+            });
+        }
+    });
+    let mut done = done.into_inner().unwrap_or_else(|e| e.into_inner());
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 /// What `runner test` does with reference results.

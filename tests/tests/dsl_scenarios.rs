@@ -291,3 +291,53 @@ fn a_scenario_that_checks_nothing_fails_the_suite() {
         "{checked}"
     );
 }
+
+/// `--jobs`: scenarios run at once give the table (less its times), the JUnit XML and
+/// the exit code of scenarios run one after the other.
+#[test]
+fn scenarios_in_parallel_report_as_one_at_a_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("suite");
+    std::fs::create_dir_all(dir.join("b")).unwrap();
+    for (name, text) in [
+        ("a.rhai", "check(\"one\", 1 + 1 == 2);"),
+        ("b/c.rhai", "check(\"two\", 1 + 1 == 3);"),
+        (
+            "b/d.rhai",
+            "let s = 0; for i in 0..200000 { s += i; } check(\"sum\", s > 0);",
+        ),
+        ("e.rhai", "report(\"f\", 2.0); check(\"f\", true);"),
+        ("f.rhai", "let x = ;"),
+    ] {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let run = |jobs: &str| {
+        let junit = tmp.path().join(format!("junit-{jobs}.xml"));
+        let mut cmd = runner_cmd();
+        cmd.arg("test")
+            .arg(&dir)
+            .arg("--results")
+            .arg(tmp.path().join(format!("r{jobs}")))
+            .arg("--junit")
+            .arg(&junit)
+            .args(["--jobs", jobs]);
+        let (out, stdout, _) = output_text(&mut cmd);
+        // The table without its time column, and without the results paths.
+        let table: Vec<String> = stdout
+            .lines()
+            .filter(|l| !l.contains(tmp.path().to_str().unwrap()))
+            .map(|l| {
+                let mut w: Vec<&str> = l.split_whitespace().collect();
+                if w.len() == 7 && w[6].parse::<f64>().is_ok() {
+                    w.pop();
+                }
+                w.join(" ")
+            })
+            .collect();
+        (out.status.code(), table, std::fs::read(&junit).unwrap())
+    };
+    let one = run("1");
+    let three = run("3");
+    assert_eq!(one.0, Some(2));
+    assert_eq!(one, three);
+}

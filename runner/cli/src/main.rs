@@ -127,6 +127,10 @@ enum Command {
         junit: Option<PathBuf>,
         #[command(flatten)]
         baseline: scenario::BaselineArgs,
+        /// Scenarios run at once, each in a process of its own (their sweeps share
+        /// the cores out). Default: one per core. With --in-process, one at a time.
+        #[arg(long, short = 'j', value_parser = clap::value_parser!(u64).range(1..))]
+        jobs: Option<u64>,
     },
     /// Combines the results folders of the shards of one `runner run --shard` (or
     /// `runner test --shard`) into what one machine would have written: the same
@@ -178,7 +182,14 @@ fn main() -> ExitCode {
             results,
             junit,
             baseline,
-        } => return scenario::test(&dir, results, junit, &options, &shard, &baseline),
+            jobs,
+        } => {
+            let jobs = jobs.map_or_else(
+                || std::thread::available_parallelism().map_or(1, |n| n.get()),
+                |j| j as usize,
+            );
+            return scenario::test(&dir, results, junit, &options, &shard, &baseline, jobs);
+        }
         Command::Merge {
             dirs,
             results,

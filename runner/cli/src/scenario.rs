@@ -207,6 +207,7 @@ pub fn test(
     options: &ScriptOptions,
     shard: &ShardArgs,
     baseline: &BaselineArgs,
+    jobs: usize,
 ) -> ExitCode {
     let results = results.unwrap_or_else(|| Path::new("results").join("test"));
     let settings = match options.sharded(false, shard) {
@@ -223,7 +224,7 @@ pub fn test(
         baseline.bless,
         baseline.no_baseline,
     );
-    let mut suite = match dsl::suite::run_suite(dir, &results, &settings) {
+    let mut suite = match dsl::suite::run_suite(dir, &results, &settings, jobs) {
         Ok(s) => s,
         Err(e) => return error(e),
     };
