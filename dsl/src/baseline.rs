@@ -112,6 +112,8 @@ pub struct Compared {
     pub outside: usize,
     /// The tubes of the series compared: file, δt and the relative δy.
     pub tubes: Vec<String>,
+    /// Every series column with a value outside its tube: (file, column), in order.
+    pub moved_series: Vec<(String, String)>,
 }
 
 impl Compared {
@@ -124,6 +126,7 @@ impl Compared {
             deviations: Vec::new(),
             outside: 0,
             tubes: Vec::new(),
+            moved_series: Vec::new(),
         }
     }
 
@@ -164,7 +167,8 @@ fn compared_files(report: &Report) -> Vec<String> {
     files
 }
 
-fn tolerance(report: &Report, name: &str) -> Tolerance {
+/// How the script asks `name` (a file or a figure) to be compared.
+pub fn tolerance(report: &Report, name: &str) -> Tolerance {
     report
         .regress
         .iter()
@@ -259,6 +263,12 @@ pub fn compare(results: &Path, report: &Report, reference: &Path) -> Compared {
         if !files.contains(&file) {
             c.problems
                 .push(format!("{file}: in the reference, not written by this run"));
+        }
+    }
+    for d in found.iter().filter(|d| d.at.starts_with("t=")) {
+        let key = (d.file.clone(), d.column.clone());
+        if !c.moved_series.contains(&key) {
+            c.moved_series.push(key);
         }
     }
     found.sort_by(|a: &Deviation, b| b.excess.total_cmp(&a.excess));
@@ -433,6 +443,12 @@ pub fn parse_table(text: &[u8]) -> Result<Table, String> {
     Ok(Table { names, rows })
 }
 
+/// A cell that holds a list of numbers, `[1.5, -2, null]` (null as NaN).
+fn numbers_list(cell: &str) -> Option<Vec<f64>> {
+    let list: Vec<Option<f64>> = serde_json::from_str(cell).ok()?;
+    Some(list.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+}
+
 fn number(cell: &str) -> Option<f64> {
     match cell {
         "true" => Some(1.0),
@@ -498,16 +514,31 @@ fn compare_cells(
                 a.get(i).map_or("", String::as_str),
                 b.get(j).map_or("", String::as_str),
             );
-            match (number(x), number(y)) {
-                (Some(x), Some(y)) => {
+            let cell =
+                |x: f64, y: f64, column: String, c: &mut Compared, found: &mut Vec<Deviation>| {
                     c.numbers += 1;
                     if let Some(d) = outside(x, y, tol.abs + tol.rel * y.abs()) {
                         found.push(Deviation {
                             file: file.to_string(),
-                            column: name.clone(),
+                            column,
                             at: format!("row {}", r + 1),
                             ..d
                         });
+                    }
+                };
+            match (number(x), number(y)) {
+                (Some(x), Some(y)) => cell(x, y, name.clone(), c, found),
+                // A cell of numbers (a table's array), number by number.
+                _ if numbers_list(x)
+                    .zip(numbers_list(y))
+                    .is_some_and(|(a, b)| a.len() == b.len()) =>
+                {
+                    let (a, b) = (
+                        numbers_list(x).unwrap_or_default(),
+                        numbers_list(y).unwrap_or_default(),
+                    );
+                    for (k, (x, y)) in a.into_iter().zip(b).enumerate() {
+                        cell(x, y, format!("{name}[{k}]"), c, found);
                     }
                 }
                 _ if x == y => {}
@@ -528,6 +559,60 @@ fn numbers(t: &Table, j: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The largest time step of a reference series: the tube's δt unless stated.
+fn largest_step(tr: &[f64]) -> f64 {
+    tr.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+}
+
+/// One reference column's tube: δt in time, δy in value.
+struct Tube<'a> {
+    tr: &'a [f64],
+    yr: Vec<f64>,
+    dt: f64,
+    width: f64,
+}
+
+impl<'a> Tube<'a> {
+    fn new(tr: &'a [f64], yr: Vec<f64>, tol: &Tolerance) -> Tube<'a> {
+        let (lo, hi) = yr
+            .iter()
+            .filter(|v| !v.is_nan())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let range = if hi >= lo { hi - lo } else { 0.0 };
+        Tube {
+            tr,
+            dt: tol.time.unwrap_or(largest_step(tr)),
+            width: tol.abs + tol.rel * range,
+            yr,
+        }
+    }
+
+    /// The band at `t` (least and greatest allowed value) and the reference there.
+    fn at(&self, t: f64) -> (f64, f64, f64) {
+        let (lo, hi, at_t) = band(self.tr, &self.yr, t, self.dt);
+        (lo - self.width, hi + self.width, at_t)
+    }
+
+    /// `y` at `t` against the tube: a deviation (without its place) if outside.
+    fn check(&self, t: f64, y: f64) -> Option<Deviation> {
+        let (lo, hi, at_t) = self.at(t);
+        if y.is_nan() || at_t.is_nan() {
+            return outside(y, at_t, self.width);
+        }
+        (y < lo || y > hi).then(|| Deviation {
+            width: self.width,
+            excess: (lo - y).max(y - hi) / self.width,
+            value: y,
+            reference: at_t,
+            file: String::new(),
+            column: String::new(),
+            at: String::new(),
+        })
+    }
+}
+
 fn compare_series(
     file: &str,
     tol: &Tolerance,
@@ -543,8 +628,7 @@ fn compare_series(
             .push(format!("{file}: the reference has no rows"));
         return;
     };
-    let step = tr.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
-    let dt = tol.time.unwrap_or(step);
+    let dt = tol.time.unwrap_or(largest_step(&tr));
     let end = t.last().copied().unwrap_or(f64::NAN);
     // The tube is for shifts within the run: its ends are the reference's (up to
     // the rounding of a master's time), or rows are missing or added.
@@ -560,49 +644,78 @@ fn compare_series(
         tol.rel, tol.abs
     ));
     for &(i, j, name) in columns.iter().filter(|(_, j, _)| *j != 0) {
-        let (y, yr) = (numbers(now, i), numbers(then, j));
-        let (lo, hi) = yr
-            .iter()
-            .filter(|v| !v.is_nan())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let range = if hi >= lo { hi - lo } else { 0.0 };
-        let width = tol.abs + tol.rel * range;
-        for (k, (&tk, &yk)) in t.iter().zip(&y).enumerate() {
+        let tube = Tube::new(&tr, numbers(then, j), tol);
+        for (k, (&tk, &yk)) in t.iter().zip(&numbers(now, i)).enumerate() {
             if tk < first - dt || tk > last + dt {
                 continue;
             }
             c.numbers += 1;
-            let (band_lo, band_hi, at_t) = band(&tr, &yr, tk, dt);
-            let d = if yk.is_nan() || at_t.is_nan() {
-                outside(yk, at_t, width)
-            } else if yk < band_lo - width || yk > band_hi + width {
-                let distance = (band_lo - yk).max(yk - band_hi);
-                Some(Deviation {
-                    width,
-                    excess: distance / width - 1.0,
-                    value: yk,
-                    reference: at_t,
-                    file: String::new(),
-                    column: String::new(),
-                    at: String::new(),
-                })
-            } else {
-                None
-            };
-            if let Some(d) = d {
+            if let Some(d) = tube.check(tk, yk) {
                 found.push(Deviation {
                     file: file.to_string(),
                     column: name.clone(),
                     at: format!("t={tk} (row {})", k + 1),
-                    value: yk,
-                    reference: at_t,
                     ..d
                 });
             }
         }
     }
+}
+
+/// A changed series drawn against its reference: both curves, the tube's edges at
+/// the run's times, and the run's points outside it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TubePlot {
+    pub reference: Vec<(f64, f64)>,
+    pub run: Vec<(f64, f64)>,
+    pub lower: Vec<(f64, f64)>,
+    pub upper: Vec<(f64, f64)>,
+    pub outside: Vec<(f64, f64)>,
+    pub dt: f64,
+    pub width: f64,
+}
+
+/// The [`TubePlot`] of `column` of the series `file`, today's in `results`, the
+/// reference's in `reference`.
+pub fn tube_plot(
+    results: &Path,
+    report: &Report,
+    reference: &Path,
+    file: &str,
+    column: &str,
+) -> Result<TubePlot, String> {
+    let (now, then) = (
+        read_table(&results.join(file))?,
+        read_table(&reference.join(file))?,
+    );
+    let col = |t: &Table| {
+        t.names
+            .iter()
+            .position(|n| n == column)
+            .ok_or_else(|| format!("{file} has no column {column}"))
+    };
+    let (i, j) = (col(&now)?, col(&then)?);
+    let (t, tr) = (numbers(&now, 0), numbers(&then, 0));
+    let (y, yr) = (numbers(&now, i), numbers(&then, j));
+    let tube = Tube::new(&tr, yr.clone(), &tolerance(report, file));
+    let mut plot = TubePlot {
+        reference: tr.iter().copied().zip(yr).collect(),
+        run: t.iter().copied().zip(y.iter().copied()).collect(),
+        lower: Vec::with_capacity(t.len()),
+        upper: Vec::with_capacity(t.len()),
+        outside: Vec::new(),
+        dt: tube.dt,
+        width: tube.width,
+    };
+    for (&tk, &yk) in t.iter().zip(&y) {
+        let (lo, hi, _) = tube.at(tk);
+        plot.lower.push((tk, lo));
+        plot.upper.push((tk, hi));
+        if tube.check(tk, yk).is_some() {
+            plot.outside.push((tk, yk));
+        }
+    }
+    Ok(plot)
 }
 
 /// The reference's least and greatest value over `[t − dt, t + dt]` (its vertices

@@ -17,7 +17,7 @@
 //! resume, merge), `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
 //! PNG), `criteria` (the crash library's criteria on any series), `report` (the
 //! verdict and `summary.json`), `scenario` (one script run), `suite` (`runner test`)
-//! and `baseline` (its reference results).
+//! with `baseline` (its reference results) and `html` (its report page).
 
 pub mod baseline;
 mod boundary;
@@ -27,6 +27,7 @@ mod criteria;
 mod engine;
 pub mod errors;
 mod expr;
+pub mod html;
 mod plot;
 pub mod records;
 pub mod report;

@@ -41,6 +41,17 @@ enum Layer {
         ys: Vec<f64>,
         z: Vec<Vec<Option<f64>>>,
     },
+    /// Points marked in red: a regression's values outside its tube.
+    Marks {
+        label: String,
+        points: Vec<(f64, f64)>,
+    },
+    /// A filled band between two curves over the same x (a regression tube).
+    Band {
+        label: String,
+        lower: Vec<(f64, f64)>,
+        upper: Vec<(f64, f64)>,
+    },
 }
 
 /// A plot being put together (the script's `Plot`).
@@ -193,9 +204,15 @@ impl PlotSpec {
         let mut cells = false;
         for layer in &self.layers {
             match layer {
-                Layer::Line { points, .. } | Layer::Points { points, .. } => {
+                Layer::Line { points, .. }
+                | Layer::Points { points, .. }
+                | Layer::Marks { points, .. } => {
                     points.iter().for_each(|&(x, y)| take(Some(x), Some(y)))
                 }
+                Layer::Band { lower, upper, .. } => lower
+                    .iter()
+                    .chain(upper)
+                    .for_each(|&(x, y)| take(Some(x), Some(y))),
                 Layer::HLine { y, .. } => take(None, Some(*y)),
                 Layer::VLine { x, .. } => take(Some(*x), None),
                 Layer::Cells { xs, ys, .. } => {
@@ -285,6 +302,30 @@ impl PlotSpec {
                             });
                     }
                 }
+                Layer::Band {
+                    label,
+                    lower,
+                    upper,
+                } => {
+                    let fill = RGBColor(160, 200, 240).mix(0.6);
+                    let outline: Vec<(f64, f64)> =
+                        upper.iter().chain(lower.iter().rev()).copied().collect();
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(outline, fill.filled())))
+                        .map_err(e)?
+                        .label(label)
+                        .legend(move |(x, y)| {
+                            Rectangle::new([(x, y - 6), (x + 16, y + 6)], fill.filled())
+                        });
+                }
+                Layer::Marks { label, points } => {
+                    let c = RGBColor(200, 0, 0);
+                    chart
+                        .draw_series(points.iter().map(|&p| Cross::new(p, 3, c.stroke_width(1))))
+                        .map_err(e)?
+                        .label(label)
+                        .legend(move |(x, y)| Cross::new((x + 10, y), 4, c.stroke_width(1)));
+                }
                 Layer::Line { label, points } => {
                     let c = *colours.next().unwrap_or(&BLACK);
                     chart
@@ -346,6 +387,59 @@ fn font() -> Result<(), String> {
             .map_err(|_| "the embedded DejaVu Sans font cannot be read".to_string())
     })
     .clone()
+}
+
+/// At most this many points of a curve drawn into a report page (every n-th, and
+/// the last): the page stays small where a run has many rows.
+const PAGE_POINTS: usize = 2000;
+
+fn thinned(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let every = points.len().div_ceil(PAGE_POINTS).max(1);
+    let mut out: Vec<(f64, f64)> = points.iter().step_by(every).copied().collect();
+    if let Some(&last) = points.last() {
+        if out.last() != Some(&last) {
+            out.push(last);
+        }
+    }
+    out
+}
+
+/// A changed series against its reference as SVG text, for `runner test --report`:
+/// the tube filled, both curves, and the points outside the tube marked.
+pub(crate) fn tube_svg(
+    title: &str,
+    column: &str,
+    tube: &crate::baseline::TubePlot,
+) -> Result<String, String> {
+    font()?;
+    let spec = PlotSpec {
+        name: String::new(),
+        title: title.to_string(),
+        x_label: "time [s]".into(),
+        y_label: column.to_string(),
+        layers: vec![
+            Layer::Band {
+                label: format!("tube (±{:.3e} s, ±{:.3e})", tube.dt, tube.width),
+                lower: thinned(&tube.lower),
+                upper: thinned(&tube.upper),
+            },
+            Layer::Line {
+                label: "reference".into(),
+                points: thinned(&tube.reference),
+            },
+            Layer::Line {
+                label: "this run".into(),
+                points: thinned(&tube.run),
+            },
+            Layer::Marks {
+                label: format!("outside the tube ({})", tube.outside.len()),
+                points: thinned(&tube.outside),
+            },
+        ],
+    };
+    let mut svg = String::new();
+    spec.draw(SVGBackend::with_string(&mut svg, (900, 420)).into_drawing_area())?;
+    Ok(svg)
 }
 
 fn save(ctx: &Context, p: &PlotSpec) -> Rr<Array> {

@@ -99,7 +99,7 @@ pub struct Tolerance {
     pub name: String,
     pub rel: f64,
     pub abs: f64,
-    /// The tube's half-width in time [s] (series); none: the reference's largest step.
+    /// The tube's half-width in time, in seconds (series); none: the reference's largest step.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time: Option<f64>,
     /// Compare only these columns (empty: every column).

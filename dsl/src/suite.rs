@@ -376,7 +376,7 @@ impl Suite {
         Ok(())
     }
 
-    fn compared(&self, i: usize) -> Option<&Compared> {
+    pub(crate) fn compared(&self, i: usize) -> Option<&Compared> {
         self.baseline.as_ref().and_then(|b| b.compared.get(i))
     }
 
@@ -401,7 +401,7 @@ impl Suite {
     }
 
     /// Why the suite failed a scenario besides its own report.
-    fn suite_reasons(&self, i: usize) -> String {
+    pub(crate) fn suite_reasons(&self, i: usize) -> String {
         let mut out = String::new();
         if self.nothing_checked(i) {
             out.push_str("  nothing checked: the scenario has no check and no result compared with a reference\n");

@@ -190,3 +190,119 @@ fn same_tree(a: &Path, b: &Path) -> bool {
     };
     list(a) == list(b)
 }
+
+/// The HTML page of `--report` in a real browser (headless Chromium): it loads, its
+/// table shows every scenario with its verdict, and each series that moved has its
+/// plot. The page and a screenshot stay in target/test-output/regression/.
+#[test]
+fn the_report_page_shows_every_scenario_in_a_browser() {
+    let Some(chromium) = ["chromium", "chromium-browser"]
+        .iter()
+        .find_map(|c| which(c))
+    else {
+        e2e::prerequisites::not_run(
+            "the HTML report in a browser (tests/regression.rs)",
+            "no Chromium here",
+            "`sudo apt-get install chromium`, then `cargo xtask test`",
+        );
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let variant = variant_fmu(
+        "driveline",
+        "Driveline",
+        &[(
+            "florida.rs",
+            "pub const ETA: Value = v(\n    0.90,",
+            "pub const ETA: Value = v(\n    0.89,",
+        )],
+    );
+    let fmus = fmu_dir(tmp.path(), Some(&variant));
+    let out = e2e::target_dir().join("test-output").join("regression");
+    std::fs::create_dir_all(&out).unwrap();
+    let page = out.join("report.html");
+    let (code, text, table) = suite(
+        &fmus,
+        &tmp.path().join("r"),
+        &["--report", page.to_str().unwrap()],
+    );
+    assert_eq!(code, Some(1), "{text}");
+    let browse = |args: &[&str]| {
+        let mut cmd = std::process::Command::new(&chromium);
+        cmd.args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+        ])
+        .arg(format!(
+            "--user-data-dir={}",
+            tmp.path().join("profile").display()
+        ))
+        .args(args)
+        .arg(format!("file://{}", page.display()));
+        // Its output goes to files: the page's DOM is larger than a pipe holds.
+        let (stdout, stderr) = (tmp.path().join("stdout"), tmp.path().join("stderr"));
+        cmd.stdout(std::fs::File::create(&stdout).unwrap())
+            .stderr(std::fs::File::create(&stderr).unwrap());
+        let mut child = cmd.spawn().unwrap();
+        let start = std::time::Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            assert!(
+                start.elapsed().as_secs() < 120,
+                "{cmd:?} did not end within 120 s"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        let _ = child.kill();
+        (
+            std::fs::read_to_string(stdout).unwrap(),
+            std::fs::read_to_string(stderr).unwrap(),
+        )
+    };
+    // The DOM as the browser built it.
+    let (dom, _) = browse(&["--dump-dom"]);
+    assert!(
+        dom.contains("<table>") && dom.contains("runner test"),
+        "{dom:.500}"
+    );
+    for (name, (verdict, baseline)) in &table {
+        let row = format!("{name}</");
+        assert!(dom.contains(&row), "{name} is not in the page");
+        assert!(dom.contains(&format!("<td>{verdict}</td>")), "{verdict}");
+        assert!(dom.contains(&format!("<td>{baseline}</td>")), "{baseline}");
+    }
+    let plots = dom.matches("outside the tube</figcaption>").count()
+        + dom.matches("rows outside the tube").count();
+    assert!(plots > 0 && dom.contains("<svg"), "no plot in the page");
+    // A screenshot for a person to look at.
+    let png = out.join("report.png");
+    let _ = std::fs::remove_file(&png);
+    let shot = browse(&[
+        &format!("--screenshot={}", png.display()),
+        "--window-size=1280,2400",
+    ]);
+    let bytes = std::fs::read(&png).unwrap_or_else(|e| panic!("no screenshot ({e}): {}", shot.1));
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let (w, h) = (
+        u32::from_be_bytes(bytes[16..20].try_into().unwrap()),
+        u32::from_be_bytes(bytes[20..24].try_into().unwrap()),
+    );
+    assert_eq!((w, h), (1280, 2400));
+    println!(
+        "the report page ({} bytes, {plots} plots) in Chromium: screenshot {}",
+        std::fs::metadata(&page).unwrap().len(),
+        png.display()
+    );
+}
+
+/// A program on the PATH.
+fn which(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+}

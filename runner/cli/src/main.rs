@@ -127,6 +127,10 @@ enum Command {
         junit: Option<PathBuf>,
         #[command(flatten)]
         baseline: scenario::BaselineArgs,
+        /// Write the results as one static HTML page to this file: the table, and
+        /// each failed scenario with why and plots of the series that moved.
+        #[arg(long, value_name = "FILE")]
+        report: Option<PathBuf>,
         /// Scenarios run at once, each in a process of its own (their sweeps share
         /// the cores out). Default: one per core. With --in-process, one at a time.
         #[arg(long, short = 'j', value_parser = clap::value_parser!(u64).range(1..))]
@@ -145,6 +149,9 @@ enum Command {
         /// Write the merged tests' JUnit XML to this file.
         #[arg(long)]
         junit: Option<PathBuf>,
+        /// Write the merged tests as one static HTML page to this file.
+        #[arg(long, value_name = "FILE")]
+        report: Option<PathBuf>,
     },
     /// Shows or trims the cache of unpacked FMUs ($FMU_RUNNER_CACHE, else
     /// $XDG_CACHE_HOME/fmu-runner, else ~/.cache/fmu-runner).
@@ -182,19 +189,29 @@ fn main() -> ExitCode {
             results,
             junit,
             baseline,
+            report,
             jobs,
         } => {
             let jobs = jobs.map_or_else(
                 || std::thread::available_parallelism().map_or(1, |n| n.get()),
                 |j| j as usize,
             );
-            return scenario::test(&dir, results, junit, &options, &shard, &baseline, jobs);
+            return scenario::test(
+                &dir,
+                results,
+                scenario::Outputs { junit, report },
+                &options,
+                &shard,
+                &baseline,
+                jobs,
+            );
         }
         Command::Merge {
             dirs,
             results,
             junit,
-        } => return merge::merge(&dirs, results, junit),
+            report,
+        } => return merge::merge(&dirs, results, scenario::Outputs { junit, report }),
         _ => {}
     }
     match run(cli) {

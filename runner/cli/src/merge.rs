@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use dsl::shard::{check_shards, gather_records, merge_tests, Shard};
 use dsl::{Options, Outcome};
 
-use crate::scenario::{exit, report_suite};
+use crate::scenario::{exit, report_suite, Outputs};
 
 /// Prints what a script run found and exits with its verdict; a shard that stopped
 /// at an incomplete sweep says so and exits 0 (its part is done).
@@ -34,8 +34,8 @@ pub fn finish(outcome: &Outcome, shard: Option<&Shard>) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-pub fn merge(dirs: &[PathBuf], results: Option<PathBuf>, junit: Option<PathBuf>) -> ExitCode {
-    match try_merge(dirs, results, junit) {
+pub fn merge(dirs: &[PathBuf], results: Option<PathBuf>, outputs: Outputs) -> ExitCode {
+    match try_merge(dirs, results, outputs) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
@@ -47,7 +47,7 @@ pub fn merge(dirs: &[PathBuf], results: Option<PathBuf>, junit: Option<PathBuf>)
 fn try_merge(
     dirs: &[PathBuf],
     results: Option<PathBuf>,
-    junit: Option<PathBuf>,
+    outputs: Outputs,
 ) -> Result<ExitCode, String> {
     let shards = check_shards(dirs)?;
     let first = shards[0].1.clone();
@@ -77,11 +77,12 @@ fn try_merge(
         // where the shards did, as the suite's folder is named relative to it).
         let how = dsl::suite::BaselineUse::of(&suite.dir, None, false, false);
         suite.apply_baseline(&how)?;
-        return Ok(report_suite(&suite, junit));
+        return Ok(report_suite(&suite, outputs));
     }
-    if junit.is_some() {
+    if outputs.junit.is_some() || outputs.report.is_some() {
         return Err(
-            "--junit is for merging `runner test` shards; these are of `runner run`".into(),
+            "--junit and --report are for merging `runner test` shards; these are of `runner run`"
+                .into(),
         );
     }
     if !first.script.is_file() {

@@ -200,10 +200,18 @@ pub struct BaselineArgs {
     no_baseline: bool,
 }
 
+/// Where a suite's results go besides the terminal.
+pub struct Outputs {
+    /// JUnit XML.
+    pub junit: Option<PathBuf>,
+    /// One static HTML page.
+    pub report: Option<PathBuf>,
+}
+
 pub fn test(
     dir: &Path,
     results: Option<PathBuf>,
-    junit: Option<PathBuf>,
+    outputs: Outputs,
     options: &ScriptOptions,
     shard: &ShardArgs,
     baseline: &BaselineArgs,
@@ -231,17 +239,23 @@ pub fn test(
     if let Err(e) = suite.apply_baseline(&how) {
         return error(e);
     }
-    report_suite(&suite, junit)
+    report_suite(&suite, outputs)
 }
 
-/// Prints the summary table, writes the JUnit XML, exits with the suite's verdict.
-pub fn report_suite(suite: &dsl::suite::Suite, junit: Option<PathBuf>) -> ExitCode {
+/// Prints the summary table, writes the JUnit XML and the HTML page, exits with the
+/// suite's verdict.
+pub fn report_suite(suite: &dsl::suite::Suite, outputs: Outputs) -> ExitCode {
     print!("{}", suite.table());
-    if let Some(path) = junit {
-        match std::fs::write(&path, suite.junit()) {
-            Ok(()) => println!("JUnit XML: {}", path.display()),
+    let files = [
+        (outputs.junit, "JUnit XML", suite.junit()),
+        (outputs.report, "report", dsl::html::page(suite)),
+    ];
+    for (path, what, text) in files {
+        let Some(path) = path else { continue };
+        match std::fs::write(&path, text) {
+            Ok(()) => println!("{what}: {}", path.display()),
             Err(e) => {
-                eprintln!("error: {}: cannot write the JUnit XML: {e}", path.display());
+                eprintln!("error: {}: cannot write the {what}: {e}", path.display());
                 return ExitCode::from(2);
             }
         }
