@@ -9,7 +9,7 @@
 //! - `venv`: create `target/venv` with the Python tools of `tests/requirements.txt`.
 //! - `test`: pack, venv, then `cargo test --workspace --release --no-fail-fast` with
 //!   `FMPY_PYTHON` set, ending with one summary of what failed and what could not run
-//!   here (see [`test`]).
+//!   here (see [`mod@test`]).
 //! - `fuzz [--seconds S | --runs N] [TARGET...]`: pack, then run every fuzz target
 //!   of `fuzz/` (or the ones named) with cargo-fuzz on the stable toolchain
 //!   (`--sanitizer none`), S seconds (default 15) or N executions each, corpus in
