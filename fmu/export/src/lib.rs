@@ -194,8 +194,20 @@ impl Env {
             percent_decode(&format!("/{}", rest.trim_start_matches('/')))
         });
         Env {
-            resources: path.map(PathBuf::from),
+            resources: path.map(|p| PathBuf::from(native_path(p, cfg!(windows)))),
         }
+    }
+}
+
+/// A file URI's decoded path as the platform names it: on Windows the path of
+/// `file:///C:/x` is `C:/x`, not `/C:/x` (as FMPy and every Windows tool write it).
+fn native_path(path: String, windows: bool) -> String {
+    let b = path.as_bytes();
+    let drive = b.len() >= 3 && b[0] == b'/' && b[1].is_ascii_alphabetic() && b[2] == b':';
+    if windows && drive {
+        path[1..].to_string()
+    } else {
+        path
     }
 }
 
@@ -349,6 +361,13 @@ mod env_tests {
         assert_eq!(p("file:/tmp/r").as_deref(), Some("/tmp/r"));
         assert_eq!(p("file://localhost/tmp/r").as_deref(), Some("/tmp/r"));
         assert_eq!(p("http://example.com/r"), None);
+        // Windows' form, as FMPy passes it there (pathlib's as_uri).
+        assert_eq!(
+            native_path("/C:/Users/a b/resources".into(), true),
+            "C:/Users/a b/resources"
+        );
+        assert_eq!(native_path("/C:/x".into(), false), "/C:/x");
+        assert_eq!(native_path("/tmp/r".into(), true), "/tmp/r");
         assert_eq!(p("file:///bad%zz"), None);
         assert_eq!(Env::from_uri(None).resources(), None);
         let e = Env::new(None).resource("table1.csv").unwrap_err();
