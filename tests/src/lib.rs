@@ -11,6 +11,7 @@ pub mod prerequisites;
 pub mod scenario;
 pub mod shards;
 pub mod variants;
+pub mod windows;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
