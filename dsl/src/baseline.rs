@@ -12,7 +12,8 @@
 //!   does not;
 //! - a CSV file whose first column is `time`, a series: a tube after csv-compare's.
 //!   Each of today's values must lie within the reference's range over
-//!   `[t − δt, t + δt]` widened by `δy = abs + rel·(the reference column's range)`,
+//!   `[t − δt, t + δt]` widened by `δy = abs + rel·size`, the size being the
+//!   reference column's range or its largest magnitude, whichever is larger,
 //!   with `δt` the reference's largest time step: an event a step earlier or later
 //!   passes where the curve is otherwise the same;
 //! - a file gone or new, a column added or removed, rows missing, NaN against a
@@ -72,11 +73,13 @@ pub enum Status {
     Changed,
     /// No reference for this scenario yet.
     New,
-    /// The scenario wrote nothing to compare (it stopped with an error).
+    /// A reference is there, but the run is missing: the scenario stopped with an
+    /// error before writing what it holds.
     Missing,
     /// `--bless` wrote its reference.
     Blessed,
-    /// `--bless` left it: its checks failed, so there is nothing to accept.
+    /// `--bless` left its reference as it was: the scenario failed or stopped, so
+    /// there is nothing to accept.
     NotBlessed,
 }
 
@@ -200,6 +203,13 @@ fn figures_json(report: &Report) -> Value {
 /// `reference` (emptied first, so that a file it no longer writes goes).
 pub fn bless(results: &Path, report: &Report, reference: &Path) -> Result<(), String> {
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    // Only a reference is emptied: a folder without its figures.json is not ours.
+    if reference.exists() && !reference.join(FIGURES).is_file() {
+        return Err(format!(
+            "{}: not a reference folder (it holds no {FIGURES}); --bless writes only where it wrote before or nothing is",
+            reference.display()
+        ));
+    }
     match std::fs::remove_dir_all(reference) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(reference, e)),
         _ => {}
@@ -260,9 +270,27 @@ pub fn compare(results: &Path, report: &Report, reference: &Path) -> Compared {
         }
     }
     for file in stored_files(reference) {
-        if !files.contains(&file) {
+        if files.contains(&file) {
+            continue;
+        }
+        if tolerance(report, &file).skip {
+            c.problems.push(format!(
+                "{file}: skipped by regress(), but still in the reference (--bless drops it)"
+            ));
+        } else {
             c.problems
                 .push(format!("{file}: in the reference, not written by this run"));
+        }
+    }
+    // A regress() that names nothing this run wrote or reported is a typo.
+    for t in &report.regress {
+        let known =
+            report.files.contains(&t.name) || report.figures.iter().any(|f| f.name == t.name);
+        if !known {
+            c.problems.push(format!(
+                "regress(\"{}\"): this run wrote no such file and reported no such figure",
+                t.name
+            ));
         }
     }
     for d in found.iter().filter(|d| d.at.starts_with("t=")) {
@@ -327,9 +355,12 @@ fn compare_map(
     );
     for (name, then) in stored {
         let Some(value) = now.get(name) else {
-            c.problems.push(format!(
-                "{part}: \"{name}\" is in the reference, not reported by this run"
-            ));
+            let why = if tolerance(report, name).skip {
+                "skipped by regress(), but still in the reference (--bless drops it)"
+            } else {
+                "in the reference, not reported by this run"
+            };
+            c.problems.push(format!("{part}: \"{name}\" is {why}"));
             continue;
         };
         let tol = tolerance(report, name);
@@ -466,6 +497,11 @@ fn compare_tables(
     found: &mut Vec<Deviation>,
 ) {
     let wanted = |n: &String| tol.columns.is_empty() || tol.columns.contains(n);
+    for n in tol.columns.iter().filter(|n| !then.names.contains(n)) {
+        c.problems.push(format!(
+            "{file}: regress() names the column \"{n}\", which the reference has not"
+        ));
+    }
     for n in then.names.iter().filter(|n| wanted(n)) {
         if !now.names.contains(n) {
             c.problems.push(format!("{file}: column \"{n}\" is gone"));
@@ -580,11 +616,17 @@ impl<'a> Tube<'a> {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
                 (a.min(v), b.max(v))
             });
-        let range = if hi >= lo { hi - lo } else { 0.0 };
+        // Relative to the column's range, or to its magnitude where that is larger
+        // (a nearly constant column far from 0).
+        let size = if hi >= lo {
+            (hi - lo).max(hi.abs()).max(lo.abs())
+        } else {
+            0.0
+        };
         Tube {
             tr,
             dt: tol.time.unwrap_or(largest_step(tr)),
-            width: tol.abs + tol.rel * range,
+            width: tol.abs + tol.rel * size,
             yr,
         }
     }
@@ -633,14 +675,16 @@ fn compare_series(
     // The tube is for shifts within the run: its ends are the reference's (up to
     // the rounding of a master's time), or rows are missing or added.
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
-    if t.is_empty() || !same(end, last) || !same(t[0], first) {
+    if t.is_empty() || !same(end, last) || !same(t[0], first) || t.len() != tr.len() {
         c.problems.push(format!(
-            "{file}: the run's rows go from t={} to t={end}, the reference's from t={first} to t={last}",
-            t.first().copied().unwrap_or(f64::NAN)
+            "{file}: the run has {} rows from t={} to t={end}, the reference {} from t={first} to t={last}",
+            t.len(),
+            t.first().copied().unwrap_or(f64::NAN),
+            tr.len()
         ));
     }
     c.tubes.push(format!(
-        "{file}: ±{dt:e} s, ±{:e} of each column's range + {:e}",
+        "{file}: ±{dt:e} s, ±{:e} of each column's size + {:e}",
         tol.rel, tol.abs
     ));
     for &(i, j, name) in columns.iter().filter(|(_, j, _)| *j != 0) {
@@ -734,7 +778,14 @@ fn band(tr: &[f64], yr: &[f64], t: f64, dt: f64) -> (f64, f64, f64) {
         } else {
             1.0
         };
-        yr[j - 1] + w * (yr[j] - yr[j - 1])
+        // At a row, its value: a NaN neighbour does not spoil it.
+        if w == 0.0 {
+            yr[j - 1]
+        } else if w == 1.0 {
+            yr[j]
+        } else {
+            yr[j - 1] + w * (yr[j] - yr[j - 1])
+        }
     };
     let (a, b) = (
         tr.partition_point(|&x| x < t - dt),
@@ -804,8 +855,8 @@ mod tests {
             (worst.column.as_str(), worst.value, worst.reference),
             ("v", 2.02, 2.0)
         );
-        // The tube's width: 1e-6 of v's range (1) plus 1e-9.
-        assert!((worst.width - (1e-6 + 1e-9)).abs() < 1e-15);
+        // The tube's width: 1e-6 of v's size (its largest magnitude, 2) plus 1e-9.
+        assert!((worst.width - (2e-6 + 1e-9)).abs() < 1e-15);
         // Loose enough a tolerance lets it pass.
         let loose = Tolerance {
             rel: 0.05,
@@ -833,9 +884,8 @@ mod tests {
             "{c:?}"
         );
         assert!(
-            c.problems
-                .iter()
-                .any(|p| p.contains("from t=0 to t=1, the reference's from t=0 to t=2")),
+            c.problems.iter().any(|p| p
+                .contains("the run has 2 rows from t=0 to t=1, the reference 3 from t=0 to t=2")),
             "{c:?}"
         );
         assert_eq!(c.outside, 1);
@@ -846,6 +896,20 @@ mod tests {
             ..Tolerance::default_for("x.csv")
         };
         let c = run("time,v,z\n0,1,0\n1,2,0\n2,3,0\n", then, &only_v);
+        assert!(c.problems.is_empty() && c.outside == 0, "{c:?}");
+    }
+
+    #[test]
+    fn rows_missing_in_between_are_named_and_a_nan_row_spoils_no_neighbour() {
+        let then = "time,v\n0,1\n1,1\n2,1\n3,1\n";
+        let c = run("time,v\n0,1\n3,1\n", then, &Tolerance::default_for("x.csv"));
+        assert_eq!(
+            c.problems,
+            ["x.csv: the run has 2 rows from t=0 to t=3, the reference 4 from t=0 to t=3"]
+        );
+        // A criterion known only at the end: the rows before it are NaN.
+        let late = "time,v\n0,NaN\n1,NaN\n2,5\n";
+        let c = run(late, late, &Tolerance::default_for("x.csv"));
         assert!(c.problems.is_empty() && c.outside == 0, "{c:?}");
     }
 

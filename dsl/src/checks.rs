@@ -64,9 +64,13 @@ fn monotone(values: &rhai::Array, rising: bool) -> Rr<(bool, Option<usize>, Vec<
     }
     let numbers = recorded.iter().filter(|v| !v.is_null()).count();
     if numbers < 2 {
+        let of = if numbers == 1 {
+            "one number"
+        } else {
+            "no number"
+        };
         return Err(fail(format!(
-            "an order needs at least two numbers to compare, and there {} ({} values, the rest missing)",
-            if numbers == 1 { "is one" } else { "are none" },
+            "an order needs at least two numbers to compare, and there is {of} among the {} values (the others are missing)",
             values.len()
         )));
     }

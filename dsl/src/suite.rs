@@ -362,7 +362,7 @@ impl Suite {
             let reference = baseline::reference(dir, name);
             compared.push(if !bless {
                 baseline::compare(&o.results, &o.report, &reference)
-            } else if o.report.verdict() == Verdict::Pass && !o.report.checks.is_empty() {
+            } else if o.report.verdict() == Verdict::Pass {
                 baseline::bless(&o.results, &o.report, &reference)?;
                 Compared::of(Status::Blessed)
             } else {
@@ -409,15 +409,16 @@ impl Suite {
         if let Some(c) = self.compared(i) {
             match c.status {
                 Status::New => out.push_str(&format!(
-                    "  baseline: no reference in {}: accept this run's with `runner test {} --bless`\n",
+                    "  baseline: no reference in {}: accept this run's with `runner test {} --bless --baseline {}`\n",
                     baseline::reference(&self.baseline_dir(), &self.scenarios[i].0).display(),
-                    self.dir.display()
+                    self.dir.display(),
+                    self.baseline_dir().display()
                 )),
                 Status::Missing => out.push_str(
                     "  baseline: the scenario stopped before writing what its reference holds\n",
                 ),
                 Status::NotBlessed => out.push_str(
-                    "  baseline: not blessed (a scenario whose checks fail has nothing to accept)\n",
+                    "  baseline: kept as it was (a scenario that failed or stopped has no results to accept)\n",
                 ),
                 _ => out.push_str(&c.text()),
             }

@@ -254,6 +254,7 @@ def check_terminated_calls(fmu):
         except FMICallException as e:
             assert e.status == fmi2Error, f"status {e.status}, not fmi2Error"
         slave.terminate()
+        assert slave.getBooleanStatus(fmi2Terminated), "fmi2Terminated is false after fmi2Terminate"
         slave.freeInstance()
     log = out.getvalue()
     assert "table1.csv ends at 0.16 s" in log, log

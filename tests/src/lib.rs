@@ -31,6 +31,14 @@ pub fn target_dir() -> PathBuf {
         .unwrap_or_else(|| workspace_root().join("target"))
 }
 
+/// A program on the PATH, if there is one.
+pub fn which(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+}
+
 /// A packed FMU of ours, `target/fmu/<model_identifier>.fmu`.
 pub fn fmu(model_identifier: &str) -> PathBuf {
     let p = target_dir()

@@ -15,15 +15,31 @@ use crate::{target_dir, workspace_root};
 /// `<identifier>.fmu` with the model description its binary reports.
 pub fn variant_fmu(krate: &str, identifier: &str, edits: &[(&str, &str, &str)]) -> PathBuf {
     let src = workspace_root().join("fmu").join(krate);
-    let mut key: Vec<Vec<u8>> = Vec::new();
-    for file in files(&src.join("src")) {
-        key.push(fs::read(&file).unwrap());
+    // The variant's own name: one per set of edits (a cached build replaces only an
+    // older build of the same name).
+    let edited: String = edits
+        .iter()
+        .map(|(file, from, to)| format!("{file}\n{from}\n{to}\n"))
+        .collect();
+    let name = format!("variant-{krate}-{:016x}", fnv1a(edited.as_bytes()));
+    // Everything the build reads: the crate, the kit and FMI crates it builds on, the
+    // lock file, the edits.
+    let mut key: Vec<Vec<u8>> = vec![edited.into_bytes()];
+    for dir in [
+        src.clone(),
+        workspace_root().join("fmu/export"),
+        workspace_root().join("fmu/fmi2"),
+    ] {
+        for file in files(&dir.join("src"))
+            .into_iter()
+            .chain([dir.join("Cargo.toml")])
+        {
+            key.push(fs::read(&file).unwrap());
+        }
     }
-    for (file, from, to) in edits {
-        key.push(format!("{file}\n{from}\n{to}").into_bytes());
-    }
+    key.push(fs::read(workspace_root().join("Cargo.lock")).unwrap());
     let key: Vec<&[u8]> = key.iter().map(Vec::as_slice).collect();
-    let dir = cached(&format!("variant-{krate}"), &key, |work| {
+    let dir = cached(&name, &key, |work| {
         let copy = work.join(krate);
         copy_tree(&src.join("src"), &copy.join("src"));
         for (file, from, to) in edits {
@@ -137,7 +153,14 @@ fn files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-fn copy_tree(from: &Path, to: &Path) {
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Copies every file under `from` to the same place under `to`.
+pub fn copy_tree(from: &Path, to: &Path) {
     for f in files(from) {
         let dest = to.join(f.strip_prefix(from).unwrap());
         fs::create_dir_all(dest.parent().unwrap()).unwrap();

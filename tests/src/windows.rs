@@ -19,14 +19,6 @@ pub fn zig_python() -> PathBuf {
     target_dir().join("cross-venv").join("bin").join("python")
 }
 
-/// A program on the PATH.
-pub fn which(name: &str) -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join(name))
-        .find(|p| p.is_file())
-}
-
 /// The importer for Linux (`importer`) and for Windows (`importer.exe`, with
 /// `bcryptprimitives.dll` beside it), built once.
 pub fn importers() -> PathBuf {
@@ -80,14 +72,17 @@ pub fn importers() -> PathBuf {
 /// own (made on first use), with the stand-in `bcryptprimitives.dll` preferred.
 pub fn run_windows(wine: &Path, args: &[&str]) -> Output {
     let prefix = target_dir().join("wine-prefix");
-    Command::new(wine)
-        .arg(importers().join("importer.exe"))
-        .args(args)
-        .env("WINEPREFIX", &prefix)
-        .env("WINEDEBUG", "-all")
-        .env("WINEDLLOVERRIDES", "bcryptprimitives=n")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {}: {e}", wine.display()))
+    // Neither Mono nor Gecko (a new prefix would offer to install them), and the
+    // stand-in before Wine's own bcryptprimitives. A first run makes the prefix.
+    crate::scenario::output_within(
+        Command::new(wine)
+            .arg(importers().join("importer.exe"))
+            .args(args)
+            .env("WINEPREFIX", &prefix)
+            .env("WINEDEBUG", "-all")
+            .env("WINEDLLOVERRIDES", "bcryptprimitives=n;mscoree,mshtml="),
+        std::time::Duration::from_secs(300),
+    )
 }
 
 /// Runs the Linux `importer` with `args`.

@@ -282,7 +282,7 @@ fn a_scenario_that_checks_nothing_fails_the_suite() {
     );
     let single = stdout.split("--- single").nth(1).unwrap_or_default();
     assert!(
-        single.contains("an order needs at least two numbers to compare, and there is one"),
+        single.contains("an order needs at least two numbers to compare, and there is one number among the 2 values"),
         "{stdout}"
     );
     let checked = run_python_file("junit_check.py", &[junit.to_str().unwrap()]);

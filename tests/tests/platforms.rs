@@ -203,7 +203,7 @@ fn the_macos_binary_is_universal_exports_every_function_and_links_only_the_syste
             );
             for l in &libraries {
                 assert!(
-                    l.starts_with("/usr/lib/") && !l.starts_with("/usr/local"),
+                    l.starts_with("/usr/lib/"),
                     "{}: links {l}, not one of macOS's own libraries",
                     fmu.display()
                 );

@@ -11,7 +11,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use e2e::fixtures::{output_text, runner_cmd};
-use e2e::variants::variant_fmu;
+use e2e::variants::{copy_tree, variant_fmu};
+use e2e::which;
 use e2e::{packed_fmus, workspace_root};
 
 /// The FMU folder of a suite run: our packed FMUs, less `Driveline`, plus `extra`.
@@ -156,18 +157,6 @@ fn a_changed_driveline_fails_exactly_the_scenarios_that_run_it_until_blessed() {
     }
 }
 
-fn copy_tree(from: &Path, to: &Path) {
-    for entry in std::fs::read_dir(from).unwrap().flatten() {
-        let (p, q) = (entry.path(), to.join(entry.file_name()));
-        if p.is_dir() {
-            copy_tree(&p, &q);
-        } else {
-            std::fs::create_dir_all(to).unwrap();
-            std::fs::copy(&p, &q).unwrap();
-        }
-    }
-}
-
 fn same_tree(a: &Path, b: &Path) -> bool {
     let list = |d: &Path| -> Vec<(PathBuf, Vec<u8>)> {
         let mut out = Vec::new();
@@ -269,15 +258,32 @@ fn the_report_page_shows_every_scenario_in_a_browser() {
         dom.contains("<table>") && dom.contains("runner test"),
         "{dom:.500}"
     );
+    // Each scenario's row, as the browser parsed it, with its verdict and baseline.
+    let rows: Vec<&str> = dom.split("<tr").skip(1).collect();
     for (name, (verdict, baseline)) in &table {
-        let row = format!("{name}</");
-        assert!(dom.contains(&row), "{name} is not in the page");
-        assert!(dom.contains(&format!("<td>{verdict}</td>")), "{verdict}");
-        assert!(dom.contains(&format!("<td>{baseline}</td>")), "{baseline}");
+        let row = rows
+            .iter()
+            .find(|r| r.contains(&format!(">{name}</")))
+            .unwrap_or_else(|| panic!("{name} has no row in the page"));
+        assert!(
+            row.contains(&format!("<td>{verdict}</td>"))
+                && row.contains(&format!("<td>{baseline}</td>")),
+            "{name}: {row}"
+        );
     }
-    let plots = dom.matches("outside the tube</figcaption>").count()
-        + dom.matches("rows outside the tube").count();
-    assert!(plots > 0 && dom.contains("<svg"), "no plot in the page");
+    // The moved series have their plots (up to four a scenario), each with its
+    // caption: the lane change's runs moved (the eta variant changes the speed).
+    let plots = dom.matches("rows outside the tube</figcaption>").count();
+    assert!(plots >= 1, "no plot in the page");
+    assert_eq!(
+        dom.matches("<svg").count(),
+        plots,
+        "a plot without its caption"
+    );
+    assert!(
+        dom.contains("lane_change_run.csv"),
+        "the lane change's run has no plot"
+    );
     // A screenshot for a person to look at.
     let png = out.join("report.png");
     let _ = std::fs::remove_file(&png);
@@ -297,12 +303,4 @@ fn the_report_page_shows_every_scenario_in_a_browser() {
         std::fs::metadata(&page).unwrap().len(),
         png.display()
     );
-}
-
-/// A program on the PATH.
-fn which(name: &str) -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join(name))
-        .find(|p| p.is_file())
 }

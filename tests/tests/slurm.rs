@@ -20,7 +20,7 @@ use e2e::shards::{assert_same_results, fig17, merge, FIG17};
 use e2e::workspace_root;
 
 const TEST: &str = "slurm job array (tests/slurm.rs)";
-const INSTALL: &str = "`sudo apt-get install slurm-wlm munge`, then `cargo xtask test`, which starts a private single-node cluster";
+const INSTALL: &str = "`sudo apt-get install slurm-wlm munge`, then `cargo xtask test` (the test starts a private single-node cluster)";
 
 /// Slurm's daemons live in /usr/sbin, which an ordinary user's PATH may lack.
 fn search_path() -> OsString {

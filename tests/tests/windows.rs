@@ -9,9 +9,11 @@
 //! the run, or of 1 where that is smaller (an output that stays near 0, where
 //! rounding is absolute). Both binaries are compiled from the same Rust with the same IEEE double
 //! arithmetic; what may differ is the C library's transcendental functions (exp, pow,
-//! sin, ln: glibc on Linux, Wine's ucrt on Windows), each faithfully rounded, so one
-//! unit in the last place apart at most. The models are stable (damped, or a
-//! record played back), so such differences do not grow: a few units in the last
+//! sin, ln: glibc on Linux, the Universal CRT's api-ms-win-crt-math on Windows, here
+//! Wine's), each faithfully rounded, so one unit in the last place apart at most. The
+//! models are stable (damped, or a record played back), so such differences do not
+//! grow; a Driveline gear shift or clutch lock-up decided within that rounding could
+//! move by a step, which the bound would show: a few units in the last
 //! place (about 1e-16 relative) are expected, 1e-12 leaves room for ten thousand of
 //! them and is still ten orders of magnitude below a change of the physics. A run
 //! restored half way steps on a grid that starts there (t = t_half + k h), whose
@@ -22,7 +24,8 @@ use std::path::{Path, PathBuf};
 
 use e2e::packed_fmus;
 use e2e::prerequisites::not_run;
-use e2e::windows::{run_linux, run_windows, which, wine_path, zig_python};
+use e2e::which;
+use e2e::windows::{run_linux, run_windows, wine_path, zig_python};
 
 const BOUND: f64 = 1e-12;
 

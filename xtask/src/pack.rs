@@ -9,9 +9,9 @@
 //! targets' standard libraries by rustup, cargo-zigbuild and Zig (as the PyPI
 //! packages of `xtask/cross-requirements.txt`) in `target/cross-venv`, which link
 //! for both. `--host-only` packs the Linux binary alone, without them. Where the
-//! cross build cannot be had, the FMUs are packed for Linux alone and
+//! cross toolchain cannot be had, the FMUs are packed for Linux alone and
 //! `target/fmu/cross-build.txt` says why (the tests that need the other platforms
-//! read it).
+//! read it); a cross build that fails fails `pack`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -173,8 +173,10 @@ fn cross_toolchain() -> Result<(PathBuf, std::ffi::OsString)> {
 
 /// The Windows DLL and the universal macOS dylib of each model, built with
 /// `cargo zigbuild`; returns them by crate, in the order of `models`.
-fn build_cross(models: &[(ModelCrate, String)]) -> Result<Vec<[PathBuf; 2]>> {
-    let (bin, path) = cross_toolchain()?;
+fn build_cross(
+    models: &[(ModelCrate, String)],
+    (bin, path): (PathBuf, std::ffi::OsString),
+) -> Result<Vec<[PathBuf; 2]>> {
     let mut windows = cargo();
     windows
         .args(["zigbuild", "--release", "--lib", "--target", WINDOWS])
@@ -260,14 +262,16 @@ pub fn pack(platforms: Platforms) -> Result<Vec<PathBuf>> {
     let note = cross_note();
     let _ = std::fs::remove_file(&note);
     let ids: Vec<(ModelCrate, String)> = models.iter().map(|(m, _)| m.clone()).collect();
-    let cross = match platforms {
+    // Linux alone where the cross toolchain cannot be had (said, and written down
+    // for the tests); a cross build that fails is an error like any build's.
+    let toolchain = match platforms {
         Platforms::Host => {
             Err("cargo xtask pack --host-only: the FMUs carry the Linux binary alone".to_string())
         }
-        Platforms::All => build_cross(&ids),
+        Platforms::All => cross_toolchain(),
     };
-    let cross = match cross {
-        Ok(binaries) => Some(binaries),
+    let cross = match toolchain {
+        Ok(toolchain) => Some(build_cross(&ids, toolchain)?),
         Err(e) => {
             eprintln!("xtask: packing for Linux alone: {e}");
             std::fs::write(&note, format!("{e}\n"))

@@ -4,9 +4,10 @@
 //! this machine (what they need and how to get it), and the counts.
 //!
 //! A test that cannot run here for want of something beyond the README's
-//! prerequisites (a Slurm installation) passes and leaves one line in
-//! `target/not-run/` (`e2e::prerequisites::not_run`); this summary lists them. With
-//! `REQUIRE_ALL_TESTS=1` (CI sets it) such a test fails instead.
+//! prerequisites (Slurm, Chromium, Wine, the cross toolchain) passes and leaves one
+//! line in `target/not-run/` (`e2e::prerequisites::not_run`); this summary lists
+//! them, and counts them as skipped in its closing line. With `REQUIRE_ALL_TESTS=1`
+//! (CI sets it) such a test fails instead.
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -176,7 +177,10 @@ impl Tally {
             self.passed += count(" passed");
             self.failed_tests += count(" failed");
             self.ignored += count(" ignored");
-        } else if let Some(rest) = l.strip_prefix("error: test failed, to rerun pass `") {
+        } else if let Some(rest) = l
+            .strip_prefix("error: test failed, to rerun pass `")
+            .or_else(|| l.strip_prefix("error: doctest failed, to rerun pass `"))
+        {
             let rerun = rest.split('`').next().unwrap_or_default().to_string();
             self.target().rerun = Some(rerun);
         }
@@ -252,16 +256,19 @@ Caused by:
   process didn't exit successfully: `target/release/deps/crash-0a1b2c3d` (signal: 11, SIGSEGV)
    Doc-tests fmu_export
 
-running 1 test
+running 2 tests
 test fmu/export/src/lib.rs - (line 10) ... ok
+test fmu/export/src/lib.rs - (line 20) ... FAILED
 
-test result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; finished in 0.3s
+test result: FAILED. 1 passed; 1 failed; 0 ignored; 0 measured; 0 filtered out; finished in 0.3s
+
+error: doctest failed, to rerun pass `-p fmu-export --doc`
 ";
         let mut t = Tally::default();
         for line in output.lines() {
             t.read(line);
         }
-        assert_eq!((t.passed, t.failed_tests, t.ignored), (4, 1, 3));
+        assert_eq!((t.passed, t.failed_tests, t.ignored), (4, 2, 3));
         assert_eq!(
             t.failed,
             vec![
@@ -275,9 +282,14 @@ test result: ok. 1 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; fini
                     rerun: Some("-p e2e --test crash".into()),
                     tests: vec![],
                 },
+                FailedTarget {
+                    label: "the doc tests of fmu_export".into(),
+                    rerun: Some("-p fmu-export --doc".into()),
+                    tests: vec!["fmu/export/src/lib.rs - (line 20)".into()],
+                },
             ]
         );
-        assert_eq!(t.failed_count(), 2);
+        assert_eq!(t.failed_count(), 3);
     }
 
     #[test]

@@ -104,6 +104,9 @@ pub struct Instance<M: Model> {
     pub(crate) live: Snapshot<M>,
     env: Env,
     outputs_stale: bool,
+    /// The model ended within a step ([`crate::ModelError::ended`]): what
+    /// fmi2Terminated answers, in stepFailed and after fmi2Terminate.
+    ended: bool,
     /// FMU states by handle. A handle is a token, not a pointer: numbered from one
     /// process-wide counter, so it is never reused (a stale handle cannot alias a new
     /// state) and another instance's handle is unknown here.
@@ -126,6 +129,7 @@ impl<M: Model> Instance<M> {
             live: Snapshot::instantiated(),
             env,
             outputs_stale: true,
+            ended: false,
             snapshots: HashMap::new(),
             strings_out: Vec::new(),
         }
@@ -285,6 +289,7 @@ impl<M: Model> Instance<M> {
     pub(crate) fn reset(&mut self) {
         self.live = Snapshot::instantiated();
         self.outputs_stale = true;
+        self.ended = false;
         self.log(Status::OK, CAT_EVENTS, "reset to the instantiated state");
     }
 
@@ -520,6 +525,7 @@ impl<M: Model> Instance<M> {
             None => Ok(()),
             Some(source) => {
                 self.live.state = CsState::StepFailed;
+                self.ended = true;
                 Err(Error::Ended {
                     t,
                     h,
@@ -532,7 +538,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetBooleanStatus(fmi2Terminated): the model ended within a step.
     pub(crate) fn terminated(&self) -> bool {
-        self.live.state == CsState::StepFailed
+        self.ended
     }
 
     // --- FMU state -----------------------------------------------------------------
@@ -601,6 +607,7 @@ impl<M: Model> Instance<M> {
             m.check_state(state)
                 .map_err(|e| inconsistent(e.message().to_string()))?;
         }
+        self.ended = s.state == CsState::StepFailed;
         self.live = Snapshot { model, ..s };
         self.outputs_stale = true;
         self.log(

@@ -246,13 +246,14 @@ pub fn test(
 /// suite's verdict.
 pub fn report_suite(suite: &dsl::suite::Suite, outputs: Outputs) -> ExitCode {
     print!("{}", suite.table());
-    let files = [
-        (outputs.junit, "JUnit XML", suite.junit()),
-        (outputs.report, "report", dsl::html::page(suite)),
+    type Render = fn(&dsl::suite::Suite) -> String;
+    let files: [(_, _, Render); 2] = [
+        (outputs.junit, "JUnit XML", dsl::suite::Suite::junit),
+        (outputs.report, "report", dsl::html::page),
     ];
     for (path, what, text) in files {
         let Some(path) = path else { continue };
-        match std::fs::write(&path, text) {
+        match std::fs::write(&path, text(suite)) {
             Ok(()) => println!("{what}: {}", path.display()),
             Err(e) => {
                 eprintln!("error: {}: cannot write the {what}: {e}", path.display());
