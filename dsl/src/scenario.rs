@@ -259,6 +259,7 @@ impl Session {
             options: result_options(options),
             stopped: stopped.clone(),
             scenarios: Vec::new(),
+            baseline: None,
         }
         .write(dir)?;
         Ok((report, stopped))

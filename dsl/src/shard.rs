@@ -26,7 +26,7 @@ use crate::records::{self, PointRecord};
 use crate::report::write_atomic;
 use crate::report::Report;
 use crate::scenario::Outcome;
-use crate::suite::Suite;
+use crate::suite::{BaselineUse, Suite};
 
 /// Shard `index` of `count` (0 <= index < count).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -286,6 +286,9 @@ pub struct Manifest {
     /// `test`: the scenarios it ran (their names).
     #[serde(default)]
     pub scenarios: Vec<String>,
+    /// `test`: what it did with reference results (none: a shard of before they were).
+    #[serde(default)]
+    pub baseline: Option<BaselineUse>,
 }
 
 impl Manifest {
@@ -314,7 +317,7 @@ pub fn result_options(options: &Options) -> Value {
 }
 
 /// The manifests of `dirs`, checked to be the shards 0..N-1 of one run (each once,
-/// the same kind, script, hash and options); in shard order.
+/// the same kind, script, hash, options and baseline); in shard order.
 pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String> {
     if dirs.is_empty() {
         return Err("runner merge: name the shards' results folders".into());
@@ -354,6 +357,9 @@ pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String
         }
         if m.options != first.options {
             return Err(differ("options", &first.options, &m.options));
+        }
+        if m.baseline != first.baseline {
+            return Err(differ("baselines", &first.baseline, &m.baseline));
         }
         let shard = m.shard.clone().unwrap_or(Shard { index: 0, count: 1 });
         if shard.count != count {
@@ -448,7 +454,12 @@ pub fn files_of(scripts: Vec<PathBuf>, options: &Options) -> (Vec<PathBuf>, Opti
 }
 
 /// Writes the manifest of a `runner test` results root.
-pub fn test_manifest(suite: &Suite, results: &Path, options: &Options) -> Result<(), String> {
+pub fn test_manifest(
+    suite: &Suite,
+    results: &Path,
+    options: &Options,
+    baseline: &BaselineUse,
+) -> Result<(), String> {
     std::fs::create_dir_all(results).map_err(|e| format!("{}: {e}", results.display()))?;
     Manifest {
         kind: "test".into(),
@@ -459,6 +470,7 @@ pub fn test_manifest(suite: &Suite, results: &Path, options: &Options) -> Result
         options: result_options(options),
         stopped: None,
         scenarios: suite.scenarios.iter().map(|(n, _)| n.clone()).collect(),
+        baseline: Some(baseline.clone()),
     }
     .write(results)
 }
@@ -546,7 +558,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
         };
         scenarios.push((name, outcome));
     }
-    let suite = Suite {
+    let mut suite = Suite {
         dir: first.script.clone(),
         scenarios,
         baseline: None,
@@ -555,7 +567,14 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
     if let Some(m) = first.options.get("max_operations").and_then(Value::as_u64) {
         options.max_operations = m;
     }
-    test_manifest(&suite, out, &options)?;
+    // As the shards did (they agree: check_shards compares their manifests); the
+    // default for shards of before the baseline was kept.
+    let baseline = first
+        .baseline
+        .clone()
+        .unwrap_or_else(|| BaselineUse::of(&first.script, None, false, false));
+    suite.apply_baseline(&baseline)?;
+    test_manifest(&suite, out, &options, &baseline)?;
     Ok(suite)
 }
 
@@ -673,6 +692,7 @@ mod tests {
             options: serde_json::json!({ "max_operations": 1 }),
             stopped: None,
             scenarios: vec![],
+            baseline: None,
         }
     }
 

@@ -219,8 +219,8 @@ pub fn scenario_name(dir: &Path, script: &Path) -> String {
 }
 
 /// Runs every scenario under `dir`, `jobs` at a time (in worker processes; with
-/// [`Isolation::InProcess`] one after the other); each writes into
-/// `results/<name>`. The results folder is emptied first (as `runner run` empties
+/// [`Isolation::InProcess`] one after the other), each into `results/<name>`, and
+/// compares (or blesses) them as `baseline` says. The results folder is emptied first (as `runner run` empties
 /// its own), so no folder of a scenario that is gone stays behind. The outcomes are
 /// in the scenarios' order, whatever order they finished in.
 pub fn run_suite(
@@ -228,6 +228,7 @@ pub fn run_suite(
     results: &Path,
     options: &Options,
     jobs: usize,
+    baseline: &BaselineUse,
 ) -> Result<Suite, String> {
     let scripts = discover(dir)?;
     if scripts.is_empty() {
@@ -285,12 +286,13 @@ pub fn run_suite(
     } else {
         in_parallel(&scripts, jobs, run_one)
     };
-    let suite = Suite {
+    let mut suite = Suite {
         dir: dir.to_path_buf(),
         scenarios,
         baseline: None,
     };
-    crate::shard::test_manifest(&suite, results, options)?;
+    suite.apply_baseline(baseline)?;
+    crate::shard::test_manifest(&suite, results, options, baseline)?;
     Ok(suite)
 }
 
@@ -313,8 +315,10 @@ fn in_parallel<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R +
     done.into_iter().map(|(_, r)| r).collect()
 }
 
-/// What `runner test` does with reference results.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// What `runner test` does with reference results (kept in a test shard's manifest,
+/// so that a merge does as the shards did).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum BaselineUse {
     /// Compare with the references under this folder.
     Compare(PathBuf),

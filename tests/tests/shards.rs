@@ -267,6 +267,79 @@ fn test_shards_merge_to_the_whole_suite() {
 /// completes it and stops at the second (exit 0, saying what to do); shards of the
 /// merged folder with --resume compute only their part of the second; their merge
 /// equals the whole run. A shard's folder that lost a record is refused by the merge.
+/// Test shards compare with the references as the whole run does, and their merge
+/// does as they did: compared (the same baseline column and JUnit XML as the whole
+/// run), or not compared where they ran with --no-baseline; shards that did
+/// differently are refused.
+#[test]
+fn test_shards_merge_to_the_whole_comparison() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("suite");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, x) in [("a.rhai", 1.5), ("b.rhai", 2.5)] {
+        let text = format!("check(\"fine\", true); report(\"x\", {x});");
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let test = |results: &str, extra: &[&str]| {
+        let mut cmd = runner(&["test"]);
+        cmd.arg(&dir)
+            .arg("--results")
+            .arg(tmp.path().join(results))
+            .arg("--junit")
+            .arg(tmp.path().join(format!("{results}.xml")))
+            .args(extra);
+        run(cmd)
+    };
+    let (code, text) = test("blessed", &["--bless"]);
+    assert_eq!(code, Some(0), "{text}");
+    let (code, whole) = test("whole", &[]);
+    assert_eq!(code, Some(0), "{whole}");
+    assert!(
+        whole.contains("baseline: compared with the references in"),
+        "{whole}"
+    );
+    let shards = |prefix: &str, extra: &[&str]| -> Vec<PathBuf> {
+        (0..2)
+            .map(|k| {
+                let name = format!("{prefix}{k}");
+                let shard = format!("{k}/2");
+                let args: Vec<&str> = ["--shard", shard.as_str()]
+                    .into_iter()
+                    .chain(extra.iter().copied())
+                    .collect();
+                let (code, text) = test(&name, &args);
+                assert_eq!(code, Some(0), "{text}");
+                tmp.path().join(name)
+            })
+            .collect()
+    };
+    let merged = |dirs: &[PathBuf], name: &str| {
+        let mut cmd = runner(&["merge"]);
+        cmd.args(dirs)
+            .arg("--results")
+            .arg(tmp.path().join(name))
+            .arg("--junit")
+            .arg(tmp.path().join(format!("{name}.xml")));
+        run(cmd)
+    };
+    let compared = shards("c", &[]);
+    let (code, text) = merged(&compared, "merged");
+    assert_eq!(code, Some(0), "{text}");
+    let xml = |f: &str| std::fs::read_to_string(tmp.path().join(f)).unwrap();
+    assert_eq!(xml("whole.xml"), xml("merged.xml"));
+    assert!(xml("merged.xml").contains("name=\"baseline\""));
+    let plain = shards("p", &["--no-baseline"]);
+    let (code, text) = merged(&plain, "merged-plain");
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        !xml("merged-plain.xml").contains("name=\"baseline\""),
+        "{text}"
+    );
+    let (code, text) = merged(&[compared[0].clone(), plain[1].clone()], "mixed");
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains("baselines"), "{text}");
+}
+
 #[test]
 fn two_stage_scripts_merge_stage_by_stage() {
     let tmp = tempfile::tempdir().unwrap();

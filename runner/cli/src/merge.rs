@@ -72,11 +72,8 @@ fn try_merge(
         ));
     }
     if first.kind == "test" {
-        let mut suite = merge_tests(&shards, &out)?;
-        // The references the whole run compares with by default (the merge runs
-        // where the shards did, as the suite's folder is named relative to it).
-        let how = dsl::suite::BaselineUse::of(&suite.dir, None, false, false);
-        suite.apply_baseline(&how)?;
+        // Compared (or blessed) as the shards were.
+        let suite = merge_tests(&shards, &out)?;
         return Ok(report_suite(&suite, outputs));
     }
     if outputs.junit.is_some() || outputs.report.is_some() {

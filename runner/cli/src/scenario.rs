@@ -232,13 +232,10 @@ pub fn test(
         baseline.bless,
         baseline.no_baseline,
     );
-    let mut suite = match dsl::suite::run_suite(dir, &results, &settings, jobs) {
+    let suite = match dsl::suite::run_suite(dir, &results, &settings, jobs, &how) {
         Ok(s) => s,
         Err(e) => return error(e),
     };
-    if let Err(e) = suite.apply_baseline(&how) {
-        return error(e);
-    }
     report_suite(&suite, outputs)
 }
 
