@@ -742,9 +742,10 @@ pub fn tube_plot(
     let (t, tr) = (numbers(&now, 0), numbers(&then, 0));
     let (y, yr) = (numbers(&now, i), numbers(&then, j));
     let tube = Tube::new(&tr, yr.clone(), &tolerance(report, file));
+    let finite = |(t, y): &(f64, f64)| t.is_finite() && y.is_finite();
     let mut plot = TubePlot {
-        reference: tr.iter().copied().zip(yr).collect(),
-        run: t.iter().copied().zip(y.iter().copied()).collect(),
+        reference: tr.iter().copied().zip(yr).filter(finite).collect(),
+        run: t.iter().copied().zip(y.iter().copied()).filter(finite).collect(),
         lower: Vec::with_capacity(t.len()),
         upper: Vec::with_capacity(t.len()),
         outside: Vec::new(),
@@ -753,8 +754,11 @@ pub fn tube_plot(
     };
     for (&tk, &yk) in t.iter().zip(&y) {
         let (lo, hi, _) = tube.at(tk);
-        plot.lower.push((tk, lo));
-        plot.upper.push((tk, hi));
+        // Where the reference has no number nearby, the tube has no edge to draw.
+        if lo.is_finite() && hi.is_finite() {
+            plot.lower.push((tk, lo));
+            plot.upper.push((tk, hi));
+        }
         if tube.check(tk, yk).is_some() {
             plot.outside.push((tk, yk));
         }
