@@ -745,7 +745,12 @@ pub fn tube_plot(
     let finite = |(t, y): &(f64, f64)| t.is_finite() && y.is_finite();
     let mut plot = TubePlot {
         reference: tr.iter().copied().zip(yr).filter(finite).collect(),
-        run: t.iter().copied().zip(y.iter().copied()).filter(finite).collect(),
+        run: t
+            .iter()
+            .copied()
+            .zip(y.iter().copied())
+            .filter(finite)
+            .collect(),
         lower: Vec::with_capacity(t.len()),
         upper: Vec::with_capacity(t.len()),
         outside: Vec::new(),
