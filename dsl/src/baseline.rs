@@ -49,6 +49,21 @@ pub struct Deviation {
     pub excess: f64,
 }
 
+impl Deviation {
+    /// A deviation whose file, column and place the caller fills in.
+    fn unplaced(value: f64, reference: f64, width: f64, excess: f64) -> Deviation {
+        Deviation {
+            file: String::new(),
+            column: String::new(),
+            at: String::new(),
+            value,
+            reference,
+            width,
+            excess,
+        }
+    }
+}
+
 impl std::fmt::Display for Deviation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let at = if self.at.is_empty() {
@@ -430,15 +445,7 @@ fn outside(a: f64, b: f64, width: f64) -> Option<Deviation> {
         (false, false) => (a - b).abs() / width - 1.0,
         _ => f64::INFINITY,
     };
-    Some(Deviation {
-        file: String::new(),
-        column: String::new(),
-        at: String::new(),
-        value: a,
-        reference: b,
-        width,
-        excess,
-    })
+    Some(Deviation::unplaced(a, b, width, excess))
 }
 
 /// A CSV file: its column names and its rows of cells.
@@ -595,9 +602,11 @@ fn numbers(t: &Table, j: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The largest time step of a reference series: the tube's δt unless stated.
-fn largest_step(tr: &[f64]) -> f64 {
-    tr.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+/// The tube's half-width in time for the reference times `tr`: as the script
+/// states, else the reference's largest time step.
+fn tube_dt(tr: &[f64], tol: &Tolerance) -> f64 {
+    tol.time
+        .unwrap_or_else(|| tr.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max))
 }
 
 /// One reference column's tube: δt in time, δy in value.
@@ -609,7 +618,7 @@ struct Tube<'a> {
 }
 
 impl<'a> Tube<'a> {
-    fn new(tr: &'a [f64], yr: Vec<f64>, tol: &Tolerance) -> Tube<'a> {
+    fn new(tr: &'a [f64], yr: Vec<f64>, dt: f64, tol: &Tolerance) -> Tube<'a> {
         let (lo, hi) = yr
             .iter()
             .filter(|v| !v.is_nan())
@@ -625,7 +634,7 @@ impl<'a> Tube<'a> {
         };
         Tube {
             tr,
-            dt: tol.time.unwrap_or(largest_step(tr)),
+            dt,
             width: tol.abs + tol.rel * size,
             yr,
         }
@@ -643,15 +652,8 @@ impl<'a> Tube<'a> {
         if y.is_nan() || at_t.is_nan() {
             return outside(y, at_t, self.width);
         }
-        (y < lo || y > hi).then(|| Deviation {
-            width: self.width,
-            excess: (lo - y).max(y - hi) / self.width,
-            value: y,
-            reference: at_t,
-            file: String::new(),
-            column: String::new(),
-            at: String::new(),
-        })
+        (y < lo || y > hi)
+            .then(|| Deviation::unplaced(y, at_t, self.width, (lo - y).max(y - hi) / self.width))
     }
 }
 
@@ -670,7 +672,7 @@ fn compare_series(
             .push(format!("{file}: the reference has no rows"));
         return;
     };
-    let dt = tol.time.unwrap_or(largest_step(&tr));
+    let dt = tube_dt(&tr, tol);
     let end = t.last().copied().unwrap_or(f64::NAN);
     // The tube is for shifts within the run: its ends are the reference's (up to
     // the rounding of a master's time), or rows are missing or added.
@@ -688,7 +690,7 @@ fn compare_series(
         tol.rel, tol.abs
     ));
     for &(i, j, name) in columns.iter().filter(|(_, j, _)| *j != 0) {
-        let tube = Tube::new(&tr, numbers(then, j), tol);
+        let tube = Tube::new(&tr, numbers(then, j), dt, tol);
         for (k, (&tk, &yk)) in t.iter().zip(&numbers(now, i)).enumerate() {
             if tk < first - dt || tk > last + dt {
                 continue;
@@ -741,7 +743,8 @@ pub fn tube_plot(
     let (i, j) = (col(&now)?, col(&then)?);
     let (t, tr) = (numbers(&now, 0), numbers(&then, 0));
     let (y, yr) = (numbers(&now, i), numbers(&then, j));
-    let tube = Tube::new(&tr, yr.clone(), &tolerance(report, file));
+    let tol = tolerance(report, file);
+    let tube = Tube::new(&tr, yr.clone(), tube_dt(&tr, &tol), &tol);
     let finite = |(t, y): &(f64, f64)| t.is_finite() && y.is_finite();
     let mut plot = TubePlot {
         reference: tr.iter().copied().zip(yr).filter(finite).collect(),

@@ -5,7 +5,7 @@
 
 use crate::baseline::{self, Status};
 use crate::report::Verdict;
-use crate::suite::Suite;
+use crate::suite::{Suite, COLUMNS};
 
 /// Plots of a changed scenario at most: its worst columns.
 const PLOTS: usize = 4;
@@ -36,7 +36,8 @@ pub fn page(suite: &Suite) -> String {
     let mut sections = String::new();
     for (i, (name, o)) in suite.scenarios.iter().enumerate() {
         let r = &o.report;
-        let verdict = suite.verdict_of(i);
+        let line = suite.line(i);
+        let verdict = line.verdict;
         let compared = suite.compared(i);
         let class = match verdict {
             Verdict::Pass => "pass",
@@ -51,11 +52,11 @@ pub fn page(suite: &Suite) -> String {
         rows.push_str(&format!(
             "<tr class=\"{class}\"><td>{cell}</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td>{}</td><td class=\"n\">{:.2}</td></tr>\n",
             verdict.word(),
-            r.checks.len(),
-            r.failed_checks() + r.failed_points(),
-            r.figures.len(),
-            compared.map_or("-", |c| c.status.word()),
-            r.seconds
+            line.checks,
+            line.failed,
+            line.figures,
+            line.baseline,
+            line.seconds
         ));
         if verdict == Verdict::Pass {
             continue;
@@ -107,9 +108,11 @@ pub fn page(suite: &Suite) -> String {
         }
         sections.push_str("</section>\n");
     }
-    let failing = (0..suite.scenarios.len())
-        .filter(|&i| suite.verdict_of(i) != Verdict::Pass)
-        .count();
+    let failing = suite.failing();
+    let head: String = COLUMNS
+        .iter()
+        .map(|c| format!("<th>{}</th>", esc(c)))
+        .collect();
     let baseline_line = suite.baseline.as_ref().map_or_else(String::new, |b| {
         format!(
             "<p>Compared with the reference results in <code>{}</code>.</p>\n",
@@ -117,7 +120,7 @@ pub fn page(suite: &Suite) -> String {
         )
     });
     format!(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{t}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{t}</h1>\n<p><strong>{} scenarios, {} passed, {failing} failed: {}</strong></p>\n{baseline_line}<table>\n<thead><tr><th>scenario</th><th>verdict</th><th>checks</th><th>failed</th><th>figures</th><th>baseline</th><th>time [s]</th></tr></thead>\n<tbody>\n{rows}</tbody>\n</table>\n{sections}</body>\n</html>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{t}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{t}</h1>\n<p><strong>{} scenarios, {} passed, {failing} failed: {}</strong></p>\n{baseline_line}<table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n{rows}</tbody>\n</table>\n{sections}</body>\n</html>\n",
         suite.scenarios.len(),
         suite.scenarios.len() - failing,
         suite.verdict().word(),

@@ -43,6 +43,22 @@ pub struct Baselines {
     pub compared: Vec<Compared>,
 }
 
+/// The summary's columns, in the table and on the report page.
+pub(crate) const COLUMNS: [&str; 7] = [
+    "scenario", "verdict", "checks", "failed", "figures", "baseline", "time [s]",
+];
+
+/// One scenario's line of the summary ([`Suite::line`]).
+pub(crate) struct Line<'a> {
+    pub name: &'a str,
+    pub verdict: Verdict,
+    pub checks: usize,
+    pub failed: usize,
+    pub figures: usize,
+    pub baseline: &'static str,
+    pub seconds: f64,
+}
+
 /// Where a suite keeps its references unless told otherwise: `DIR/baseline`.
 pub const BASELINE_DIR: &str = "baseline";
 
@@ -448,6 +464,28 @@ impl Suite {
             .unwrap_or(Verdict::Pass)
     }
 
+    /// Scenario `i`'s line of the summary, as the table and the report page show it.
+    pub(crate) fn line(&self, i: usize) -> Line<'_> {
+        let (name, o) = &self.scenarios[i];
+        let r = &o.report;
+        Line {
+            name,
+            verdict: self.verdict_of(i),
+            checks: r.checks.len(),
+            failed: r.failed_checks() + r.failed_points(),
+            figures: r.figures.len(),
+            baseline: self.compared(i).map_or("-", |c| c.status.word()),
+            seconds: r.seconds,
+        }
+    }
+
+    /// How many scenarios did not pass.
+    pub(crate) fn failing(&self) -> usize {
+        (0..self.scenarios.len())
+            .filter(|&i| self.verdict_of(i) != Verdict::Pass)
+            .count()
+    }
+
     /// The summary table: one line per scenario, then the failures in detail.
     pub fn table(&self) -> String {
         let width = self
@@ -457,20 +495,19 @@ impl Suite {
             .max()
             .unwrap_or(8)
             .max(8);
-        let mut out = format!(
-            "{:<width$}  {:<7}  {:>6}  {:>6}  {:>7}  {:<8}  {:>8}\n",
-            "scenario", "verdict", "checks", "failed", "figures", "baseline", "time [s]"
-        );
-        for (i, (name, o)) in self.scenarios.iter().enumerate() {
-            let r = &o.report;
+        let [n, v, c, f, g, b, t] = COLUMNS;
+        let mut out = format!("{n:<width$}  {v:<7}  {c:>6}  {f:>6}  {g:>7}  {b:<8}  {t:>8}\n");
+        for i in 0..self.scenarios.len() {
+            let l = self.line(i);
             out.push_str(&format!(
-                "{name:<width$}  {:<7}  {:>6}  {:>6}  {:>7}  {:<8}  {:>8.2}\n",
-                self.verdict_of(i).word(),
-                r.checks.len(),
-                r.failed_checks() + r.failed_points(),
-                r.figures.len(),
-                self.compared(i).map_or("-", |c| c.status.word()),
-                r.seconds
+                "{:<width$}  {:<7}  {:>6}  {:>6}  {:>7}  {:<8}  {:>8.2}\n",
+                l.name,
+                l.verdict.word(),
+                l.checks,
+                l.failed,
+                l.figures,
+                l.baseline,
+                l.seconds
             ));
         }
         for (i, (name, o)) in self.scenarios.iter().enumerate() {
@@ -480,9 +517,7 @@ impl Suite {
                 out.push_str(&self.suite_reasons(i));
             }
         }
-        let failing = (0..self.scenarios.len())
-            .filter(|&i| self.verdict_of(i) != Verdict::Pass)
-            .count();
+        let failing = self.failing();
         if let Some(b) = &self.baseline {
             let blessed = b
                 .compared
