@@ -207,30 +207,46 @@ fn walk(dir: &std::path::Path) -> usize {
         .sum()
 }
 
-/// A failing scenario makes `runner test` fail, and the JUnit XML says which check.
-#[test]
-fn a_failing_scenario_fails_the_suite() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("suite");
-    std::fs::create_dir_all(dir.join("lib")).unwrap();
-    std::fs::write(dir.join("good.rhai"), "check(\"one\", 1 + 1 == 2);").unwrap();
-    std::fs::write(
-        dir.join("bad.rhai"),
-        "check(\"two <&> \\\"quoted\\\"\", 1 + 1 == 3);",
-    )
-    .unwrap();
-    std::fs::write(dir.join("broken.rhai"), "let x = ;").unwrap();
-    std::fs::write(dir.join("lib/helper.rhai"), "this is not a scenario").unwrap();
-    let junit = tmp.path().join("junit.xml");
+/// Writes `files` (path under the suite, text) into `<tmp>/suite` and runs `runner
+/// test` on it with `args`, into `<tmp>/<name>` and `<tmp>/<name>.xml`: its exit
+/// code, its stdout and the JUnit XML's path.
+fn suite_in(
+    tmp: &std::path::Path,
+    files: &[(&str, &str)],
+    name: &str,
+    args: &[&str],
+) -> (Option<i32>, String, std::path::PathBuf) {
+    let dir = tmp.join("suite");
+    for (file, text) in files {
+        let p = dir.join(file);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    }
+    let junit = tmp.join(format!("{name}.xml"));
     let mut cmd = runner_cmd();
     cmd.arg("test")
         .arg(&dir)
         .arg("--results")
-        .arg(tmp.path().join("r"))
+        .arg(tmp.join(name))
         .arg("--junit")
-        .arg(&junit);
+        .arg(&junit)
+        .args(args);
     let (out, stdout, _) = output_text(&mut cmd);
-    assert_eq!(out.status.code(), Some(2), "{stdout}");
+    (out.status.code(), stdout, junit)
+}
+
+/// A failing scenario makes `runner test` fail, and the JUnit XML says which check.
+#[test]
+fn a_failing_scenario_fails_the_suite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let files = [
+        ("good.rhai", "check(\"one\", 1 + 1 == 2);"),
+        ("bad.rhai", "check(\"two <&> \\\"quoted\\\"\", 1 + 1 == 3);"),
+        ("broken.rhai", "let x = ;"),
+        ("lib/helper.rhai", "this is not a scenario"),
+    ];
+    let (code, stdout, junit) = suite_in(tmp.path(), &files, "r", &[]);
+    assert_eq!(code, Some(2), "{stdout}");
     assert!(
         stdout.contains("3 scenarios, 1 passed, 2 failed"),
         "{stdout}"
@@ -252,25 +268,13 @@ fn a_failing_scenario_fails_the_suite() {
 #[test]
 fn a_scenario_that_checks_nothing_fails_the_suite() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("suite");
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("good.rhai"), "check(\"one\", 1 + 1 == 2);").unwrap();
-    std::fs::write(dir.join("quiet.rhai"), "report(\"x\", 1.0);").unwrap();
-    std::fs::write(
-        dir.join("single.rhai"),
-        "check_increasing(\"one value\", [1.0, ()]);",
-    )
-    .unwrap();
-    let junit = tmp.path().join("junit.xml");
-    let mut cmd = runner_cmd();
-    cmd.arg("test")
-        .arg(&dir)
-        .arg("--results")
-        .arg(tmp.path().join("r"))
-        .arg("--junit")
-        .arg(&junit);
-    let (out, stdout, _) = output_text(&mut cmd);
-    assert_eq!(out.status.code(), Some(2), "{stdout}");
+    let files = [
+        ("good.rhai", "check(\"one\", 1 + 1 == 2);"),
+        ("quiet.rhai", "report(\"x\", 1.0);"),
+        ("single.rhai", "check_increasing(\"one value\", [1.0, ()]);"),
+    ];
+    let (code, stdout, junit) = suite_in(tmp.path(), &files, "r", &[]);
+    assert_eq!(code, Some(2), "{stdout}");
     assert!(
         stdout.contains("3 scenarios, 1 passed, 2 failed"),
         "{stdout}"
@@ -297,9 +301,7 @@ fn a_scenario_that_checks_nothing_fails_the_suite() {
 #[test]
 fn scenarios_in_parallel_report_as_one_at_a_time() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("suite");
-    std::fs::create_dir_all(dir.join("b")).unwrap();
-    for (name, text) in [
+    let files = [
         ("a.rhai", "check(\"one\", 1 + 1 == 2);"),
         ("b/c.rhai", "check(\"two\", 1 + 1 == 3);"),
         (
@@ -308,20 +310,10 @@ fn scenarios_in_parallel_report_as_one_at_a_time() {
         ),
         ("e.rhai", "report(\"f\", 2.0); check(\"f\", true);"),
         ("f.rhai", "let x = ;"),
-    ] {
-        std::fs::write(dir.join(name), text).unwrap();
-    }
+    ];
     let run = |jobs: &str| {
-        let junit = tmp.path().join(format!("junit-{jobs}.xml"));
-        let mut cmd = runner_cmd();
-        cmd.arg("test")
-            .arg(&dir)
-            .arg("--results")
-            .arg(tmp.path().join(format!("r{jobs}")))
-            .arg("--junit")
-            .arg(&junit)
-            .args(["--jobs", jobs]);
-        let (out, stdout, _) = output_text(&mut cmd);
+        let (code, stdout, junit) =
+            suite_in(tmp.path(), &files, &format!("r{jobs}"), &["--jobs", jobs]);
         // The table without its time column, and without the results paths.
         let table: Vec<String> = stdout
             .lines()
@@ -334,7 +326,7 @@ fn scenarios_in_parallel_report_as_one_at_a_time() {
                 w.join(" ")
             })
             .collect();
-        (out.status.code(), table, std::fs::read(&junit).unwrap())
+        (code, table, std::fs::read(&junit).unwrap())
     };
     let one = run("1");
     let three = run("3");

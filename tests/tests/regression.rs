@@ -15,6 +15,19 @@ use e2e::variants::{copy_tree, variant_fmu};
 use e2e::which;
 use e2e::{packed_fmus, workspace_root};
 
+/// The Driveline with the efficiency eta 0.89 instead of florida.rs's 0.90.
+fn eta_089() -> PathBuf {
+    variant_fmu(
+        "driveline",
+        "Driveline",
+        &[(
+            "florida.rs",
+            "pub const ETA: Value = v(\n    0.90,",
+            "pub const ETA: Value = v(\n    0.89,",
+        )],
+    )
+}
+
 /// The FMU folder of a suite run: our packed FMUs, less `Driveline`, plus `extra`.
 fn fmu_dir(root: &Path, extra: Option<&Path>) -> PathBuf {
     let dir = root.join("fmus");
@@ -87,15 +100,7 @@ fn a_changed_driveline_fails_exactly_the_scenarios_that_run_it_until_blessed() {
     assert!(runs_it.len() < table.len(), "{text}");
 
     // The same model with eta = 0.89.
-    let variant = variant_fmu(
-        "driveline",
-        "Driveline",
-        &[(
-            "florida.rs",
-            "pub const ETA: Value = v(\n    0.90,",
-            "pub const ETA: Value = v(\n    0.89,",
-        )],
-    );
+    let variant = eta_089();
     let fmus = fmu_dir(&tmp.path().join("variant"), Some(&variant));
     let (code, text, table) = suite(&fmus, &tmp.path().join("r1"), &[]);
     assert_eq!(code, Some(1), "{text}");
@@ -197,15 +202,7 @@ fn the_report_page_shows_every_scenario_in_a_browser() {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
-    let variant = variant_fmu(
-        "driveline",
-        "Driveline",
-        &[(
-            "florida.rs",
-            "pub const ETA: Value = v(\n    0.90,",
-            "pub const ETA: Value = v(\n    0.89,",
-        )],
-    );
+    let variant = eta_089();
     let fmus = fmu_dir(tmp.path(), Some(&variant));
     let out = e2e::target_dir().join("test-output").join("regression");
     std::fs::create_dir_all(&out).unwrap();

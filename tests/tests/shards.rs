@@ -168,6 +168,24 @@ fn a_killed_shard_resumes_to_the_same_result() {
     assert_same_results(&whole, &merged);
 }
 
+/// `runner test DIR --results <tmp>/<results> --junit <tmp>/<results>.xml` with
+/// `extra`: its exit code and output.
+fn suite_test(
+    dir: &std::path::Path,
+    tmp: &std::path::Path,
+    results: &str,
+    extra: &[&str],
+) -> (Option<i32>, String) {
+    let mut cmd = runner(&["test"]);
+    cmd.arg(dir)
+        .arg("--results")
+        .arg(tmp.join(results))
+        .arg("--junit")
+        .arg(tmp.join(format!("{results}.xml")))
+        .args(extra);
+    run(cmd)
+}
+
 /// `runner test` in 3 shards (file i in shard i mod 3) merges into the summary table,
 /// JUnit XML and exit code of the suite run on one machine.
 #[test]
@@ -188,16 +206,7 @@ fn test_shards_merge_to_the_whole_suite() {
         std::fs::create_dir_all(p.parent().unwrap()).unwrap();
         std::fs::write(p, text).unwrap();
     }
-    let test = |results: &str, extra: &[&str]| {
-        let mut cmd = runner(&["test"]);
-        cmd.arg(&dir)
-            .arg("--results")
-            .arg(tmp.path().join(results))
-            .arg("--junit")
-            .arg(tmp.path().join(format!("{results}.xml")))
-            .args(extra);
-        run(cmd)
-    };
+    let test = |results: &str, extra: &[&str]| suite_test(&dir, tmp.path(), results, extra);
     let (whole_code, whole_text) = test("whole", &[]);
     assert_eq!(whole_code, Some(1), "{whole_text}");
     let mut shards = Vec::new();
@@ -280,16 +289,7 @@ fn test_shards_merge_to_the_whole_comparison() {
         let text = format!("check(\"fine\", true); report(\"x\", {x});");
         std::fs::write(dir.join(name), text).unwrap();
     }
-    let test = |results: &str, extra: &[&str]| {
-        let mut cmd = runner(&["test"]);
-        cmd.arg(&dir)
-            .arg("--results")
-            .arg(tmp.path().join(results))
-            .arg("--junit")
-            .arg(tmp.path().join(format!("{results}.xml")))
-            .args(extra);
-        run(cmd)
-    };
+    let test = |results: &str, extra: &[&str]| suite_test(&dir, tmp.path(), results, extra);
     let (code, text) = test("blessed", &["--bless"]);
     assert_eq!(code, Some(0), "{text}");
     let (code, whole) = test("whole", &[]);
