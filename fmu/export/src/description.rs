@@ -5,7 +5,24 @@ use crate::{Kind, Model, LOG_CATEGORIES};
 use fmi2::md::{self, Causality, Initial, ModelDescription, Unknown, Unknowns};
 use sha2::{Digest, Sha256};
 
+/// The 0-based rows of the variables `names` refers to, sorted, without duplicates
+/// (the rows of all inputs and exact parameters for [`crate::ALL_INPUTS_AND_PARAMETERS`]).
+pub(crate) fn dependency_rows(table: &[crate::Variable], names: &[&str]) -> Vec<usize> {
+    dependency_indices(table, names)
+        .into_iter()
+        .map(|i| i - 1)
+        .collect()
+}
+
 fn dependency_list(table: &[crate::Variable], names: &[&str]) -> String {
+    dependency_indices(table, names)
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn dependency_indices(table: &[crate::Variable], names: &[&str]) -> Vec<usize> {
     // Every name is a row of the table: check_table ran first.
     let mut idx: Vec<usize> = if names == crate::ALL_INPUTS_AND_PARAMETERS {
         (0..table.len())
@@ -22,10 +39,7 @@ fn dependency_list(table: &[crate::Variable], names: &[&str]) -> String {
     };
     idx.sort_unstable();
     idx.dedup();
-    idx.iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
+    idx
 }
 
 /// The model description with an empty GUID: what the GUID is computed from.
@@ -175,17 +189,22 @@ fn description_without_guid<M: Model>() -> Result<ModelDescription, DescriptionE
 /// The GUID: the SHA-256 of the description written without a GUID, as
 /// `{8-4-4-4-12}` hex. Any change of the table changes it.
 pub fn guid<M: Model>() -> Result<String, DescriptionError> {
-    let xml = description_without_guid::<M>()?.to_xml()?;
+    Ok(hash_token(&description_without_guid::<M>()?.to_xml()?))
+}
+
+/// The first 128 bits of the SHA-256 of a text, as `{8-4-4-4-12}` hex: the GUID of
+/// FMI 2.0 and the instantiation token of FMI 3.0.
+pub(crate) fn hash_token(xml: &str) -> String {
     let h = Sha256::digest(xml.as_bytes());
     let hex: String = h[..16].iter().map(|b| format!("{b:02x}")).collect();
-    Ok(format!(
+    format!(
         "{{{}-{}-{}-{}-{}}}",
         &hex[0..8],
         &hex[8..12],
         &hex[12..16],
         &hex[16..20],
         &hex[20..32]
-    ))
+    )
 }
 
 /// The complete model description of `M`.

@@ -49,7 +49,8 @@ impl<M: Model> Direct<M> {
             d.set_value(v, x)?;
         }
         for &(v, text) in strings {
-            d.inst.set_strings(&[v.0 as u32], &[text])?;
+            d.inst
+                .set_strings(&[v.0 as u32], &[text], "fmi2SetString")?;
         }
         d.inst.exit_initialization_mode()?;
         Ok(d)
@@ -70,7 +71,8 @@ impl<M: Model> Direct<M> {
     }
 
     pub fn set_string(&mut self, v: Var, text: &str) -> Result<(), Error> {
-        self.inst.set_strings(&[v.0 as u32], &[text])?;
+        self.inst
+            .set_strings(&[v.0 as u32], &[text], "fmi2SetString")?;
         self.inst.refresh_outputs()
     }
 

@@ -16,7 +16,7 @@ pub enum Error {
         model: &'static str,
         last: usize,
     },
-    #[error("value reference {vr} is \"{name}\", a {kind:?} variable: use fmi2Get{kind:?}/fmi2Set{kind:?}, not {function}")]
+    #[error("value reference {vr} is \"{name}\", a {kind:?} variable: use {}, not {function}", accessors(function, *kind))]
     WrongKind {
         vr: u32,
         name: &'static str,
@@ -68,8 +68,26 @@ pub enum Error {
     SizeMismatch { given: usize, needed: usize },
     #[error("not supported: {0}")]
     NotOffered(&'static str),
+    /// FMI 3.0's `time` (causality independent) is read, never set.
+    #[error("value reference {0} is \"time\", the independent variable: it advances with the steps and cannot be set")]
+    Independent(u32),
     #[error("{0}")]
     StatusNotAvailable(&'static str),
+}
+
+/// The functions that read and write a variable of `kind`, in the FMI version of
+/// `function` (FMI 3.0 names types by size: Float64, Int32).
+fn accessors(function: &str, kind: Kind) -> &'static str {
+    match (function.starts_with("fmi3"), kind) {
+        (false, Kind::Real) => "fmi2GetReal/fmi2SetReal",
+        (false, Kind::Integer) => "fmi2GetInteger/fmi2SetInteger",
+        (false, Kind::Boolean) => "fmi2GetBoolean/fmi2SetBoolean",
+        (false, Kind::String) => "fmi2GetString/fmi2SetString",
+        (true, Kind::Real) => "fmi3GetFloat64/fmi3SetFloat64",
+        (true, Kind::Integer) => "fmi3GetInt32/fmi3SetInt32",
+        (true, Kind::Boolean) => "fmi3GetBoolean/fmi3SetBoolean",
+        (true, Kind::String) => "fmi3GetString/fmi3SetString",
+    }
 }
 
 /// Why a model description cannot be written.
@@ -82,6 +100,13 @@ pub enum DescriptionError {
     },
     #[error("the model description cannot be written as XML: {0}")]
     Xml(#[from] fmi2::md::Error),
+    #[error("{model}: a variable is named \"{name}\", the name of FMI 3.0's independent variable")]
+    ReservedName {
+        model: &'static str,
+        name: &'static str,
+    },
+    #[error("the FMI 3.0 model description cannot be written as XML: {0}")]
+    Xml3(#[from] fmi3::md::Error),
 }
 
 impl Error {

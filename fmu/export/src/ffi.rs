@@ -26,20 +26,33 @@ use fmi2::rules::CsState;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
         .or_else(|| p.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "unknown panic payload".into())
 }
 
+/// The tag an instance made for the FMI version of `function` carries: FMI 2.0 and
+/// FMI 3.0 instances of one model differ, so that an FMI 2.0 instance passed to an
+/// fmi3 function (or the reverse) is refused like any foreign pointer. The version
+/// of a function is its name's prefix (a constant, folded where `call` is inlined).
+#[inline(always)]
+pub(crate) fn expected_tag<M: Model>(function: &str) -> u64 {
+    if function.as_bytes().starts_with(b"fmi3") {
+        crate::instance::tag3::<M>()
+    } else {
+        tag::<M>()
+    }
+}
+
 /// The instance behind a component pointer, if the pointer is non-null, aligned, and
-/// its first word is the tag of a live instance of `M`.
+/// its first word is `expected`, the tag of a live instance of `M`.
 ///
 /// # Safety
 ///
 /// `c` is NULL or a pointer the importer got from `fmi2Instantiate` (see the module).
-unsafe fn instance<'a, M: Model>(c: Component) -> Option<&'a mut Instance<M>> {
+unsafe fn instance<'a, M: Model>(c: Component, expected: u64) -> Option<&'a mut Instance<M>> {
     if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Instance<M>>()) {
         return None;
     }
@@ -47,7 +60,7 @@ unsafe fn instance<'a, M: Model>(c: Component) -> Option<&'a mut Instance<M>> {
     // `Instance` is repr(C) with the u64 tag first, so for a real instance this reads
     // the tag. The volatile read keeps the check from being reasoned away.
     let t = unsafe { std::ptr::read_volatile(c as *const u64) };
-    if t != tag::<M>() {
+    if t != expected {
         return None;
     }
     // SAFETY: the tag is that of a live Instance<M> (fmi2FreeInstance overwrites it),
@@ -63,14 +76,14 @@ unsafe fn instance<'a, M: Model>(c: Component) -> Option<&'a mut Instance<M>> {
 /// `c` as for [`instance`]; `f` may dereference the importer's arguments under the
 /// module's contract.
 #[inline(always)]
-unsafe fn call<M: Model>(
+pub(crate) unsafe fn call<M: Model>(
     c: Component,
     function: &'static str,
     mask: u32,
     f: impl FnOnce(&mut Instance<M>) -> Result<Status, Error>,
 ) -> Status {
     // SAFETY: the caller passes the importer's component (the module's contract).
-    let Some(inst) = (unsafe { instance::<M>(c) }) else {
+    let Some(inst) = (unsafe { instance::<M>(c, expected_tag::<M>(function)) }) else {
         // Not an instance of this FMU: there is no logger to tell.
         return Status::ERROR;
     };
@@ -112,7 +125,11 @@ unsafe fn call<M: Model>(
 /// # Safety
 ///
 /// A non-null `p` points to `n` valid elements that outlive `'a`.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &'static str) -> Result<&'a [T], Error> {
+pub(crate) unsafe fn slice<'a, T>(
+    p: *const T,
+    n: usize,
+    what: &'static str,
+) -> Result<&'a [T], Error> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -128,7 +145,11 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &'static str) -> Result<&'a 
 /// # Safety
 ///
 /// A non-null `p` points to `n` writable elements, not aliased, that outlive `'a`.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &'static str) -> Result<&'a mut [T], Error> {
+pub(crate) unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    what: &'static str,
+) -> Result<&'a mut [T], Error> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -144,7 +165,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &'static str) -> Result<&'
 /// # Safety
 ///
 /// A non-null `p` is NUL-terminated and outlives `'a`.
-unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
+pub(crate) unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
     // SAFETY: importers pass NUL-terminated strings or NULL.
     (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
 }
@@ -154,19 +175,22 @@ unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
 /// # Safety
 ///
 /// A non-null `p` is valid for writes.
-unsafe fn out<'a, T>(p: *mut T, what: &'static str) -> Result<&'a mut T, Error> {
+pub(crate) unsafe fn out<'a, T>(p: *mut T, what: &'static str) -> Result<&'a mut T, Error> {
     // SAFETY: the importer's output argument, valid when non-null.
     unsafe { p.as_mut() }.ok_or(Error::Null(what))
 }
 
-fn ok(r: Result<(), Error>) -> Result<Status, Error> {
+pub(crate) fn ok(r: Result<(), Error>) -> Result<Status, Error> {
     r.map(|()| Status::OK)
 }
 
 /// A C string computed once per model type. (Rust has no generic statics, so the
 /// cache is keyed by type id; one binary normally holds one model.) `None` if `make`
 /// fails.
-fn per_model<M: Model>(slot: usize, make: fn() -> Option<String>) -> Option<&'static CStr> {
+pub(crate) fn per_model<M: Model>(
+    slot: usize,
+    make: fn() -> Option<String>,
+) -> Option<&'static CStr> {
     use std::collections::HashMap;
     use std::sync::{Mutex, OnceLock};
     type Cache = Mutex<HashMap<(std::any::TypeId, usize), Option<&'static CStr>>>;
@@ -188,10 +212,15 @@ fn guid<M: Model>() -> Option<&'static CStr> {
     per_model::<M>(0, || crate::guid::<M>().ok())
 }
 
-fn guid_str<M: Model>() -> &'static str {
-    guid::<M>()
-        .and_then(|g| g.to_str().ok())
-        .unwrap_or_default()
+/// The GUID (FMI 2.0) or instantiation token (FMI 3.0) for the version of
+/// `function`: what a serialized FMU state is bound to.
+fn token_str<M: Model>(function: &str) -> &'static str {
+    let token = if function.starts_with("fmi3") {
+        crate::v3::ffi::token::<M>()
+    } else {
+        guid::<M>()
+    };
+    token.and_then(|g| g.to_str().ok()).unwrap_or_default()
 }
 
 /// # Safety
@@ -297,8 +326,18 @@ pub unsafe fn instantiate<M: Model>(
 ///
 /// The module's contract.
 pub unsafe fn free_instance<M: Model>(c: Component) {
+    // SAFETY: the module's contract.
+    unsafe { free_instance_as::<M>(c, "fmi2FreeInstance") }
+}
+
+/// fmi2FreeInstance or fmi3FreeInstance, by `function`.
+///
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn free_instance_as<M: Model>(c: Component, function: &'static str) {
     // SAFETY: the module's contract; `call` checks the pointer's tag.
-    let status = unsafe { call::<M>(c, "fmi2FreeInstance", allowed::FREE, |_| Ok(Status::OK)) };
+    let status = unsafe { call::<M>(c, function, allowed::FREE, |_| Ok(Status::OK)) };
     if status == Status::OK {
         let _ = catch_unwind(|| {
             // SAFETY: `call` found M's tag, so this is a live instance that
@@ -323,8 +362,22 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const *const c_char,
 ) -> Status {
     // SAFETY: the module's contract.
+    unsafe { set_debug_logging_as::<M>(c, on != FALSE, n, categories, "fmi2SetDebugLogging") }
+}
+
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn set_debug_logging_as<M: Model>(
+    c: Component,
+    on: bool,
+    n: usize,
+    categories: *const *const c_char,
+    function: &'static str,
+) -> Status {
+    // SAFETY: the module's contract.
     unsafe {
-        call::<M>(c, "fmi2SetDebugLogging", allowed::ANY_BUT_FATAL, |i| {
+        call::<M>(c, function, allowed::ANY_BUT_FATAL, |i| {
             let cats = slice(categories, n, "categories")?;
             let names = cats
                 .iter()
@@ -335,7 +388,7 @@ pub unsafe fn set_debug_logging<M: Model>(
                         .map_err(|_| Error::NotUtf8("a category name"))
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            ok(i.set_debug_logging(on != FALSE, &names))
+            ok(i.set_debug_logging(on, &names))
         })
     }
 }
@@ -568,7 +621,7 @@ pub unsafe fn get_string<M: Model>(
         call::<M>(c, "fmi2GetString", allowed::GET, |i| {
             let vrs = slice(vr, n, "vr")?;
             let out = slice_mut(v, n, "value")?;
-            for (o, s) in out.iter_mut().zip(i.get_strings(vrs)?) {
+            for (o, s) in out.iter_mut().zip(i.get_strings(vrs, "fmi2GetString")?) {
                 *o = s.as_ptr();
             }
             Ok(Status::OK)
@@ -598,7 +651,7 @@ pub unsafe fn set_string<M: Model>(
                         .map_err(|_| Error::NotUtf8("a string value"))
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            ok(i.set_strings(vrs, &texts))
+            ok(i.set_strings(vrs, &texts, "fmi2SetString"))
         })
     }
 }
@@ -624,14 +677,29 @@ pub unsafe fn cancel_step<M: Model>(c: Component) -> Status {
 }
 
 // --- FMU state ------------------------------------------------------------------------
+//
+// One body per function for both versions (`function` names it, and selects the tag
+// and the token a serialized state is bound to); `FmuState` is `void*` in both.
 
 /// # Safety
 ///
 /// The module's contract.
 pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
     // SAFETY: the module's contract.
+    unsafe { get_fmu_state_as::<M>(c, state, "fmi2GetFMUstate") }
+}
+
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn get_fmu_state_as<M: Model>(
+    c: Component,
+    state: *mut FmuState,
+    function: &'static str,
+) -> Status {
+    // SAFETY: the module's contract.
     unsafe {
-        call::<M>(c, "fmi2GetFMUstate", allowed::ANY_BUT_FATAL, |i| {
+        call::<M>(c, function, allowed::ANY_BUT_FATAL, |i| {
             let slot = out(state, "FMUstate")?;
             let snap = i.snapshot();
             if slot.is_null() {
@@ -649,8 +717,20 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Sta
 /// The module's contract.
 pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
     // SAFETY: the module's contract.
+    unsafe { set_fmu_state_as::<M>(c, state, "fmi2SetFMUstate") }
+}
+
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn set_fmu_state_as<M: Model>(
+    c: Component,
+    state: FmuState,
+    function: &'static str,
+) -> Status {
+    // SAFETY: the module's contract.
     unsafe {
-        call::<M>(c, "fmi2SetFMUstate", allowed::ANY_BUT_FATAL, |i| {
+        call::<M>(c, function, allowed::ANY_BUT_FATAL, |i| {
             let s = i.snapshot_mut(state)?.clone();
             ok(i.restore(s))
         })
@@ -662,8 +742,20 @@ pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
 /// The module's contract.
 pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
     // SAFETY: the module's contract.
+    unsafe { free_fmu_state_as::<M>(c, state, "fmi2FreeFMUstate") }
+}
+
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn free_fmu_state_as<M: Model>(
+    c: Component,
+    state: *mut FmuState,
+    function: &'static str,
+) -> Status {
+    // SAFETY: the module's contract.
     unsafe {
-        call::<M>(c, "fmi2FreeFMUstate", allowed::ANY_BUT_FATAL, |i| {
+        call::<M>(c, function, allowed::ANY_BUT_FATAL, |i| {
             let slot = out(state, "FMUstate")?;
             if !slot.is_null() {
                 i.free_snapshot(*slot)?;
@@ -683,17 +775,28 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> Status {
     // SAFETY: the module's contract.
+    unsafe { serialized_fmu_state_size_as::<M>(c, state, size, "fmi2SerializedFMUstateSize") }
+}
+
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn serialized_fmu_state_size_as<M: Model>(
+    c: Component,
+    state: FmuState,
+    size: *mut usize,
+    function: &'static str,
+) -> Status {
+    // SAFETY: the module's contract.
     unsafe {
-        call::<M>(
-            c,
-            "fmi2SerializedFMUstateSize",
-            allowed::ANY_BUT_FATAL,
-            |i| {
-                let size = out(size, "size")?;
-                *size = i.snapshot_mut(state)?.serialize(guid_str::<M>())?.len();
-                Ok(Status::OK)
-            },
-        )
+        call::<M>(c, function, allowed::ANY_BUT_FATAL, |i| {
+            let size = out(size, "size")?;
+            *size = i
+                .snapshot_mut(state)?
+                .serialize(token_str::<M>(function))?
+                .len();
+            Ok(Status::OK)
+        })
     }
 }
 
@@ -708,15 +811,31 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> Status {
     // SAFETY: the module's contract.
     unsafe {
-        call::<M>(c, "fmi2SerializeFMUstate", allowed::ANY_BUT_FATAL, |i| {
-            let data = i.snapshot_mut(state)?.serialize(guid_str::<M>())?;
+        serialize_fmu_state_as::<M>(c, state, bytes as *mut u8, size, "fmi2SerializeFMUstate")
+    }
+}
+
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn serialize_fmu_state_as<M: Model>(
+    c: Component,
+    state: FmuState,
+    bytes: *mut u8,
+    size: usize,
+    function: &'static str,
+) -> Status {
+    // SAFETY: the module's contract.
+    unsafe {
+        call::<M>(c, function, allowed::ANY_BUT_FATAL, |i| {
+            let data = i.snapshot_mut(state)?.serialize(token_str::<M>(function))?;
             if data.len() != size {
                 return Err(Error::SizeMismatch {
                     given: size,
                     needed: data.len(),
                 });
             }
-            slice_mut(bytes as *mut u8, size, "serializedState")?.copy_from_slice(&data);
+            slice_mut(bytes, size, "serializedState")?.copy_from_slice(&data);
             Ok(Status::OK)
         })
     }
@@ -733,10 +852,32 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
 ) -> Status {
     // SAFETY: the module's contract.
     unsafe {
-        call::<M>(c, "fmi2DeSerializeFMUstate", allowed::ANY_BUT_FATAL, |i| {
+        de_serialize_fmu_state_as::<M>(
+            c,
+            bytes as *const u8,
+            size,
+            state,
+            "fmi2DeSerializeFMUstate",
+        )
+    }
+}
+
+/// # Safety
+///
+/// The module's contract.
+pub(crate) unsafe fn de_serialize_fmu_state_as<M: Model>(
+    c: Component,
+    bytes: *const u8,
+    size: usize,
+    state: *mut FmuState,
+    function: &'static str,
+) -> Status {
+    // SAFETY: the module's contract.
+    unsafe {
+        call::<M>(c, function, allowed::ANY_BUT_FATAL, |i| {
             let slot = out(state, "FMUstate")?;
-            let data = slice(bytes as *const u8, size, "serializedState")?;
-            let snap = Snapshot::deserialize(data, guid_str::<M>(), M::VARIABLES.len())?;
+            let data = slice(bytes, size, "serializedState")?;
+            let snap = Snapshot::deserialize(data, token_str::<M>(function), M::VARIABLES.len())?;
             if slot.is_null() {
                 *slot = i.keep(snap);
             } else {
@@ -1280,6 +1421,870 @@ macro_rules! export_fmu {
             const _: Fmi2GetIntegerStatus = fmi2GetIntegerStatus;
             const _: Fmi2GetBooleanStatus = fmi2GetBooleanStatus;
             const _: Fmi2GetStringStatus = fmi2GetStringStatus;
+        }
+
+        /// The FMI 3.0 functions beside the FMI 2.0 ones: the same instance code.
+        #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+        mod fmi3_exports {
+            use super::*;
+            use std::ffi::c_char;
+            use $crate::fmi3::abi;
+            use $crate::v3::ffi as v3;
+            use $crate::v3::ffi::why;
+            type M = $model;
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmuExportModelDescription3() -> *const c_char {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::model_description::<M>() }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetVersion() -> *const c_char {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::get_version() }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetDebugLogging(
+                c: abi::Instance,
+                on: bool,
+                n: usize,
+                cats: *const *const c_char,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::set_debug_logging::<M>(c, on, n, cats) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+                _name: *const c_char,
+                _token: *const c_char,
+                _res: *const c_char,
+                _visible: bool,
+                _logging: bool,
+                env: abi::InstanceEnvironment,
+                log: Option<abi::LogMessageCallback>,
+            ) -> abi::Instance {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::instantiate_model_exchange::<M>(env, log) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+                name: *const c_char,
+                token: *const c_char,
+                res: *const c_char,
+                visible: bool,
+                logging: bool,
+                event_mode: bool,
+                early_return: bool,
+                required: *const abi::ValueReference,
+                n_required: usize,
+                env: abi::InstanceEnvironment,
+                log: Option<abi::LogMessageCallback>,
+                update: Option<abi::IntermediateUpdateCallback>,
+            ) -> abi::Instance {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe {
+                    v3::instantiate_co_simulation::<M>(
+                        name,
+                        token,
+                        res,
+                        visible,
+                        logging,
+                        event_mode,
+                        early_return,
+                        required,
+                        n_required,
+                        env,
+                        log,
+                        update,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+                _name: *const c_char,
+                _token: *const c_char,
+                _res: *const c_char,
+                _visible: bool,
+                _logging: bool,
+                env: abi::InstanceEnvironment,
+                log: Option<abi::LogMessageCallback>,
+                _clock: Option<abi::ClockUpdateCallback>,
+                _lock: Option<abi::LockPreemptionCallback>,
+                _unlock: Option<abi::UnlockPreemptionCallback>,
+            ) -> abi::Instance {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::instantiate_scheduled_execution::<M>(env, log) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3FreeInstance(c: abi::Instance) {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::free_instance::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterInitializationMode(
+                c: abi::Instance,
+                td: bool,
+                tol: f64,
+                start: f64,
+                sd: bool,
+                stop: f64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::enter_initialization_mode::<M>(c, td, tol, start, sd, stop) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3ExitInitializationMode(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::exit_initialization_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterEventMode(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3EnterEventMode", why::EVENT_MODE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3Terminate(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::terminate::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3Reset(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::reset::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetFloat32(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut f32,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetFloat32", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetFloat64(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut f64,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::get_float64::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetInt8(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut i8,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetInt8", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetUInt8(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut u8,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetUInt8", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetInt16(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut i16,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetInt16", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetUInt16(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut u16,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetUInt16", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetInt32(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut i32,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::get_int32::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetUInt32(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut u32,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetUInt32", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetInt64(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut i64,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetInt64", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetUInt64(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut u64,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetUInt64", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetBoolean(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut bool,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::get_boolean::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetString(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *mut *const c_char,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::get_string::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetBinary(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                _sizes: *mut usize,
+                _v: *mut abi::Binary,
+                _nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetBinary", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetClock(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                _v: *mut abi::Clock,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3GetClock", false, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetFloat32(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const f32,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetFloat32", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetFloat64(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const f64,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::set_float64::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetInt8(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const i8,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetInt8", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetUInt8(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const u8,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetUInt8", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetInt16(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const i16,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetInt16", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetUInt16(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const u16,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetUInt16", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetInt32(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const i32,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::set_int32::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetUInt32(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const u32,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetUInt32", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetInt64(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const i64,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetInt64", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetUInt64(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const u64,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetUInt64", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetBoolean(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const bool,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::set_boolean::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetString(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                v: *const *const c_char,
+                nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::set_string::<M>(c, vr, n, v, nv) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetBinary(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                _sizes: *const usize,
+                _v: *const abi::Binary,
+                _nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetBinary", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetClock(
+                c: abi::Instance,
+                vr: *const abi::ValueReference,
+                n: usize,
+                _v: *const abi::Clock,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::other_type::<M>(c, "fmi3SetClock", true, vr, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+                c: abi::Instance,
+                _vr: abi::ValueReference,
+                _n: *mut usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe {
+                    v3::refuse::<M>(c, "fmi3GetNumberOfVariableDependencies", why::DEPENDENCIES)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetVariableDependencies(
+                c: abi::Instance,
+                _vr: abi::ValueReference,
+                _ed: *mut usize,
+                _ind: *mut abi::ValueReference,
+                _ei: *mut usize,
+                _kinds: *mut abi::DependencyKind,
+                _n: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetVariableDependencies", why::DEPENDENCIES) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetFMUState(
+                c: abi::Instance,
+                s: *mut abi::FmuState,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::get_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetFMUState(
+                c: abi::Instance,
+                s: abi::FmuState,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::set_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3FreeFMUState(
+                c: abi::Instance,
+                s: *mut abi::FmuState,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::free_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+                c: abi::Instance,
+                s: abi::FmuState,
+                size: *mut usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::serialized_fmu_state_size::<M>(c, s, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SerializeFMUState(
+                c: abi::Instance,
+                s: abi::FmuState,
+                b: *mut abi::Byte,
+                size: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::serialize_fmu_state::<M>(c, s, b, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3DeserializeFMUState(
+                c: abi::Instance,
+                b: *const abi::Byte,
+                size: usize,
+                s: *mut abi::FmuState,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::deserialize_fmu_state::<M>(c, b, size, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+                c: abi::Instance,
+                _u: *const abi::ValueReference,
+                _nu: usize,
+                _k: *const abi::ValueReference,
+                _nk: usize,
+                _seed: *const f64,
+                _ns: usize,
+                _sens: *mut f64,
+                _nsens: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetDirectionalDerivative", why::DIRECTIONAL) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetAdjointDerivative(
+                c: abi::Instance,
+                _u: *const abi::ValueReference,
+                _nu: usize,
+                _k: *const abi::ValueReference,
+                _nk: usize,
+                _seed: *const f64,
+                _ns: usize,
+                _sens: *mut f64,
+                _nsens: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetAdjointDerivative", why::ADJOINT) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3EnterConfigurationMode", why::CONFIGURATION) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3ExitConfigurationMode", why::CONFIGURATION) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetIntervalDecimal(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _i: *mut f64,
+                _q: *mut abi::IntervalQualifier,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetIntervalDecimal", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetIntervalFraction(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _counters: *mut u64,
+                _r: *mut u64,
+                _q: *mut abi::IntervalQualifier,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetIntervalFraction", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetShiftDecimal(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _s: *mut f64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetShiftDecimal", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetShiftFraction(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _counters: *mut u64,
+                _r: *mut u64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetShiftFraction", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetIntervalDecimal(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _i: *const f64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3SetIntervalDecimal", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetIntervalFraction(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _counters: *const u64,
+                _r: *const u64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3SetIntervalFraction", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetShiftDecimal(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _s: *const f64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3SetShiftDecimal", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetShiftFraction(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _counters: *const u64,
+                _r: *const u64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3SetShiftFraction", why::CLOCKS) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3EvaluateDiscreteStates", why::EVENT_MODE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+                c: abi::Instance,
+                _a: *mut bool,
+                _b: *mut bool,
+                _nominals_changed: *mut bool,
+                _d: *mut bool,
+                _e: *mut bool,
+                _t: *mut f64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3UpdateDiscreteStates", why::EVENT_MODE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3EnterContinuousTimeMode", why::MODEL_EXCHANGE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+                c: abi::Instance,
+                _no_set: bool,
+                _enter: *mut bool,
+                _term: *mut bool,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3CompletedIntegratorStep", why::MODEL_EXCHANGE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetTime(c: abi::Instance, _t: f64) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3SetTime", why::MODEL_EXCHANGE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetContinuousStates(
+                c: abi::Instance,
+                _x: *const f64,
+                _n: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3SetContinuousStates", why::MODEL_EXCHANGE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+                c: abi::Instance,
+                _x: *mut f64,
+                _n: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe {
+                    v3::refuse::<M>(c, "fmi3GetContinuousStateDerivatives", why::MODEL_EXCHANGE)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetEventIndicators(
+                c: abi::Instance,
+                _x: *mut f64,
+                _n: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetEventIndicators", why::MODEL_EXCHANGE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetContinuousStates(
+                c: abi::Instance,
+                _x: *mut f64,
+                _n: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetContinuousStates", why::MODEL_EXCHANGE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+                c: abi::Instance,
+                _x: *mut f64,
+                _n: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe {
+                    v3::refuse::<M>(c, "fmi3GetNominalsOfContinuousStates", why::MODEL_EXCHANGE)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+                c: abi::Instance,
+                _n: *mut usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetNumberOfEventIndicators", why::MODEL_EXCHANGE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+                c: abi::Instance,
+                _n: *mut usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe {
+                    v3::refuse::<M>(c, "fmi3GetNumberOfContinuousStates", why::MODEL_EXCHANGE)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterStepMode(c: abi::Instance) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3EnterStepMode", why::EVENT_MODE) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetOutputDerivatives(
+                c: abi::Instance,
+                _vr: *const abi::ValueReference,
+                _n: usize,
+                _o: *const i32,
+                _v: *mut f64,
+                _nv: usize,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3GetOutputDerivatives", why::OUTPUT_DERIVATIVES) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3DoStep(
+                c: abi::Instance,
+                t: f64,
+                h: f64,
+                no_prior: bool,
+                event: *mut bool,
+                term: *mut bool,
+                early: *mut bool,
+                last: *mut f64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::do_step::<M>(c, t, h, no_prior, event, term, early, last) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3ActivateModelPartition(
+                c: abi::Instance,
+                _clock: abi::ValueReference,
+                _t: f64,
+            ) -> abi::Status {
+                // SAFETY: called by the importer with FMI 3.0's arguments, which ffi checks.
+                unsafe { v3::refuse::<M>(c, "fmi3ActivateModelPartition", why::SCHEDULED) }
+            }
+
+            // The signatures above are the standard's: checked against fmi3::abi.
+            const _: abi::Fmi3GetVersion = fmi3GetVersion;
+            const _: abi::Fmi3SetDebugLogging = fmi3SetDebugLogging;
+            const _: abi::Fmi3InstantiateModelExchange = fmi3InstantiateModelExchange;
+            const _: abi::Fmi3InstantiateCoSimulation = fmi3InstantiateCoSimulation;
+            const _: abi::Fmi3InstantiateScheduledExecution = fmi3InstantiateScheduledExecution;
+            const _: abi::Fmi3FreeInstance = fmi3FreeInstance;
+            const _: abi::Fmi3EnterInitializationMode = fmi3EnterInitializationMode;
+            const _: abi::Fmi3ExitInitializationMode = fmi3ExitInitializationMode;
+            const _: abi::Fmi3EnterEventMode = fmi3EnterEventMode;
+            const _: abi::Fmi3Terminate = fmi3Terminate;
+            const _: abi::Fmi3Reset = fmi3Reset;
+            const _: abi::Fmi3GetFloat32 = fmi3GetFloat32;
+            const _: abi::Fmi3GetFloat64 = fmi3GetFloat64;
+            const _: abi::Fmi3GetInt8 = fmi3GetInt8;
+            const _: abi::Fmi3GetUInt8 = fmi3GetUInt8;
+            const _: abi::Fmi3GetInt16 = fmi3GetInt16;
+            const _: abi::Fmi3GetUInt16 = fmi3GetUInt16;
+            const _: abi::Fmi3GetInt32 = fmi3GetInt32;
+            const _: abi::Fmi3GetUInt32 = fmi3GetUInt32;
+            const _: abi::Fmi3GetInt64 = fmi3GetInt64;
+            const _: abi::Fmi3GetUInt64 = fmi3GetUInt64;
+            const _: abi::Fmi3GetBoolean = fmi3GetBoolean;
+            const _: abi::Fmi3GetString = fmi3GetString;
+            const _: abi::Fmi3GetBinary = fmi3GetBinary;
+            const _: abi::Fmi3GetClock = fmi3GetClock;
+            const _: abi::Fmi3SetFloat32 = fmi3SetFloat32;
+            const _: abi::Fmi3SetFloat64 = fmi3SetFloat64;
+            const _: abi::Fmi3SetInt8 = fmi3SetInt8;
+            const _: abi::Fmi3SetUInt8 = fmi3SetUInt8;
+            const _: abi::Fmi3SetInt16 = fmi3SetInt16;
+            const _: abi::Fmi3SetUInt16 = fmi3SetUInt16;
+            const _: abi::Fmi3SetInt32 = fmi3SetInt32;
+            const _: abi::Fmi3SetUInt32 = fmi3SetUInt32;
+            const _: abi::Fmi3SetInt64 = fmi3SetInt64;
+            const _: abi::Fmi3SetUInt64 = fmi3SetUInt64;
+            const _: abi::Fmi3SetBoolean = fmi3SetBoolean;
+            const _: abi::Fmi3SetString = fmi3SetString;
+            const _: abi::Fmi3SetBinary = fmi3SetBinary;
+            const _: abi::Fmi3SetClock = fmi3SetClock;
+            const _: abi::Fmi3GetNumberOfVariableDependencies = fmi3GetNumberOfVariableDependencies;
+            const _: abi::Fmi3GetVariableDependencies = fmi3GetVariableDependencies;
+            const _: abi::Fmi3GetFmuState = fmi3GetFMUState;
+            const _: abi::Fmi3SetFmuState = fmi3SetFMUState;
+            const _: abi::Fmi3FreeFmuState = fmi3FreeFMUState;
+            const _: abi::Fmi3SerializedFmuStateSize = fmi3SerializedFMUStateSize;
+            const _: abi::Fmi3SerializeFmuState = fmi3SerializeFMUState;
+            const _: abi::Fmi3DeserializeFmuState = fmi3DeserializeFMUState;
+            const _: abi::Fmi3GetDirectionalDerivative = fmi3GetDirectionalDerivative;
+            const _: abi::Fmi3GetAdjointDerivative = fmi3GetAdjointDerivative;
+            const _: abi::Fmi3EnterConfigurationMode = fmi3EnterConfigurationMode;
+            const _: abi::Fmi3ExitConfigurationMode = fmi3ExitConfigurationMode;
+            const _: abi::Fmi3GetIntervalDecimal = fmi3GetIntervalDecimal;
+            const _: abi::Fmi3GetIntervalFraction = fmi3GetIntervalFraction;
+            const _: abi::Fmi3GetShiftDecimal = fmi3GetShiftDecimal;
+            const _: abi::Fmi3GetShiftFraction = fmi3GetShiftFraction;
+            const _: abi::Fmi3SetIntervalDecimal = fmi3SetIntervalDecimal;
+            const _: abi::Fmi3SetIntervalFraction = fmi3SetIntervalFraction;
+            const _: abi::Fmi3SetShiftDecimal = fmi3SetShiftDecimal;
+            const _: abi::Fmi3SetShiftFraction = fmi3SetShiftFraction;
+            const _: abi::Fmi3EvaluateDiscreteStates = fmi3EvaluateDiscreteStates;
+            const _: abi::Fmi3UpdateDiscreteStates = fmi3UpdateDiscreteStates;
+            const _: abi::Fmi3EnterContinuousTimeMode = fmi3EnterContinuousTimeMode;
+            const _: abi::Fmi3CompletedIntegratorStep = fmi3CompletedIntegratorStep;
+            const _: abi::Fmi3SetTime = fmi3SetTime;
+            const _: abi::Fmi3SetContinuousStates = fmi3SetContinuousStates;
+            const _: abi::Fmi3GetContinuousStateDerivatives = fmi3GetContinuousStateDerivatives;
+            const _: abi::Fmi3GetEventIndicators = fmi3GetEventIndicators;
+            const _: abi::Fmi3GetContinuousStates = fmi3GetContinuousStates;
+            const _: abi::Fmi3GetNominalsOfContinuousStates = fmi3GetNominalsOfContinuousStates;
+            const _: abi::Fmi3GetNumberOfEventIndicators = fmi3GetNumberOfEventIndicators;
+            const _: abi::Fmi3GetNumberOfContinuousStates = fmi3GetNumberOfContinuousStates;
+            const _: abi::Fmi3EnterStepMode = fmi3EnterStepMode;
+            const _: abi::Fmi3GetOutputDerivatives = fmi3GetOutputDerivatives;
+            const _: abi::Fmi3DoStep = fmi3DoStep;
+            const _: abi::Fmi3ActivateModelPartition = fmi3ActivateModelPartition;
         }
     };
 }

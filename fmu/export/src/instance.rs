@@ -1,5 +1,6 @@
-//! One FMU instance: its values, its model and the model's state, the FMI 2.0 state
-//! machine and its logger.
+//! One FMU instance: its values, its model and the model's state, the Co-Simulation
+//! state machine and its logger. FMI 2.0 and FMI 3.0 instances are the same struct:
+//! only their sink (the importer's logger) and the C functions in front differ.
 
 use crate::error::{Error, SnapshotError};
 use crate::snapshot::Snapshot;
@@ -63,12 +64,18 @@ pub struct LogLine {
     pub message: String,
 }
 
-/// Where log messages go: the importer's logger, or memory (for [`crate::Direct`]).
+/// Where log messages go: the importer's logger (FMI 2.0's variadic one or FMI 3.0's),
+/// nowhere (an FMI 3.0 importer may pass no logger), or memory (for [`crate::Direct`]).
 pub(crate) enum Sink {
     Importer {
         logger: CallbackLogger,
         env: ComponentEnvironment,
     },
+    Fmi3 {
+        logger: fmi3::abi::LogMessageCallback,
+        env: fmi3::abi::InstanceEnvironment,
+    },
+    Silent,
     Memory(RefCell<Vec<LogLine>>),
 }
 
@@ -85,6 +92,12 @@ pub(crate) const fn tag<M: Model>() -> u64 {
     }
     // Never 0, which marks a freed instance.
     h | 1
+}
+
+/// The tag of a live FMI 3.0 instance of `M`: another than the FMI 2.0 one, so the
+/// two kinds of instance cannot be mixed up at the C ABI. Never 0.
+pub(crate) const fn tag3<M: Model>() -> u64 {
+    (tag::<M>() ^ 0x0003_0000_0000_0000) | 1
 }
 
 /// What the tag of a freed instance is overwritten with.
@@ -114,6 +127,9 @@ pub struct Instance<M: Model> {
     /// What the last fmi2GetString returned; valid until the next call, as the
     /// standard allows.
     pub(crate) strings_out: Vec<CString>,
+    /// FMI 3.0: the importer allowed fmi3DoStep to return early
+    /// (`earlyReturnAllowed`), which the kit does only where a model ends.
+    pub(crate) early_return_allowed: bool,
 }
 
 /// The source of FMU-state handles; 0 is never handed out (it reads as NULL).
@@ -132,6 +148,7 @@ impl<M: Model> Instance<M> {
             ended: false,
             snapshots: HashMap::new(),
             strings_out: Vec::new(),
+            early_return_allowed: false,
         }
     }
 
@@ -145,7 +162,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Passes a message to the sink whatever its category's setting.
-    fn emit(&self, status: Status, category: usize, message: &str) {
+    pub(crate) fn emit(&self, status: Status, category: usize, message: &str) {
         let category_name = LOG_CATEGORIES[category].0;
         match &self.sink {
             Sink::Memory(lines) => lines.borrow_mut().push(LogLine {
@@ -173,6 +190,23 @@ impl<M: Model> Instance<M> {
                     )
                 }
             }
+            Sink::Fmi3 { logger, env } => {
+                let to_c = |s: &str| CString::new(s.replace('\0', "\\0")).unwrap_or_default();
+                let (category, message) = (to_c(category_name), to_c(message));
+                // SAFETY: the logger is the importer's, non-null, and valid while the
+                // instance lives (FMI 3.0 section 2.3.1); both strings are valid
+                // NUL-terminated C strings that outlive the call. fmi2 and fmi3 status
+                // codes are the same integers (OK 0 … Fatal 4).
+                unsafe {
+                    logger(
+                        *env,
+                        fmi3::abi::Status(status.0),
+                        category.as_ptr(),
+                        message.as_ptr(),
+                    )
+                }
+            }
+            Sink::Silent => {}
         }
     }
 
@@ -189,7 +223,7 @@ impl<M: Model> Instance<M> {
     pub(crate) fn memory_log(&self) -> Vec<LogLine> {
         match &self.sink {
             Sink::Memory(lines) => lines.borrow().clone(),
-            Sink::Importer { .. } => Vec::new(),
+            Sink::Importer { .. } | Sink::Fmi3 { .. } | Sink::Silent => Vec::new(),
         }
     }
 
@@ -296,7 +330,11 @@ impl<M: Model> Instance<M> {
     /// The variable of a value reference, if it is of `kind`. Inlined into the
     /// fmi2Get/fmi2Set loops; the error of a bad reference is built out of line.
     #[inline]
-    fn variable(vr: u32, kind: Kind, function: &'static str) -> Result<&'static Variable, Error> {
+    pub(crate) fn variable(
+        vr: u32,
+        kind: Kind,
+        function: &'static str,
+    ) -> Result<&'static Variable, Error> {
         match M::VARIABLES.get(vr as usize) {
             Some(v) if v.kind == kind => Ok(v),
             _ => Err(Self::bad_reference(vr, function)),
@@ -305,7 +343,7 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     #[inline(never)]
-    fn bad_reference(vr: u32, function: &'static str) -> Error {
+    pub(crate) fn bad_reference(vr: u32, function: &'static str) -> Error {
         let table = M::VARIABLES;
         match table.get(vr as usize) {
             None => Error::UnknownReference {
@@ -367,13 +405,17 @@ impl<M: Model> Instance<M> {
     }
 
     /// The texts of String variables, for fmi2GetString.
-    pub(crate) fn get_strings(&mut self, vrs: &[u32]) -> Result<&[CString], Error> {
+    pub(crate) fn get_strings(
+        &mut self,
+        vrs: &[u32],
+        function: &'static str,
+    ) -> Result<&[CString], Error> {
         if self.outputs_stale {
             self.refresh_outputs()?;
         }
         let mut out = Vec::with_capacity(vrs.len());
         for &vr in vrs {
-            Self::variable(vr, Kind::String, "fmi2GetString")?;
+            Self::variable(vr, Kind::String, function)?;
             let text = self.live.values.string(crate::Var(vr as usize));
             // Strings come from the table or fmi2SetString (C strings): no NUL inside.
             out.push(CString::new(text).unwrap_or_default());
@@ -437,10 +479,15 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn set_strings(&mut self, vrs: &[u32], texts: &[&str]) -> Result<(), Error> {
+    pub(crate) fn set_strings(
+        &mut self,
+        vrs: &[u32],
+        texts: &[&str],
+        function: &'static str,
+    ) -> Result<(), Error> {
         let mut retune = false;
         for &vr in vrs {
-            let v = Self::variable(vr, Kind::String, "fmi2SetString")?;
+            let v = Self::variable(vr, Kind::String, function)?;
             self.check_settable(v)?;
             retune |= v.causality == Causality::Parameter;
         }
@@ -494,7 +541,7 @@ impl<M: Model> Instance<M> {
         if let Some(stop) = self.live.stop_time {
             if t + h > stop + tol {
                 return Err(Error::Argument(format!(
-                    "a step from t = {t} with h = {h} would pass the stop time {stop} given to fmi2SetupExperiment"
+                    "a step from t = {t} with h = {h} would pass the stop time {stop} given at initialisation"
                 )));
             }
         }

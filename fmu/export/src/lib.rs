@@ -43,16 +43,20 @@ mod snapshot;
 mod table;
 #[cfg(test)]
 mod tests;
+#[doc(hidden)]
+pub mod v3;
 
 pub use description::{guid, model_description, model_description_xml};
 pub use direct::{Direct, Saved};
 pub use error::{DescriptionError, Error, SnapshotError};
 pub use fmi2;
+pub use fmi3;
 pub use instance::LogLine;
 pub use table::{
     assert_table, check_table, table_problem, unit, Kind, Problem, RangeError, TableError, Var,
     Variable, ALL_INPUTS_AND_PARAMETERS, UNITS,
 };
+pub use v3::{instantiation_token, model_description3, model_description3_xml, TIME_NAME};
 
 use std::path::{Path, PathBuf};
 
@@ -175,11 +179,14 @@ impl Env {
 
     /// A file in `resources/`; an error if the importer gave no resource location.
     pub fn resource(&self, name: &str) -> Result<PathBuf, ModelError> {
-        self.resources.as_ref().map(|r| r.join(name)).ok_or_else(|| {
-            ModelError::new(format!(
-                "the resource \"{name}\" is needed, but fmi2Instantiate was given no file: resource location"
-            ))
-        })
+        self.resources
+            .as_ref()
+            .map(|r| r.join(name))
+            .ok_or_else(|| {
+                ModelError::new(format!(
+                    "the resource \"{name}\" is needed, but the importer gave no resource location"
+                ))
+            })
     }
 
     /// From the `fmuResourceLocation` argument of `fmi2Instantiate`: a `file:` URI
@@ -196,6 +203,38 @@ impl Env {
         Env {
             resources: path.map(|p| PathBuf::from(native_path(p, cfg!(windows)))),
         }
+    }
+}
+
+impl Env {
+    /// From the `resourcePath` argument of FMI 3.0's instantiate functions: a native
+    /// path, as a rule with a trailing separator (which is dropped). A `file:` URI,
+    /// which FMI 2.0 passed and some importers still pass, is read as one; an empty
+    /// path gives no folder.
+    pub fn from_path(path: Option<&str>) -> Env {
+        match path {
+            Some(p) if p.starts_with("file:") => Env::from_uri(Some(p)),
+            Some(p) => {
+                let p = trim_separators(p, cfg!(windows));
+                Env {
+                    resources: (!p.is_empty()).then(|| PathBuf::from(p)),
+                }
+            }
+            None => Env::default(),
+        }
+    }
+}
+
+/// A native path without its trailing separators (`/`, and `\` on Windows), but
+/// never shorter than a root: `/` stays `/`, `C:\` stays `C:\`.
+fn trim_separators(path: &str, windows: bool) -> &str {
+    let is_sep = |c: char| c == '/' || (windows && c == '\\');
+    let trimmed = path.trim_end_matches(is_sep);
+    let root = trimmed.is_empty() || (windows && trimmed.len() == 2 && trimmed.ends_with(':'));
+    if root && trimmed.len() < path.len() {
+        &path[..trimmed.len() + 1]
+    } else {
+        trimmed
     }
 }
 
@@ -369,6 +408,26 @@ mod env_tests {
         assert_eq!(native_path("/C:/x".into(), false), "/C:/x");
         assert_eq!(native_path("/tmp/r".into(), true), "/tmp/r");
         assert_eq!(p("file:///bad%zz"), None);
+        // FMI 3.0's native paths.
+        let q = |u: &str| {
+            Env::from_path(Some(u))
+                .resources()
+                .map(|p| p.to_string_lossy().into_owned())
+        };
+        assert_eq!(q("/tmp/x/resources/").as_deref(), Some("/tmp/x/resources"));
+        assert_eq!(
+            q("/tmp/a b/resources").as_deref(),
+            Some("/tmp/a b/resources")
+        );
+        assert_eq!(q("file:///tmp/r/").as_deref(), Some("/tmp/r/"));
+        assert_eq!(q(""), None);
+        assert_eq!(Env::from_path(None).resources(), None);
+        assert_eq!(trim_separators("/", false), "/");
+        assert_eq!(trim_separators("C:\\x\\res\\", true), "C:\\x\\res");
+        assert_eq!(trim_separators("C:\\", true), "C:\\");
+        assert_eq!(trim_separators("C:/x/res/", true), "C:/x/res");
+        // A backslash is a file name character on Linux and macOS.
+        assert_eq!(trim_separators("/x\\", false), "/x\\");
         assert_eq!(Env::from_uri(None).resources(), None);
         let e = Env::new(None).resource("table1.csv").unwrap_err();
         assert!(e.message().contains("\"table1.csv\""), "{e}");
