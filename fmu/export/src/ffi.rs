@@ -1076,7 +1076,9 @@ pub unsafe fn get_string_status<M: Model>(
 
 /// Defines the 34 unprefixed `fmi2*` functions of FMI 2.0 Co-Simulation for a
 /// [`Model`](crate::Model), plus `fmuExportModelDescription`, which returns the
-/// model description XML so that the packer takes it from the very binary it packs.
+/// model description XML so that the packer takes it from the very binary it packs;
+/// and the 75 `fmi3*` functions of FMI 3.0 ([`crate::v3::ffi`]) with
+/// `fmuExportModelDescription3`, the FMI 3.0 description.
 /// Use it once, at the root of a `cdylib` crate: `fmu_export::export_fmu!(Engine);`
 #[macro_export]
 macro_rules! export_fmu {

@@ -1,10 +1,12 @@
-//! Write an FMI 2.0 Co-Simulation FMU in plain Rust.
+//! Write FMI 2.0 and FMI 3.0 Co-Simulation FMUs in plain Rust.
 //!
 //! A model is a type that implements [`Model`]: a variable table (names, units,
 //! ranges, sources, dependencies), construction from parameters, initialisation,
 //! outputs and a step. [`export_fmu!`] then generates all 34 `fmi2*` C functions for
 //! it, with the FMI 2.0 state machine, range checks, logging, FMU state get/set and
-//! serialisation, and panics caught at the boundary. The `modelDescription.xml` comes
+//! serialisation, and panics caught at the boundary; and beside them, in the same
+//! binary, the 75 `fmi3*` functions of FMI 3.0 over the same instance code, with the
+//! FMI 3.0 description from the same table ([`model_description3`]). The `modelDescription.xml` comes
 //! from the same table ([`model_description`]), and its GUID is a hash of it, so a
 //! stale description cannot be paired with a new binary. A bad table is a build
 //! error ([`assert_table`]).

@@ -270,3 +270,115 @@ pub fn model_description3<M: Model>() -> Result<ModelDescription, DescriptionErr
 pub fn model_description3_xml<M: Model>() -> Result<String, DescriptionError> {
     Ok(model_description3::<M>()?.to_xml()?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Env, ModelError, ModelInfo, Values, Variable};
+
+    static TABLE: [Variable; 6] = [
+        Variable::real("u", "1")
+            .input(0.5)
+            .range(0.0, 1.0)
+            .describe("input"),
+        Variable::real("k", "1/s")
+            .tunable(2.0)
+            .range(0.0, 10.0)
+            .describe("gain")
+            .source("typical value: test"),
+        Variable::integer("n").input(3.0).describe("a count"),
+        Variable::boolean("on")
+            .parameter(1.0)
+            .describe("switch")
+            .source("typical value: test"),
+        Variable::string("file")
+            .parameter_str("a.csv")
+            .describe("data")
+            .source("typical value: test"),
+        Variable::real("y", "1")
+            .output(&["u"], &["u", "k"])
+            .describe("y"),
+    ];
+
+    struct T;
+    impl Model for T {
+        const INFO: ModelInfo = ModelInfo {
+            model_identifier: "T",
+            model_name: "T",
+            description: "test",
+            version: "0",
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.1,
+        };
+        const VARIABLES: &'static [Variable] = &TABLE;
+        type State = ();
+        fn new(_: &Values, _: &Env) -> Result<Self, ModelError> {
+            Ok(T)
+        }
+        fn initialize(&self, _: &mut Values, _: f64) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn outputs(&self, _: &(), _: &mut Values, _: f64) {}
+        fn step(&self, _: &mut (), _: &mut Values, _: f64, _: f64) -> Result<(), ModelError> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_fmi3_description_follows_the_table() {
+        let xml = model_description3_xml::<T>().unwrap();
+        // Read back by the fmi3 crate's tolerant reader, as an importer reads it.
+        let md = fmi3::md::ModelDescription::from_xml(&xml).unwrap();
+        assert_eq!(md.instantiation_token, instantiation_token::<T>().unwrap());
+        assert_ne!(md.instantiation_token, crate::guid::<T>().unwrap());
+        let types: Vec<(&str, VarType, u32)> = md
+            .variables()
+            .iter()
+            .map(|v| (v.name(), v.var_type(), v.value_reference()))
+            .collect();
+        assert_eq!(
+            types,
+            [
+                ("time", VarType::Float64, 6),
+                ("u", VarType::Float64, 0),
+                ("k", VarType::Float64, 1),
+                ("n", VarType::Int32, 2),
+                ("on", VarType::Boolean, 3),
+                ("file", VarType::String, 4),
+                ("y", VarType::Float64, 5),
+            ]
+        );
+        let time = md.independent().unwrap();
+        assert_eq!(time.variable().unit.as_deref(), Some("s"));
+        assert!(md
+            .unit_definitions
+            .as_ref()
+            .unwrap()
+            .units
+            .iter()
+            .any(|u| u.name == "s"));
+        // Inputs: FMI 3.0's default initial (exact), so no attribute.
+        let u = md.variable("u").unwrap();
+        assert_eq!(
+            (u.variable().initial, u.initial()),
+            (None, Some(md::Initial::Exact))
+        );
+        assert_eq!(u.start_f64().unwrap(), [0.5]);
+        assert_eq!(md.variable("n").unwrap().start_i64().unwrap(), [3]);
+        assert_eq!(md.variable("on").unwrap().start_bool().unwrap(), [true]);
+        assert_eq!(md.variable("file").unwrap().start_values(), ["a.csv"]);
+        assert_eq!(
+            md.variable("y").unwrap().initial(),
+            Some(md::Initial::Calculated)
+        );
+        // ModelStructure by value reference: y (5) on u (0); initially on u and k (1).
+        let ms = &md.model_structure;
+        assert_eq!(ms.outputs.len(), 1);
+        assert_eq!(ms.outputs[0].value_reference, 5);
+        assert_eq!(ms.outputs[0].dependencies.as_deref(), Some("0"));
+        assert_eq!(ms.initial_unknowns[0].dependencies.as_deref(), Some("0 1"));
+        let cs = md.co_simulation.unwrap();
+        assert!(cs.get_set_state() && cs.serialize_state() && !cs.event_mode());
+    }
+}
