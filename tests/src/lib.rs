@@ -52,6 +52,24 @@ pub fn fmu(model_identifier: &str) -> PathBuf {
     p
 }
 
+/// A packed FMI 3.0 FMU of ours, `target/fmu/fmi3/<model_identifier>.fmu` (the twin
+/// of [`fmu`], with the same binary).
+pub fn fmu3(model_identifier: &str) -> PathBuf {
+    let p = target_dir()
+        .join("fmu")
+        .join("fmi3")
+        .join(format!("{model_identifier}.fmu"));
+    assert!(
+        p.is_file(),
+        "{} is missing: run `cargo xtask test` (it packs the FMUs first) or `cargo xtask pack`",
+        p.display()
+    );
+    p
+}
+
+/// The models we ship, by model identifier.
+pub const MODELS: [&str; 4] = ["Crash", "Driveline", "Engine", "LateralDynamics"];
+
 /// The Python interpreter that has FMPy (and PythonFMU): `$FMPY_PYTHON`, else
 /// `target/venv/bin/python`, as installed by `cargo xtask test`.
 pub fn python() -> PathBuf {
@@ -86,6 +104,22 @@ pub fn packed_fmus() -> Vec<PathBuf> {
         dir.display()
     );
     all
+}
+
+/// Every FMI 3.0 FMU that `cargo xtask pack` wrote to `target/fmu/fmi3/`, sorted;
+/// one per model.
+pub fn packed_fmus3() -> Vec<PathBuf> {
+    let fmus: Vec<PathBuf> = MODELS.iter().map(|m| fmu3(m)).collect();
+    let dir = target_dir().join("fmu").join("fmi3");
+    let count = std::fs::read_dir(&dir)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .filter(|e| e.path().extension().is_some_and(|x| x == "fmu"))
+                .count()
+        })
+        .unwrap_or(0);
+    assert_eq!(count, MODELS.len(), "{}: one FMU per model", dir.display());
+    fmus
 }
 
 /// A command-line tool installed into the test venv (next to its python), such as

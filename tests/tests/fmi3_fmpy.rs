@@ -1,0 +1,116 @@
+//! Our FMI 3.0 FMUs (`target/fmu/fmi3/<Model>.fmu`) in FMPy: validation, the same
+//! results as the FMI 2.0 FMU bit for bit (one binary serves both), and the call-level
+//! counterparts of the FMI 2.0 ABI checks through FMPy's `FMU3Slave`: illegal call
+//! sequences, refused calls, FMU state round trips, two instances in two threads, and
+//! a run past the end of Crash's record. The checks are in tests/python/fmi3_fmpy.py;
+//! fmutool's FMI 3.0 checks are here.
+
+use e2e::{fmu, fmu3, run_python_file, venv_tool, MODELS};
+use std::process::Command;
+
+fn check(name: &str, args: &[&std::path::Path]) -> String {
+    let args: Vec<&str> = std::iter::once(name)
+        .chain(args.iter().map(|p| p.to_str().unwrap()))
+        .collect();
+    run_python_file("fmi3_fmpy.py", &args)
+}
+
+#[test]
+fn fmpy_finds_no_problems_in_any_fmi3_fmu() {
+    let fmus: Vec<_> = MODELS.iter().map(|m| fmu3(m)).collect();
+    let paths: Vec<&std::path::Path> = fmus.iter().map(|p| p.as_path()).collect();
+    let out = check("validate", &paths);
+    assert_eq!(
+        out.matches("no problems found").count(),
+        MODELS.len(),
+        "{out}"
+    );
+}
+
+/// fmu-manipulation-toolbox 2.0 checks FMI 3.0 archives too (conformity against the
+/// schema, then its semantic checks).
+#[test]
+fn fmutool_finds_every_fmi3_fmu_compliant_with_no_semantic_error() {
+    for model in MODELS {
+        let fmu = fmu3(model);
+        let scratch = tempfile::tempdir().unwrap();
+        let out = Command::new(venv_tool("fmutool"))
+            .arg("-input")
+            .arg(&fmu)
+            .arg("-check")
+            .current_dir(scratch.path())
+            .output()
+            .expect("fmutool starts");
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let name = fmu.display();
+        assert!(out.status.success(), "{name}: fmutool failed:\n{text}");
+        assert!(
+            text.contains("seems to be compliant with FMI-3.0"),
+            "{name}: not compliant:\n{text}"
+        );
+        assert!(
+            text.contains("No semantic error against the FMI-3 standard"),
+            "{name}: semantic errors:\n{text}"
+        );
+        let flagged: Vec<&str> = text
+            .lines()
+            .filter(|l| l.starts_with("ERROR") || l.starts_with("WARNING"))
+            .collect();
+        assert!(flagged.is_empty(), "{name}: {flagged:?}");
+        println!("{name}: compliant with FMI 3.0, no semantic error");
+    }
+}
+
+#[test]
+fn fmi3_results_equal_fmi2_results_bit_for_bit() {
+    for model in MODELS {
+        check("same_results", &[&fmu(model), &fmu3(model)]);
+    }
+}
+
+#[test]
+fn a_run_past_the_crash_record_ends_at_it() {
+    check("ended", &[&fmu("Crash"), &fmu3("Crash")]);
+}
+
+#[test]
+fn illegal_calls_are_refused_and_the_instance_stays_usable() {
+    for model in MODELS {
+        check("illegal", &[&fmu3(model)]);
+    }
+}
+
+#[test]
+fn what_is_not_offered_is_refused_with_a_clear_status() {
+    for model in MODELS {
+        check("refused", &[&fmu3(model)]);
+    }
+}
+
+/// Crash's record ends after 20 steps of its default experiment, before the 65 steps
+/// this check takes; its FMU states are checked by the FMI 2.0 tests.
+#[test]
+fn fmu_state_round_trips_continue_identically() {
+    for model in ["Driveline", "Engine", "LateralDynamics"] {
+        check("state", &[&fmu3(model)]);
+    }
+}
+
+#[test]
+fn two_instances_in_two_threads_are_independent() {
+    for (model, parameter) in [
+        ("Driveline", "m"),
+        ("Engine", "J_e"),
+        ("LateralDynamics", "m"),
+    ] {
+        let fmu = fmu3(model);
+        run_python_file(
+            "fmi3_fmpy.py",
+            &["threads", fmu.to_str().unwrap(), parameter],
+        );
+    }
+}
