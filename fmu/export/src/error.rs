@@ -10,6 +10,9 @@ use fmi2::rules::CsState;
 pub enum Error {
     #[error("illegal call sequence: not allowed in state {0:?}")]
     IllegalCall(CsState),
+    /// The same, from an fmi3 function: the state in FMI 3.0's words.
+    #[error("illegal call sequence: not allowed in {}", state_text(true, *.0))]
+    IllegalCall3(CsState),
     #[error("unknown value reference {vr}: {model} has value references 0 to {last}")]
     UnknownReference {
         vr: u32,
@@ -23,12 +26,14 @@ pub enum Error {
         kind: Kind,
         function: &'static str,
     },
-    #[error("\"{name}\" (causality {causality:?}, variability {variability:?}) cannot be set in state {state:?}")]
+    #[error("\"{name}\" (causality {causality:?}, variability {variability:?}) cannot be set in {}", state_text(*.fmi3, *.state))]
     NotSettable {
         name: &'static str,
         causality: Causality,
         variability: Variability,
         state: CsState,
+        /// Asked by an fmi3 function: the state is named in FMI 3.0's words.
+        fmi3: bool,
     },
     #[error(transparent)]
     Range(#[from] RangeError),
@@ -73,6 +78,24 @@ pub enum Error {
     Independent(u32),
     #[error("{0}")]
     StatusNotAvailable(&'static str),
+}
+
+/// A state as the messages of a version name it: FMI 2.0's (`state StepComplete`) or
+/// FMI 3.0's (`Step Mode`; where a model ended, Step Mode waiting for fmi3Terminate).
+fn state_text(fmi3: bool, s: CsState) -> String {
+    if !fmi3 {
+        return format!("state {s:?}");
+    }
+    match s {
+        CsState::Instantiated => "Instantiated",
+        CsState::InitializationMode => "Initialization Mode",
+        CsState::StepComplete | CsState::StepInProgress | CsState::StepCanceled => "Step Mode",
+        CsState::StepFailed => "Step Mode after the model ended (only fmi3Terminate steps on)",
+        CsState::Terminated => "Terminated",
+        CsState::Error => "the error state (after a failed step; fmi3Reset or fmi3FreeInstance)",
+        CsState::Fatal => "state Fatal (only fmi3FreeInstance)",
+    }
+    .to_string()
 }
 
 /// The functions that read and write a variable of `kind`, in the FMI version of

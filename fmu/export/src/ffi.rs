@@ -92,7 +92,12 @@ pub(crate) unsafe fn call<M: Model>(
         // SAFETY: checked by `instance` just above; no other reference is live.
         let inst = unsafe { &mut *inst };
         if mask & crate::instance::bit(inst.live.state) == 0 {
-            inst.log_error(function, &Error::IllegalCall(inst.live.state));
+            let e = if function.starts_with("fmi3") {
+                Error::IllegalCall3(inst.live.state)
+            } else {
+                Error::IllegalCall(inst.live.state)
+            };
+            inst.log_error(function, &e);
             return Status::ERROR;
         }
         if inst.logs_calls() {

@@ -424,8 +424,8 @@ impl<M: Model> Instance<M> {
         Ok(&self.strings_out)
     }
 
-    /// Checks that `v` may be set now (the one table of `fmi2::rules`).
-    fn check_settable(&self, v: &'static Variable) -> Result<(), Error> {
+    /// Checks that `v` may be set now by `function` (the one table of `fmi2::rules`).
+    fn check_settable(&self, v: &'static Variable, function: &str) -> Result<(), Error> {
         if may_set(
             self.live.state,
             v.causality,
@@ -441,6 +441,7 @@ impl<M: Model> Instance<M> {
                 causality: v.causality,
                 variability: v.variability,
                 state: self.live.state,
+                fmi3: function.starts_with("fmi3"),
             })
         }
     }
@@ -460,7 +461,7 @@ impl<M: Model> Instance<M> {
         let mut retune = false;
         for (i, &vr) in vrs.iter().enumerate() {
             let v = Self::variable(vr, kind, function)?;
-            self.check_settable(v)?;
+            self.check_settable(v, function)?;
             v.check(value(i))?;
             retune |= v.causality == Causality::Parameter;
         }
@@ -488,7 +489,7 @@ impl<M: Model> Instance<M> {
         let mut retune = false;
         for &vr in vrs {
             let v = Self::variable(vr, Kind::String, function)?;
-            self.check_settable(v)?;
+            self.check_settable(v, function)?;
             retune |= v.causality == Causality::Parameter;
         }
         let mut candidate = self.live.values.clone();
