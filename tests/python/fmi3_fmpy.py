@@ -226,6 +226,125 @@ def check_illegal(fmu3):
     print(f"{fmu3}: illegal calls refused; after reset 20 steps equal a fresh instance's")
 
 
+STATES = ["instantiated", "initializationMode", "stepMode", "terminated"]
+
+
+def in_state(fmu3, state, name="probe"):
+    """A fresh instance in `state`, steps of the default experiment's size."""
+    s, log, md = slave(fmu3, name=name)
+    _, _, h = experiment(md)
+    if state != "instantiated":
+        s.enterInitializationMode(startTime=0.0)
+    if state in ("stepMode", "terminated"):
+        s.exitInitializationMode()
+        run_steps(s, md, 0.0, h, 3)
+    if state == "terminated":
+        s.terminate()
+    return s, log, md
+
+
+def continuation(s, md, state):
+    """From `state`, the calls that take the instance to Step Mode, then 10 steps (3
+    and 10 stay within Crash's record of 20): the outputs after each."""
+    _, _, h = experiment(md)
+    if state == "terminated":
+        s.reset()
+    if state in ("instantiated", "terminated"):
+        s.enterInitializationMode(startTime=0.0)
+    if state != "stepMode":
+        s.exitInitializationMode()
+        t = 0.0
+    else:
+        t = 3 * h
+    rows, _ = run_steps(s, md, t, h, 10, first=3 if state == "stepMode" else 0)
+    return rows
+
+
+def check_state_table(fmu3):
+    """The FMI 3.0 Co-Simulation state table (without event mode), the kit's answer
+    in each state: every call where it is not allowed is fmi3Error with "illegal call
+    sequence" and changes nothing (the outputs read where they can be, and the run
+    that follows, are those of an instance that never got the call); every allowed
+    call is fmi3OK."""
+    md = read_model_description(fmu3)
+    _, _, h = experiment(md)
+    out = [v.valueReference for v in outputs(md)]
+    ins = real_inputs(md)
+    fixed = next(v for v in md.modelVariables
+                 if v.causality == "parameter" and v.variability == "fixed" and v.type == "Float64")
+    calls = {
+        "fmi3EnterInitializationMode": (lambda s: s.enterInitializationMode(startTime=0.0), ["instantiated"]),
+        "fmi3ExitInitializationMode": (lambda s: s.exitInitializationMode(), ["initializationMode"]),
+        "fmi3DoStep": (lambda s: s.doStep(3 * h, h), ["stepMode"]),
+        "fmi3Terminate": (lambda s: s.terminate(), ["stepMode"]),
+        "fmi3GetFloat64": (lambda s: s.getFloat64(out), ["initializationMode", "stepMode", "terminated"]),
+        "fmi3SetFloat64 (fixed parameter)": (lambda s: s.setFloat64([fixed.valueReference], [float(fixed.start)]),
+                                             ["instantiated", "initializationMode"]),
+        "fmi3Reset": (lambda s: s.reset(), STATES),
+        "fmi3SetDebugLogging": (lambda s: s.setDebugLogging(False, []), STATES),
+    }
+    if ins:
+        calls["fmi3SetFloat64 (input)"] = (lambda s: s.setFloat64([ins[0].valueReference], [float(ins[0].start)]),
+                                           ["instantiated", "initializationMode", "stepMode"])
+    for state in STATES:
+        untouched, _, _ = in_state(fmu3, state, "untouched")
+        reference = continuation(untouched, md, state)
+        for name, (call, allowed) in calls.items():
+            s, log, _ = in_state(fmu3, state)
+            if state in allowed:
+                call(s)  # raises if not fmi3OK
+            else:
+                # In Step Mode the set function is allowed: the refusal is the
+                # variable's (a fixed parameter, fmi2::rules), not the state machine's.
+                message = ("cannot be set in Step Mode" if (name, state) == ("fmi3SetFloat64 (fixed parameter)", "stepMode")
+                           else "illegal call sequence")
+                before = s.getFloat64(out) if state != "instantiated" else None
+                refused(f"{name} in {state}", lambda: call(s), log, message)
+                after = s.getFloat64(out) if state != "instantiated" else None
+                assert before == after, f"{name} in {state} changed the outputs"
+                assert continuation(s, md, state) == reference, f"{name} in {state} changed the run that follows"
+            s.freeInstance()
+        untouched.freeInstance()
+    print(f"{fmu3}: {len(calls)} calls in {len(STATES)} states as the FMI 3.0 table says; "
+          f"no refused call changed an output or the run that follows")
+
+
+def check_bad_arguments(fmu3):
+    """Bad arguments are fmi3Error with a message naming what was wrong, and change
+    nothing: an unknown value reference, a NULL array with a non-zero length, a
+    value out of its range, NaN, an input of another type."""
+    from ctypes import POINTER, c_double, cast
+    from fmpy.fmi3 import fmi3ValueReference
+    s, log, md = slave(fmu3)
+    t, h = initialise(s, md)
+    out = [v.valueReference for v in outputs(md)]
+    last = max(v.valueReference for v in md.modelVariables)
+    before = s.getFloat64(out)
+    refused("an unknown value reference", lambda: s.getFloat64([last + 1]), log,
+            f"unknown value reference {last + 1}")
+    null = cast(None, POINTER(c_double))
+    vrs = (fmi3ValueReference * 1)(out[0])
+    refused("a NULL values array", lambda: s.fmi3GetFloat64(s.component, vrs, 1, null, 1), log,
+            "values is NULL but its length is 1")
+    refused("a NULL value reference array",
+            lambda: s.fmi3GetFloat64(s.component, cast(None, POINTER(fmi3ValueReference)), 1, (c_double * 1)(), 1),
+            log, "valueReferences is NULL but its length is 1")
+    ins = real_inputs(md)
+    if ins:
+        v = ins[0]
+        if v.max is not None:
+            refused("an input above its maximum", lambda: s.setFloat64([v.valueReference], [float(v.max) * 2 + 1]),
+                    log, v.name)
+        refused("NaN for an input", lambda: s.setFloat64([v.valueReference], [float("nan")]), log, v.name)
+        refused("a Float64 input set as Int32", lambda: s.setInt32([v.valueReference], [1]), log,
+                f"\"{v.name}\", a Real variable: use fmi3GetFloat64/fmi3SetFloat64, not fmi3SetInt32")
+    assert s.getFloat64(out) == before, "a refused call changed the outputs"
+    run_steps(s, md, t, h, 5)
+    s.terminate()
+    s.freeInstance()
+    print(f"{fmu3}: bad arguments refused, naming what was wrong; nothing changed")
+
+
 def check_refused(fmu3):
     """What the FMU does not offer gets a clear status and a log line naming the
     function: event mode, clocks, configuration mode, derivatives, other types,

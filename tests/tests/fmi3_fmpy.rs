@@ -1,8 +1,8 @@
 //! Our FMI 3.0 FMUs (`target/fmu/fmi3/<Model>.fmu`) in FMPy: validation, the same
 //! results as the FMI 2.0 FMU bit for bit (one binary serves both), and the call-level
-//! counterparts of the FMI 2.0 ABI checks through FMPy's `FMU3Slave`: illegal call
-//! sequences, refused calls, FMU state round trips, two instances in two threads, and
-//! a run past the end of Crash's record. The checks are in tests/python/fmi3_fmpy.py;
+//! counterparts of the FMI 2.0 ABI checks through FMPy's `FMU3Slave`: the state
+//! table, illegal call sequences, bad arguments, refused calls, FMU state round trips,
+//! two instances in two threads, and a run past the end of Crash's record. The checks are in tests/python/fmi3_fmpy.py;
 //! fmutool's FMI 3.0 checks are here.
 
 use e2e::{fmu, fmu3, run_python_file, venv_tool, MODELS};
@@ -81,6 +81,20 @@ fn a_run_past_the_crash_record_ends_at_it() {
 fn illegal_calls_are_refused_and_the_instance_stays_usable() {
     for model in MODELS {
         check("illegal", &[&fmu3(model)]);
+    }
+}
+
+#[test]
+fn the_state_table_is_followed_and_refused_calls_change_nothing() {
+    for model in MODELS {
+        check("state_table", &[&fmu3(model)]);
+    }
+}
+
+#[test]
+fn bad_arguments_are_errors_naming_what_was_wrong() {
+    for model in MODELS {
+        check("bad_arguments", &[&fmu3(model)]);
     }
 }
 
