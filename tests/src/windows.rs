@@ -1,7 +1,8 @@
-//! Running our FMUs' Windows binaries under Wine: the portable C importer of
-//! `tests/fixtures/importer` built twice from one source, for Linux (with `cc`) and
-//! for Windows (with Zig, `zig cc -target x86_64-windows-gnu`, from the cross
-//! toolchain that `cargo xtask pack` installs), beside the test-only stand-in for
+//! Running our FMUs' Windows binaries under Wine: the portable C importers of
+//! `tests/fixtures/importer` (FMI 2.0) and `tests/fixtures/importer3` (FMI 3.0), each
+//! built twice from one source, for Linux (with `cc`) and for Windows (with Zig,
+//! `zig cc -target x86_64-windows-gnu`, from the cross toolchain that
+//! `cargo xtask pack` installs), beside the test-only stand-in for
 //! `bcryptprimitives.dll` that Wine 8 lacks.
 
 use std::path::{Path, PathBuf};
@@ -13,6 +14,7 @@ use crate::{target_dir, workspace_root};
 const IMPORTER: &str = include_str!("../fixtures/importer/importer.c");
 const PRNG: &str = include_str!("../fixtures/importer/processprng.c");
 const HEADER: &str = include_str!("../fixtures/lag/fmi2_min.h");
+const IMPORTER3: &str = include_str!("../fixtures/importer3/importer3.c");
 
 /// The python of the cross toolchain, which has Zig (`python -m ziglang`).
 pub fn zig_python() -> PathBuf {
@@ -22,67 +24,107 @@ pub fn zig_python() -> PathBuf {
 /// The importer for Linux (`importer`) and for Windows (`importer.exe`, with
 /// `bcryptprimitives.dll` beside it), built once.
 pub fn importers() -> PathBuf {
-    cached(
+    build_importer(
+        "importer",
         "importer",
         &[IMPORTER.as_bytes(), PRNG.as_bytes(), HEADER.as_bytes()],
-        |work| {
-            let src = workspace_root().join("tests/fixtures/importer");
-            let build = |cmd: &mut Command, what: &str| {
-                let out = cmd.output().unwrap_or_else(|e| panic!("{what}: {e}"));
-                assert!(
-                    out.status.success(),
-                    "{what} failed:\n{}",
-                    String::from_utf8_lossy(&out.stderr)
-                );
-            };
-            build(
-                Command::new("cc")
-                    .arg("-O2")
-                    .arg("-o")
-                    .arg(work.join("importer"))
-                    .arg(src.join("importer.c"))
-                    .arg("-ldl"),
-                "cc importer.c",
-            );
-            let zig = |args: &[&str], out: &str, source: &str| {
-                build(
-                    Command::new(zig_python())
-                        .args([
-                            "-m",
-                            "ziglang",
-                            "cc",
-                            "-target",
-                            "x86_64-windows-gnu",
-                            "-O2",
-                        ])
-                        .args(args)
-                        .arg("-o")
-                        .arg(work.join(out))
-                        .arg(src.join(source)),
-                    &format!("zig cc {source}"),
-                )
-            };
-            zig(&[], "importer.exe", "importer.c");
-            zig(&["-shared"], "bcryptprimitives.dll", "processprng.c");
-        },
     )
+}
+
+/// The FMI 3.0 importer (tests/fixtures/importer3) for Linux (`importer3`) and for
+/// Windows (`importer3.exe`, with `bcryptprimitives.dll` beside it), built once.
+pub fn importers3() -> PathBuf {
+    build_importer(
+        "importer3",
+        "importer3",
+        &[IMPORTER3.as_bytes(), PRNG.as_bytes()],
+    )
+}
+
+/// Builds `tests/fixtures/<dir>/<name>.c` for Linux with `cc` and for Windows with
+/// Zig, and the stand-in `bcryptprimitives.dll` beside the Windows one; cached by
+/// the sources' contents.
+fn build_importer(dir: &str, name: &str, sources: &[&[u8]]) -> PathBuf {
+    cached(name, sources, |work| {
+        let fixtures = workspace_root().join("tests/fixtures");
+        let build = |cmd: &mut Command, what: &str| {
+            let out = cmd.output().unwrap_or_else(|e| panic!("{what}: {e}"));
+            assert!(
+                out.status.success(),
+                "{what} failed:\n{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        };
+        let source = fixtures.join(dir).join(format!("{name}.c"));
+        build(
+            Command::new("cc")
+                .arg("-O2")
+                .arg("-o")
+                .arg(work.join(name))
+                .arg(&source)
+                .arg("-ldl"),
+            &format!("cc {name}.c"),
+        );
+        let zig = |args: &[&str], out: &str, source: &Path| {
+            build(
+                Command::new(zig_python())
+                    .args([
+                        "-m",
+                        "ziglang",
+                        "cc",
+                        "-target",
+                        "x86_64-windows-gnu",
+                        "-O2",
+                    ])
+                    .args(args)
+                    .arg("-o")
+                    .arg(work.join(out))
+                    .arg(source),
+                &format!("zig cc {}", source.display()),
+            )
+        };
+        zig(&[], &format!("{name}.exe"), &source);
+        zig(
+            &["-shared"],
+            "bcryptprimitives.dll",
+            &fixtures.join("importer").join("processprng.c"),
+        );
+    })
 }
 
 /// Runs `importer.exe` with `args` under Wine, in a Wine prefix of the test suite's
 /// own (made on first use), with the stand-in `bcryptprimitives.dll` preferred.
 pub fn run_windows(wine: &Path, args: &[&str]) -> Output {
+    run_windows_exe(wine, &importers().join("importer.exe"), args)
+}
+
+/// Runs `importer3.exe` (FMI 3.0) with `args` under Wine, as [`run_windows`] does.
+pub fn run_windows3(wine: &Path, args: &[&str]) -> Output {
+    run_windows_exe(wine, &importers3().join("importer3.exe"), args)
+}
+
+/// Runs `exe` under Wine with `args`, in the test suite's Wine prefix.
+fn run_windows_exe(wine: &Path, exe: &Path, args: &[&str]) -> Output {
     let prefix = target_dir().join("wine-prefix");
     // Neither Mono nor Gecko (a new prefix would offer to install them), and the
     // stand-in before Wine's own bcryptprimitives. A first run makes the prefix.
     crate::scenario::output_within(
         Command::new(wine)
-            .arg(importers().join("importer.exe"))
+            .arg(exe)
             .args(args)
             .env("WINEPREFIX", &prefix)
             .env("WINEDEBUG", "-all")
             .env("WINEDLLOVERRIDES", "bcryptprimitives=n;mscoree,mshtml="),
         std::time::Duration::from_secs(300),
     )
+}
+
+/// Runs the Linux `importer3` (FMI 3.0) with `args`.
+pub fn run_linux3(args: &[&str]) -> Output {
+    Command::new(importers3().join("importer3"))
+        .args(args)
+        .output()
+        .expect("the Linux importer3 runs")
 }
 
 /// Runs the Linux `importer` with `args`.

@@ -18,14 +18,19 @@
 //! them and is still ten orders of magnitude below a change of the physics. A run
 //! restored half way steps on a grid that starts there (t = t_half + k h), whose
 //! steps differ from the whole run's in the last bits: the same bound holds.
+//!
+//! The FMI 3.0 archives' `x86_64-windows` DLLs (the same files) are run the same way
+//! through their fmi3 functions by tests/fixtures/importer3, with FMI 3.0's resource
+//! path: a native Windows path with a trailing backslash (`Z:\…\resources\`), which
+//! Crash needs to find its record; the same bound.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use e2e::packed_fmus;
 use e2e::prerequisites::not_run;
 use e2e::which;
-use e2e::windows::{run_linux, run_windows, wine_path, zig_python};
+use e2e::windows::{run_linux, run_linux3, run_windows, run_windows3, wine_path, zig_python};
+use e2e::{packed_fmus, packed_fmus3};
 
 const BOUND: f64 = 1e-12;
 
@@ -249,6 +254,96 @@ fn every_win64_binary_runs_under_wine_as_its_linux64_binary_does() {
         println!(
             "{}: {} rows under Wine, {differ} of {cells} outputs not bit-identical (bound {BOUND}); states cross both ways; the same model description",
             u.id,
+            linux.len()
+        );
+    }
+}
+
+#[test]
+fn every_fmi3_windows_binary_runs_under_wine_as_its_linux_binary_does() {
+    const TEST: &str = "FMI 3.0 x86_64-windows binaries under Wine (tests/windows.rs)";
+    let Some(wine) = which("wine").or_else(|| which("wine64")) else {
+        not_run(
+            TEST,
+            "no Wine here",
+            "`sudo apt-get install wine64`, then `cargo xtask test`",
+        );
+        return;
+    };
+    if !zig_python().is_file() {
+        not_run(
+            TEST,
+            "no cross toolchain (target/cross-venv), which builds the Windows importer",
+            "`cargo xtask pack` (it installs it), then `cargo xtask test`",
+        );
+        return;
+    }
+    for fmu in packed_fmus3() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+        zip.extract(dir.path()).unwrap();
+        let id = fmu.file_stem().unwrap().to_string_lossy().into_owned();
+        let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml")).unwrap();
+        let md = fmi3::md::ModelDescription::from_xml(&xml).unwrap();
+        let (so, dll) = (
+            dir.path().join(format!("binaries/x86_64-linux/{id}.so")),
+            dir.path().join(format!("binaries/x86_64-windows/{id}.dll")),
+        );
+        if !dll.is_file() {
+            not_run(
+                TEST,
+                &format!("{} carries no x86_64-windows binary", fmu.display()),
+                "`cargo xtask pack` (all platforms), then `cargo xtask test`",
+            );
+            return;
+        }
+        let outputs: Vec<String> = md
+            .variables()
+            .iter()
+            .filter(|v| {
+                v.variable().causality() == fmi3::md::Causality::Output
+                    && v.var_type() == fmi3::md::VarType::Float64
+            })
+            .map(|v| v.value_reference().to_string())
+            .collect();
+        let outputs = outputs.join(",");
+        let e = md.default_experiment.as_ref().unwrap();
+        let (stop, step) = (
+            e.stop_time.unwrap().to_string(),
+            e.step_size.unwrap().to_string(),
+        );
+        let resources = dir.path().join("resources");
+        // FMI 3.0's resource path: native, with a trailing separator.
+        let linux_path = format!("{}/", resources.display());
+        let windows_path = format!("{}\\", wine_path(&resources));
+        let (so, dll_win) = (so.display().to_string(), wine_path(&dll));
+        let token = md.instantiation_token.as_str();
+        let linux = ok(
+            "x86_64-linux",
+            &run_linux3(&[&so, token, &linux_path, &stop, &step, &outputs]),
+        );
+        let windows = ok(
+            "x86_64-windows under Wine",
+            &run_windows3(
+                &wine,
+                &[&dll_win, token, &windows_path, &stop, &step, &outputs],
+            ),
+        );
+        let differ = same(&format!("{id} (FMI 3.0)"), &linux, &windows);
+        let described = run_windows3(&wine, &[&dll_win, "--describe"]);
+        assert!(
+            described.status.success(),
+            "{}",
+            String::from_utf8_lossy(&described.stderr)
+        );
+        assert_eq!(
+            String::from_utf8_lossy(&described.stdout),
+            xml,
+            "{id}: the x86_64-windows binary reports another FMI 3.0 description"
+        );
+        let cells = linux.len() * (linux[0].len() - 1);
+        println!(
+            "{id} (FMI 3.0): {} rows under Wine with the resource path {windows_path}, {differ} of {cells} outputs not bit-identical (bound {BOUND}); the same model description",
             linux.len()
         );
     }
