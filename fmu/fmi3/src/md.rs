@@ -348,8 +348,60 @@ pub struct DisplayUnit {
 /// `<TypeDefinitions>`: one element per type (`<Float64Type>`, `<EnumerationType>`, …).
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct TypeDefinitions {
-    #[serde(rename = "$value", default)]
+    /// The type definitions of FMI 3.0's kinds; another element is left out when read.
+    #[serde(rename = "$value", default, deserialize_with = "known_types")]
     pub types: Vec<TypeDefinition>,
+}
+
+/// A type definition as read: one of FMI 3.0's, or another (skipped).
+#[derive(Deserialize)]
+enum ReadType {
+    Float32Type(SimpleType),
+    Float64Type(SimpleType),
+    Int8Type(SimpleType),
+    UInt8Type(SimpleType),
+    Int16Type(SimpleType),
+    UInt16Type(SimpleType),
+    Int32Type(SimpleType),
+    UInt32Type(SimpleType),
+    Int64Type(SimpleType),
+    UInt64Type(SimpleType),
+    BooleanType(SimpleType),
+    StringType(SimpleType),
+    BinaryType(SimpleType),
+    EnumerationType(SimpleType),
+    ClockType(SimpleType),
+    #[serde(other)]
+    Other,
+}
+
+fn known_types<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<TypeDefinition>, D::Error> {
+    use ReadType as R;
+    use TypeDefinition as T;
+    let read = Vec::<ReadType>::deserialize(d)?;
+    Ok(read
+        .into_iter()
+        .filter_map(|r| {
+            Some(match r {
+                R::Float32Type(t) => T::Float32Type(t),
+                R::Float64Type(t) => T::Float64Type(t),
+                R::Int8Type(t) => T::Int8Type(t),
+                R::UInt8Type(t) => T::UInt8Type(t),
+                R::Int16Type(t) => T::Int16Type(t),
+                R::UInt16Type(t) => T::UInt16Type(t),
+                R::Int32Type(t) => T::Int32Type(t),
+                R::UInt32Type(t) => T::UInt32Type(t),
+                R::Int64Type(t) => T::Int64Type(t),
+                R::UInt64Type(t) => T::UInt64Type(t),
+                R::BooleanType(t) => T::BooleanType(t),
+                R::StringType(t) => T::StringType(t),
+                R::BinaryType(t) => T::BinaryType(t),
+                R::EnumerationType(t) => T::EnumerationType(t),
+                R::ClockType(t) => T::ClockType(t),
+                R::Other => return None,
+            })
+        })
+        .collect())
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -476,8 +528,61 @@ pub struct DefaultExperiment {
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct ModelVariables {
-    #[serde(rename = "$value", default)]
+    /// The variables of the types FMI 3.0 defines; an element of another name (a
+    /// later version's type, a vendor's) is left out when reading.
+    #[serde(rename = "$value", default, deserialize_with = "known_variables")]
     pub variables: Vec<ModelVariable>,
+}
+
+/// A variable element as read: one of FMI 3.0's, or another (skipped).
+#[derive(Deserialize)]
+enum ReadVariable {
+    Float32(Variable),
+    Float64(Variable),
+    Int8(Variable),
+    UInt8(Variable),
+    Int16(Variable),
+    UInt16(Variable),
+    Int32(Variable),
+    UInt32(Variable),
+    Int64(Variable),
+    UInt64(Variable),
+    Boolean(Variable),
+    String(Variable),
+    Binary(Variable),
+    Enumeration(Variable),
+    Clock(Variable),
+    #[serde(other)]
+    Other,
+}
+
+fn known_variables<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<ModelVariable>, D::Error> {
+    use ModelVariable as M;
+    use ReadVariable as R;
+    let read = Vec::<ReadVariable>::deserialize(d)?;
+    Ok(read
+        .into_iter()
+        .filter_map(|r| {
+            Some(match r {
+                R::Float32(v) => M::Float32(v),
+                R::Float64(v) => M::Float64(v),
+                R::Int8(v) => M::Int8(v),
+                R::UInt8(v) => M::UInt8(v),
+                R::Int16(v) => M::Int16(v),
+                R::UInt16(v) => M::UInt16(v),
+                R::Int32(v) => M::Int32(v),
+                R::UInt32(v) => M::UInt32(v),
+                R::Int64(v) => M::Int64(v),
+                R::UInt64(v) => M::UInt64(v),
+                R::Boolean(v) => M::Boolean(v),
+                R::String(v) => M::String(v),
+                R::Binary(v) => M::Binary(v),
+                R::Enumeration(v) => M::Enumeration(v),
+                R::Clock(v) => M::Clock(v),
+                R::Other => return None,
+            })
+        })
+        .collect())
 }
 
 /// One variable element; the variant is the element name, hence the type.
@@ -1139,6 +1244,7 @@ mod tests {
       <Item name="Option 1" value="1" description="First"/>
       <Item name="Option 2" value="2"/>
     </EnumerationType>
+    <Float128Type name="Later"/>
   </TypeDefinitions>
   <LogCategories><Category name="logEvents" description="Log events"/></LogCategories>
   <DefaultExperiment startTime="0" stopTime="3" stepSize="1e-2"/>
@@ -1165,6 +1271,7 @@ mod tests {
     </Float32>
     <Clock name="c" valueReference="15" causality="input" intervalVariability="triggered"/>
     <Int32 name="k" valueReference="16" causality="output" clocks="15"/>
+    <Float128 name="later" valueReference="17" start="1"><Dimension start="2"/></Float128>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1" dependencies=""/>
@@ -1194,6 +1301,7 @@ mod tests {
             matches!(&types[0], TypeDefinition::Float64Type(t) if t.unit.as_deref() == Some("m"))
         );
 
+        // An element of no FMI 3.0 type (Float128) is left out.
         assert_eq!(md.variables().len(), 14);
         let time = md.independent().unwrap();
         assert_eq!((time.name(), time.initial()), ("time", None));
