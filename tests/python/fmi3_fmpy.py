@@ -321,7 +321,8 @@ def check_bad_arguments(fmu3):
     last = max(v.valueReference for v in md.modelVariables)
     before = s.getFloat64(out)
     refused("an unknown value reference", lambda: s.getFloat64([last + 1]), log,
-            f"unknown value reference {last + 1}")
+            f"unknown value reference {last + 1}: {md.coSimulation.modelIdentifier} has value references "
+            f"0 to {last - 1} and, for time, the one after")
     null = cast(None, POINTER(c_double))
     vrs = (fmi3ValueReference * 1)(out[0])
     refused("a NULL values array", lambda: s.fmi3GetFloat64(s.component, vrs, 1, null, 1), log,

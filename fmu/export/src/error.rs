@@ -13,11 +13,13 @@ pub enum Error {
     /// The same, from an fmi3 function: the state in FMI 3.0's words.
     #[error("illegal call sequence: not allowed in {}", state_text(true, *.0))]
     IllegalCall3(CsState),
-    #[error("unknown value reference {vr}: {model} has value references 0 to {last}")]
+    #[error("unknown value reference {vr}: {model} has value references 0 to {last}{}", if *.fmi3 { " and, for time, the one after" } else { "" })]
     UnknownReference {
         vr: u32,
         model: &'static str,
         last: usize,
+        /// Asked by an fmi3 function: FMI 3.0's `time` follows the table's rows.
+        fmi3: bool,
     },
     #[error("value reference {vr} is \"{name}\", a {kind:?} variable: use {}, not {function}", accessors(function, *kind))]
     WrongKind {

@@ -350,6 +350,7 @@ impl<M: Model> Instance<M> {
                 vr,
                 model: M::INFO.model_identifier,
                 last: table.len().saturating_sub(1),
+                fmi3: function.starts_with("fmi3"),
             },
             // Called only when the kind does not match.
             Some(v) => Error::WrongKind {
