@@ -487,6 +487,47 @@ fn numbers_list(cell: &str) -> Option<Vec<f64>> {
     Some(list.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
 }
 
+/// A cell split into its numbers and the text around them (each number's place marked
+/// by `\0`), so that a cell of records, e.g. `[#{"gap": 10.5, "ok": true}]`, compares
+/// number by number while its keys and words must stay the same. A number starts
+/// where no word does (the 3 of `x_3o` is part of a name).
+fn numbers_in(cell: &str) -> (String, Vec<f64>) {
+    let bytes = cell.as_bytes();
+    let (mut text, mut found) = (String::new(), Vec::new());
+    let mut i = 0;
+    while i < bytes.len() {
+        let word_before =
+            i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || b"_.".contains(&bytes[i - 1]));
+        let sign = b"+-".contains(&bytes[i]) as usize;
+        let starts = !word_before && bytes.get(i + sign).is_some_and(|b| b.is_ascii_digit());
+        if starts {
+            // The longest run of number characters that parses.
+            let mut end = i + sign;
+            while end < bytes.len()
+                && (bytes[end].is_ascii_digit() || b".eE+-".contains(&bytes[end]))
+            {
+                end += 1;
+            }
+            while end > i + sign {
+                if let Ok(x) = cell[i..end].parse::<f64>() {
+                    found.push(x);
+                    text.push('\0');
+                    i = end;
+                    break;
+                }
+                end -= 1;
+            }
+            if end > i + sign {
+                continue;
+            }
+        }
+        let ch = cell[i..].chars().next().unwrap_or('\0');
+        text.push(ch);
+        i += ch.len_utf8();
+    }
+    (text, found)
+}
+
 fn number(cell: &str) -> Option<f64> {
     match cell {
         "true" => Some(1.0),
@@ -585,6 +626,14 @@ fn compare_cells(
                     }
                 }
                 _ if x == y => {}
+                // Records and other text with numbers inside: the same text, and each
+                // number within the tolerance.
+                _ if numbers_in(x).0 == numbers_in(y).0 => {
+                    let (a, b) = (numbers_in(x).1, numbers_in(y).1);
+                    for (k, (x, y)) in a.into_iter().zip(b).enumerate() {
+                        cell(x, y, format!("{name}[{k}]"), c, found);
+                    }
+                }
                 _ => c.problems.push(format!(
                     "{file}: {name}, row {}: \"{x}\", the reference \"{y}\"",
                     r + 1
@@ -836,6 +885,32 @@ mod tests {
         c.outside = found.len();
         c.deviations = found;
         c
+    }
+
+    /// A sweep's column of records: the numbers inside compare within the tolerance,
+    /// the keys and words exactly.
+    #[test]
+    fn records_in_a_cell_compare_number_by_number() {
+        let then = "P,cells\n3e4,\"[#{\"\"gap\"\": 10.488138594444862, \"\"x_3o\"\": -5, \"\"ok\"\": false}]\"\n";
+        let tol = Tolerance::default_for("x.csv");
+        // 4e-15 relative, far inside 1e-6: passes.
+        let close = then.replace("10.488138594444862", "10.48813859444491");
+        let c = run(&close, then, &tol);
+        assert!(c.problems.is_empty() && c.outside == 0, "{:?}", c.problems);
+        assert_eq!(
+            c.numbers, 4,
+            "P, and the cell's 10.49 and -5 (x_3o's 3 is a name)"
+        );
+        // 1e-3 relative: outside, and named by the number's place in the cell.
+        let far = then.replace("10.488138594444862", "10.499");
+        let c = run(&far, then, &tol);
+        assert_eq!(c.outside, 1);
+        assert_eq!(c.deviations[0].column, "cells[0]");
+        // Another key or word is a problem, not a number.
+        for changed in [then.replace("gap", "gas"), then.replace("false", "true")] {
+            let c = run(&changed, then, &tol);
+            assert_eq!(c.problems.len(), 1, "{changed}: {:?}", c.problems);
+        }
     }
 
     /// A step in u at t = 0.3 on a 0.1 s grid, and the same step one row later.
