@@ -898,7 +898,7 @@ mod tests {
         let c = run(&close, then, &tol);
         assert!(c.problems.is_empty() && c.outside == 0, "{:?}", c.problems);
         assert_eq!(
-            c.numbers, 4,
+            c.numbers, 3,
             "P, and the cell's 10.49 and -5 (x_3o's 3 is a name)"
         );
         // 1e-3 relative: outside, and named by the number's place in the cell.
