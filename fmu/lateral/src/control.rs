@@ -29,7 +29,7 @@
 
 use crate::riccati::{eigenvalues, spectral_abscissa};
 use crate::vehicle::Vehicle;
-use nalgebra::{Complex, DMatrix, DVector, RowDVector};
+use nalgebra::{Complex, DMatrix, DVector, RowDVector, RowSVector, SMatrix, SVector};
 
 /// The driver's parameters (paper eq. 8).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,7 +91,7 @@ pub struct SteeringLoop {
 impl SteeringLoop {
     /// The loop for the vehicle at forward speed `v`, steering ratio `i_s`, an
     /// optional LQR gain K on δ (on the path-error state [y, ẏ, ε, ε̇]), and an
-    /// optional driver.
+    /// optional driver: [`FixedLoop::new`] in dynamic matrices.
     pub fn new(
         vehicle: &Vehicle,
         v: f64,
@@ -99,59 +99,8 @@ impl SteeringLoop {
         lqr: Option<&RowDVector<f64>>,
         driver: Option<&Driver>,
     ) -> SteeringLoop {
-        let (a_vehicle, b_vehicle) = vehicle.body_dynamics(v);
-        let n = LOOP_STATES;
-        let mut c_delta = RowDVector::<f64>::zeros(n);
-        let (mut d_ref, mut d_rate) = (0.0, 0.0);
-        if let Some(k) = lqr {
-            // K x = K T z with T: ẏ = v_y + V ε.
-            c_delta[0] = -k[0];
-            c_delta[1] = -k[1];
-            c_delta[2] = -(k[1] * v + k[2]);
-            c_delta[3] = -k[3];
-            d_ref = k[0];
-            d_rate = k[1] + k[2] / v.max(crate::vehicle::V_CUTOFF);
-        }
-        let mut b_w = DVector::<f64>::zeros(n);
-        let mut c_e = RowDVector::<f64>::zeros(n);
-        let mut a = DMatrix::<f64>::zeros(n, n);
-        let mut t_l = 0.0;
-        if let Some(d) = driver {
-            c_delta[5] = 1.0 / i_s;
-            // T_I ḋ₁ = −K_D w − d₁, T_N β̇_d = d₁ − β_d.
-            a[(4, 4)] = -1.0 / d.t_i;
-            b_w[4] = -d.k_d / d.t_i;
-            a[(5, 4)] = 1.0 / d.t_n;
-            a[(5, 5)] = -1.0 / d.t_n;
-            // y + T_L ẏ = y + T_L (v_y + V ε).
-            c_e[0] = 1.0;
-            c_e[1] = d.t_l;
-            c_e[2] = d.t_l * v;
-            t_l = d.t_l;
-        }
-        // ż = A z + B δ.
-        a.view_mut((0, 0), (4, 4)).copy_from(&a_vehicle);
-        for i in 0..4 {
-            for j in 0..n {
-                a[(i, j)] += b_vehicle[i] * c_delta[j];
-            }
-        }
-        let b_beta = DVector::from_fn(n, |i, _| if i < 4 { b_vehicle[i] / i_s } else { 0.0 });
-        let b_ref = DVector::from_fn(n, |i, _| if i < 4 { b_vehicle[i] * d_ref } else { 0.0 });
-        let b_rate = DVector::from_fn(n, |i, _| if i < 4 { b_vehicle[i] * d_rate } else { 0.0 });
-        SteeringLoop {
-            a,
-            b_w,
-            b_beta,
-            b_ref,
-            b_rate,
-            c_e,
-            c_delta,
-            d_beta: 1.0 / i_s,
-            d_ref,
-            d_rate,
-            t_l,
-        }
+        let k = lqr.map(|k| [k[0], k[1], k[2], k[3]]);
+        SteeringLoop::from(&FixedLoop::new(vehicle, v, i_s, k.as_ref(), driver))
     }
 
     /// The same loop with the driver's input fed back without delay (τ = 0):
@@ -185,6 +134,119 @@ impl SteeringLoop {
     /// (negative feedback: the loop closes as `1 + L(s) e^{−τs} = 0`).
     pub fn open_loop(&self, omega: f64) -> Option<Complex<f64>> {
         transfer(&self.a, &self.b_w, &self.c_e, 0.0, omega).map(|e| -e)
+    }
+}
+
+/// [`SteeringLoop`] at fixed size: the form the simulation steps with (no allocation),
+/// and the one place the loop is assembled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedLoop {
+    pub a: SMatrix<f64, LOOP_STATES, LOOP_STATES>,
+    pub b_w: Col,
+    pub b_beta: Col,
+    pub b_ref: Col,
+    pub b_rate: Col,
+    pub c_e: Row,
+    pub c_delta: Row,
+    pub d_beta: f64,
+    pub d_ref: f64,
+    pub d_rate: f64,
+    pub t_l: f64,
+}
+
+type Col = SVector<f64, LOOP_STATES>;
+type Row = RowSVector<f64, LOOP_STATES>;
+
+impl FixedLoop {
+    /// See [`SteeringLoop::new`]; `lqr` is K = [K_1, K_2, K_3, K_4].
+    pub fn new(
+        vehicle: &Vehicle,
+        v: f64,
+        i_s: f64,
+        lqr: Option<&[f64; 4]>,
+        driver: Option<&Driver>,
+    ) -> FixedLoop {
+        let (a_vehicle, b_vehicle) = vehicle.body_dynamics_fixed(v);
+        let mut c_delta = Row::zeros();
+        let (mut d_ref, mut d_rate) = (0.0, 0.0);
+        if let Some(k) = lqr {
+            // K x = K T z with T: ẏ = v_y + V ε.
+            c_delta[0] = -k[0];
+            c_delta[1] = -k[1];
+            c_delta[2] = -(k[1] * v + k[2]);
+            c_delta[3] = -k[3];
+            d_ref = k[0];
+            d_rate = k[1] + k[2] / v.max(crate::vehicle::V_CUTOFF);
+        }
+        let mut b_w = Col::zeros();
+        let mut c_e = Row::zeros();
+        let mut a = SMatrix::<f64, LOOP_STATES, LOOP_STATES>::zeros();
+        let mut t_l = 0.0;
+        if let Some(d) = driver {
+            c_delta[5] = 1.0 / i_s;
+            // T_I ḋ₁ = −K_D w − d₁, T_N β̇_d = d₁ − β_d.
+            a[(4, 4)] = -1.0 / d.t_i;
+            b_w[4] = -d.k_d / d.t_i;
+            a[(5, 4)] = 1.0 / d.t_n;
+            a[(5, 5)] = -1.0 / d.t_n;
+            // y + T_L ẏ = y + T_L (v_y + V ε).
+            c_e[0] = 1.0;
+            c_e[1] = d.t_l;
+            c_e[2] = d.t_l * v;
+            t_l = d.t_l;
+        }
+        // ż = A z + B δ.
+        a.fixed_view_mut::<4, 4>(0, 0).copy_from(&a_vehicle);
+        for i in 0..4 {
+            for j in 0..LOOP_STATES {
+                a[(i, j)] += b_vehicle[i] * c_delta[j];
+            }
+        }
+        let below =
+            |f: &dyn Fn(f64) -> f64| Col::from_fn(|i, _| if i < 4 { f(b_vehicle[i]) } else { 0.0 });
+        FixedLoop {
+            a,
+            b_w,
+            b_beta: below(&|b| b / i_s),
+            b_ref: below(&|b| b * d_ref),
+            b_rate: below(&|b| b * d_rate),
+            c_e,
+            c_delta,
+            d_beta: 1.0 / i_s,
+            d_ref,
+            d_rate,
+            t_l,
+        }
+    }
+
+    /// See [`SteeringLoop::undelayed`].
+    pub fn undelayed(&self) -> FixedLoop {
+        let mut l = *self;
+        l.a += self.b_w * self.c_e;
+        l.b_ref -= self.b_w;
+        l.b_rate -= self.b_w * self.t_l;
+        l.b_w.fill(0.0);
+        l
+    }
+}
+
+impl From<&FixedLoop> for SteeringLoop {
+    fn from(l: &FixedLoop) -> SteeringLoop {
+        let col = |c: &Col| DVector::from_column_slice(c.as_slice());
+        let row = |r: &Row| RowDVector::from_row_slice(r.as_slice());
+        SteeringLoop {
+            a: DMatrix::from_column_slice(LOOP_STATES, LOOP_STATES, l.a.as_slice()),
+            b_w: col(&l.b_w),
+            b_beta: col(&l.b_beta),
+            b_ref: col(&l.b_ref),
+            b_rate: col(&l.b_rate),
+            c_e: row(&l.c_e),
+            c_delta: row(&l.c_delta),
+            d_beta: l.d_beta,
+            d_ref: l.d_ref,
+            d_rate: l.d_rate,
+            t_l: l.t_l,
+        }
     }
 }
 

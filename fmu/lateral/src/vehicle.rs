@@ -24,7 +24,7 @@
 //! (5 ms for the sedan), so at rest a steered wheel moves nothing, and nothing is
 //! divided by zero at a launch from standstill.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 
 /// The speed below which the slip angles' denominator is held (m/s): walking pace,
 /// below which slip angles of order 1/V mean nothing for a linear tyre, and the
@@ -64,6 +64,15 @@ impl Vehicle {
     /// `(A, B)` of the body-fixed `ż = A z + B δ`, `z = [y, v_y, ε, r]`, at forward
     /// speed `v` ≥ 0 (with the low-speed cutoff of the module docs).
     pub fn body_dynamics(&self, v: f64) -> (DMatrix<f64>, DVector<f64>) {
+        let (a, b) = self.body_dynamics_fixed(v);
+        (
+            DMatrix::from_column_slice(4, 4, a.as_slice()),
+            DVector::from_column_slice(b.as_slice()),
+        )
+    }
+
+    /// [`Vehicle::body_dynamics`] at fixed size (the simulation's step path).
+    pub fn body_dynamics_fixed(&self, v: f64) -> (Matrix4<f64>, Vector4<f64>) {
         let Vehicle {
             m,
             i_z,
@@ -75,15 +84,15 @@ impl Vehicle {
         let (cf2, cr2) = (2.0 * c_f, 2.0 * c_r);
         let vt = v.max(V_CUTOFF);
         #[rustfmt::skip]
-        let a = DMatrix::from_row_slice(4, 4, &[
+        let a = Matrix4::new(
             0.0, 1.0, v, 0.0,
             0.0, -(cf2 + cr2) / (m * vt), 0.0, (-cf2 * l_f + cr2 * l_r) / (m * vt) - v,
             0.0, 0.0, 0.0, 1.0,
             0.0, -(cf2 * l_f - cr2 * l_r) / (i_z * vt), 0.0,
             -(cf2 * l_f * l_f + cr2 * l_r * l_r) / (i_z * vt),
-        ]);
+        );
         let f = v / vt;
-        let b = DVector::from_column_slice(&[0.0, f * cf2 / m, 0.0, f * cf2 * l_f / i_z]);
+        let b = Vector4::new(0.0, f * cf2 / m, 0.0, f * cf2 * l_f / i_z);
         (a, b)
     }
 
