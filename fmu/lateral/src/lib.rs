@@ -426,6 +426,41 @@ mod tests {
     }
 
     #[test]
+    fn a_restored_state_continues_bit_for_bit_without_the_cached_maps() {
+        // The step maps kept in the state are not serialised: a deserialised state
+        // computes them again, to the same bits. Constant speed (a map per step
+        // length), and an input speed that changes every step, at 1 ms and 20 ms.
+        for (changes, h) in [
+            (vec![], 0.001),
+            (vec![(USE_V_X_IN, 1.0), (CONTROLLER, 3.0)], 0.001),
+            (vec![(USE_V_X_IN, 1.0), (VY_0, 2.0)], 0.02),
+        ] {
+            let mut d = Fmu::new(&changes).unwrap();
+            let speed = |i: usize| 1.5 + 0.1 * (i % 37) as f64;
+            for i in 0..50 {
+                d.set(V_X_IN, speed(i)).unwrap();
+                d.step(h).unwrap();
+            }
+            let saved = d.save();
+            let bytes = d.serialize().unwrap();
+            let run = |d: &mut Fmu| {
+                let mut trace = Vec::new();
+                for i in 50..150 {
+                    d.set(V_X_IN, speed(i)).unwrap();
+                    d.step(h).unwrap();
+                    trace.push([d[LATDEV], d[YAWAN], d[DELTA], d[LATAC]]);
+                }
+                trace
+            };
+            let first = run(&mut d);
+            d.restore(&saved).unwrap();
+            assert_eq!(run(&mut d), first, "{changes:?}");
+            d.restore_serialized(&bytes).unwrap();
+            assert_eq!(run(&mut d), first, "{changes:?}");
+        }
+    }
+
+    #[test]
     fn a_launch_from_standstill_is_well_defined() {
         // use_V_x_in with the car at rest, steered 1 rad at the wheel, then driven
         // off at 2 m/s²: at rest nothing moves sideways (the slip angles' cutoff, see

@@ -8,6 +8,16 @@
 //! interval is split where something jumps: the steering pulse's edges, a change of
 //! `y_ref` arriving through the driver's delay, and the delay line's grid points.
 //!
+//! **The step's arithmetic.** ξ has 13 components and the step path works on
+//! fixed-size matrices (nalgebra's `SMatrix`): a step allocates nothing. At a
+//! constant speed `exp(M h)` depends only on the sub-step's length h: the map of a
+//! full grid cell is computed with the model, the others are kept in [`State`] by
+//! (speed, length), [`MapCache`], which is no FMU state (a map is a pure function of
+//! its key, computed again to the same bits after a restore). The maps come from the
+//! Padé `exp` on a dynamic matrix, whose products round as matrixmultiply's kernels
+//! do, and the fixed-size product with ξ sums in the dynamic one's order
+//! (`fixed_size_map_is_the_dynamic_one_to_the_bit`).
+//!
 //! **The delay line.** The driver's perceived error `e = Δy + T_L Δẏ` is sampled on a
 //! grid `t₀ + k dt` with `dt = τ/N ≤ h_max`, so that the delayed argument of a grid
 //! cell is exactly an earlier cell; between samples it is interpolated linearly (a
@@ -22,9 +32,9 @@
 //! **A varying speed** (`speed_input`): the forward speed is an input, held over each
 //! communication step as FMI 2.0 co-simulation inputs are (the FMU cannot
 //! interpolate inputs). Within a step the loop is linear and time-invariant, so the
-//! stepping stays exact for the staircase V(t) the master gives; the body-fixed state
-//! of [`crate::vehicle`] makes each step of V exact too (ẏ = v_y + V ε moves by ΔV ε,
-//! the integral of the V̇ ε term). Against a smooth V(t) the staircase is first
+//! stepping stays exact for the staircase V(t) the master gives; the body-fixed
+//! state of [`crate::vehicle`] makes each step of V exact too (ẏ = v_y + V ε moves
+//! by ΔV ε, the integral of the V̇ ε term). Against a smooth V(t) the staircase is first
 //! order in the communication step (tests/python/lateral_fmpy.py, check `speed`,
 //! measures it against SciPy's solve_ivp). The LQR gain follows V from a table of
 //! algebraic Riccati solutions, [`GainTable`].
@@ -37,10 +47,10 @@
 //! and no stored schedule. For t > t_f the problem is not defined (with S = 0 the gain
 //! would go open), so steps past t_f are refused; the FMU ends there instead.
 
-use crate::control::{Driver, SteeringLoop, LOOP_STATES};
+use crate::control::{Driver, FixedLoop, LOOP_STATES};
 use crate::riccati::{self, care, gain_factors, DreFlow, RiccatiError};
 use crate::vehicle::{self, Vehicle, V_CUTOFF};
-use nalgebra::{DMatrix, DVector, RowDVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -305,8 +315,8 @@ struct Grid {
     dt: f64,
     /// τ = N dt (0: no delay line).
     delay_cells: usize,
-    /// `exp(M dt)` for a full cell when the gain is constant.
-    cell_map: Option<DMatrix<f64>>,
+    /// `exp(M dt)` for a full cell when the gain and the speed are constant.
+    cell_map: Option<Aug>,
 }
 
 /// Layout of the augmented state ξ: the loop's 6 states, then the drivers.
@@ -318,6 +328,73 @@ const BETA: usize = SIN + 4;
 const REF: usize = SIN + 5;
 const RATE: usize = SIN + 6;
 const AUGMENTED: usize = SIN + 7;
+
+/// A map or generator of ξ, and ξ itself, at fixed size: the step allocates nothing.
+type Aug = SMatrix<f64, AUGMENTED, AUGMENTED>;
+type AugVec = SVector<f64, AUGMENTED>;
+
+/// `exp(M h)` by nalgebra's scaling-and-squaring Padé `exp` on a dynamic matrix,
+/// whose products (matrixmultiply's kernels) round differently from fixed-size ones:
+/// the maps stay those of the dynamic `exp`, to the bit.
+fn exp_map(m: &Aug, h: f64) -> Aug {
+    let scaled = DMatrix::from_column_slice(AUGMENTED, AUGMENTED, (m * h).as_slice());
+    Aug::from_column_slice(scaled.exp().as_slice())
+}
+
+/// The maps `exp(M h)` of the last two sub-step lengths h at a constant speed (the
+/// communication step's `(t + h) − t` takes one or two values per binade of t).
+/// A map is a pure function of its key, so this is no FMU state: it is not
+/// serialised, not compared, and a restored state without it computes the same bits
+/// again.
+#[derive(Clone)]
+pub struct MapCache {
+    /// (speed, length) of each map, as bits.
+    keys: [Option<(u64, u64)>; 2],
+    maps: [Aug; 2],
+    next: usize,
+}
+
+impl Default for MapCache {
+    fn default() -> MapCache {
+        MapCache {
+            keys: [None; 2],
+            maps: [Aug::zeros(); 2],
+            next: 0,
+        }
+    }
+}
+
+impl MapCache {
+    /// The map of length `h` at speed `v` (`m`: the loop's generator there).
+    fn get(&mut self, v: f64, h: f64, m: &Aug) -> &Aug {
+        let key = Some((v.to_bits(), h.to_bits()));
+        let i = match self.keys.iter().position(|k| *k == key) {
+            Some(i) => i,
+            None => {
+                let i = self.next;
+                self.next = (i + 1) % self.keys.len();
+                self.keys[i] = key;
+                self.maps[i] = exp_map(m, h);
+                i
+            }
+        };
+        &self.maps[i]
+    }
+}
+
+impl PartialEq for MapCache {
+    /// Not state: any two are equal.
+    fn eq(&self, _: &MapCache) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for MapCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.keys.iter().flatten().count();
+        write!(f, "MapCache({n} maps)")
+    }
+}
 
 /// What evolves: loop states and the delay line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -334,6 +411,9 @@ pub struct State {
     /// `y_ref + ẏ_ref (t − time)`; oldest first, the first entry is at or before the
     /// current time minus τ.
     pub refs: VecDeque<(f64, f64, f64)>,
+    /// Maps of the steps taken, not state (see [`MapCache`]).
+    #[serde(skip)]
+    pub maps: MapCache,
 }
 
 /// The inputs held over a communication step.
@@ -413,7 +493,10 @@ impl Dynamics {
             let cell_map = if varying || config.speed_input {
                 None
             } else {
-                Some((d.generator(&d.steering_loop(0.0, config.v_x).0) * dt).exp())
+                Some(exp_map(
+                    &d.generator(&d.steering_loop(0.0, config.v_x).0),
+                    dt,
+                ))
             };
             d.grid = Some(Grid {
                 dt,
@@ -434,15 +517,14 @@ impl Dynamics {
     }
 
     /// The loop in force at time t and speed v (with the gain of that time and speed).
-    fn steering_loop(&self, t: f64, v: f64) -> (SteeringLoop, [f64; 4], bool) {
+    fn steering_loop(&self, t: f64, v: f64) -> (FixedLoop, [f64; 4], bool) {
         let c = &self.config;
         let (k, converged) = self.gain.at(t, v);
-        let k_row = RowDVector::from_row_slice(&k);
-        let lp = SteeringLoop::new(
+        let lp = FixedLoop::new(
             &c.vehicle,
             v,
             c.i_s,
-            c.controller.lqr().then_some(&k_row),
+            c.controller.lqr().then_some(&k),
             c.controller.driver().then_some(&c.driver),
         );
         let lp = if c.controller.driver() && c.driver.tau == 0.0 {
@@ -454,10 +536,11 @@ impl Dynamics {
     }
 
     /// `M` of `ξ̇ = M ξ` for one loop.
-    fn generator(&self, lp: &SteeringLoop) -> DMatrix<f64> {
+    fn generator(&self, lp: &FixedLoop) -> Aug {
         let n = LOOP_STATES;
-        let mut m = DMatrix::<f64>::zeros(AUGMENTED, AUGMENTED);
-        m.view_mut((0, 0), (n, n)).copy_from(&lp.a);
+        let mut m = Aug::zeros();
+        m.fixed_view_mut::<LOOP_STATES, LOOP_STATES>(0, 0)
+            .copy_from(&lp.a);
         for i in 0..n {
             m[(i, SIN)] = lp.b_beta[i];
             m[(i, W)] = lp.b_w[i];
@@ -498,6 +581,7 @@ impl Dynamics {
             cell: 0,
             samples: VecDeque::new(),
             refs: VecDeque::new(),
+            maps: MapCache::default(),
         };
         if self.delay_cells() > 0 {
             state
@@ -528,14 +612,14 @@ impl Dynamics {
     pub fn outputs(&self, state: &State, inputs: Inputs, t: f64) -> Outputs {
         let v = self.speed(inputs);
         let (lp, k, p_converged) = self.steering_loop(t, v);
-        let z = DVector::from_column_slice(&state.z);
+        let z = SVector::<f64, LOOP_STATES>::from(state.z);
         let beta_ext = self.steering(inputs, t);
-        let delta = (&lp.c_delta * &z)[0]
+        let delta = (lp.c_delta * z)[0]
             + lp.d_beta * beta_ext
             + lp.d_ref * inputs.y_ref
             + lp.d_rate * inputs.y_ref_rate;
-        let (a, b) = self.config.vehicle.body_dynamics(v);
-        let z_dot = a * z.rows(0, 4) + b * delta;
+        let (a, b) = self.config.vehicle.body_dynamics_fixed(v);
+        let z_dot = a * z.fixed_rows::<4>(0) + b * delta;
         let x = vehicle::error_state(&state.z, v);
         Outputs {
             y: x[0],
@@ -580,27 +664,16 @@ impl Dynamics {
             ));
         }
         let v = self.speed(inputs);
-        // The exponential of a full cell, where the loop is the same in every cell of
-        // this step (a steady or speed-scheduled gain): computed once per step
-        // (once per model for a constant speed), borrowed by every cell.
-        let step_map;
-        let full_cell: Option<&DMatrix<f64>> = match &self.grid {
-            Some(Grid {
-                cell_map: Some(m), ..
-            }) => Some(m),
-            Some(g)
-                if !matches!(self.gain, Gain::Finite { .. }) || !self.config.controller.lqr() =>
-            {
-                step_map = (self.generator(&self.steering_loop(t, v).0) * g.dt).exp();
-                Some(&step_map)
-            }
-            _ => None,
-        };
+        // The loop's generator where it is the same over the whole step (a steady or
+        // speed-scheduled gain); `None` for the finite horizon's time-varying gain.
+        let varying = matches!(self.gain, Gain::Finite { .. }) && self.config.controller.lqr();
+        let m = (!varying).then(|| self.generator(&self.steering_loop(t, v).0));
         if let Some(g) = &self.grid {
             // The kit's limit on substeps, scaled to what a cell costs here: about the
-            // kit's 50–500 ns with a cached exponential, about 10 µs when each cell needs
-            // its own (the finite horizon's time-varying gain): 20 times fewer.
-            let limit = if full_cell.is_some() {
+            // kit's 50–500 ns with a fixed generator, about 10 µs when each cell needs
+            // its own exponential (the finite horizon's time-varying gain): 20 times
+            // fewer.
+            let limit = if m.is_some() {
                 fmu_export::integrate::MAX_SUBSTEPS
             } else {
                 fmu_export::integrate::MAX_SUBSTEPS / 20
@@ -669,7 +742,7 @@ impl Dynamics {
                     cut(time + tau, &mut tb, &mut grid_point);
                 }
             }
-            self.propagate(state, inputs, t, ta, tb, full_cell)?;
+            self.propagate(state, inputs, t, ta, tb, m.as_ref())?;
             if grid_point {
                 state.cell += 1;
                 if self.delay_cells() > 0 {
@@ -691,7 +764,7 @@ impl Dynamics {
     }
 
     /// One sub-step [ta, tb] without jumps inside, of the communication step that
-    /// began at `t` (`full_cell`: the exponential of a full cell, where it is fixed).
+    /// began at `t` (`m`: the loop's generator, where it is fixed over the step).
     fn propagate(
         &self,
         state: &mut State,
@@ -699,13 +772,13 @@ impl Dynamics {
         t: f64,
         ta: f64,
         tb: f64,
-        full_cell: Option<&DMatrix<f64>>,
+        m: Option<&Aug>,
     ) -> Result<(), String> {
         let hs = tb - ta;
         let mid = 0.5 * (ta + tb);
         let v = self.speed(inputs);
         let d = &self.config.disturbances;
-        let mut xi = DVector::<f64>::zeros(AUGMENTED);
+        let mut xi = AugVec::zeros();
         for (i, z) in state.z.iter().enumerate() {
             xi[i] = *z;
         }
@@ -718,15 +791,26 @@ impl Dynamics {
         let (w, w_rate) = self.delayed(state, ta, mid)?;
         xi[W] = w;
         xi[W_RATE] = w_rate;
-        let fresh;
-        let map = match (&self.grid, full_cell) {
-            (Some(g), Some(m)) if (hs - g.dt).abs() <= 1e-9 * g.dt => m,
-            _ => {
-                fresh = (self.generator(&self.steering_loop(mid, v).0) * hs).exp();
-                &fresh
+        // A full cell of the grid is taken as exactly dt long.
+        let full = self
+            .grid
+            .as_ref()
+            .filter(|g| (hs - g.dt).abs() <= 1e-9 * g.dt);
+        let next = match (m, full) {
+            // The finite horizon: the loop of the sub-step's middle.
+            (None, _) => exp_map(&self.generator(&self.steering_loop(mid, v).0), hs) * xi,
+            (
+                Some(_),
+                Some(Grid {
+                    cell_map: Some(map),
+                    ..
+                }),
+            ) => map * xi,
+            (Some(m), _) => {
+                let len = full.map_or(hs, |g| g.dt);
+                state.maps.get(v, len, m) * xi
             }
         };
-        let next = map * xi;
         if !next.iter().all(|x| x.is_finite()) {
             return Err(format!(
                 "the state is no longer finite at t = {tb} s (the loop diverged)"
@@ -1004,6 +1088,34 @@ pub(crate) mod tests {
             assert!(worst.0 <= 1e-9, "{worst:?}");
             // Below the cutoff the gain holds its 1 m/s value.
             assert_eq!(table.at(0.0), table.at(V_CUTOFF));
+        }
+    }
+
+    /// A reproducible stream of numbers in [0, 1) (xorshift64*).
+    fn uniform(seed: &mut u64) -> f64 {
+        *seed ^= *seed >> 12;
+        *seed ^= *seed << 25;
+        *seed ^= *seed >> 27;
+        (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn fixed_size_map_is_the_dynamic_one_to_the_bit() {
+        // The step multiplies by the map at fixed size; nalgebra's dynamic
+        // matrix-vector product (gemv, column by column) sums in the same order, so
+        // the constant-speed results are the old ones bit for bit.
+        let mut c = config(Controller::DriverAndLqr);
+        c.disturbances.sine_amplitude = 0.1;
+        let d = Dynamics::new(c).unwrap();
+        let m = d.generator(&d.steering_loop(0.0, c.v_x).0);
+        let dynamic = (DMatrix::from_column_slice(AUGMENTED, AUGMENTED, m.as_slice()) * 1e-3).exp();
+        let fixed = exp_map(&m, 1e-3);
+        assert_eq!(fixed.as_slice(), dynamic.as_slice());
+        let mut seed = 7;
+        for _ in 0..100 {
+            let xi = AugVec::from_fn(|_, _| uniform(&mut seed) - 0.5);
+            let slow = &dynamic * DVector::from_column_slice(xi.as_slice());
+            assert_eq!((fixed * xi).as_slice(), slow.as_slice());
         }
     }
 
