@@ -11,9 +11,10 @@
 //! **The step's arithmetic.** ξ has 13 components and the step path works on
 //! fixed-size matrices (nalgebra's `SMatrix`): a step allocates nothing. At a
 //! constant speed `exp(M h)` depends only on the sub-step's length h: the map of a
-//! full grid cell is computed with the model, the others are kept in [`State`] by
-//! (speed, length), [`MapCache`], which is no FMU state (a map is a pure function of
-//! its key, computed again to the same bits after a restore). The maps come from the
+//! full grid cell is computed with the model, the others are kept in [`State`] with
+//! the generator and length they come from, [`MapCache`], which is no FMU state (a
+//! map is a pure function of them, computed again to the same bits after a
+//! restore). The maps come from the
 //! Padé `exp` on a dynamic matrix, whose products round as matrixmultiply's kernels
 //! do, and the fixed-size product with ξ sums in the dynamic one's order
 //! (`fixed_size_map_is_the_dynamic_one_to_the_bit`).
@@ -343,13 +344,15 @@ fn exp_map(m: &Aug, h: f64) -> Aug {
 
 /// The maps `exp(M h)` of the last two sub-step lengths h at a constant speed (the
 /// communication step's `(t + h) − t` takes one or two values per binade of t).
-/// A map is a pure function of its key, so this is no FMU state: it is not
-/// serialised, not compared, and a restored state without it computes the same bits
-/// again.
+/// A map is a pure function of M and h, which a lookup compares bit for bit, so this
+/// is no FMU state: it is not serialised, not compared, and a restored state without
+/// it computes the same bits again. Keyed by M itself rather than by what makes it
+/// (speed, parameters), it cannot serve a map of another model.
 #[derive(Clone)]
 pub struct MapCache {
     /// (speed, length) of each map, as bits.
     keys: [Option<(u64, u64)>; 2],
+    generators: [Aug; 2],
     maps: [Aug; 2],
     next: usize,
 }
@@ -358,6 +361,7 @@ impl Default for MapCache {
     fn default() -> MapCache {
         MapCache {
             keys: [None; 2],
+            generators: [Aug::zeros(); 2],
             maps: [Aug::zeros(); 2],
             next: 0,
         }
@@ -365,15 +369,25 @@ impl Default for MapCache {
 }
 
 impl MapCache {
-    /// The map of length `h` at speed `v` (`m`: the loop's generator there).
+    /// The map of length `h` of the generator `m` (at speed `v`).
     fn get(&mut self, v: f64, h: f64, m: &Aug) -> &Aug {
         let key = Some((v.to_bits(), h.to_bits()));
-        let i = match self.keys.iter().position(|k| *k == key) {
+        // On the slices: nalgebra's matrix iterators compare an element at a time.
+        let same = |g: &Aug| {
+            g.as_slice()
+                .iter()
+                .zip(m.as_slice())
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        let i = match (0..self.keys.len())
+            .find(|&i| self.keys[i] == key && same(&self.generators[i]))
+        {
             Some(i) => i,
             None => {
                 let i = self.next;
                 self.next = (i + 1) % self.keys.len();
                 self.keys[i] = key;
+                self.generators[i] = *m;
                 self.maps[i] = exp_map(m, h);
                 i
             }
@@ -1097,6 +1111,39 @@ pub(crate) mod tests {
         *seed ^= *seed << 25;
         *seed ^= *seed >> 27;
         (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn a_map_of_another_model_is_not_reused() {
+        // The same state stepped by two models (another speed, then another gain):
+        // the second must not take the first's cached map for the same step length,
+        // and does what it does from a state without maps.
+        let c = config(Controller::Lqr);
+        let first = Dynamics::new(c).unwrap();
+        let mut s = first.initial_state(0.0, 1.0, 0.0, STILL).unwrap();
+        first.advance(&mut s, STILL, 0.0, 0.01).unwrap();
+        let slower = Weights {
+            r: 10.0 * c.weights.r,
+            ..c.weights
+        };
+        // (Another speed keys apart; another gain at the same speed and length
+        // differs only in the generator.)
+        // Every step from t = 0 (no delay line: the time only places the inputs), so
+        // that all have the same length to the bit.
+        for other in [
+            Config { v_x: 30.0, ..c },
+            Config {
+                weights: slower,
+                ..c
+            },
+        ] {
+            let second = Dynamics::new(other).unwrap();
+            let mut cold = s.clone();
+            cold.maps = MapCache::default();
+            second.advance(&mut s, STILL, 0.0, 0.01).unwrap();
+            second.advance(&mut cold, STILL, 0.0, 0.01).unwrap();
+            assert_eq!(s.z, cold.z, "{other:?}");
+        }
     }
 
     #[test]
