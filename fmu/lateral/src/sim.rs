@@ -19,6 +19,18 @@
 //! do, and the fixed-size product with ξ sums in the dynamic one's order
 //! (`fixed_size_map_is_the_dynamic_one_to_the_bit`).
 //!
+//! A speed that is an input changes M every step; there the step sums the Taylor
+//! series of `exp(M h) ξ` on the vector, [`taylor`]: one product with M per term
+//! instead of a new matrix exponential, truncated below the unit roundoff u. With
+//! θ = ‖M h‖∞ ≤ 1 it differs from the exact exp(M h) ξ by at most about
+//! 120 u ‖ξ‖∞: u of truncation; each term's product (13 long, then a division by k)
+//! off by γ₁₄ θ/k of the previous term, carried on by at most e^θ; the sum of at
+//! most 19 terms whose norms add to at most e^θ ‖ξ‖∞. Together
+//! u + γ₁₄ e (e − 1) + γ₁₉ e ≈ 120 u. The test
+//! `taylor_step_matches_the_pade_map_at_random_speeds` holds the difference from
+//! the Padé map to 128 u ‖ξ‖∞ over the speed range. Beyond θ = 1 (long steps at low
+//! speed) the step takes the map.
+//!
 //! **The delay line.** The driver's perceived error `e = Δy + T_L Δẏ` is sampled on a
 //! grid `t₀ + k dt` with `dt = τ/N ≤ h_max`, so that the delayed argument of a grid
 //! cell is exactly an earlier cell; between samples it is interpolated linearly (a
@@ -33,9 +45,9 @@
 //! **A varying speed** (`speed_input`): the forward speed is an input, held over each
 //! communication step as FMI 2.0 co-simulation inputs are (the FMU cannot
 //! interpolate inputs). Within a step the loop is linear and time-invariant, so the
-//! stepping stays exact for the staircase V(t) the master gives; the body-fixed
-//! state of [`crate::vehicle`] makes each step of V exact too (ẏ = v_y + V ε moves
-//! by ΔV ε, the integral of the V̇ ε term). Against a smooth V(t) the staircase is first
+//! stepping stays exact (to the series' rounding, above) for the staircase V(t) the
+//! master gives; the body-fixed state of [`crate::vehicle`] makes each step of V
+//! exact too (ẏ = v_y + V ε moves by ΔV ε, the integral of the V̇ ε term). Against a smooth V(t) the staircase is first
 //! order in the communication step (tests/python/lateral_fmpy.py, check `speed`,
 //! measures it against SciPy's solve_ivp). The LQR gain follows V from a table of
 //! algebraic Riccati solutions, [`GainTable`].
@@ -340,6 +352,62 @@ type AugVec = SVector<f64, AUGMENTED>;
 fn exp_map(m: &Aug, h: f64) -> Aug {
     let scaled = DMatrix::from_column_slice(AUGMENTED, AUGMENTED, (m * h).as_slice());
     Aug::from_column_slice(scaled.exp().as_slice())
+}
+
+/// The largest `‖M h‖∞` that [`taylor`] takes; beyond it the step uses the map.
+pub const TAYLOR_NORM_MAX: f64 = 1.0;
+
+/// A cap on the terms of [`taylor`], above the 18 it needs at θ = [`TAYLOR_NORM_MAX`]
+/// (the first k with `θ^(k+1)/(k+1)! / (1 − θ/(k+2))` below the unit roundoff).
+const TAYLOR_TERMS_MAX: usize = 24;
+
+/// `exp(M h) ξ` by the Taylor series on the vector, `Σ (M h)^k ξ / k!`, for
+/// `θ = ‖M h‖∞ ≤` [`TAYLOR_NORM_MAX`] (`None` beyond it). It
+/// stops at the first k where the remainder's bound `θ^(k+1)/(k+1)! / (1 − θ/(k+2))`
+/// is below the unit roundoff u, so the truncation is at most u ‖ξ‖∞ (the module
+/// docs bound the rounding). A product with the generator per term (its six loop
+/// rows and four entries), where the Padé `exp` takes a dozen matrix products and a
+/// solve.
+pub fn taylor(m: &Aug, h: f64, xi: &AugVec) -> Option<AugVec> {
+    let mh = m * h;
+    let theta = mh
+        .row_iter()
+        .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    // A non-finite generator makes a non-finite ξ on either path, which the step
+    // reports.
+    if theta > TAYLOR_NORM_MAX {
+        return None;
+    }
+    // The drivers' rows of M are a rotation and two ramps (see `generator`): the
+    // product takes the loop's rows in full and those four entries, to the same bits
+    // as the whole product (the other entries add zeros).
+    let top = mh.fixed_rows::<LOOP_STATES>(0).into_owned();
+    let (sin, cos, ramp_w, ramp_ref) = (
+        mh[(SIN, COS)],
+        mh[(COS, SIN)],
+        mh[(W, W_RATE)],
+        mh[(REF, RATE)],
+    );
+    let u = f64::EPSILON / 2.0;
+    let (mut term, mut sum, mut bound) = (*xi, *xi, 1.0);
+    for k in 1..=TAYLOR_TERMS_MAX {
+        let kf = k as f64;
+        let mut next = AugVec::zeros();
+        next.fixed_rows_mut::<LOOP_STATES>(0)
+            .copy_from(&(top * term));
+        next[SIN] = sin * term[COS];
+        next[COS] = cos * term[SIN];
+        next[W] = ramp_w * term[W_RATE];
+        next[REF] = ramp_ref * term[RATE];
+        term = next / kf;
+        sum += term;
+        bound *= theta / kf;
+        if bound * theta / (kf + 1.0) / (1.0 - theta / (kf + 2.0)) <= u {
+            break;
+        }
+    }
+    Some(sum)
 }
 
 /// The maps `exp(M h)` of the last two sub-step lengths h at a constant speed (the
@@ -822,7 +890,17 @@ impl Dynamics {
             ) => map * xi,
             (Some(m), _) => {
                 let len = full.map_or(hs, |g| g.dt);
-                state.maps.get(v, len, m) * xi
+                // A speed that is an input changes from step to step: no map is
+                // reused, and the series on ξ costs a fraction of one.
+                let series = if self.config.speed_input {
+                    taylor(m, len, &xi)
+                } else {
+                    None
+                };
+                match series {
+                    Some(next) => next,
+                    None => state.maps.get(v, len, m) * xi,
+                }
             }
         };
         if !next.iter().all(|x| x.is_finite()) {
@@ -1164,6 +1242,90 @@ pub(crate) mod tests {
             let slow = &dynamic * DVector::from_column_slice(xi.as_slice());
             assert_eq!((fixed * xi).as_slice(), slow.as_slice());
         }
+    }
+
+    /// [`taylor`] with the whole 13×13 product.
+    fn dense_taylor(m: &Aug, h: f64, xi: &AugVec) -> AugVec {
+        let mh = m * h;
+        let theta = mh.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+        let (mut term, mut sum, mut bound) = (*xi, *xi, 1.0);
+        for k in 1..=TAYLOR_TERMS_MAX {
+            let kf = k as f64;
+            term = (mh * term) / kf;
+            sum += term;
+            bound *= theta / kf;
+            if bound * theta / (kf + 1.0) / (1.0 - theta / (kf + 2.0)) <= f64::EPSILON / 2.0 {
+                break;
+            }
+        }
+        sum
+    }
+
+    #[test]
+    fn taylor_step_matches_the_pade_map_at_random_speeds() {
+        // The series on ξ, which a speed input steps with, against the Padé map,
+        // which a constant speed steps with, at 3200 random speeds over V_x_in's range
+        // (0 to 100 m/s, the cutoff below 1 m/s included), random ξ, every controller,
+        // the sine up to 20 Hz, a stiff driver, and step lengths up to the series'
+        // norm limit. The bound (module docs): u ‖ξ‖∞ of truncation plus the rounding
+        // of at most 19 products of length 13 whose terms sum to at most e^θ ‖ξ‖∞,
+        // about 120 u ‖ξ‖∞ at θ = 1; the Padé map's own rounding is in the difference
+        // too. Tolerance 128 u ‖ξ‖∞.
+        let u = f64::EPSILON / 2.0;
+        let mut seed = 12345;
+        let mut worst: (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+        let mut taken = 0;
+        for controller in [
+            Controller::None,
+            Controller::Driver,
+            Controller::Lqr,
+            Controller::DriverAndLqr,
+        ] {
+            for (stiff, f) in [(false, 0.0), (true, 0.1), (false, 5.0), (true, 20.0)] {
+                let mut c = config(controller);
+                c.speed_input = true;
+                c.disturbances.sine_amplitude = 0.1;
+                c.disturbances.sine_frequency = f;
+                if stiff {
+                    c.driver.t_i = 0.01;
+                    c.driver.t_n = 0.01;
+                    c.driver.k_d = 1.0;
+                }
+                let d = Dynamics::new(c).unwrap();
+                for _ in 0..200 {
+                    let v = 100.0 * uniform(&mut seed);
+                    let m = d.generator(&d.steering_loop(0.0, v).0);
+                    let xi = AugVec::from_fn(|_, _| {
+                        10f64.powf(4.0 * uniform(&mut seed) - 2.0) * (uniform(&mut seed) - 0.5)
+                    });
+                    let h = 10f64.powf(-4.0 + 2.5 * uniform(&mut seed));
+                    let Some(series) = taylor(&m, h, &xi) else {
+                        continue;
+                    };
+                    assert_eq!(series, dense_taylor(&m, h, &xi), "the drivers' rows");
+                    taken += 1;
+                    let exact = exp_map(&m, h) * xi;
+                    let err = (series - exact).amax() / (u * xi.amax());
+                    if err > worst.0 {
+                        let theta = (m * h)
+                            .row_iter()
+                            .map(|r| r.abs().sum())
+                            .fold(0.0, f64::max);
+                        worst = (err, v, h, theta);
+                    }
+                }
+            }
+        }
+        println!(
+            "series on xi against the Pade map, {taken} cases: largest difference {:.1} u |xi| (V = {:.2} m/s, h = {:.2e} s, theta = {:.3})",
+            worst.0, worst.1, worst.2, worst.3
+        );
+        assert!(taken > 2000, "{taken}");
+        assert!(worst.0 <= 128.0, "{worst:?}");
+        // Past the norm limit the step takes the map.
+        let d = Dynamics::new(config(Controller::Lqr)).unwrap();
+        let m = d.generator(&d.steering_loop(0.0, 1.0).0);
+        assert!(taylor(&m, 0.1, &AugVec::zeros()).is_none());
     }
 
     #[test]
