@@ -14,9 +14,9 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use fmi2::md::{ScalarVariable, VarType};
 use rhai::{Array, Dynamic, Engine, Map};
 use runner::input::CsvInput;
+use runner::model::{VarType, Variable};
 use runner::sim::{Action, Algorithm, Event, Experiment, Record, Trigger};
 use runner::Fmu;
 
@@ -44,7 +44,7 @@ pub struct SystemSpec {
 
 impl SystemSpec {
     /// The variable `name` (`instance.variable`, or plain in a system of one).
-    pub(crate) fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+    pub(crate) fn variable(&self, name: &str) -> Option<&Variable> {
         runner::sim::find_variable(&self.members, name).ok()
     }
 
@@ -164,13 +164,14 @@ impl SystemSpec {
 
 /// The start value of `var` in its model description, as a script value: a float for
 /// a Real, an integer for an Integer or Enumeration, a bool, or a string.
-fn start_value(var: &ScalarVariable) -> Option<Dynamic> {
-    let text = var.start_text()?;
-    match var.var_type()? {
-        VarType::Real => text.parse::<f64>().ok().map(Dynamic::from_float),
-        VarType::Integer | VarType::Enumeration => text.parse::<i64>().ok().map(Dynamic::from_int),
+fn start_value(var: &Variable) -> Option<Dynamic> {
+    let text = var.start.clone()?;
+    match var.var_type {
+        VarType::Float64 => text.parse::<f64>().ok().map(Dynamic::from_float),
+        VarType::Int32 | VarType::Int64 => text.parse::<i64>().ok().map(Dynamic::from_int),
         VarType::Boolean => text.parse::<bool>().ok().map(Dynamic::from_bool),
         VarType::String => Some(text.into()),
+        VarType::Unsupported => None,
     }
 }
 

@@ -14,7 +14,7 @@ use fmi2::abi::{self, Component, FmuState, Status};
 use fmu_export::ffi;
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
 use libfuzzer_sys::fuzz_target;
-use runner::fmi::Callbacks;
+use runner::fmi2::Callbacks;
 use std::ffi::{c_char, CString};
 
 type M = Engine;

@@ -4,7 +4,8 @@
 //!
 //! An entry in use is never removed. A process that loads an FMU from the cache holds
 //! a shared advisory lock (`flock`) on the entry's folder for as long as the binary is
-//! loaded (the [`Library`](crate::fmi::Library) keeps it); [`clean`] removes only the
+//! loaded (the [`Fmu`](crate::Fmu) and each of its instances keep it); [`clean`]
+//! removes only the
 //! entries it can lock exclusively at that moment, and moves each out of the way in
 //! one rename before deleting it, so that a run never finds half an entry. A
 //! loader that was waiting for the lock checks that the folder it locked is still the
@@ -92,6 +93,7 @@ fn check_cache_root(root: &Path, uid: u32) -> Result<()> {
         Err(Error::UnsafeCache {
             path: root.to_path_buf(),
             why,
+            env: CACHE_ENV,
         })
     };
     let meta =

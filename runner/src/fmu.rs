@@ -1,20 +1,20 @@
 //! Loading a `.fmu`: unpacking it into a content-addressed cache, reading its
-//! `modelDescription.xml` and opening the binary for this platform.
+//! `modelDescription.xml` (of FMI 2.0 or 3.0, into the neutral [`crate::model`]) and
+//! opening the version's binary for this platform.
 
 use std::fs::{self, File};
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use fmi2::md::{CoSimulation, ModelDescription, ScalarVariable};
 use sha2::{Digest, Sha256};
 
 use crate::cache::{self, cache_root, EntryLock};
-use crate::error::{Error, Result};
-use crate::fmi::Library;
-use crate::python;
+use crate::error::{Error, FmiVersion, Result};
+use crate::model::{CoSimulation, ModelDescription, Variable};
 use crate::suggest::nearest;
 use crate::xml::root_attribute;
+use crate::{fmi2, python};
 
 /// The environment variable that raises (or lowers) the size limits of
 /// [`UnpackLimits`]: a whole number of MiB, for each entry and for the whole FMU.
@@ -46,6 +46,18 @@ impl Default for UnpackLimits {
 }
 
 impl UnpackLimits {
+    /// The error for an archive over these limits, `what` saying by how much.
+    fn refuse(&self, fmu: &Path, what: String) -> Error {
+        Error::TooLarge {
+            path: fmu.to_path_buf(),
+            what,
+            entries: self.entries,
+            entry_bytes: self.entry_bytes,
+            total_bytes: self.total_bytes,
+            env: MAX_UNPACKED_ENV,
+        }
+    }
+
     /// The defaults, or both sizes from [`MAX_UNPACKED_ENV`] when it is set.
     pub fn from_env() -> Result<UnpackLimits> {
         match std::env::var_os(MAX_UNPACKED_ENV) {
@@ -75,7 +87,8 @@ impl UnpackLimits {
     }
 }
 
-/// The `binaries/` folder and library extension of the platform we run on.
+/// The `binaries/` folder and library extension of the platform we run on, for FMI
+/// 2.0 (FMI 3.0 names the folder by a platform tuple: [`PLATFORM_TUPLE`]).
 #[cfg(all(target_os = "linux", target_pointer_width = "64"))]
 pub const PLATFORM: (&str, &str) = ("linux64", "so");
 #[cfg(all(target_os = "macos", target_pointer_width = "64"))]
@@ -83,8 +96,51 @@ pub const PLATFORM: (&str, &str) = ("darwin64", "dylib");
 #[cfg(all(target_os = "windows", target_pointer_width = "64"))]
 pub const PLATFORM: (&str, &str) = ("win64", "dll");
 
-/// A loaded FMI 2.0 Co-Simulation FMU: its description and its binary, shared by all
-/// of its instances.
+/// The FMI 3.0 `binaries/` folder of the platform we run on.
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+pub const PLATFORM_TUPLE: &str = "x86_64-linux";
+#[cfg(all(target_os = "linux", target_arch = "aarch64"))]
+pub const PLATFORM_TUPLE: &str = "aarch64-linux";
+#[cfg(all(target_os = "macos", target_arch = "x86_64"))]
+pub const PLATFORM_TUPLE: &str = "x86_64-darwin";
+#[cfg(all(target_os = "macos", target_arch = "aarch64"))]
+pub const PLATFORM_TUPLE: &str = "aarch64-darwin";
+#[cfg(all(target_os = "windows", target_arch = "x86_64"))]
+pub const PLATFORM_TUPLE: &str = "x86_64-windows";
+
+/// An FMU's binary, loaded with the functions of its FMI version.
+#[derive(Debug, Clone)]
+pub enum Binary {
+    Fmi2(Arc<fmi2::Library>),
+}
+
+impl Binary {
+    /// The shared library's path.
+    pub fn path(&self) -> &Path {
+        match self {
+            Binary::Fmi2(l) => l.path(),
+        }
+    }
+
+    /// Whether an instance of this binary returned a fatal status, after which no
+    /// function of any of its instances may be called again.
+    #[inline]
+    pub fn is_fatal(&self) -> bool {
+        match self {
+            Binary::Fmi2(l) => l.is_fatal(),
+        }
+    }
+
+    /// The FMI 2.0 library, for calls at the raw C ABI.
+    pub fn fmi2(&self) -> Option<&Arc<fmi2::Library>> {
+        match self {
+            Binary::Fmi2(l) => Some(l),
+        }
+    }
+}
+
+/// A loaded Co-Simulation FMU of FMI 2.0 or 3.0: its description and its binary,
+/// shared by all of its instances.
 #[derive(Debug)]
 pub struct Fmu {
     path: PathBuf,
@@ -92,7 +148,10 @@ pub struct Fmu {
     md: ModelDescription,
     /// `md.co_simulation`, which `load` requires.
     cs: CoSimulation,
-    library: Arc<Library>,
+    binary: Binary,
+    /// The cache entry the FMU was unpacked into, locked while it is loaded (after
+    /// `binary`: released once the binary is unloaded; instances hold it too).
+    entry: Option<Arc<EntryLock>>,
 }
 
 impl Fmu {
@@ -114,8 +173,16 @@ impl Fmu {
                 path: path.to_path_buf(),
                 model_exchange: md.model_exchange.is_some(),
             })?;
-        let (platform, ext) = PLATFORM;
-        let relative = format!("binaries/{platform}/{}.{ext}", cs.model_identifier);
+        let relative = match md.version {
+            FmiVersion::Fmi2 => {
+                let (platform, ext) = PLATFORM;
+                format!("binaries/{platform}/{}.{ext}", cs.model_identifier)
+            }
+            FmiVersion::Fmi3 => {
+                let ext = PLATFORM.1;
+                format!("binaries/{PLATFORM_TUPLE}/{}.{ext}", cs.model_identifier)
+            }
+        };
         let binary = dir.join(&relative);
         if !binary.is_file() {
             return Err(Error::NoBinary {
@@ -126,10 +193,17 @@ impl Fmu {
         }
         // Name the FMU and the entry rather than the cache folder's copy.
         let inside = || PathBuf::from(format!("{} ({relative})", path.display()));
-        let mut library = load_binary(&binary, &dir).map_err(|e| match e {
-            Error::MissingSymbol { symbol, .. } => Error::MissingSymbol {
+        let binary = load_binary(md.version, &binary, &dir).map_err(|e| match e {
+            Error::MissingSymbol {
+                symbol,
+                version,
+                required,
+                ..
+            } => Error::MissingSymbol {
                 library: inside(),
                 symbol,
+                version,
+                required,
             },
             Error::Load { reason, .. } => Error::Load {
                 library: inside(),
@@ -137,16 +211,14 @@ impl Fmu {
             },
             e => e,
         })?;
-        // Locked for as long as the binary is loaded: `runner cache clean` leaves it.
-        if let Some(entry) = entry {
-            library.hold(entry);
-        }
         Ok(Fmu {
             path: path.to_path_buf(),
             dir,
             md,
             cs,
-            library: Arc::new(library),
+            binary,
+            // Locked for as long as the binary is loaded: `runner cache clean` leaves it.
+            entry: entry.map(Arc::new),
         })
     }
 
@@ -164,6 +236,10 @@ impl Fmu {
         &self.md
     }
 
+    pub fn version(&self) -> FmiVersion {
+        self.md.version
+    }
+
     pub fn co_simulation(&self) -> &CoSimulation {
         &self.cs
     }
@@ -172,12 +248,18 @@ impl Fmu {
         &self.co_simulation().model_identifier
     }
 
+    /// The GUID (FMI 2.0) or instantiation token (FMI 3.0).
     pub fn guid(&self) -> &str {
         &self.md.guid
     }
 
-    pub fn library(&self) -> &Arc<Library> {
-        &self.library
+    pub fn library(&self) -> &Binary {
+        &self.binary
+    }
+
+    /// The cache entry's lock, which an instance keeps while it lives.
+    pub(crate) fn entry(&self) -> Option<&Arc<EntryLock>> {
+        self.entry.as_ref()
     }
 
     /// The `fmi2Instantiate` resource location: a `file:///` URI of `resources/`.
@@ -185,8 +267,16 @@ impl Fmu {
         file_uri(&self.dir.join("resources"))
     }
 
+    /// The `fmi3Instantiate*` resource path: the native path of `resources/` with a
+    /// trailing separator.
+    pub fn resource_path(&self) -> String {
+        let mut path = self.dir.join("resources").display().to_string();
+        path.push(std::path::MAIN_SEPARATOR);
+        path
+    }
+
     /// A variable by name, or an error that suggests the nearest existing name.
-    pub fn variable(&self, name: &str) -> Result<&ScalarVariable> {
+    pub fn variable(&self, name: &str) -> Result<&Variable> {
         self.md
             .variable(name)
             .ok_or_else(|| Error::UnknownVariable {
@@ -197,10 +287,23 @@ impl Fmu {
     }
 }
 
-/// Loads an FMU's binary; one that needs Python's C API (a PythonFMU export) gets the
-/// libpython of the `python3` on `PATH` first (see [`crate::python`]).
-fn load_binary(binary: &Path, dir: &Path) -> Result<Library> {
-    let (library, reason) = match Library::load(binary) {
+/// Loads an FMU's binary with the functions of `version`.
+fn load_binary(version: FmiVersion, binary: &Path, dir: &Path) -> Result<Binary> {
+    match version {
+        FmiVersion::Fmi2 => {
+            with_python(binary, dir, fmi2::Library::load).map(|l| Binary::Fmi2(Arc::new(l)))
+        }
+        FmiVersion::Fmi3 => Err(Error::UnsupportedVersion {
+            path: dir.to_path_buf(),
+            version: "3.0".into(),
+        }),
+    }
+}
+
+/// Loads an FMU's binary with `load`; one that needs Python's C API (a PythonFMU
+/// export) gets the libpython of the `python3` on `PATH` first (see [`crate::python`]).
+fn with_python<L>(binary: &Path, dir: &Path, load: fn(&Path) -> Result<L>) -> Result<L> {
+    let (library, reason) = match load(binary) {
         Err(Error::Load { library, reason }) => (library, reason),
         other => return other,
     };
@@ -211,7 +314,7 @@ fn load_binary(binary: &Path, dir: &Path) -> Result<Library> {
         library: library.clone(),
         reason: format!("{why}, and {how} (the loader said: {reason})"),
     })?;
-    Library::load(binary).map_err(|e| match e {
+    load(binary).map_err(|e| match e {
         Error::Load { library, reason } => Error::Load {
             library,
             reason: python::still_failing(&reason, python),
@@ -247,11 +350,7 @@ fn unpack_into(fmu: &Path, root: &Path, limits: &UnpackLimits) -> Result<(PathBu
     // An archive holds at most what it unpacks to (stored entries), so a file larger
     // than that is refused before it is read into memory, and so is one that grows
     // past it while it is read (the size and the bytes are of the one open file).
-    let too_large = |what: String| Error::TooLarge {
-        path: fmu.to_path_buf(),
-        what,
-        limits: *limits,
-    };
+    let too_large = |what: String| limits.refuse(fmu, what);
     let mut file = File::open(fmu).map_err(Error::io(fmu, "read the FMU"))?;
     let size = file
         .metadata()
@@ -342,11 +441,7 @@ fn extract(fmu: &Path, bytes: &[u8], dir: &Path, limits: &UnpackLimits) -> Resul
         path: fmu.to_path_buf(),
         reason: e.to_string(),
     };
-    let too_large = |what: String| Error::TooLarge {
-        path: fmu.to_path_buf(),
-        what,
-        limits: *limits,
-    };
+    let too_large = |what: String| limits.refuse(fmu, what);
     let mut archive = zip::ZipArchive::new(io::Cursor::new(bytes)).map_err(not_a_zip)?;
     if archive.len() > limits.entries {
         return Err(too_large(format!("it has {} entries", archive.len())));
@@ -431,26 +526,25 @@ fn read_model_description(fmu: &Path, dir: &Path) -> Result<ModelDescription> {
     }
     let bytes = fs::read(&file).map_err(Error::io(&file, "read"))?;
     let xml = String::from_utf8_lossy(&bytes);
-    // Look at the version first: an FMI 3.0 description fails to parse as 2.0 (it
-    // has no guid), and "wrong version" is the useful message then.
-    if let Some(version) = root_attribute(&xml, "fmiVersion") {
-        if version.trim() != "2.0" {
-            return Err(Error::UnsupportedVersion {
-                path: fmu.to_path_buf(),
-                version,
-            });
-        }
+    // Look at the version first: it chooses the reader, and "wrong version" is the
+    // useful message for a description of any other.
+    let version = root_attribute(&xml, "fmiVersion");
+    let unsupported = |version: String| Error::UnsupportedVersion {
+        path: fmu.to_path_buf(),
+        version,
+    };
+    let invalid = |source: Box<dyn std::error::Error + Send + Sync>| Error::ModelDescription {
+        path: fmu.to_path_buf(),
+        source,
+    };
+    match version.as_deref().map(str::trim) {
+        // Without the attribute the FMI 2.0 reader says what is wrong.
+        Some("2.0") | None => fmi2::description::read(&xml).map_err(|source| match source {
+            ::fmi2::md::Error::Version(version) => unsupported(version),
+            source => invalid(source.into()),
+        }),
+        Some(_) => Err(unsupported(version.unwrap_or_default())),
     }
-    ModelDescription::from_xml(&xml).map_err(|source| match source {
-        fmi2::md::Error::Version(version) => Error::UnsupportedVersion {
-            path: fmu.to_path_buf(),
-            version,
-        },
-        source => Error::ModelDescription {
-            path: fmu.to_path_buf(),
-            source,
-        },
-    })
 }
 
 /// The `binaries/<platform>/<file>` entries of an unpacked FMU, for error messages.

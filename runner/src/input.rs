@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use fmi2::md::{ScalarVariable, VarType, Variability};
+use crate::model::{VarType, Variability, Variable};
 
 use crate::error::{Error, Result};
 
@@ -23,8 +23,8 @@ impl Interpolation {
     /// Real; held for everything else (Integers, Booleans, discrete Reals, and
     /// parameters, which change only where they are set), as FMPy reads its input
     /// files.
-    pub fn of(var: &ScalarVariable) -> Interpolation {
-        if var.var_type() == Some(VarType::Real) && var.variability() == Variability::Continuous {
+    pub fn of(var: &Variable) -> Interpolation {
+        if var.var_type == VarType::Float64 && var.variability == Variability::Continuous {
             Interpolation::Linear
         } else {
             Interpolation::Hold

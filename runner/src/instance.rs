@@ -1,4 +1,5 @@
-//! A safe FMU instance whose type follows the FMI 2.0 Co-Simulation state machine:
+//! A safe Co-Simulation instance of an FMI 2.0 or 3.0 FMU, whose type follows the
+//! state machine the two versions share:
 //!
 //! ```text
 //! Instance::instantiate ─▶ Instance<Instantiated> ─enter_initialization_mode─▶
@@ -11,7 +12,13 @@
 //! instance calls `fmi2Terminate` (only if `fmi2ExitInitializationMode` succeeded and
 //! no error happened since: FMI 2.0 allows it in stepComplete, stepFailed and
 //! stepCanceled only) and then `fmi2FreeInstance`; after `fmi2Fatal` it calls nothing,
-//! as the standard demands.
+//! as the standard demands. The same holds for the `fmi3` functions.
+//!
+//! The calls go to the version's instance at the C ABI (`fmi2::cs`, `fmi3::cs`); this
+//! type keeps what both share: the states, the refusals after a failure, the errors.
+//! The API is FMI 2.0's (`fmi2SetupExperiment` comes before initialization mode; an
+//! FMI 3.0 instance passes its arguments to `fmi3EnterInitializationMode`), with
+//! Booleans as `i32` whatever the version.
 //!
 //! Reading a variable before initialization mode does not compile:
 //!
@@ -31,15 +38,18 @@
 //! # Ok(()) }
 //! ```
 
-use std::ffi::{CStr, CString};
+use std::ffi::{c_void, CString};
 use std::marker::PhantomData;
 use std::sync::Arc;
 
-use fmi2::abi::{self, Component, Status, ValueReference};
+use crate::cache::EntryLock;
+use crate::error::{Error, FmiVersion, Log, LogLine, Result, Status, LOG_LINES_IN_ERRORS};
+use crate::fmi2;
+use crate::fmu::{Binary, Fmu};
+use crate::log::{lock, LogSink};
 
-use crate::error::{Error, Log, Result, LOG_LINES_IN_ERRORS};
-use crate::fmi::{lock, Callbacks, Library, LogLine, LogSink};
-use crate::fmu::Fmu;
+/// A value reference: `fmi2ValueReference`, `fmi3ValueReference`.
+pub type ValueReference = u32;
 
 /// State marker: instantiated, before initialization.
 #[derive(Debug)]
@@ -79,7 +89,9 @@ pub enum StepOutcome {
     Complete,
     /// `fmi2Discard`: the FMU could not complete the step. `terminated` is its answer
     /// to `fmi2GetBooleanStatus(fmi2Terminated)`, `last_successful_time` to
-    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)` (`None` where it gave none).
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)` (`None` where it gave none). For
+    /// FMI 3.0: `fmi3Discard`, or a step that asked to terminate the simulation, with
+    /// `fmi3DoStep`'s own `terminateSimulation` and `lastSuccessfulTime`.
     Discarded {
         terminated: bool,
         last_successful_time: Option<f64>,
@@ -93,12 +105,20 @@ pub struct Instance<S> {
     state: PhantomData<S>,
 }
 
+/// The version's instance at the C ABI.
+#[derive(Debug)]
+enum Raw {
+    Fmi2(fmi2::cs::Cs),
+}
+
+/// A function by its name in each version: `[fmi2 name, fmi3 name]`. Chosen only
+/// where a message needs it, out of the step loop.
+type Name = [&'static str; 2];
+
 #[derive(Debug)]
 struct Core {
-    library: Arc<Library>,
-    component: Component,
-    /// Boxed inside; the FMU may keep the pointer until fmi2FreeInstance.
-    callbacks: Callbacks,
+    raw: Raw,
+    version: FmiVersion,
     name: String,
     /// The `.fmu` (or folder) it was instantiated from, for error messages.
     fmu: std::path::PathBuf,
@@ -108,87 +128,89 @@ struct Core {
     terminated: bool,
     /// The first call that failed: after it only the standard's few calls are made.
     failed: Option<(&'static str, Status)>,
+    /// The FMU's cache entry stays locked while an instance of it lives (after
+    /// `raw`: released once the instance is freed).
+    _entry: Option<Arc<EntryLock>>,
 }
 
-// SAFETY: FMI 2.0 lets an instance be called from any thread as long as calls do not
-// overlap; every call goes through `&mut self`, and the log sink is behind a Mutex.
-unsafe impl Send for Core {}
-
 impl Instance<Instantiated> {
-    /// `fmi2Instantiate` as a Co-Simulation slave, with a log sink of its own.
+    /// `fmi2Instantiate` (or `fmi3InstantiateCoSimulation`) as a Co-Simulation slave,
+    /// with a log sink of its own.
     pub fn instantiate(fmu: &Fmu, name: &str, options: InstanceOptions) -> Result<Self> {
+        let version = fmu.version();
+        let function = match version {
+            FmiVersion::Fmi2 => "fmi2Instantiate",
+            FmiVersion::Fmi3 => "fmi3InstantiateCoSimulation",
+        };
         let c_name = c_string(name, "instance name")?;
         let guid = c_string(fmu.guid(), "GUID")?;
-        let resources = c_string(&fmu.resource_uri(), "resource location")?;
-        let callbacks = Callbacks::with_sink(LogSink::default(), options.echo);
-        let library = Arc::clone(fmu.library());
-        if library.is_fatal() {
+        if fmu.library().is_fatal() {
             return Err(Error::Setup(format!(
-                "instance \"{name}\" of {}: cannot call fmi2Instantiate: another instance \
-                 of this FMU returned fmi2Fatal before (load the FMU anew to start over)",
-                fmu.path().display()
+                "instance \"{name}\" of {}: cannot call {function}: another instance \
+                 of this FMU returned {} before (load the FMU anew to start over)",
+                fmu.path().display(),
+                Status::FATAL.name(version)
             )));
         }
-        // SAFETY: the strings and callbacks outlive the call; callbacks live on in Core.
-        let component = unsafe {
-            (library.instantiate)(
-                c_name.as_ptr(),
-                abi::CO_SIMULATION,
-                guid.as_ptr(),
-                resources.as_ptr(),
-                callbacks.as_ptr(),
-                abi::FALSE,
-                options.logging_on.into(),
-            )
+        let refused = |log: Vec<LogLine>| Error::Instantiate {
+            fmu: fmu.path().to_path_buf(),
+            instance: name.to_string(),
+            function,
+            guid: fmu.guid().to_string(),
+            log: Log(log),
         };
-        if component.is_null() {
-            return Err(Error::Instantiate {
-                fmu: fmu.path().to_path_buf(),
-                instance: name.to_string(),
-                guid: fmu.guid().to_string(),
-                log: Log(callbacks.lines()),
-            });
-        }
+        let raw = match fmu.library() {
+            Binary::Fmi2(library) => {
+                let resources = c_string(&fmu.resource_uri(), "resource location")?;
+                let callbacks = fmi2::Callbacks::with_sink(LogSink::default(), options.echo);
+                fmi2::cs::Cs::instantiate(
+                    Arc::clone(library),
+                    &c_name,
+                    &guid,
+                    &resources,
+                    callbacks,
+                    options.logging_on,
+                )
+                .map(Raw::Fmi2)
+                .map_err(|callbacks| refused(callbacks.lines()))?
+            }
+        };
         Ok(Instance::wrap(Core {
-            library,
-            component,
-            callbacks,
+            raw,
+            version,
             name: name.to_string(),
             fmu: fmu.path().to_path_buf(),
             initialized: false,
             terminated: false,
             failed: None,
+            _entry: fmu.entry().cloned(),
         }))
     }
 
-    /// `fmi2SetupExperiment`.
+    /// `fmi2SetupExperiment`. An FMI 3.0 instance keeps the values for
+    /// `fmi3EnterInitializationMode`, which takes them.
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<()> {
-        self.core.usable("fmi2SetupExperiment")?;
-        // SAFETY: a live component in the state fmi2SetupExperiment requires.
-        let status = unsafe {
-            (self.core.library.setup_experiment)(
-                self.core.component,
-                tolerance.is_some().into(),
-                tolerance.unwrap_or(0.0),
-                start_time,
-                stop_time.is_some().into(),
-                stop_time.unwrap_or(0.0),
-            )
+        const NAME: Name = ["fmi2SetupExperiment", "fmi3EnterInitializationMode"];
+        self.core.usable(NAME)?;
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.setup_experiment(tolerance, start_time, stop_time),
         };
-        self.core.check("fmi2SetupExperiment", status)
+        self.core.check(NAME, status)
     }
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(mut self) -> Result<Instance<Initializing>> {
-        self.core.usable("fmi2EnterInitializationMode")?;
-        // SAFETY: a live component in state instantiated.
-        let status = unsafe { (self.core.library.enter_initialization_mode)(self.core.component) };
-        self.core.check("fmi2EnterInitializationMode", status)?;
+        const NAME: Name = ["fmi2EnterInitializationMode", "fmi3EnterInitializationMode"];
+        self.core.usable(NAME)?;
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.enter_initialization_mode(),
+        };
+        self.core.check(NAME, status)?;
         Ok(Instance::wrap(self.core))
     }
 }
@@ -196,10 +218,12 @@ impl Instance<Instantiated> {
 impl Instance<Initializing> {
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(mut self) -> Result<Instance<Stepping>> {
-        self.core.usable("fmi2ExitInitializationMode")?;
-        // SAFETY: a live component in initialization mode.
-        let status = unsafe { (self.core.library.exit_initialization_mode)(self.core.component) };
-        self.core.check("fmi2ExitInitializationMode", status)?;
+        const NAME: Name = ["fmi2ExitInitializationMode", "fmi3ExitInitializationMode"];
+        self.core.usable(NAME)?;
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.exit_initialization_mode(),
+        };
+        self.core.check(NAME, status)?;
         self.core.initialized = true;
         Ok(Instance::wrap(self.core))
     }
@@ -212,15 +236,16 @@ impl Instance<Stepping> {
     // into the caller's loop; the failure paths stay out of line.
     #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
-        self.core.usable("fmi2DoStep")?;
-        // SAFETY: a live, initialized component. We never restore an earlier state.
-        let status =
-            unsafe { (self.core.library.do_step)(self.core.component, time, step, abi::TRUE) };
+        const NAME: Name = ["fmi2DoStep", "fmi3DoStep"];
+        self.core.usable(NAME)?;
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.do_step(time, step),
+        };
         if status == Status::DISCARD {
-            self.core.failed = Some(("fmi2DoStep", status));
+            self.core.failed = Some((self.core.pick(NAME), status));
             return Ok(self.discarded());
         }
-        self.core.check("fmi2DoStep", status)?;
+        self.core.check(NAME, status)?;
         Ok(StepOutcome::Complete)
     }
 
@@ -228,19 +253,12 @@ impl Instance<Stepping> {
     #[cold]
     #[inline(never)]
     fn discarded(&mut self) -> StepOutcome {
-        let (lib, c) = (&self.core.library, self.core.component);
-        let mut terminated = abi::FALSE;
-        let mut last = 0.0;
-        // SAFETY: both status queries are allowed in state stepFailed.
-        let (s1, s2) = unsafe {
-            (
-                (lib.get_boolean_status)(c, abi::TERMINATED, &mut terminated),
-                (lib.get_real_status)(c, abi::LAST_SUCCESSFUL_TIME, &mut last),
-            )
+        let (terminated, last_successful_time) = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.discarded(),
         };
         StepOutcome::Discarded {
-            terminated: s1 == Status::OK && terminated != abi::FALSE,
-            last_successful_time: (s2 == Status::OK).then_some(last),
+            terminated,
+            last_successful_time,
         }
     }
 
@@ -251,15 +269,18 @@ impl Instance<Stepping> {
 
     /// `fmi2Reset`: back to the instantiated state.
     pub fn reset(mut self) -> Result<Instance<Instantiated>> {
+        const NAME: Name = ["fmi2Reset", "fmi3Reset"];
         if let Some((failed, Status::FATAL)) = self.core.failed {
             return Err(Error::Setup(format!(
-                "instance \"{}\": cannot reset: {failed} returned fmi2Fatal before",
-                self.core.name
+                "instance \"{}\": cannot reset: {failed} returned {} before",
+                self.core.name,
+                Status::FATAL.name(self.core.version)
             )));
         }
-        // SAFETY: a live component; reset is allowed in every state but after fmi2Fatal.
-        let status = unsafe { (self.core.library.reset)(self.core.component) };
-        self.core.check("fmi2Reset", status)?;
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.reset(),
+        };
+        self.core.check(NAME, status)?;
         self.core.initialized = false;
         self.core.terminated = false;
         self.core.failed = None;
@@ -268,45 +289,35 @@ impl Instance<Stepping> {
 }
 
 macro_rules! getter {
-    ($get:ident, $t:ty, $name:literal) => {
-        #[doc = concat!("`", $name, "` of `vrs` into `values` (of the same length).")]
+    ($get:ident, $t:ty, $fmi2:ident, $name2:literal, $name3:literal) => {
+        #[doc = concat!("`", $name2, "` (`", $name3, "`) of `vrs` into `values` (of the same length).")]
         // Called at every step: see `do_step`.
         #[inline]
         pub fn $get(&mut self, vrs: &[ValueReference], values: &mut [$t]) -> Result<()> {
-            self.core.readable($name)?;
-            self.core.same_length($name, vrs.len(), values.len())?;
-            // SAFETY: both slices have vrs.len() elements.
-            let status = unsafe {
-                (self.core.library.$get)(
-                    self.core.component,
-                    vrs.as_ptr(),
-                    vrs.len(),
-                    values.as_mut_ptr(),
-                )
+            const NAME: Name = [$name2, $name3];
+            self.core.readable(NAME)?;
+            self.core.same_length(NAME, vrs.len(), values.len())?;
+            let status = match &mut self.core.raw {
+                Raw::Fmi2(r) => r.$fmi2(vrs, values),
             };
-            self.core.check($name, status)
+            self.core.check(NAME, status)
         }
     };
 }
 
 macro_rules! setter {
-    ($set:ident, $t:ty, $name:literal) => {
-        #[doc = concat!("`", $name, "` of `vrs` to `values` (of the same length).")]
+    ($set:ident, $t:ty, $fmi2:ident, $name2:literal, $name3:literal) => {
+        #[doc = concat!("`", $name2, "` (`", $name3, "`) of `vrs` to `values` (of the same length).")]
         // Called at every step: see `do_step`.
         #[inline]
         pub fn $set(&mut self, vrs: &[ValueReference], values: &[$t]) -> Result<()> {
-            self.core.usable($name)?;
-            self.core.same_length($name, vrs.len(), values.len())?;
-            // SAFETY: both slices have vrs.len() elements.
-            let status = unsafe {
-                (self.core.library.$set)(
-                    self.core.component,
-                    vrs.as_ptr(),
-                    vrs.len(),
-                    values.as_ptr(),
-                )
+            const NAME: Name = [$name2, $name3];
+            self.core.usable(NAME)?;
+            self.core.same_length(NAME, vrs.len(), values.len())?;
+            let status = match &mut self.core.raw {
+                Raw::Fmi2(r) => r.$fmi2(vrs, values),
             };
-            self.core.check($name, status)
+            self.core.check(NAME, status)
         }
     };
 }
@@ -314,35 +325,41 @@ macro_rules! setter {
 /// The getters: FMI 2.0 allows `fmi2Get*` from initialization mode on, not in state
 /// instantiated.
 impl<S: Readable> Instance<S> {
-    getter!(get_real, abi::Real, "fmi2GetReal");
-    getter!(get_integer, abi::Integer, "fmi2GetInteger");
-    getter!(get_boolean, abi::Boolean, "fmi2GetBoolean");
+    getter!(get_real, f64, get_real, "fmi2GetReal", "fmi3GetFloat64");
+    getter!(
+        get_integer,
+        i32,
+        get_integer,
+        "fmi2GetInteger",
+        "fmi3GetInt32"
+    );
+    getter!(
+        get_boolean,
+        i32,
+        get_boolean,
+        "fmi2GetBoolean",
+        "fmi3GetBoolean"
+    );
+
+    /// `fmi3GetInt64`; FMI 2.0 has no 64-bit integers.
+    pub fn get_int64(&mut self, vrs: &[ValueReference], values: &mut [i64]) -> Result<()> {
+        const NAME: Name = ["fmi2GetInteger", "fmi3GetInt64"];
+        self.core.readable(NAME)?;
+        self.core.same_length(NAME, vrs.len(), values.len())?;
+        match &mut self.core.raw {
+            Raw::Fmi2(_) => Err(self.core.no_int64()),
+        }
+    }
 
     /// `fmi2GetString`; the strings are copied before the FMU may reuse its buffers.
     pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
-        self.core.readable("fmi2GetString")?;
-        let mut ptrs = vec![std::ptr::null(); vrs.len()];
-        // SAFETY: ptrs has vrs.len() elements.
-        let status = unsafe {
-            (self.core.library.get_string)(
-                self.core.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                ptrs.as_mut_ptr(),
-            )
+        const NAME: Name = ["fmi2GetString", "fmi3GetString"];
+        self.core.readable(NAME)?;
+        let (status, strings) = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.get_string(vrs),
         };
-        self.core.check("fmi2GetString", status)?;
-        Ok(ptrs
-            .into_iter()
-            .map(|p| {
-                if p.is_null() {
-                    String::new()
-                } else {
-                    // SAFETY: the FMU returned NUL-terminated strings valid until its next call.
-                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-                }
-            })
-            .collect())
+        self.core.check(NAME, status)?;
+        Ok(strings)
     }
 }
 
@@ -360,81 +377,126 @@ impl<S> Instance<S> {
         &self.core.name
     }
 
+    /// The FMI version of the FMU it is an instance of.
+    pub fn version(&self) -> FmiVersion {
+        self.core.version
+    }
+
     /// This instance's log sink.
     pub fn log_sink(&self) -> &LogSink {
-        self.core.callbacks.sink()
+        match &self.core.raw {
+            Raw::Fmi2(r) => r.callbacks().sink(),
+        }
     }
 
     /// A copy of everything this instance logged so far.
     pub fn log(&self) -> Vec<LogLine> {
-        self.core.callbacks.lines()
+        lock(self.log_sink()).clone()
     }
 
-    /// The raw component, for calls this wrapper does not offer.
-    pub fn component(&self) -> Component {
-        self.core.component
+    /// The raw component (`fmi2Component`, `fmi3Instance`), for calls this wrapper
+    /// does not offer.
+    pub fn component(&self) -> *mut c_void {
+        match &self.core.raw {
+            Raw::Fmi2(r) => r.component(),
+        }
     }
 
-    pub fn library(&self) -> &Arc<Library> {
-        &self.core.library
+    /// The binary, whose functions take [`Instance::component`].
+    pub fn library(&self) -> Binary {
+        match &self.core.raw {
+            Raw::Fmi2(r) => Binary::Fmi2(Arc::clone(r.library())),
+        }
     }
 
-    setter!(set_real, abi::Real, "fmi2SetReal");
-    setter!(set_integer, abi::Integer, "fmi2SetInteger");
-    setter!(set_boolean, abi::Boolean, "fmi2SetBoolean");
+    setter!(set_real, f64, set_real, "fmi2SetReal", "fmi3SetFloat64");
+    setter!(
+        set_integer,
+        i32,
+        set_integer,
+        "fmi2SetInteger",
+        "fmi3SetInt32"
+    );
+    setter!(
+        set_boolean,
+        i32,
+        set_boolean,
+        "fmi2SetBoolean",
+        "fmi3SetBoolean"
+    );
+
+    /// `fmi3SetInt64`; FMI 2.0 has no 64-bit integers.
+    pub fn set_int64(&mut self, vrs: &[ValueReference], values: &[i64]) -> Result<()> {
+        const NAME: Name = ["fmi2SetInteger", "fmi3SetInt64"];
+        self.core.usable(NAME)?;
+        self.core.same_length(NAME, vrs.len(), values.len())?;
+        match &mut self.core.raw {
+            Raw::Fmi2(_) => Err(self.core.no_int64()),
+        }
+    }
 
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[ValueReference], values: &[&str]) -> Result<()> {
-        self.core.usable("fmi2SetString")?;
-        self.core
-            .same_length("fmi2SetString", vrs.len(), values.len())?;
+        const NAME: Name = ["fmi2SetString", "fmi3SetString"];
+        self.core.usable(NAME)?;
+        self.core.same_length(NAME, vrs.len(), values.len())?;
         let owned = values
             .iter()
             .map(|v| c_string(v, "string value"))
             .collect::<Result<Vec<_>>>()?;
         let ptrs: Vec<_> = owned.iter().map(|s| s.as_ptr()).collect();
-        // SAFETY: ptrs has vrs.len() NUL-terminated strings that outlive the call.
-        let status = unsafe {
-            (self.core.library.set_string)(
-                self.core.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                ptrs.as_ptr(),
-            )
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(r) => r.set_string(vrs, &ptrs),
         };
-        self.core.check("fmi2SetString", status)
+        self.core.check(NAME, status)
     }
 }
 
 impl Core {
+    /// The function's name in this instance's version.
+    #[inline]
+    fn pick(&self, name: Name) -> &'static str {
+        match self.version {
+            FmiVersion::Fmi2 => name[0],
+            FmiVersion::Fmi3 => name[1],
+        }
+    }
+
+    #[inline]
+    fn is_fatal(&self) -> bool {
+        match &self.raw {
+            Raw::Fmi2(r) => r.library().is_fatal(),
+        }
+    }
+
     /// Refuses a call after a failure: the standard allows only a few calls then.
     /// Inlined into every call (some at every step); the refusal is built out of line.
     #[inline]
-    fn usable(&self, function: &'static str) -> Result<()> {
+    fn usable(&self, function: Name) -> Result<()> {
         match self.failure_so_far() {
             None => Ok(()),
             Some(failed) => Err(self.refused(function, failed)),
         }
     }
 
-    /// This instance's first failure, or a fmi2Fatal of another instance of the same
-    /// binary, which ends every instance of it.
+    /// This instance's first failure, or a fatal status of another instance of the
+    /// same binary, which ends every instance of it.
     #[inline]
     fn failure_so_far(&self) -> Option<(&'static str, Status)> {
         match self.failed {
-            None if self.library.is_fatal() => {
-                Some(("another instance of this FMU", Status::FATAL))
-            }
+            None if self.is_fatal() => Some(("another instance of this FMU", Status::FATAL)),
             failed => failed,
         }
     }
 
     #[cold]
     #[inline(never)]
-    fn refused(&self, function: &'static str, (failed, status): (&'static str, Status)) -> Error {
+    fn refused(&self, function: Name, (failed, status): (&'static str, Status)) -> Error {
         Error::Setup(format!(
-            "instance \"{}\": cannot call {function}: {failed} returned {status} before",
-            self.name
+            "instance \"{}\": cannot call {}: {failed} returned {} before",
+            self.name,
+            self.pick(function),
+            status.name(self.version)
         ))
     }
 
@@ -442,7 +504,7 @@ impl Core {
     /// state, which is how one inspects a failure), not after fmi2Fatal.
     /// (The usual case, no failure, is one test; the rest is out of line.)
     #[inline]
-    fn readable(&self, function: &'static str) -> Result<()> {
+    fn readable(&self, function: Name) -> Result<()> {
         match self.failure_so_far() {
             None => Ok(()),
             Some(failed) => self.readable_after(function, failed),
@@ -451,7 +513,7 @@ impl Core {
 
     #[cold]
     #[inline(never)]
-    fn readable_after(&self, function: &'static str, failed: (&'static str, Status)) -> Result<()> {
+    fn readable_after(&self, function: Name, failed: (&'static str, Status)) -> Result<()> {
         match failed {
             (_, Status::FATAL) => Err(self.refused(function, failed)),
             _ => Ok(()),
@@ -460,7 +522,7 @@ impl Core {
 
     /// Inlined into every get/set (called at every step); the error is built out of line.
     #[inline]
-    fn same_length(&self, function: &'static str, vrs: usize, values: usize) -> Result<()> {
+    fn same_length(&self, function: Name, vrs: usize, values: usize) -> Result<()> {
         if vrs == values {
             return Ok(());
         }
@@ -469,17 +531,28 @@ impl Core {
 
     #[cold]
     #[inline(never)]
-    fn length_mismatch(&self, function: &'static str, vrs: usize, values: usize) -> Error {
+    fn length_mismatch(&self, function: Name, vrs: usize, values: usize) -> Error {
         Error::Setup(format!(
-            "instance \"{}\": {function} with {vrs} value references but {values} values",
-            self.name
+            "instance \"{}\": {} with {vrs} value references but {values} values",
+            self.name,
+            self.pick(function)
+        ))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn no_int64(&self) -> Error {
+        Error::Setup(format!(
+            "instance \"{}\": {} has no 64-bit integer variables",
+            self.name,
+            self.version.standard()
         ))
     }
 
     /// OK and Warning pass (the FMU's warning is in the log); anything else is an
     /// error carrying the FMU's last log lines (built out of line, like `usable`'s).
     #[inline]
-    fn check(&mut self, function: &'static str, status: Status) -> Result<()> {
+    fn check(&mut self, function: Name, status: Status) -> Result<()> {
         if status == Status::OK || status == Status::WARNING {
             return Ok(());
         }
@@ -488,35 +561,44 @@ impl Core {
 
     #[cold]
     #[inline(never)]
-    fn failure(&mut self, function: &'static str, status: Status) -> Error {
+    fn failure(&mut self, function: Name, status: Status) -> Error {
+        let function = self.pick(function);
         // Discard outside fmi2DoStep leaves the instance usable (e.g. a rejected value).
         if status != Status::DISCARD {
             self.failed = Some((function, status));
         }
         if status == Status::FATAL {
-            self.library.mark_fatal();
+            match &self.raw {
+                Raw::Fmi2(r) => r.library().mark_fatal(),
+            }
         }
         Error::Call {
             instance: self.name.clone(),
             fmu: self.fmu.clone(),
             function,
             status,
+            version: self.version,
             log: self.recent_log(),
         }
     }
 
     fn recent_log(&self) -> Log {
-        let lines = lock(self.callbacks.sink());
+        let sink = match &self.raw {
+            Raw::Fmi2(r) => r.callbacks().sink(),
+        };
+        let lines = lock(sink);
         let from = lines.len().saturating_sub(LOG_LINES_IN_ERRORS);
         Log(lines[from..].to_vec())
     }
 
     fn terminate(&mut self) -> Result<()> {
+        const NAME: Name = ["fmi2Terminate", "fmi3Terminate"];
         self.usable_for_terminate()?;
         self.terminated = true;
-        // SAFETY: a live, initialized component.
-        let status = unsafe { (self.library.terminate)(self.component) };
-        self.check("fmi2Terminate", status)
+        let status = match &mut self.raw {
+            Raw::Fmi2(r) => r.terminate(),
+        };
+        self.check(NAME, status)
     }
 
     /// fmi2Terminate is allowed after a discarded step (state stepFailed), not after
@@ -524,7 +606,7 @@ impl Core {
     fn usable_for_terminate(&self) -> Result<()> {
         match self.failure_so_far() {
             Some((_, Status::DISCARD)) => Ok(()),
-            _ => self.usable("fmi2Terminate"),
+            _ => self.usable(["fmi2Terminate", "fmi3Terminate"]),
         }
     }
 }
@@ -533,7 +615,8 @@ impl Drop for Core {
     fn drop(&mut self) {
         if matches!(self.failure_so_far(), Some((_, Status::FATAL))) {
             // "It is not possible to call any other function" (FMI 2.0, fmi2Fatal),
-            // for this instance or any other of the same binary.
+            // for this instance or any other of the same binary; the raw instance
+            // does not free itself then either.
             return;
         }
         // Not in initialization mode (fmi2Terminate is illegal there: it is allowed in
@@ -542,9 +625,7 @@ impl Drop for Core {
             // The result cannot be reported from drop; the FMU logs its own reasons.
             let _ = self.terminate();
         }
-        // SAFETY: the component is live and freed exactly once; the callbacks are
-        // still alive (dropped after this function).
-        unsafe { (self.library.free_instance)(self.component) };
+        // The raw instance frees itself (fmi2FreeInstance) when it drops, next.
     }
 }
 

@@ -1,7 +1,8 @@
-//! FMI 2.0 Co-Simulation importer and master.
+//! FMI 2.0 and FMI 3.0 Co-Simulation importer and master.
 //!
 //! - [`Fmu::load`] unpacks a `.fmu` into a content-addressed cache ([`fmu::unpack`]),
-//!   reads its `modelDescription.xml` and resolves all 34 functions of its binary. The
+//!   reads its `modelDescription.xml` into the version-neutral [`model`] and resolves
+//!   the functions of its binary. The
 //!   cache is the user's own ([`cache::cache_root`]: `$FMU_RUNNER_CACHE`, else
 //!   `$XDG_CACHE_HOME/fmu-runner`, else `~/.cache/fmu-runner`), created with mode 0700;
 //!   a cache folder that is a symbolic link, another user's, or writable by others is
@@ -9,10 +10,14 @@
 //!   and cleans it; an entry that a process has loaded is never removed.
 //! - [`python`]: an FMU exported by PythonFMU, whose binary needs the Python C API,
 //!   gets the libpython of the `python3` on `PATH`, loaded before its binary.
-//! - [`fmi`] is the raw C ABI: [`fmi::Library`] (public function pointers) and
-//!   [`fmi::Callbacks`] (the C logger shim writing into a per-instance log sink), for
-//!   driving an FMU in ways the safe layer forbids.
-//! - [`Instance`] is the safe instance: its type follows the FMI 2.0 state machine.
+//! - A version is a module: [`fmi2`] is the raw FMI 2.0 C ABI: [`fmi2::Library`]
+//!   (public function pointers) and [`fmi2::Callbacks`] (the C logger shim writing
+//!   into a per-instance log sink), for driving an FMU in ways the safe layer
+//!   forbids; its Co-Simulation instance at the C ABI; its description's conversion.
+//! - [`Instance`] is the safe instance of either version: its type follows the
+//!   Co-Simulation state machine.
+//! - [`error`] is a leaf that every module uses: the errors, the FMI [`Status`] and
+//!   the FMU's [`LogLine`]s they carry.
 //! - [`sim`] is the master: a [`sim::System`] of instances, start values, connections
 //!   and inputs, started as a [`sim::Simulation`] (Gauss–Seidel or Jacobi).
 //! - [`results`] takes the rows: [`results::CsvWriter`] (cross-check CSV, written
@@ -20,17 +25,22 @@
 //! - [`system_file`] reads the JSON system files of `runner system`.
 
 pub mod cache;
+mod dylib;
 pub mod error;
-pub mod fmi;
+pub mod fmi2;
 pub mod fmu;
+mod log;
+pub mod model;
 pub mod suggest;
 mod xml;
 
-pub use error::{Error, Result};
+pub use error::{Error, FmiVersion, LogLine, Result, Status};
 pub use fmu::Fmu;
+pub use log::LogSink;
 pub mod instance;
 pub use instance::{
     Initializing, Instance, InstanceOptions, Instantiated, Readable, StepOutcome, Stepping,
+    ValueReference,
 };
 pub mod input;
 pub mod process;
@@ -40,7 +50,7 @@ pub mod sim;
 pub mod system_file;
 pub mod value;
 
-/// An enum of `fmi2::md` as modelDescription.xml spells it (`Causality::Input` as
+/// An enum of [`model`] as modelDescription.xml spells it (`Causality::Input` as
 /// "input"), for messages and tables.
 pub fn xml_name(value: impl std::fmt::Debug) -> String {
     let debug = format!("{value:?}");

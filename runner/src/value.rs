@@ -1,15 +1,17 @@
 //! Start values given as text (`NAME=VALUE` on the command line, JSON in a system
 //! file), typed by the variable they are for.
 
-use fmi2::md::VarType;
+use crate::model::VarType;
 
 use crate::error::{Error, Result};
 
-/// A typed value of an FMI 2.0 variable. Enumerations are `Integer`s.
+/// A typed value of a variable. FMI 2.0 enumerations are `Integer`s, FMI 3.0 ones
+/// `Int64`s.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
     Real(f64),
     Integer(i32),
+    Int64(i64),
     Boolean(bool),
     String(String),
 }
@@ -24,21 +26,26 @@ impl Value {
         };
         let t = text.trim();
         match ty {
-            VarType::Real => match t.parse::<f64>() {
+            VarType::Float64 => match t.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(Value::Real(v)),
                 Ok(_) => Err(bad("a Real start value must be finite")),
                 Err(_) => Err(bad("expected a Real number such as 0.5 or 1e-3")),
             },
-            VarType::Integer | VarType::Enumeration => t
+            VarType::Int32 => t
                 .parse::<i32>()
                 .map(Value::Integer)
                 .map_err(|_| bad("expected a 32-bit Integer such as 3")),
+            VarType::Int64 => t
+                .parse::<i64>()
+                .map(Value::Int64)
+                .map_err(|_| bad("expected a 64-bit Integer such as 3")),
             VarType::Boolean => match t.to_ascii_lowercase().as_str() {
                 "true" | "1" => Ok(Value::Boolean(true)),
                 "false" | "0" => Ok(Value::Boolean(false)),
                 _ => Err(bad("expected a Boolean: true, false, 1 or 0")),
             },
             VarType::String => Ok(Value::String(text.to_string())),
+            VarType::Unsupported => Err(bad("the runner does not set variables of this type")),
         }
     }
 }
@@ -61,21 +68,18 @@ mod tests {
     #[test]
     fn parses_by_type() {
         assert_eq!(
-            Value::parse("0.5", VarType::Real).unwrap(),
+            Value::parse("0.5", VarType::Float64).unwrap(),
             Value::Real(0.5)
         );
         assert_eq!(
-            Value::parse(" 1e-3 ", VarType::Real).unwrap(),
+            Value::parse(" 1e-3 ", VarType::Float64).unwrap(),
             Value::Real(1e-3)
         );
         assert_eq!(
-            Value::parse("-7", VarType::Integer).unwrap(),
+            Value::parse("-7", VarType::Int32).unwrap(),
             Value::Integer(-7)
         );
-        assert_eq!(
-            Value::parse("2", VarType::Enumeration).unwrap(),
-            Value::Integer(2)
-        );
+        assert_eq!(Value::parse("2", VarType::Int64).unwrap(), Value::Int64(2));
         assert_eq!(
             Value::parse("TRUE", VarType::Boolean).unwrap(),
             Value::Boolean(true)
@@ -89,11 +93,11 @@ mod tests {
             Value::String(" a b".into())
         );
         for (text, ty) in [
-            ("abc", VarType::Real),
-            ("nan", VarType::Real),
-            ("inf", VarType::Real),
-            ("1.5", VarType::Integer),
-            ("99999999999", VarType::Integer),
+            ("abc", VarType::Float64),
+            ("nan", VarType::Float64),
+            ("inf", VarType::Float64),
+            ("1.5", VarType::Int32),
+            ("99999999999", VarType::Int32),
             ("yes", VarType::Boolean),
         ] {
             let e = Value::parse(text, ty).unwrap_err().to_string();

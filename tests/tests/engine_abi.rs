@@ -3,7 +3,7 @@
 //! two threads.
 
 use fmi2::abi::{self, Component, FmuState, Status};
-use runner::fmi::{Callbacks, Library, LogLine};
+use runner::fmi2::{Callbacks, Library, LogLine};
 use runner::Fmu;
 use std::ffi::{c_char, CString};
 use std::sync::{Arc, OnceLock};
@@ -40,7 +40,7 @@ impl Raw {
         fmu_type: abi::Type,
         logging: bool,
     ) -> (Option<Raw>, Vec<LogLine>) {
-        let lib = engine().library().clone();
+        let lib = engine().library().fmi2().unwrap().clone();
         let cb = Callbacks::new();
         let (n, g) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
         let res = CString::new(engine().resource_uri()).unwrap();
@@ -116,15 +116,7 @@ impl Raw {
 
 /// Every line an FMU logs must carry one of its declared categories.
 fn assert_categories(lines: &[LogLine]) {
-    let declared: Vec<String> = engine()
-        .model_description()
-        .log_categories
-        .as_ref()
-        .unwrap()
-        .categories
-        .iter()
-        .map(|c| c.name.clone())
-        .collect();
+    let declared = &engine().model_description().log_categories;
     for l in lines {
         assert!(
             declared.contains(&l.category),
@@ -468,7 +460,7 @@ fn instantiate_refuses_wrong_guid_type_and_name() {
         "{lines:?}"
     );
     // No callbacks at all: NULL, no crash.
-    let lib = engine().library();
+    let lib = engine().library().fmi2().unwrap();
     let g = CString::new(engine().guid()).unwrap();
     let c = unsafe {
         (lib.instantiate)(
@@ -790,7 +782,7 @@ fn status_queries_answer_as_the_standard_says() {
     let discards: Vec<_> = r
         .lines()
         .into_iter()
-        .filter(|l| l.status == Status::DISCARD)
+        .filter(|l| l.status == runner::Status::DISCARD)
         .collect();
     assert!(
         discards.is_empty(),
@@ -842,7 +834,7 @@ fn cancel_step_is_an_illegal_call_in_every_state() {
 
 #[test]
 fn pointers_that_are_not_instances_get_an_error() {
-    let lib = engine().library().clone();
+    let lib = engine().library().fmi2().unwrap().clone();
     // Memory that is not an instance (zeros, then a pattern): the tag does not match.
     let mut fake = vec![0u64; 64];
     let c = fake.as_mut_ptr() as abi::Component;

@@ -5,7 +5,7 @@
 
 use fmi2::abi::{self, Status};
 use fmu_export::{ffi, variables, Env, Model, ModelError, ModelInfo, Values, Variable};
-use runner::fmi::Callbacks;
+use runner::fmi2::Callbacks;
 
 variables! {
     static VARIABLES;
@@ -72,7 +72,7 @@ fn a_panic_in_step_is_fatal_not_an_unwind() {
         Status::FATAL
     );
     let last = cb.lines().pop().unwrap();
-    assert_eq!(last.status, Status::FATAL);
+    assert_eq!(last.status, runner::Status::FATAL);
     assert_eq!(last.category, "logStatusFatal");
     assert!(
         last.message

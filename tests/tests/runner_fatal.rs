@@ -140,7 +140,7 @@ fn failing_step(i: &mut Instance<Stepping>, u: f64, steps: u32) -> Error {
         .expect_err("the step must fail")
 }
 
-fn call_status(e: &Error) -> (&'static str, Status) {
+fn call_status(e: &Error) -> (&'static str, runner::Status) {
     match e {
         Error::Call {
             function, status, ..
@@ -161,7 +161,11 @@ fn calls_after_fatal(library: &Path, c: abi::Component) -> (i32, Option<String>)
 fn fatal(fmu: &Fmu, name: &str) -> (Instance<Stepping>, abi::Component, PathBuf) {
     let mut i = stepped(fmu, name, 5);
     let e = failing_step(&mut i, 2e12, 5);
-    assert_eq!(call_status(&e), ("fmi2DoStep", Status::FATAL), "{e}");
+    assert_eq!(
+        call_status(&e),
+        ("fmi2DoStep", runner::Status::FATAL),
+        "{e}"
+    );
     let message = e.to_string();
     for w in [
         format!("instance \"{name}\""),
@@ -235,7 +239,7 @@ fn calls_after_fatal_are_detected() {
     // fmi2Fatal, around the safe wrapper, are counted (fmi2FreeInstance too).
     let fmu = lag();
     let (i, c, library) = fatal(&fmu, "fatal-raw-calls");
-    let lib = i.library().clone();
+    let lib = i.library().fmi2().unwrap().clone();
     let mut y = [0.0];
     // SAFETY: a live component of this library; calling it is illegal, not unsafe:
     // Lag answers without touching the arguments or the callbacks.
@@ -277,7 +281,7 @@ fn calls_after_fatal_reach_stderr_and_the_log_file() {
 fn helper_calls_free_instance_after_fatal() {
     let fmu = lag();
     let (i, c, _) = fatal(&fmu, "fatal-helper");
-    let lib = i.library().clone();
+    let lib = i.library().fmi2().unwrap().clone();
     drop(i);
     // SAFETY: Lag keeps the memory of an instance that returned fmi2Fatal.
     unsafe { (lib.free_instance)(c) };
@@ -294,7 +298,11 @@ fn after_an_error_the_getters_still_return_the_last_values() {
         y5 = lag::step(y5, 1.0, lag::K, lag::T, H);
     }
     let e = failing_step(&mut i, 2e6, 5);
-    assert_eq!(call_status(&e), ("fmi2DoStep", Status::ERROR), "{e}");
+    assert_eq!(
+        call_status(&e),
+        ("fmi2DoStep", runner::Status::ERROR),
+        "{e}"
+    );
     assert!(
         e.to_string().contains("the input u = 2e+06 is above 1e+06"),
         "{e}"
@@ -425,7 +433,7 @@ fn helper_calls_another_instance_after_fatal() {
         (0, None),
         "b before any call"
     );
-    let lib = b.library().clone();
+    let lib = b.library().fmi2().unwrap().clone();
     let mut y = [0.0];
     // SAFETY: a live component of this library; calling it is illegal, not unsafe:
     // Lag answers without touching the arguments or the callbacks.

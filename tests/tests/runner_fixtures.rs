@@ -339,8 +339,8 @@ fn dlopen_succeeds(so: &Path, mode: std::ffi::c_int) -> bool {
 fn instantiate_lag(resource_location: &str) -> (bool, String) {
     use std::ffi::CString;
     let fmu = runner::Fmu::load(fixtures::lag_fmu()).expect("load Lag.fmu");
-    let lib = fmu.library();
-    let callbacks = runner::fmi::Callbacks::new();
+    let lib = fmu.library().fmi2().unwrap();
+    let callbacks = runner::fmi2::Callbacks::new();
     let name = CString::new("uri-test").unwrap();
     let guid = CString::new(lag::GUID).unwrap();
     let location = CString::new(resource_location).unwrap();

@@ -313,10 +313,7 @@ fn lag_refuses_a_changed_step_size() {
     match &e {
         runner::Error::Call {
             function, status, ..
-        } => assert_eq!(
-            (*function, *status),
-            ("fmi2DoStep", fmi2::abi::Status::ERROR)
-        ),
+        } => assert_eq!((*function, *status), ("fmi2DoStep", runner::Status::ERROR)),
         other => panic!("not an FMU call error: {other}"),
     }
     assert!(

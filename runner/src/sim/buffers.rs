@@ -3,12 +3,10 @@
 
 use std::collections::HashMap;
 
-use fmi2::abi::ValueReference;
-use fmi2::md::VarType;
-
 use crate::error::Result;
 use crate::input::Signal;
-use crate::instance::{Instance, Readable};
+use crate::instance::{Instance, Readable, ValueReference};
+use crate::model::VarType;
 
 /// A variable of one instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -18,22 +16,24 @@ pub(super) struct Port {
     pub(super) var: usize,
 }
 
-/// The three kinds of fmi2Get/fmi2Set calls that carry numbers. Enumerations are
-/// Integers.
+/// The kinds of get/set calls that carry numbers: FMI 2.0 has the first three (its
+/// enumerations are Integers), FMI 3.0 adds Int64 (its enumerations).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(super) enum Kind {
     Real,
     Integer,
     Boolean,
+    Int64,
 }
 
 impl Kind {
     pub(super) fn of(ty: VarType) -> Option<Kind> {
         match ty {
-            VarType::Real => Some(Kind::Real),
-            VarType::Integer | VarType::Enumeration => Some(Kind::Integer),
+            VarType::Float64 => Some(Kind::Real),
+            VarType::Int32 => Some(Kind::Integer),
+            VarType::Int64 => Some(Kind::Int64),
             VarType::Boolean => Some(Kind::Boolean),
-            VarType::String => None,
+            VarType::String | VarType::Unsupported => None,
         }
     }
 }
@@ -47,14 +47,18 @@ pub(super) struct Slot {
 }
 
 /// Value references and values of one instance, one vector per kind, so that reading
-/// or writing all of them is at most three FMI calls.
+/// or writing all of them is at most one FMI call per kind.
 #[derive(Debug, Default)]
 pub(super) struct Buffers {
     pub(super) real: (Vec<ValueReference>, Vec<f64>),
     pub(super) integer: (Vec<ValueReference>, Vec<i32>),
     pub(super) boolean: (Vec<ValueReference>, Vec<i32>),
+    pub(super) int64: (Vec<ValueReference>, Vec<i64>),
     /// Where each value reference already is, so that a variable is read once.
     pub(super) index: HashMap<(Kind, ValueReference), usize>,
+    /// Whether the buffers hold Reals only (the usual FMU): then a read or write is
+    /// one test and one call, however many kinds there are.
+    only_real: bool,
 }
 
 impl Buffers {
@@ -66,8 +70,11 @@ impl Buffers {
             Kind::Real => push(&mut self.real, vr, 0.0),
             Kind::Integer => push(&mut self.integer, vr, 0),
             Kind::Boolean => push(&mut self.boolean, vr, 0),
+            Kind::Int64 => push(&mut self.int64, vr, 0),
         };
         self.index.insert((kind, vr), i);
+        self.only_real =
+            self.integer.0.is_empty() && self.boolean.0.is_empty() && self.int64.0.is_empty();
         i
     }
 
@@ -77,6 +84,8 @@ impl Buffers {
             Kind::Real => self.real.1[index],
             Kind::Integer => f64::from(self.integer.1[index]),
             Kind::Boolean => f64::from(self.boolean.1[index]),
+            // Exact up to 2^53, as a number in a row or a condition is an f64.
+            Kind::Int64 => self.int64.1[index] as f64,
         }
     }
 
@@ -87,6 +96,7 @@ impl Buffers {
             // `as` saturates, and an i32 carried in an f64 comes back exactly.
             Kind::Integer => self.integer.1[index] = v.round() as i32,
             Kind::Boolean => self.boolean.1[index] = i32::from(v != 0.0),
+            Kind::Int64 => self.int64.1[index] = v.round() as i64,
         }
     }
 
@@ -94,6 +104,9 @@ impl Buffers {
     /// the checks.
     #[inline(always)]
     pub(super) fn read<S: Readable>(&mut self, instance: &mut Instance<S>) -> Result<()> {
+        if self.only_real {
+            return instance.get_real(&self.real.0, &mut self.real.1);
+        }
         if !self.real.0.is_empty() {
             instance.get_real(&self.real.0, &mut self.real.1)?;
         }
@@ -103,10 +116,16 @@ impl Buffers {
         if !self.boolean.0.is_empty() {
             instance.get_boolean(&self.boolean.0, &mut self.boolean.1)?;
         }
+        if !self.int64.0.is_empty() {
+            instance.get_int64(&self.int64.0, &mut self.int64.1)?;
+        }
         Ok(())
     }
 
     pub(super) fn write<S>(&self, instance: &mut Instance<S>) -> Result<()> {
+        if self.only_real {
+            return instance.set_real(&self.real.0, &self.real.1);
+        }
         if !self.real.0.is_empty() {
             instance.set_real(&self.real.0, &self.real.1)?;
         }
@@ -115,6 +134,9 @@ impl Buffers {
         }
         if !self.boolean.0.is_empty() {
             instance.set_boolean(&self.boolean.0, &self.boolean.1)?;
+        }
+        if !self.int64.0.is_empty() {
+            instance.set_int64(&self.int64.0, &self.int64.1)?;
         }
         Ok(())
     }

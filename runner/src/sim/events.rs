@@ -26,13 +26,12 @@
 
 use std::collections::HashMap;
 
-use fmi2::abi::ValueReference;
-
 use super::buffers::{Buffers, Kind, Port, Slot};
 use super::condition::{Condition, Leaf, State, Test};
-use super::plan::{var_type, Names, Plan};
+use super::plan::{Names, Plan};
 use crate::error::{Error, Result};
 use crate::input::Interpolation;
+use crate::instance::ValueReference;
 use crate::instance::{Instance, Stepping};
 
 /// When an event fires.
@@ -154,7 +153,8 @@ pub(super) fn resolve(
                     .compile(&mut |name: &str| {
                         let port = names.resolve(name)?;
                         let var = names.variable(port);
-                        let kind = Kind::of(var_type(var)).ok_or_else(|| Error::BadValue {
+                        names.usable(port)?;
+                        let kind = Kind::of(var.var_type).ok_or_else(|| Error::BadValue {
                             text: name.to_string(),
                             reason: "a condition cannot use a String variable".into(),
                         })?;
@@ -371,6 +371,7 @@ impl Events {
                     // `as` saturates; the value was checked finite.
                     Kind::Integer => instance.set_integer(&vr, &[set.value.round() as i32])?,
                     Kind::Boolean => instance.set_boolean(&vr, &[i32::from(set.value != 0.0)])?,
+                    Kind::Int64 => instance.set_int64(&vr, &[set.value.round() as i64])?,
                 }
                 touched[set.unit] = true;
             }

@@ -49,7 +49,6 @@ impl Experiment {
         let default = fmu
             .model_description()
             .default_experiment
-            .clone()
             .unwrap_or_default();
         let start = start.or(default.start_time).unwrap_or(0.0);
         let stop = stop.or(default.stop_time).unwrap_or(start + 1.0);

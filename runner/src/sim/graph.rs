@@ -1,7 +1,7 @@
 //! The connection graph of a system: which instance feeds which, where outputs react
 //! directly to inputs (feedthrough), and the orders that follow from them.
 
-use fmi2::md::{Causality, ModelDescription};
+use crate::model::{Causality, ModelDescription};
 
 /// Whether some output of `md` depends directly on the variable at index `var`
 /// (0-based). No outputs, no feedthrough. A missing `dependencies` attribute means
@@ -11,7 +11,7 @@ pub(super) fn has_feedthrough(md: &ModelDescription, var: usize) -> bool {
     if !md
         .variables()
         .iter()
-        .any(|v| v.causality() == Causality::Output)
+        .any(|v| v.causality == Causality::Output)
     {
         return false;
     }
@@ -19,10 +19,9 @@ pub(super) fn has_feedthrough(md: &ModelDescription, var: usize) -> bool {
     if outputs.is_empty() {
         return true;
     }
-    let index = var as u32 + 1;
-    outputs.iter().any(|o| match o.dependency_indices() {
-        None | Some(Err(_)) => true,
-        Some(Ok(deps)) => deps.contains(&index),
+    outputs.iter().any(|o| match &o.dependencies {
+        None => true,
+        Some(deps) => deps.contains(&var),
     })
 }
 
@@ -147,7 +146,7 @@ mod tests {
     }
 
     fn md(structure: &str) -> ModelDescription {
-        ModelDescription::from_xml(&format!(
+        crate::fmi2::description::read(&format!(
             r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">
   <CoSimulation modelIdentifier="M"/>
   <ModelVariables>

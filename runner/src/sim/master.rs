@@ -422,6 +422,7 @@ fn apply_starts<S>(
         match value {
             Value::Real(v) => instance.set_real(&vr, &[*v])?,
             Value::Integer(v) => instance.set_integer(&vr, &[*v])?,
+            Value::Int64(v) => instance.set_int64(&vr, &[*v])?,
             Value::Boolean(v) => instance.set_boolean(&vr, &[i32::from(*v)])?,
             Value::String(v) => instance.set_string(&vr, &[v.as_str()])?,
         }

@@ -1,14 +1,11 @@
 //! The system as the user gives it ([`System`]), and everything [`System::start`]
 //! resolves before the first FMU call ([`Plan`]): instance and variable names (with
-//! the nearest real name as a suggestion), start values and when FMI 2.0 lets them
-//! be set, connections, external inputs and the recorded columns.
+//! the nearest real name as a suggestion), start values and when the FMU's FMI
+//! version lets them be set, connections, external inputs and the recorded columns.
 
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
-
-use fmi2::md::{Causality, ScalarVariable, VarType};
-use fmi2::rules::{may_set, CsState};
 
 use super::buffers::{Buffers, Inputs, Kind, Port, Slot, Source};
 use super::events::{self, Event, Events};
@@ -19,6 +16,7 @@ use crate::error::{Error, Result};
 use crate::fmu::Fmu;
 use crate::input::{CsvInput, Interpolation, Signal};
 use crate::instance::InstanceOptions;
+use crate::model::{Causality, SetState, VarType, Variable};
 use crate::suggest::nearest;
 use crate::value::Value;
 use crate::xml_name;
@@ -203,14 +201,19 @@ impl Plan {
                 })
                 .filter(|&p| {
                     let v = names.variable(p);
-                    Kind::of(var_type(v)).is_some()
-                        && (record == Record::All || v.causality() == Causality::Output)
+                    // Arrays and types the runner does not read are left out of
+                    // "all"; as an output they are refused below, by name.
+                    match record {
+                        Record::All => Kind::of(v.var_type).is_some() && !v.is_array(),
+                        _ => v.causality == Causality::Output && v.var_type != VarType::String,
+                    }
                 })
                 .collect(),
         };
         for port in recorded {
             let var = names.variable(port);
-            let Some(kind) = Kind::of(var_type(var)) else {
+            names.usable(port)?;
+            let Some(kind) = Kind::of(var.var_type) else {
                 return Err(Error::BadValue {
                     text: names.display(port),
                     reason: "String variables cannot be recorded".into(),
@@ -230,25 +233,27 @@ impl Plan {
             };
             let (src, dst) = (names.resolve(from)?, names.resolve(to)?);
             let (sv, dv) = (names.variable(src), names.variable(dst));
-            if sv.causality() != Causality::Output {
+            if sv.causality != Causality::Output {
                 return Err(bad(format!(
                     "{from} is not an output (its causality is {})",
-                    xml_name(sv.causality())
+                    xml_name(sv.causality)
                 )));
             }
-            if dv.causality() != Causality::Input {
+            if dv.causality != Causality::Input {
                 return Err(bad(format!(
                     "{to} is not an input (its causality is {})",
-                    xml_name(dv.causality())
+                    xml_name(dv.causality)
                 )));
             }
-            let kind = match (Kind::of(var_type(sv)), Kind::of(var_type(dv))) {
+            names.usable(src)?;
+            names.usable(dst)?;
+            let kind = match (Kind::of(sv.var_type), Kind::of(dv.var_type)) {
                 (Some(s), Some(d)) if s == d => s,
                 _ => {
                     return Err(bad(format!(
                         "{from} is {} and {to} is {}: a connection needs two Real, Integer or Boolean variables of the same type",
-                        var_type(sv),
-                        var_type(dv)
+                        sv.type_name,
+                        dv.type_name
                     )))
                 }
             };
@@ -329,7 +334,7 @@ impl Plan {
         Ok(())
     }
 
-    pub(super) fn read_slot(&mut self, port: Port, var: &ScalarVariable, kind: Kind) -> Slot {
+    pub(super) fn read_slot(&mut self, port: Port, var: &Variable, kind: Kind) -> Slot {
         let index = self.outputs[port.unit].slot(kind, var.value_reference);
         Slot {
             unit: port.unit,
@@ -338,7 +343,7 @@ impl Plan {
         }
     }
 
-    fn add_input(&mut self, port: Port, var: &ScalarVariable, kind: Kind, source: Source) {
+    fn add_input(&mut self, port: Port, var: &Variable, kind: Kind, source: Source) {
         let inputs = &mut self.inputs[port.unit];
         let index = inputs.buffers.slot(kind, var.value_reference);
         inputs.sources.push((kind, index, source));
@@ -351,8 +356,37 @@ pub(super) struct Names<'a> {
 }
 
 impl Names<'_> {
-    pub(super) fn variable(&self, p: Port) -> &ScalarVariable {
+    pub(super) fn variable(&self, p: Port) -> &Variable {
         &self.members[p.unit].1.model_description().variables()[p.var]
+    }
+
+    /// Refuses a variable that the master cannot read or write: an FMI 3.0 array, or
+    /// a type it has no calls for, naming it.
+    pub(super) fn usable(&self, p: Port) -> Result<()> {
+        let v = self.variable(p);
+        let why = if v.is_array() {
+            let dims: Vec<String> = v
+                .dimensions
+                .iter()
+                .map(|d| d.map_or("?".to_string(), |n| n.to_string()))
+                .collect();
+            format!(
+                "it is an array variable ({} [{}]); the runner reads and writes scalar variables only",
+                v.type_name,
+                dims.join(", ")
+            )
+        } else if v.var_type == VarType::Unsupported {
+            format!(
+                "it is of type {}; the runner reads and writes Float64, Int32, Int64, Boolean and String variables only",
+                v.type_name
+            )
+        } else {
+            return Ok(());
+        };
+        Err(Error::BadValue {
+            text: self.display(p),
+            reason: why,
+        })
     }
 
     /// `instance.variable`, or the plain name in a system of one instance.
@@ -406,25 +440,22 @@ impl Names<'_> {
     /// message's subject: "an event", "an external input"). FMI 2.0 lets a master set
     /// inputs and tunable parameters there (as FMPy does for input-file columns of
     /// either); String variables are not set by the master.
-    pub(super) fn settable(
-        &self,
-        name: &str,
-        setter: &str,
-    ) -> Result<(Port, &ScalarVariable, Kind)> {
+    pub(super) fn settable(&self, name: &str, setter: &str) -> Result<(Port, &Variable, Kind)> {
         let port = self.resolve(name)?;
         let var = self.variable(port);
         let bad = |reason: String| Error::BadValue {
             text: name.to_string(),
             reason,
         };
-        if !allowed_in(CsState::StepComplete, var) {
+        if !var.settable_in(SetState::Stepping) {
             return Err(bad(format!(
                 "{setter} can set only inputs and tunable parameters, not a variable of causality {} and variability {}",
-                xml_name(var.causality()),
-                xml_name(var.variability())
+                xml_name(var.causality),
+                xml_name(var.variability)
             )));
         }
-        let kind = Kind::of(var_type(var))
+        self.usable(port)?;
+        let kind = Kind::of(var.var_type)
             .ok_or_else(|| bad(format!("{setter} cannot set a String variable")))?;
         Ok((port, var, kind))
     }
@@ -435,21 +466,23 @@ impl Names<'_> {
 fn start_of(names: &Names, name: &str, text: &str) -> Result<(Port, Value, bool)> {
     let port = names.resolve(name)?;
     let var = names.variable(port);
-    let value = Value::parse(text, var_type(var)).map_err(|e| Error::BadValue {
+    names.usable(port)?;
+    let value = Value::parse(text, var.var_type).map_err(|e| Error::BadValue {
         text: format!("{name}={text}"),
-        reason: format!("{} is a {}: {e}", name, var_type(var)),
+        reason: format!("{} is a {}: {e}", name, var.type_name),
     })?;
     // As early as the standard allows: guesses and exact values right after
     // instantiation, inputs in initialization mode.
-    let in_instantiated = allowed_in(CsState::Instantiated, var);
-    if !in_instantiated && !allowed_in(CsState::InitializationMode, var) {
+    let in_instantiated = var.settable_in(SetState::Instantiated);
+    if !in_instantiated && !var.settable_in(SetState::InitializationMode) {
         return Err(Error::BadValue {
             text: format!("{name}={text}"),
             reason: format!(
-                "{name} (causality {}, variability {}, initial {}) cannot be set: FMI 2.0 allows it neither after instantiation nor in initialization mode",
-                xml_name(var.causality()),
-                xml_name(var.variability()),
-                var.initial().map_or("none".to_string(), xml_name)
+                "{name} (causality {}, variability {}, initial {}) cannot be set: {} allows it neither after instantiation nor in initialization mode",
+                xml_name(var.causality),
+                xml_name(var.variability),
+                var.initial.map_or("none".to_string(), xml_name),
+                names.members[port.unit].1.version().standard()
             ),
         });
     }
@@ -460,29 +493,16 @@ fn start_of(names: &Names, name: &str, text: &str) -> Result<(Port, Value, bool)
 /// system of one instance), as [`System::start`] resolves it: an unknown name is an
 /// error that suggests the nearest real one. For builders that check names as they
 /// are given.
-pub fn find_variable<'a>(
-    members: &'a [(String, Arc<Fmu>)],
-    name: &str,
-) -> Result<&'a ScalarVariable> {
+pub fn find_variable<'a>(members: &'a [(String, Arc<Fmu>)], name: &str) -> Result<&'a Variable> {
     let port = Names { members }.resolve(name)?;
     Ok(&members[port.unit].1.model_description().variables()[port.var])
 }
 
 /// Checks the start value `name=text` among `members` as [`System::start`] will: the
-/// name, the value's type, and that FMI 2.0 lets a start value be set for it.
+/// name, the value's type, and that the FMU's FMI version lets a start value be set
+/// for it.
 pub fn check_start(members: &[(String, Arc<Fmu>)], name: &str, text: &str) -> Result<()> {
     start_of(&Names { members }, name, text).map(|_| ())
-}
-
-pub(super) fn var_type(v: &ScalarVariable) -> VarType {
-    // ModelDescription::from_xml refuses variables without a type element.
-    v.var_type().unwrap_or(VarType::Real)
-}
-
-/// Whether the standard lets an importer set `v` in `state` (the one table of
-/// `fmi2::rules`; the runner never relies on what FMUs merely tolerate).
-pub(super) fn allowed_in(state: CsState, v: &ScalarVariable) -> bool {
-    may_set(state, v.causality(), v.variability(), v.initial()).allowed()
 }
 
 fn check_members(members: &[(String, Arc<Fmu>)]) -> Result<()> {

@@ -74,6 +74,11 @@ impl Row {
                         *value = f64::from(x);
                     }
                 }
+                Kind::Int64 => {
+                    for (value, &x) in row.iter_mut().zip(&buffers.int64.1[from]) {
+                        *value = x as f64;
+                    }
+                }
             }
         }
     }

@@ -8,7 +8,7 @@
 //! ```no_run
 //! use std::ffi::CString;
 //! use fmi2::abi::{self, Status};
-//! use runner::fmi::{Callbacks, Library};
+//! use runner::fmi2::{Callbacks, Library};
 //!
 //! let lib = Library::load("unpacked/binaries/linux64/Engine.so".as_ref())?;
 //! let callbacks = Callbacks::new(); // owns the log sink; must outlive the instance
@@ -28,41 +28,18 @@
 //! # Ok::<(), runner::Error>(())
 //! ```
 //!
-//! A [`crate::Fmu`] gives the unpacked folder, the GUID and an `Arc<Library>` of a
-//! `.fmu` file: `Fmu::load(path)?.library()`.
+//! A [`crate::Fmu`] gives the unpacked folder, the GUID and an `Arc<Library>` of an
+//! FMI 2.0 `.fmu` file: `Fmu::load(path)?.library().fmi2()`.
 
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
 
-use fmi2::abi::{self, CallbackFunctions, ComponentEnvironment, Status};
+use ::fmi2::abi::{self, CallbackFunctions, ComponentEnvironment, Status};
 
-use crate::error::{Error, Result};
-
-/// One message an FMU sent to the logger callback.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LogLine {
-    /// The instance name the FMU passed (empty when it passed NULL).
-    pub instance: String,
-    pub status: Status,
-    /// The log category (empty when the FMU passed NULL).
-    pub category: String,
-    pub message: String,
-}
-
-impl fmt::Display for LogLine {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "[{}] ", self.status)?;
-        if !self.category.is_empty() {
-            write!(f, "{}: ", self.category)?;
-        }
-        f.write_str(&self.message)
-    }
-}
-
-/// Where an instance's log lines go. Each instance has its own.
-pub type LogSink = Arc<Mutex<Vec<LogLine>>>;
+use crate::error::{Error, FmiVersion, LogLine, Result};
+pub use crate::log::LogSink;
+use crate::log::{lock, push};
 
 extern "C" {
     /// The variadic `fmi2CallbackLogger`, in `c/logger.c`.
@@ -117,18 +94,16 @@ unsafe extern "C" fn forward(
     };
     let line = LogLine {
         instance: text(instance_name),
-        status: Status(status),
+        status: crate::error::Status(status),
         category: text(category),
         message: text(message),
+        version: FmiVersion::Fmi2,
     };
     // No panic may unwind into the FMU's C frames.
     let _ = std::panic::catch_unwind(|| {
         // SAFETY: see the function's contract.
         let target = unsafe { &*target };
-        if target.echo && line.status != Status::ERROR && line.status != Status::FATAL {
-            eprintln!("{}: {line}", line.instance);
-        }
-        lock(&target.sink).push(line);
+        push(&target.sink, line, target.echo);
     });
 }
 
@@ -198,11 +173,6 @@ impl Default for Callbacks {
     }
 }
 
-/// Locks a sink; a poisoned one still takes and gives lines: the data is a plain Vec.
-pub(crate) fn lock(sink: &LogSink) -> std::sync::MutexGuard<'_, Vec<LogLine>> {
-    sink.lock().unwrap_or_else(|e| e.into_inner())
-}
-
 /// Declares [`Library`] from one list: field, type alias of `fmi2::abi`, C name.
 macro_rules! library {
     ($($field:ident: $ty:ident = $name:literal,)*) => {
@@ -215,9 +185,6 @@ macro_rules! library {
             /// Set when any instance returned fmi2Fatal: see [`Library::is_fatal`].
             fatal: std::sync::atomic::AtomicBool,
             _library: libloading::Library,
-            /// The cache entry the binary was loaded from, locked while it is loaded
-            /// (after `_library`: released once the binary is unloaded).
-            cache_entry: Option<crate::cache::EntryLock>,
         }
 
         /// The C names in declaration order (checked against `fmi2::abi` by a test).
@@ -233,46 +200,26 @@ macro_rules! library {
             /// process at its first call. Loading runs the library's initialisers:
             /// an FMU is trusted code.
             pub fn load(path: &Path) -> Result<Library> {
-                let library = open(path).map_err(|e| Error::Load {
-                    library: path.to_path_buf(),
-                    // libloading puts dlerror()'s text, the useful part, in the source.
-                    reason: match std::error::Error::source(&e) {
-                        Some(source) => format!("{e}: {source}"),
-                        None => e.to_string(),
-                    },
-                })?;
+                let library = crate::dylib::open(path)?;
                 $(
                     // SAFETY: the symbol is declared by FMI 2.0 with this type.
                     let $field = *unsafe { library.get::<abi::$ty>(concat!($name, "\0").as_bytes()) }
-                        .map_err(|_| Error::MissingSymbol { library: path.to_path_buf(), symbol: $name })?;
+                        .map_err(|_| Error::MissingSymbol {
+                            library: path.to_path_buf(),
+                            symbol: $name,
+                            version: FmiVersion::Fmi2,
+                            required: "an FMI 2.0 binary must export all 34 of them",
+                        })?;
                 )*
                 Ok(Library {
                     $($field,)*
                     path: path.to_path_buf(),
                     fatal: std::sync::atomic::AtomicBool::new(false),
                     _library: library,
-                    cache_entry: None,
                 })
             }
         }
     };
-}
-
-/// `dlopen(path, RTLD_NOW | RTLD_LOCAL)`, as Python's ctypes (and so FMPy) opens FMU
-/// binaries: with libloading's default `RTLD_LAZY` a function that nothing provides
-/// would load fine and end the process ("symbol lookup error") when first called;
-/// `RTLD_LOCAL` keeps one FMU's symbols from serving another's.
-#[cfg(unix)]
-fn open(path: &Path) -> Result<libloading::Library, libloading::Error> {
-    use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
-    // SAFETY: loading native code is inherently trusting it (see `Library::load`).
-    unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(Into::into)
-}
-
-#[cfg(not(unix))]
-fn open(path: &Path) -> Result<libloading::Library, libloading::Error> {
-    // SAFETY: loading native code is inherently trusting it (see `Library::load`).
-    unsafe { libloading::Library::new(path) }
 }
 
 library! {
@@ -325,11 +272,6 @@ impl Library {
     #[inline]
     pub fn is_fatal(&self) -> bool {
         self.fatal.load(std::sync::atomic::Ordering::Acquire)
-    }
-
-    /// Keeps the cache entry locked for as long as this binary is loaded.
-    pub(crate) fn hold(&mut self, entry: crate::cache::EntryLock) {
-        self.cache_entry = Some(entry);
     }
 
     pub(crate) fn mark_fatal(&self) {
@@ -393,7 +335,7 @@ mod tests {
         let lines = callbacks.lines();
         assert_eq!(lines.len(), 3);
         assert_eq!(lines[0].instance, "i1");
-        assert_eq!(lines[0].status, Status::WARNING);
+        assert_eq!(lines[0].status, crate::error::Status::WARNING);
         assert_eq!(lines[0].category, "cat");
         assert_eq!(lines[0].message, "text and 42");
         assert_eq!(lines[0].to_string(), "[fmi2Warning] cat: text and 42");

@@ -1,0 +1,35 @@
+//! Opening an FMU's shared library, the same way for every FMI version.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// Opens the shared library at `path`; an error names it and says why the loader
+/// refused it. Loading runs the library's initialisers: an FMU is trusted code.
+pub(crate) fn open(path: &Path) -> Result<libloading::Library> {
+    dlopen(path).map_err(|e| Error::Load {
+        library: path.to_path_buf(),
+        // libloading puts dlerror()'s text, the useful part, in the source.
+        reason: match std::error::Error::source(&e) {
+            Some(source) => format!("{e}: {source}"),
+            None => e.to_string(),
+        },
+    })
+}
+
+/// `dlopen(path, RTLD_NOW | RTLD_LOCAL)`, as Python's ctypes (and so FMPy) opens FMU
+/// binaries: with libloading's default `RTLD_LAZY` a function that nothing provides
+/// would load fine and end the process ("symbol lookup error") when first called;
+/// `RTLD_LOCAL` keeps one FMU's symbols from serving another's.
+#[cfg(unix)]
+fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+    // SAFETY: loading native code is inherently trusting it (see `open`).
+    unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(Into::into)
+}
+
+#[cfg(not(unix))]
+fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    // SAFETY: loading native code is inherently trusting it (see `open`).
+    unsafe { libloading::Library::new(path) }
+}
