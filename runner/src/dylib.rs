@@ -1,5 +1,7 @@
-//! Opening an FMU's shared library, the same way for every FMI version.
+//! Opening an FMU's shared library, and copying the strings it returns, the same way
+//! for every FMI version.
 
+use std::ffi::{c_char, CStr};
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -32,4 +34,18 @@ fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
 fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
     // SAFETY: loading native code is inherently trusting it (see `open`).
     unsafe { libloading::Library::new(path) }
+}
+
+/// Copies the strings an FMU returned (NULL as empty).
+pub(crate) fn copy_strings(ptrs: &[*const c_char]) -> Vec<String> {
+    ptrs.iter()
+        .map(|&p| {
+            if p.is_null() {
+                String::new()
+            } else {
+                // SAFETY: the FMU returned NUL-terminated strings valid until its next call.
+                unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+            }
+        })
+        .collect()
 }

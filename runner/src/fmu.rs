@@ -14,7 +14,7 @@ use crate::error::{Error, FmiVersion, Result};
 use crate::model::{CoSimulation, ModelDescription, Variable};
 use crate::suggest::nearest;
 use crate::xml::root_attribute;
-use crate::{fmi2, python};
+use crate::{fmi2, fmi3, python};
 
 /// The environment variable that raises (or lowers) the size limits of
 /// [`UnpackLimits`]: a whole number of MiB, for each entry and for the whole FMU.
@@ -112,6 +112,7 @@ pub const PLATFORM_TUPLE: &str = "x86_64-windows";
 #[derive(Debug, Clone)]
 pub enum Binary {
     Fmi2(Arc<fmi2::Library>),
+    Fmi3(Arc<fmi3::Library>),
 }
 
 impl Binary {
@@ -119,6 +120,7 @@ impl Binary {
     pub fn path(&self) -> &Path {
         match self {
             Binary::Fmi2(l) => l.path(),
+            Binary::Fmi3(l) => l.path(),
         }
     }
 
@@ -128,6 +130,7 @@ impl Binary {
     pub fn is_fatal(&self) -> bool {
         match self {
             Binary::Fmi2(l) => l.is_fatal(),
+            Binary::Fmi3(l) => l.is_fatal(),
         }
     }
 
@@ -135,6 +138,15 @@ impl Binary {
     pub fn fmi2(&self) -> Option<&Arc<fmi2::Library>> {
         match self {
             Binary::Fmi2(l) => Some(l),
+            Binary::Fmi3(_) => None,
+        }
+    }
+
+    /// The FMI 3.0 library, for calls at the raw C ABI.
+    pub fn fmi3(&self) -> Option<&Arc<fmi3::Library>> {
+        match self {
+            Binary::Fmi3(l) => Some(l),
+            Binary::Fmi2(_) => None,
         }
     }
 }
@@ -293,10 +305,9 @@ fn load_binary(version: FmiVersion, binary: &Path, dir: &Path) -> Result<Binary>
         FmiVersion::Fmi2 => {
             with_python(binary, dir, fmi2::Library::load).map(|l| Binary::Fmi2(Arc::new(l)))
         }
-        FmiVersion::Fmi3 => Err(Error::UnsupportedVersion {
-            path: dir.to_path_buf(),
-            version: "3.0".into(),
-        }),
+        FmiVersion::Fmi3 => {
+            with_python(binary, dir, fmi3::Library::load).map(|l| Binary::Fmi3(Arc::new(l)))
+        }
     }
 }
 
@@ -543,6 +554,12 @@ fn read_model_description(fmu: &Path, dir: &Path) -> Result<ModelDescription> {
             ::fmi2::md::Error::Version(version) => unsupported(version),
             source => invalid(source.into()),
         }),
+        Some(v) if v.starts_with("3.") => {
+            fmi3::description::read(&xml).map_err(|source| match source {
+                ::fmi3::md::Error::Version(version) => unsupported(version),
+                source => invalid(source.into()),
+            })
+        }
         Some(_) => Err(unsupported(version.unwrap_or_default())),
     }
 }
@@ -974,9 +991,19 @@ mod tests {
             fs::write(tmp.path().join("modelDescription.xml"), xml).unwrap();
             Fmu::load(tmp.path()).unwrap_err().to_string()
         };
+        // FMI 3.0 is read; its binary is under the platform tuple.
         let e =
             md(r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="x"/>"#);
-        assert!(e.contains("fmiVersion=\"3.0\""), "{e}");
+        assert!(e.contains("no <CoSimulation>"), "{e}");
+        let e = md(
+            r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="x"><CoSimulation modelIdentifier="M"/></fmiModelDescription>"#,
+        );
+        assert!(
+            e.contains(&format!("binaries/{PLATFORM_TUPLE}/M.so")),
+            "{e}"
+        );
+        let e = md(r#"<fmiModelDescription fmiVersion="4.0" modelName="M"/>"#);
+        assert!(e.contains("fmiVersion=\"4.0\""), "{e}");
         let e = md(r#"<fmiModelDescription fmiVersion="1.0" modelName="M" guid="x"/>"#);
         assert!(e.contains("fmiVersion=\"1.0\""), "{e}");
         let e = md(

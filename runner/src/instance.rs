@@ -40,13 +40,14 @@
 
 use std::ffi::{c_void, CString};
 use std::marker::PhantomData;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use crate::cache::EntryLock;
 use crate::error::{Error, FmiVersion, Log, LogLine, Result, Status, LOG_LINES_IN_ERRORS};
-use crate::fmi2;
 use crate::fmu::{Binary, Fmu};
 use crate::log::{lock, LogSink};
+use crate::{fmi2, fmi3};
 
 /// A value reference: `fmi2ValueReference`, `fmi3ValueReference`.
 pub type ValueReference = u32;
@@ -109,6 +110,7 @@ pub struct Instance<S> {
 #[derive(Debug)]
 enum Raw {
     Fmi2(fmi2::cs::Cs),
+    Fmi3(fmi3::cs::Cs),
 }
 
 /// A function by its name in each version: `[fmi2 name, fmi3 name]`. Chosen only
@@ -118,6 +120,9 @@ type Name = [&'static str; 2];
 #[derive(Debug)]
 struct Core {
     raw: Raw,
+    /// The binary's fatal flag (set when any of its instances returned a fatal
+    /// status), tested before every call without matching on the version.
+    fatal: Arc<AtomicBool>,
     version: FmiVersion,
     name: String,
     /// The `.fmu` (or folder) it was instantiated from, for error messages.
@@ -174,9 +179,28 @@ impl Instance<Instantiated> {
                 .map(Raw::Fmi2)
                 .map_err(|callbacks| refused(callbacks.lines()))?
             }
+            Binary::Fmi3(library) => {
+                let resources = c_string(&fmu.resource_path(), "resource path")?;
+                let logger = fmi3::Logger::new(name, LogSink::default(), options.echo);
+                fmi3::cs::Cs::instantiate(
+                    Arc::clone(library),
+                    &c_name,
+                    &guid,
+                    &resources,
+                    logger,
+                    options.logging_on,
+                )
+                .map(Raw::Fmi3)
+                .map_err(|logger| refused(logger.lines()))?
+            }
+        };
+        let fatal = match &raw {
+            Raw::Fmi2(r) => Arc::clone(r.library().fatal_flag()),
+            Raw::Fmi3(r) => Arc::clone(r.library().fatal_flag()),
         };
         Ok(Instance::wrap(Core {
             raw,
+            fatal,
             version,
             name: name.to_string(),
             fmu: fmu.path().to_path_buf(),
@@ -199,6 +223,7 @@ impl Instance<Instantiated> {
         self.core.usable(NAME)?;
         let status = match &mut self.core.raw {
             Raw::Fmi2(r) => r.setup_experiment(tolerance, start_time, stop_time),
+            Raw::Fmi3(r) => r.setup_experiment(tolerance, start_time, stop_time),
         };
         self.core.check(NAME, status)
     }
@@ -209,6 +234,7 @@ impl Instance<Instantiated> {
         self.core.usable(NAME)?;
         let status = match &mut self.core.raw {
             Raw::Fmi2(r) => r.enter_initialization_mode(),
+            Raw::Fmi3(r) => r.enter_initialization_mode(),
         };
         self.core.check(NAME, status)?;
         Ok(Instance::wrap(self.core))
@@ -222,6 +248,7 @@ impl Instance<Initializing> {
         self.core.usable(NAME)?;
         let status = match &mut self.core.raw {
             Raw::Fmi2(r) => r.exit_initialization_mode(),
+            Raw::Fmi3(r) => r.exit_initialization_mode(),
         };
         self.core.check(NAME, status)?;
         self.core.initialized = true;
@@ -232,14 +259,24 @@ impl Instance<Initializing> {
 impl Instance<Stepping> {
     /// `fmi2DoStep` from `time` over `step`. `fmi2Discard` is an outcome, not an
     /// error: the caller decides how to end the run.
-    // Called at every step, from other crates too: `#[inline]` lets the checks fold
-    // into the caller's loop; the failure paths stay out of line.
-    #[inline]
+    // Called at every step, from other crates too: inlining lets the checks fold
+    // into the caller's loop (the version's match grows the body past what `#[inline]`
+    // alone inlines); the failure paths and the FMI 3.0 calls stay out of line.
+    #[inline(always)]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
         const NAME: Name = ["fmi2DoStep", "fmi3DoStep"];
         self.core.usable(NAME)?;
         let status = match &mut self.core.raw {
             Raw::Fmi2(r) => r.do_step(time, step),
+            Raw::Fmi3(r) => {
+                let status = r.do_step(time, step);
+                // A step that completed and asks to end the run ends it as a
+                // discarded step does, but leaves the instance usable.
+                if r.terminate_requested() && (status == Status::OK || status == Status::WARNING) {
+                    return Ok(self.discarded());
+                }
+                status
+            }
         };
         if status == Status::DISCARD {
             self.core.failed = Some((self.core.pick(NAME), status));
@@ -255,6 +292,7 @@ impl Instance<Stepping> {
     fn discarded(&mut self) -> StepOutcome {
         let (terminated, last_successful_time) = match &mut self.core.raw {
             Raw::Fmi2(r) => r.discarded(),
+            Raw::Fmi3(r) => r.discarded(),
         };
         StepOutcome::Discarded {
             terminated,
@@ -279,6 +317,7 @@ impl Instance<Stepping> {
         }
         let status = match &mut self.core.raw {
             Raw::Fmi2(r) => r.reset(),
+            Raw::Fmi3(r) => r.reset(),
         };
         self.core.check(NAME, status)?;
         self.core.initialized = false;
@@ -289,16 +328,17 @@ impl Instance<Stepping> {
 }
 
 macro_rules! getter {
-    ($get:ident, $t:ty, $fmi2:ident, $name2:literal, $name3:literal) => {
+    ($get:ident, $t:ty, $fmi2:ident, $fmi3:ident, $name2:literal, $name3:literal) => {
         #[doc = concat!("`", $name2, "` (`", $name3, "`) of `vrs` into `values` (of the same length).")]
         // Called at every step: see `do_step`.
-        #[inline]
+        #[inline(always)]
         pub fn $get(&mut self, vrs: &[ValueReference], values: &mut [$t]) -> Result<()> {
             const NAME: Name = [$name2, $name3];
             self.core.readable(NAME)?;
             self.core.same_length(NAME, vrs.len(), values.len())?;
             let status = match &mut self.core.raw {
                 Raw::Fmi2(r) => r.$fmi2(vrs, values),
+                Raw::Fmi3(r) => r.$fmi3(vrs, values),
             };
             self.core.check(NAME, status)
         }
@@ -306,16 +346,17 @@ macro_rules! getter {
 }
 
 macro_rules! setter {
-    ($set:ident, $t:ty, $fmi2:ident, $name2:literal, $name3:literal) => {
+    ($set:ident, $t:ty, $fmi2:ident, $fmi3:ident, $name2:literal, $name3:literal) => {
         #[doc = concat!("`", $name2, "` (`", $name3, "`) of `vrs` to `values` (of the same length).")]
         // Called at every step: see `do_step`.
-        #[inline]
+        #[inline(always)]
         pub fn $set(&mut self, vrs: &[ValueReference], values: &[$t]) -> Result<()> {
             const NAME: Name = [$name2, $name3];
             self.core.usable(NAME)?;
             self.core.same_length(NAME, vrs.len(), values.len())?;
             let status = match &mut self.core.raw {
                 Raw::Fmi2(r) => r.$fmi2(vrs, values),
+                Raw::Fmi3(r) => r.$fmi3(vrs, values),
             };
             self.core.check(NAME, status)
         }
@@ -325,17 +366,26 @@ macro_rules! setter {
 /// The getters: FMI 2.0 allows `fmi2Get*` from initialization mode on, not in state
 /// instantiated.
 impl<S: Readable> Instance<S> {
-    getter!(get_real, f64, get_real, "fmi2GetReal", "fmi3GetFloat64");
+    getter!(
+        get_real,
+        f64,
+        get_real,
+        get_float64,
+        "fmi2GetReal",
+        "fmi3GetFloat64"
+    );
     getter!(
         get_integer,
         i32,
         get_integer,
+        get_int32,
         "fmi2GetInteger",
         "fmi3GetInt32"
     );
     getter!(
         get_boolean,
         i32,
+        get_boolean,
         get_boolean,
         "fmi2GetBoolean",
         "fmi3GetBoolean"
@@ -346,9 +396,11 @@ impl<S: Readable> Instance<S> {
         const NAME: Name = ["fmi2GetInteger", "fmi3GetInt64"];
         self.core.readable(NAME)?;
         self.core.same_length(NAME, vrs.len(), values.len())?;
-        match &mut self.core.raw {
-            Raw::Fmi2(_) => Err(self.core.no_int64()),
-        }
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(_) => return Err(self.core.no_int64()),
+            Raw::Fmi3(r) => r.get_int64(vrs, values),
+        };
+        self.core.check(NAME, status)
     }
 
     /// `fmi2GetString`; the strings are copied before the FMU may reuse its buffers.
@@ -357,6 +409,7 @@ impl<S: Readable> Instance<S> {
         self.core.readable(NAME)?;
         let (status, strings) = match &mut self.core.raw {
             Raw::Fmi2(r) => r.get_string(vrs),
+            Raw::Fmi3(r) => r.get_string(vrs),
         };
         self.core.check(NAME, status)?;
         Ok(strings)
@@ -386,6 +439,7 @@ impl<S> Instance<S> {
     pub fn log_sink(&self) -> &LogSink {
         match &self.core.raw {
             Raw::Fmi2(r) => r.callbacks().sink(),
+            Raw::Fmi3(r) => r.logger().sink(),
         }
     }
 
@@ -399,6 +453,7 @@ impl<S> Instance<S> {
     pub fn component(&self) -> *mut c_void {
         match &self.core.raw {
             Raw::Fmi2(r) => r.component(),
+            Raw::Fmi3(r) => r.component(),
         }
     }
 
@@ -406,20 +461,30 @@ impl<S> Instance<S> {
     pub fn library(&self) -> Binary {
         match &self.core.raw {
             Raw::Fmi2(r) => Binary::Fmi2(Arc::clone(r.library())),
+            Raw::Fmi3(r) => Binary::Fmi3(Arc::clone(r.library())),
         }
     }
 
-    setter!(set_real, f64, set_real, "fmi2SetReal", "fmi3SetFloat64");
+    setter!(
+        set_real,
+        f64,
+        set_real,
+        set_float64,
+        "fmi2SetReal",
+        "fmi3SetFloat64"
+    );
     setter!(
         set_integer,
         i32,
         set_integer,
+        set_int32,
         "fmi2SetInteger",
         "fmi3SetInt32"
     );
     setter!(
         set_boolean,
         i32,
+        set_boolean,
         set_boolean,
         "fmi2SetBoolean",
         "fmi3SetBoolean"
@@ -430,9 +495,11 @@ impl<S> Instance<S> {
         const NAME: Name = ["fmi2SetInteger", "fmi3SetInt64"];
         self.core.usable(NAME)?;
         self.core.same_length(NAME, vrs.len(), values.len())?;
-        match &mut self.core.raw {
-            Raw::Fmi2(_) => Err(self.core.no_int64()),
-        }
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(_) => return Err(self.core.no_int64()),
+            Raw::Fmi3(r) => r.set_int64(vrs, values),
+        };
+        self.core.check(NAME, status)
     }
 
     /// `fmi2SetString`.
@@ -447,6 +514,7 @@ impl<S> Instance<S> {
         let ptrs: Vec<_> = owned.iter().map(|s| s.as_ptr()).collect();
         let status = match &mut self.core.raw {
             Raw::Fmi2(r) => r.set_string(vrs, &ptrs),
+            Raw::Fmi3(r) => r.set_string(vrs, &ptrs),
         };
         self.core.check(NAME, status)
     }
@@ -464,9 +532,7 @@ impl Core {
 
     #[inline]
     fn is_fatal(&self) -> bool {
-        match &self.raw {
-            Raw::Fmi2(r) => r.library().is_fatal(),
-        }
+        self.fatal.load(Ordering::Acquire)
     }
 
     /// Refuses a call after a failure: the standard allows only a few calls then.
@@ -568,9 +634,7 @@ impl Core {
             self.failed = Some((function, status));
         }
         if status == Status::FATAL {
-            match &self.raw {
-                Raw::Fmi2(r) => r.library().mark_fatal(),
-            }
+            self.fatal.store(true, Ordering::Release);
         }
         Error::Call {
             instance: self.name.clone(),
@@ -585,6 +649,7 @@ impl Core {
     fn recent_log(&self) -> Log {
         let sink = match &self.raw {
             Raw::Fmi2(r) => r.callbacks().sink(),
+            Raw::Fmi3(r) => r.logger().sink(),
         };
         let lines = lock(sink);
         let from = lines.len().saturating_sub(LOG_LINES_IN_ERRORS);
@@ -597,6 +662,7 @@ impl Core {
         self.terminated = true;
         let status = match &mut self.raw {
             Raw::Fmi2(r) => r.terminate(),
+            Raw::Fmi3(r) => r.terminate(),
         };
         self.check(NAME, status)
     }

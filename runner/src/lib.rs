@@ -14,6 +14,7 @@
 //!   (public function pointers) and [`fmi2::Callbacks`] (the C logger shim writing
 //!   into a per-instance log sink), for driving an FMU in ways the safe layer
 //!   forbids; its Co-Simulation instance at the C ABI; its description's conversion.
+//!   [`fmi3`] is the same for FMI 3.0 (its logger is not variadic: no C shim).
 //! - [`Instance`] is the safe instance of either version: its type follows the
 //!   Co-Simulation state machine.
 //! - [`error`] is a leaf that every module uses: the errors, the FMI [`Status`] and
@@ -28,6 +29,7 @@ pub mod cache;
 mod dylib;
 pub mod error;
 pub mod fmi2;
+pub mod fmi3;
 pub mod fmu;
 mod log;
 pub mod model;

@@ -3,7 +3,7 @@
 //! causality, variability and when the standard lets an importer set it.
 //!
 //! The version modules make it: [`crate::fmi2::description`] from `fmi2::md`,
-//! `fmi3::description` from `fmi3::md`. Nothing outside them reads the
+//! [`crate::fmi3::description`] from `fmi3::md`. Nothing outside them reads the
 //! version's own XML types, so the master, the CLI and the scripts work with FMUs of
 //! either version alike.
 

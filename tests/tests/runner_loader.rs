@@ -18,7 +18,12 @@ fn expected_words(kind: BadFmu) -> Vec<String> {
             vec!["is not an FMU: the archive has no modelDescription.xml at its root"]
         }
         BadFmu::Fmi1 => vec!["fmiVersion", "1.0", "2.0"],
-        BadFmu::Fmi3 => vec!["fmiVersion", "3.0", "2.0"],
+        // FMI 3.0 is imported: the FMI 2.0 binary under the description lacks the
+        // FMI 3.0 functions, and the first one is named.
+        BadFmu::Fmi3 => vec![
+            "binaries/x86_64-linux/Lag.so",
+            "does not export the FMI 3.0 function fmi3",
+        ],
         BadFmu::ModelExchangeOnly => vec!["CoSimulation", "Model Exchange"],
         // Says what it looked for and what there is instead.
         BadFmu::MissingBinary => vec!["binaries/linux64/Lag.so", "binaries/win64/Lag.dll"],

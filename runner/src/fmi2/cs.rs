@@ -9,6 +9,7 @@ use std::sync::Arc;
 use ::fmi2::abi::{self, Component, ValueReference};
 
 use super::library::{Callbacks, Library};
+use crate::dylib::copy_strings;
 use crate::error::Status;
 
 /// A live `fmi2Component` made by `fmi2Instantiate(fmi2CoSimulation)`, freed when
@@ -156,20 +157,6 @@ impl Cs {
             (self.library.set_string)(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
         })
     }
-}
-
-/// Copies the strings an FMU returned (NULL as empty).
-pub(crate) fn copy_strings(ptrs: &[*const c_char]) -> Vec<String> {
-    ptrs.iter()
-        .map(|&p| {
-            if p.is_null() {
-                String::new()
-            } else {
-                // SAFETY: the FMU returned NUL-terminated strings valid until its next call.
-                unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-            }
-        })
-        .collect()
 }
 
 macro_rules! numbers {

@@ -12,21 +12,38 @@ use crate::model::{
 
 /// Reads an FMI 2.0 description (the caller has checked `fmiVersion`).
 pub fn read(xml: &str) -> Result<ModelDescription, md::Error> {
-    md::ModelDescription::from_xml(xml).map(|md| convert(&md))
+    md::ModelDescription::from_xml(xml).map(convert)
 }
 
-/// The neutral description of `md`.
-pub fn convert(md: &md::ModelDescription) -> ModelDescription {
+/// The neutral description of `md` (taken apart: its strings move over).
+pub fn convert(md: md::ModelDescription) -> ModelDescription {
+    let outputs = md
+        .outputs()
+        .iter()
+        .map(|o| Output {
+            variable: (o.index as usize).saturating_sub(1),
+            dependencies: match o.dependency_indices() {
+                // An index 0 names no variable and so no dependency.
+                Some(Ok(deps)) => Some(
+                    deps.into_iter()
+                        .filter(|&d| d >= 1)
+                        .map(|d| d as usize - 1)
+                        .collect(),
+                ),
+                None | Some(Err(_)) => None,
+            },
+        })
+        .collect();
     ModelDescription {
         version: FmiVersion::Fmi2,
-        fmi_version: md.fmi_version.clone(),
-        model_name: md.model_name.clone(),
-        guid: md.guid.clone(),
-        description: md.description.clone(),
-        generation_tool: md.generation_tool.clone(),
-        generation_date_and_time: md.generation_date_and_time.clone(),
-        co_simulation: md.co_simulation.as_ref().map(|cs| CoSimulation {
-            model_identifier: cs.model_identifier.clone(),
+        fmi_version: md.fmi_version,
+        model_name: md.model_name,
+        guid: md.guid,
+        description: md.description,
+        generation_tool: md.generation_tool,
+        generation_date_and_time: md.generation_date_and_time,
+        co_simulation: md.co_simulation.map(|cs| CoSimulation {
+            model_identifier: cs.model_identifier,
             needs_execution_tool: cs.needs_execution_tool,
             can_handle_variable_communication_step_size: cs
                 .can_handle_variable_communication_step_size,
@@ -36,10 +53,7 @@ pub fn convert(md: &md::ModelDescription) -> ModelDescription {
             can_serialize_fmu_state: cs.can_serialize_fmu_state,
             provides_directional_derivative: cs.provides_directional_derivative,
         }),
-        model_exchange: md
-            .model_exchange
-            .as_ref()
-            .map(|me| me.model_identifier.clone()),
+        model_exchange: md.model_exchange.map(|me| me.model_identifier),
         default_experiment: md.default_experiment.as_ref().map(|d| DefaultExperiment {
             start_time: d.start_time,
             stop_time: d.stop_time,
@@ -48,32 +62,21 @@ pub fn convert(md: &md::ModelDescription) -> ModelDescription {
         }),
         log_categories: md
             .log_categories
-            .iter()
-            .flat_map(|l| &l.categories)
-            .map(|c| c.name.clone())
+            .into_iter()
+            .flat_map(|l| l.categories)
+            .map(|c| c.name)
             .collect(),
-        variables: md.variables().iter().map(variable).collect(),
-        outputs: md
-            .outputs()
-            .iter()
-            .map(|o| Output {
-                variable: (o.index as usize).saturating_sub(1),
-                dependencies: match o.dependency_indices() {
-                    // An index 0 names no variable and so no dependency.
-                    Some(Ok(deps)) => Some(
-                        deps.into_iter()
-                            .filter(|&d| d >= 1)
-                            .map(|d| d as usize - 1)
-                            .collect(),
-                    ),
-                    None | Some(Err(_)) => None,
-                },
-            })
+        variables: md
+            .model_variables
+            .variables
+            .into_iter()
+            .map(variable)
             .collect(),
+        outputs,
     }
 }
 
-fn variable(v: &ScalarVariable) -> Variable {
+fn variable(v: ScalarVariable) -> Variable {
     // ModelDescription::from_xml refuses variables without a type element.
     let ty = v.var_type().unwrap_or(md::VarType::Real);
     let (var_type, type_name) = match ty {
@@ -85,17 +88,19 @@ fn variable(v: &ScalarVariable) -> Variable {
     };
     let (c, va, i) = (v.causality(), v.variability(), v.initial());
     let allowed = |state| may_set(state, c, va, i).allowed();
+    let start = v.start_text();
+    let unit = v.real.as_ref().and_then(|r| r.unit.clone());
     Variable {
-        name: v.name.clone(),
+        name: v.name,
         value_reference: v.value_reference,
         var_type,
         type_name,
         causality: causality(c),
         variability: variability(va),
         initial: i.map(initial),
-        start: v.start_text(),
-        description: v.description.clone(),
-        unit: v.unit().map(str::to_string),
+        start,
+        description: v.description,
+        unit,
         dimensions: Vec::new(),
         settable: Settable {
             instantiated: allowed(CsState::Instantiated),

@@ -183,7 +183,8 @@ macro_rules! library {
             $(#[doc = concat!("`", $name, "`")] pub $field: abi::$ty,)*
             path: PathBuf,
             /// Set when any instance returned fmi2Fatal: see [`Library::is_fatal`].
-            fatal: std::sync::atomic::AtomicBool,
+            /// Shared with the instances, which test it before every call.
+            fatal: std::sync::Arc<std::sync::atomic::AtomicBool>,
             _library: libloading::Library,
         }
 
@@ -214,7 +215,7 @@ macro_rules! library {
                 Ok(Library {
                     $($field,)*
                     path: path.to_path_buf(),
-                    fatal: std::sync::atomic::AtomicBool::new(false),
+                    fatal: Default::default(),
                     _library: library,
                 })
             }
@@ -274,8 +275,10 @@ impl Library {
         self.fatal.load(std::sync::atomic::Ordering::Acquire)
     }
 
-    pub(crate) fn mark_fatal(&self) {
-        self.fatal.store(true, std::sync::atomic::Ordering::Release);
+    /// The flag [`Library::is_fatal`] reads, for an instance to test without going
+    /// through the library.
+    pub(crate) fn fatal_flag(&self) -> &std::sync::Arc<std::sync::atomic::AtomicBool> {
+        &self.fatal
     }
 }
 

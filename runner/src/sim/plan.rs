@@ -27,7 +27,8 @@ pub enum Record {
     /// Every variable of causality output (what FMPy records by default).
     #[default]
     Outputs,
-    /// Every variable but Strings.
+    /// Every variable but Strings (and the independent variable, which is the time
+    /// column).
     All,
     Variables(Vec<String>),
 }
@@ -202,9 +203,15 @@ impl Plan {
                 .filter(|&p| {
                     let v = names.variable(p);
                     // Arrays and types the runner does not read are left out of
-                    // "all"; as an output they are refused below, by name.
+                    // "all", and so is the independent variable (FMI 3.0 lists it):
+                    // it is the time column; as an output they are refused below,
+                    // by name.
                     match record {
-                        Record::All => Kind::of(v.var_type).is_some() && !v.is_array(),
+                        Record::All => {
+                            Kind::of(v.var_type).is_some()
+                                && !v.is_array()
+                                && v.causality != Causality::Independent
+                        }
                         _ => v.causality == Causality::Output && v.var_type != VarType::String,
                     }
                 })
