@@ -403,6 +403,18 @@ impl<S: Readable> Instance<S> {
         self.core.check(NAME, status)
     }
 
+    /// `fmi3GetFloat64` of FMI 3.0 arrays: `values` holds all their elements, one
+    /// array after the other (the caller sizes it). FMI 2.0 has no arrays.
+    pub fn get_real_arrays(&mut self, vrs: &[ValueReference], values: &mut [f64]) -> Result<()> {
+        const NAME: Name = ["fmi2GetReal", "fmi3GetFloat64"];
+        self.core.readable(NAME)?;
+        let status = match &mut self.core.raw {
+            Raw::Fmi2(_) => return Err(self.core.no_arrays()),
+            Raw::Fmi3(r) => r.get_float64(vrs, values),
+        };
+        self.core.check(NAME, status)
+    }
+
     /// `fmi2GetString`; the strings are copied before the FMU may reuse its buffers.
     pub fn get_string(&mut self, vrs: &[ValueReference]) -> Result<Vec<String>> {
         const NAME: Name = ["fmi2GetString", "fmi3GetString"];
@@ -602,6 +614,16 @@ impl Core {
             "instance \"{}\": {} with {vrs} value references but {values} values",
             self.name,
             self.pick(function)
+        ))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn no_arrays(&self) -> Error {
+        Error::Setup(format!(
+            "instance \"{}\": {} has no array variables",
+            self.name,
+            self.version.standard()
         ))
     }
 

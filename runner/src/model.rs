@@ -115,6 +115,17 @@ impl Variable {
     pub fn is_array(&self) -> bool {
         !self.dimensions.is_empty()
     }
+
+    /// The number of elements of an array whose dimensions are all fixed (`None`
+    /// for a scalar, or where a structural parameter sizes a dimension).
+    pub fn elements(&self) -> Option<usize> {
+        if !self.is_array() {
+            return None;
+        }
+        self.dimensions
+            .iter()
+            .try_fold(1usize, |n, d| n.checked_mul(usize::try_from((*d)?).ok()?))
+    }
 }
 
 /// `<CoSimulation>`: what the runner needs of it, and what `runner info` shows.

@@ -31,6 +31,10 @@ pub trait Recorder {
     /// The column names, after "time"; called once before the first row.
     fn header(&mut self, names: &[String]) -> Result<()>;
     fn row(&mut self, time: f64, values: &[f64]) -> Result<()>;
+    /// Called before `header` when some columns are the elements of an FMI 3.0 array:
+    /// (the array's name, its first column, its number of elements). A recorder that
+    /// keeps one column per number, named `name[1]`, `name[2]`, …, ignores it.
+    fn arrays(&mut self, _arrays: &[(String, usize, usize)]) {}
 }
 
 /// Results kept in memory: the rows' values in one vector, row after row (no
@@ -120,6 +124,9 @@ pub struct CsvWriter {
     clock: fn() -> Duration,
     /// The buffer is published to the crash handler after each row.
     crash_safe: bool,
+    /// Arrays written as one column each, their elements separated by spaces, as
+    /// FMPy's `write_csv` and fmusim write them: (name, first column, elements).
+    arrays: Vec<(String, usize, usize)>,
 }
 
 /// Where a [`CsvWriter`] for `path` writes its rows while the run goes (renamed to
@@ -162,6 +169,7 @@ impl CsvWriter {
             flushed: clock(),
             clock,
             crash_safe: false,
+            arrays: Vec::new(),
         })
     }
 
@@ -320,13 +328,25 @@ mod crash {
 }
 
 impl Recorder for CsvWriter {
+    fn arrays(&mut self, arrays: &[(String, usize, usize)]) {
+        self.arrays = arrays.to_vec();
+    }
+
     fn header(&mut self, names: &[String]) -> Result<()> {
         self.buffer.extend_from_slice(b"\"time\"");
-        for name in names {
+        let mut column = 0;
+        let mut arrays = self.arrays.iter().peekable();
+        while column < names.len() {
+            // An array's elements are one column, named as the array.
+            let (name, width) = match arrays.next_if(|a| a.1 == column) {
+                Some((name, _, n)) => (name.as_str(), (*n).max(1)),
+                None => (names[column].as_str(), 1),
+            };
             self.buffer.extend_from_slice(b",\"");
             self.buffer
                 .extend_from_slice(name.replace('"', "\"\"").as_bytes());
             self.buffer.push(b'"');
+            column += width;
         }
         self.buffer.push(b'\n');
         self.flush()
@@ -334,15 +354,41 @@ impl Recorder for CsvWriter {
 
     fn row(&mut self, time: f64, values: &[f64]) -> Result<()> {
         push_number(&mut self.buffer, time);
-        for &v in values {
-            self.buffer.push(b',');
-            push_number(&mut self.buffer, v);
+        if self.arrays.is_empty() {
+            for &v in values {
+                self.buffer.push(b',');
+                push_number(&mut self.buffer, v);
+            }
+        } else {
+            self.row_with_arrays(values);
         }
         self.buffer.push(b'\n');
         if self.crash_safe {
             crash::publish(&self.buffer);
         }
         self.flush_if_due()
+    }
+}
+
+impl CsvWriter {
+    /// A row's values after the time, an array's elements separated by spaces.
+    fn row_with_arrays(&mut self, values: &[f64]) {
+        let mut column = 0;
+        let mut arrays = self.arrays.iter().peekable();
+        while column < values.len() {
+            let width = arrays.next_if(|a| a.1 == column).map_or(1, |a| a.2.max(1));
+            self.buffer.push(b',');
+            for (i, &v) in values[column..(column + width).min(values.len())]
+                .iter()
+                .enumerate()
+            {
+                if i > 0 {
+                    self.buffer.push(b' ');
+                }
+                push_number(&mut self.buffer, v);
+            }
+            column += width;
+        }
     }
 }
 
@@ -538,6 +584,26 @@ mod tests {
         for v in values {
             assert_eq!(text(v), std_text(v), "bits {:#018x}", v.to_bits());
         }
+    }
+
+    #[test]
+    fn an_array_is_one_column_of_space_separated_elements() {
+        // As FMPy's write_csv and fmusim write an FMI 3.0 array: named once.
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("out.csv");
+        let mut w = CsvWriter::create(&path).unwrap();
+        let names: Vec<String> = ["y", "v[1]", "v[2]", "v[3]", "n", "w[1]"]
+            .map(String::from)
+            .into();
+        w.arrays(&[("v".into(), 1, 3), ("w".into(), 5, 1)]);
+        w.header(&names).unwrap();
+        w.row(0.0, &[0.5, 1.0, 2.0, -3.0, 4.0, 0.25]).unwrap();
+        w.finish().unwrap();
+        let csv = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            csv,
+            "\"time\",\"y\",\"v\",\"n\",\"w\"\n0,0.5,1 2 -3,4,0.25\n"
+        );
     }
 
     #[test]

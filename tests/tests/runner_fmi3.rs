@@ -1,7 +1,9 @@
 //! The runner importing FMI 3.0 Co-Simulation FMUs: our models packed as FMI 3.0
 //! (`target/fmu/fmi3/`, the same binaries as the FMI 2.0 ones under FMI 3.0's
 //! platform tuples) in `runner info`, `simulate` and `system`, in a script, and mixed
-//! with the FMI 2.0 Engine in one system.
+//! with the FMI 2.0 Engine in one system; what the runner refuses of FMI 3.0, by name.
+//! (Float64 arrays, which none of our models has, are recorded as FMPy writes them:
+//! see the CSV writer's unit test, and the third-party Lag3 fixture's test.)
 //!
 //! The bounds: both importers make the same calls with the same arguments on the
 //! same time grid, and the FMU does all the arithmetic, so the results are bit for
@@ -209,8 +211,9 @@ check("the FMI 3.0 Engine drives as the FMI 2.0 one does", differing == 0 && a.l
 }
 
 /// The FMI 3.0 Engine unpacked into `dir` with `extra` added to its variables (the
-/// binary never hears of them: the runner refuses them before the first call).
-fn engine_with(dir: &Path, extra: &str) -> PathBuf {
+/// binary never hears of them: the runner refuses them before the first call), and
+/// `edit` applied to its description.
+fn engine_edited(dir: &Path, extra: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let bytes = std::fs::read(fmu3("Engine")).unwrap();
     let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
     let out = dir.join("Engine");
@@ -220,19 +223,56 @@ fn engine_with(dir: &Path, extra: &str) -> PathBuf {
     assert!(xml.contains("</ModelVariables>"));
     std::fs::write(
         &md,
-        xml.replace("</ModelVariables>", &format!("{extra}</ModelVariables>")),
+        edit(xml).replace("</ModelVariables>", &format!("{extra}</ModelVariables>")),
     )
     .unwrap();
     out
 }
 
+fn engine_with(dir: &Path, extra: &str) -> PathBuf {
+    engine_edited(dir, extra, |xml| xml)
+}
+
 #[test]
-fn arrays_and_other_types_are_refused_by_name() {
+fn a_float64_array_is_recorded_as_fmpy_writes_it() {
+    // The Engine's outputs torque and power declared as arrays of one element: the
+    // binary answers fmi3GetFloat64 for them as before (one value reference, one
+    // value), and the runner reads them through its array path. Their CSV column is
+    // FMPy's, the array's name with its elements space-separated (here one), and the
+    // numbers are those of the scalar run.
+    let dir = tempfile::tempdir().unwrap();
+    let one = r#"><Dimension start="1"/></Float64>"#;
+    let fmu = engine_edited(dir.path(), "", |xml| {
+        let mut xml = xml;
+        for name in ["torque", "power"] {
+            let at = xml.find(&format!("<Float64 name=\"{name}\"")).unwrap();
+            let end = at + xml[at..].find("/>").unwrap();
+            xml.replace_range(end..end + 2, one);
+        }
+        xml
+    });
+    let args = ["--stop-time", "1", "--output-variables", "n,torque,power"];
+    let (arrays, _) = simulate_text(&fmu, &args);
+    let (scalars, _) = simulate_text(&fmu3("Engine"), &args);
+    assert!(
+        arrays.starts_with("\"time\",\"n\",\"torque\",\"power\"\n"),
+        "{arrays}"
+    );
+    assert_eq!(arrays, scalars);
+    // runner info gives the dimensions.
+    let (status, stdout, stderr) = output_text(runner_cmd().arg("info").arg(&fmu));
+    assert!(status.status.success(), "{stderr}");
+    assert!(stdout.contains("Float64[1]"), "{stdout}");
+}
+
+#[test]
+fn other_arrays_and_types_are_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = engine_with(
         dir.path(),
-        r#"<Float64 name="spectrum" valueReference="9000" causality="output"><Dimension start="3"/></Float64>
-<Float32 name="gain32" valueReference="9001" causality="output"/>"#,
+        r#"<Int32 name="counts" valueReference="9000" causality="output"><Dimension start="3"/></Int32>
+<Float32 name="gain32" valueReference="9001" causality="output"/>
+<Float64 name="sized" valueReference="9002" causality="output"><Dimension valueReference="9003"/></Float64>"#,
     );
     let out = dir.path().join("out.csv");
     let refused = |args: &[&str]| {
@@ -240,10 +280,11 @@ fn arrays_and_other_types_are_refused_by_name() {
         assert!(!status.status.success(), "{stdout}\n{stderr}");
         stderr
     };
-    // Recording the outputs (the default) meets the array first.
+    // Recording the outputs (the default) meets the Int32 array first: the runner
+    // records Float64 arrays of fixed size only.
     let e = refused(&[]);
     assert!(
-        e.contains("\"spectrum\"") && e.contains("array variable (Float64 [3])"),
+        e.contains("\"counts\"") && e.contains("array variable (Int32 [3])"),
         "{e}"
     );
     let e = refused(&["--output-variables", "gain32"]);
@@ -251,11 +292,23 @@ fn arrays_and_other_types_are_refused_by_name() {
         e.contains("\"gain32\"") && e.contains("of type Float32"),
         "{e}"
     );
-    // `runner info` lists both; the scalar outputs still run.
+    // A Float64 array sized by a structural parameter.
+    let e = refused(&["--output-variables", "sized"]);
+    assert!(
+        e.contains("\"sized\"") && e.contains("(Float64 [?])"),
+        "{e}"
+    );
+    // An array cannot be connected, set or tested.
+    let e = refused(&["--output-variables", "torque", "--start", "counts=1"]);
+    assert!(
+        e.contains("\"counts\"") && e.contains("scalar variables only"),
+        "{e}"
+    );
+    // `runner info` lists them; the scalar outputs still run.
     let (status, stdout, _) = output_text(runner_cmd().arg("info").arg(&fmu));
     assert!(status.status.success());
     assert!(
-        stdout.contains("Float64[3]") && stdout.contains("Float32"),
+        stdout.contains("Int32[3]") && stdout.contains("Float32") && stdout.contains("Float64[?]"),
         "{stdout}"
     );
     let (text, _) = simulate_text(

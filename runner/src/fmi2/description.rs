@@ -76,7 +76,7 @@ pub fn convert(md: md::ModelDescription) -> ModelDescription {
     }
 }
 
-fn variable(v: ScalarVariable) -> Variable {
+fn variable(mut v: ScalarVariable) -> Variable {
     // ModelDescription::from_xml refuses variables without a type element.
     let ty = v.var_type().unwrap_or(md::VarType::Real);
     let (var_type, type_name) = match ty {
@@ -89,7 +89,7 @@ fn variable(v: ScalarVariable) -> Variable {
     let (c, va, i) = (v.causality(), v.variability(), v.initial());
     let allowed = |state| may_set(state, c, va, i).allowed();
     let start = v.start_text();
-    let unit = v.real.as_ref().and_then(|r| r.unit.clone());
+    let unit = v.real.as_mut().and_then(|r| r.unit.take());
     Variable {
         name: v.name,
         value_reference: v.value_reference,

@@ -244,8 +244,8 @@ macro_rules! numbers {
     ($($get:ident, $set:ident: $t:ty;)*) => {
         impl Cs {
             $(
-                /// Scalar variables: `vrs` and `values` have the same length (the
-                /// caller checks).
+                /// `values` holds the variables' values, arrays' elements one after
+                /// the other (as many as `vrs` for scalars; the caller checks).
                 #[inline(never)]
                 pub(crate) fn $get(&mut self, vrs: &[ValueReference], values: &mut [$t]) -> Status {
                     // SAFETY: both slices have vrs.len() elements.

@@ -24,6 +24,8 @@ pub(super) enum Kind {
     Integer,
     Boolean,
     Int64,
+    /// The elements of FMI 3.0 Float64 arrays of fixed size (recorded only).
+    RealArray,
 }
 
 impl Kind {
@@ -54,6 +56,9 @@ pub(super) struct Buffers {
     pub(super) integer: (Vec<ValueReference>, Vec<i32>),
     pub(super) boolean: (Vec<ValueReference>, Vec<i32>),
     pub(super) int64: (Vec<ValueReference>, Vec<i64>),
+    /// Float64 arrays: each value reference once, the elements of all of them one
+    /// after the other (read in one call, as FMI 3.0 allows).
+    pub(super) real_arrays: (Vec<ValueReference>, Vec<f64>),
     /// Where each value reference already is, so that a variable is read once.
     pub(super) index: HashMap<(Kind, ValueReference), usize>,
     /// Whether the buffers hold Reals only (the usual FMU): then a read or write is
@@ -71,11 +76,31 @@ impl Buffers {
             Kind::Integer => push(&mut self.integer, vr, 0),
             Kind::Boolean => push(&mut self.boolean, vr, 0),
             Kind::Int64 => push(&mut self.int64, vr, 0),
+            Kind::RealArray => return self.array_slot(vr, 1),
         };
         self.index.insert((kind, vr), i);
-        self.only_real =
-            self.integer.0.is_empty() && self.boolean.0.is_empty() && self.int64.0.is_empty();
+        self.update_only_real();
         i
+    }
+
+    /// The index of the first of the `n` elements of the Float64 array `vr`.
+    pub(super) fn array_slot(&mut self, vr: ValueReference, n: usize) -> usize {
+        if let Some(&i) = self.index.get(&(Kind::RealArray, vr)) {
+            return i;
+        }
+        let i = self.real_arrays.1.len();
+        self.real_arrays.0.push(vr);
+        self.real_arrays.1.resize(i + n, 0.0);
+        self.index.insert((Kind::RealArray, vr), i);
+        self.update_only_real();
+        i
+    }
+
+    fn update_only_real(&mut self) {
+        self.only_real = self.integer.0.is_empty()
+            && self.boolean.0.is_empty()
+            && self.int64.0.is_empty()
+            && self.real_arrays.0.is_empty();
     }
 
     #[inline]
@@ -86,6 +111,7 @@ impl Buffers {
             Kind::Boolean => f64::from(self.boolean.1[index]),
             // Exact up to 2^53, as a number in a row or a condition is an f64.
             Kind::Int64 => self.int64.1[index] as f64,
+            Kind::RealArray => self.real_arrays.1[index],
         }
     }
 
@@ -97,6 +123,7 @@ impl Buffers {
             Kind::Integer => self.integer.1[index] = v.round() as i32,
             Kind::Boolean => self.boolean.1[index] = i32::from(v != 0.0),
             Kind::Int64 => self.int64.1[index] = v.round() as i64,
+            Kind::RealArray => self.real_arrays.1[index] = v,
         }
     }
 
@@ -118,6 +145,9 @@ impl Buffers {
         }
         if !self.int64.0.is_empty() {
             instance.get_int64(&self.int64.0, &mut self.int64.1)?;
+        }
+        if !self.real_arrays.0.is_empty() {
+            instance.get_real_arrays(&self.real_arrays.0, &mut self.real_arrays.1)?;
         }
         Ok(())
     }

@@ -372,6 +372,10 @@ impl Events {
                     Kind::Integer => instance.set_integer(&vr, &[set.value.round() as i32])?,
                     Kind::Boolean => instance.set_boolean(&vr, &[i32::from(set.value != 0.0)])?,
                     Kind::Int64 => instance.set_int64(&vr, &[set.value.round() as i64])?,
+                    // `resolve_set` refuses arrays (`Names::settable`).
+                    Kind::RealArray => {
+                        return Err(Error::Setup("an event cannot set an array".into()))
+                    }
                 }
                 touched[set.unit] = true;
             }

@@ -125,6 +125,7 @@ impl Simulation {
             mut inputs,
             mut signals,
             columns,
+            arrays,
             column_slots,
             edges,
             feedthrough,
@@ -173,7 +174,7 @@ impl Simulation {
             Algorithm::GaussSeidel => gauss_seidel_order(n, &edges, &feedthrough),
             Algorithm::Jacobi => (0..n).collect(),
         };
-        let row = Row::new(columns, &column_slots, &outputs, &inputs);
+        let row = Row::new(columns, arrays, &column_slots, &outputs, &inputs);
         let mut sim = Simulation {
             instances,
             outputs,
@@ -206,6 +207,12 @@ impl Simulation {
     /// The recorded variables' names, in column order (without "time").
     pub fn columns(&self) -> &[String] {
         self.row.columns()
+    }
+
+    /// The recorded FMI 3.0 arrays: (name, first column, number of elements); their
+    /// elements are columns `name[1]`, `name[2]`, … of [`Simulation::columns`].
+    pub fn arrays(&self) -> &[(String, usize, usize)] {
+        self.row.arrays()
     }
 
     /// The rows a run from the start to the stop time records: the start, one every
@@ -258,6 +265,9 @@ impl Simulation {
 
     /// Records the current row, then steps to the end; returns why it ended.
     pub fn run(&mut self, recorder: &mut dyn Recorder) -> Result<Option<Stop>> {
+        if !self.row.arrays().is_empty() {
+            recorder.arrays(self.row.arrays());
+        }
         recorder.header(self.row.columns())?;
         recorder.row(self.time, self.row.values())?;
         loop {

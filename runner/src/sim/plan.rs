@@ -140,6 +140,8 @@ pub(super) struct Plan {
     pub(super) inputs: Vec<Inputs>,
     pub(super) signals: Vec<Signal>,
     pub(super) columns: Vec<String>,
+    /// The recorded arrays: (name, first column, number of elements).
+    pub(super) arrays: Vec<(String, usize, usize)>,
     pub(super) column_slots: Vec<Slot>,
     /// Connection graph edges between units, and those into an input that some output
     /// of the receiving instance depends on directly.
@@ -172,6 +174,7 @@ impl Plan {
             inputs: (0..n).map(|_| Inputs::default()).collect(),
             signals: Vec::new(),
             columns: Vec::new(),
+            arrays: Vec::new(),
             column_slots: Vec::new(),
             edges: Vec::new(),
             feedthrough: Vec::new(),
@@ -209,7 +212,7 @@ impl Plan {
                     match record {
                         Record::All => {
                             Kind::of(v.var_type).is_some()
-                                && !v.is_array()
+                                && (!v.is_array() || recordable_array(v).is_some())
                                 && v.causality != Causality::Independent
                         }
                         _ => v.causality == Causality::Output && v.var_type != VarType::String,
@@ -219,6 +222,22 @@ impl Plan {
         };
         for port in recorded {
             let var = names.variable(port);
+            if let Some(n) = recordable_array(var) {
+                // One column per element, `name[1]`, `name[2]`, … (a CSV writes
+                // them as one, as FMPy does).
+                let index = plan.outputs[port.unit].array_slot(var.value_reference, n);
+                let name = names.display(port);
+                plan.arrays.push((name.clone(), plan.columns.len(), n));
+                for i in 0..n {
+                    plan.columns.push(format!("{name}[{}]", i + 1));
+                    plan.column_slots.push(Slot {
+                        unit: port.unit,
+                        kind: Kind::RealArray,
+                        index: index + i,
+                    });
+                }
+                continue;
+            }
             names.usable(port)?;
             let Some(kind) = Kind::of(var.var_type) else {
                 return Err(Error::BadValue {
@@ -378,7 +397,7 @@ impl Names<'_> {
                 .map(|d| d.map_or("?".to_string(), |n| n.to_string()))
                 .collect();
             format!(
-                "it is an array variable ({} [{}]); the runner reads and writes scalar variables only",
+                "it is an array variable ({} [{}]); the runner records Float64 arrays of fixed size, and connects, sets and tests scalar variables only",
                 v.type_name,
                 dims.join(", ")
             )
@@ -510,6 +529,14 @@ pub fn find_variable<'a>(members: &'a [(String, Arc<Fmu>)], name: &str) -> Resul
 /// for it.
 pub fn check_start(members: &[(String, Arc<Fmu>)], name: &str, text: &str) -> Result<()> {
     start_of(&Names { members }, name, text).map(|_| ())
+}
+
+/// The number of elements of `v` if the master can record it as an array: a Float64
+/// array of fixed dimensions.
+fn recordable_array(v: &Variable) -> Option<usize> {
+    (v.var_type == VarType::Float64)
+        .then(|| v.elements())
+        .flatten()
 }
 
 fn check_members(members: &[(String, Arc<Fmu>)]) -> Result<()> {

@@ -7,6 +7,9 @@ use super::buffers::{Buffers, Inputs, Kind, Slot, Source};
 /// The recorded values at the last row's time, and where they come from.
 pub(super) struct Row {
     columns: Vec<String>,
+    /// The columns that are the elements of one array: (its name, first column,
+    /// number of elements), for recorders that write an array as one column.
+    arrays: Vec<(String, usize, usize)>,
     /// Where the row's values come from, as runs of consecutive buffer values.
     runs: Vec<Run>,
     /// The instance whose Real output buffer starts with the recorded columns, in
@@ -25,6 +28,7 @@ impl Row {
     /// `slots[i]` is where column `i` comes from.
     pub(super) fn new(
         columns: Vec<String>,
+        arrays: Vec<(String, usize, usize)>,
         slots: &[Slot],
         outputs: &[Buffers],
         inputs: &[Inputs],
@@ -35,6 +39,7 @@ impl Row {
         Row {
             values: vec![0.0; len],
             columns,
+            arrays,
             runs,
             buffer_unit,
         }
@@ -42,6 +47,10 @@ impl Row {
 
     pub(super) fn columns(&self) -> &[String] {
         &self.columns
+    }
+
+    pub(super) fn arrays(&self) -> &[(String, usize, usize)] {
+        &self.arrays
     }
 
     pub(super) fn values(&self) -> &[f64] {
@@ -79,6 +88,7 @@ impl Row {
                         *value = x as f64;
                     }
                 }
+                Kind::RealArray => row.copy_from_slice(&buffers.real_arrays.1[from]),
             }
         }
     }
