@@ -91,11 +91,17 @@ pub enum StepOutcome {
     /// `fmi2Discard`: the FMU could not complete the step. `terminated` is its answer
     /// to `fmi2GetBooleanStatus(fmi2Terminated)`, `last_successful_time` to
     /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)` (`None` where it gave none). For
-    /// FMI 3.0: `fmi3Discard`, or a step that asked to terminate the simulation, with
-    /// `fmi3DoStep`'s own `terminateSimulation` and `lastSuccessfulTime`.
+    /// FMI 3.0: `fmi3Discard`, with `fmi3DoStep`'s own `terminateSimulation` and
+    /// `lastSuccessfulTime`.
     Discarded {
         terminated: bool,
         last_successful_time: Option<f64>,
+    },
+    /// FMI 3.0: the step completed (fmi3OK or fmi3Warning) and the FMU asked to
+    /// terminate the simulation (`terminateSimulation`), having computed up to
+    /// `last_successful_time`. The instance stays usable (fmi3Terminate is due).
+    Terminated {
+        last_successful_time: f64,
     },
 }
 
@@ -273,7 +279,10 @@ impl Instance<Stepping> {
                 // A step that completed and asks to end the run ends it as a
                 // discarded step does, but leaves the instance usable.
                 if r.terminate_requested() && (status == Status::OK || status == Status::WARNING) {
-                    return Ok(self.discarded());
+                    let (_, last) = r.discarded();
+                    return Ok(StepOutcome::Terminated {
+                        last_successful_time: last.unwrap_or(time + step),
+                    });
                 }
                 status
             }

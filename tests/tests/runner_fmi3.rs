@@ -130,6 +130,8 @@ fn a_step_that_asks_to_terminate_ends_the_run_as_in_fmi2() {
             "{log}"
         );
     }
+    assert!(log2.contains("discarded the step from t=0.16"), "{log2}");
+    assert!(log3.contains("completed the step from t=0.16"), "{log3}");
     assert!(
         log3.contains("[fmi3OK]") && log3.contains("fmi3DoStep"),
         "{log3}"

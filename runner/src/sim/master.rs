@@ -42,8 +42,12 @@ pub struct Stop {
     pub instance: String,
     /// The communication point from which the step was discarded.
     pub time: f64,
-    /// The FMU asked to end the simulation (`fmi2Terminated`).
+    /// The FMU asked to end the simulation (`fmi2Terminated`, FMI 3.0's
+    /// `terminateSimulation`).
     pub terminated: bool,
+    /// The FMU discarded the step (fmi2Discard, fmi3Discard); false where an FMI 3.0
+    /// step completed and asked to terminate.
+    pub discarded: bool,
     pub last_successful_time: Option<f64>,
     /// The instance's last log line, if any.
     pub reason: String,
@@ -53,8 +57,13 @@ impl std::fmt::Display for Stop {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "instance \"{}\" discarded the step from t={}{}",
+            "instance \"{}\" {} the step from t={}{}",
             self.instance,
+            if self.discarded {
+                "discarded"
+            } else {
+                "completed"
+            },
             self.time,
             if self.terminated {
                 " and asked to terminate"
@@ -390,19 +399,35 @@ impl Simulation {
                 terminated,
                 last_successful_time,
             } => {
-                self.discarded(j, t, terminated, last_successful_time);
+                self.discarded(j, t, terminated, last_successful_time, true);
+                Ok(false)
+            }
+            // As a discarded step that asked to terminate: the run ends at `t`, with
+            // the rows before it (the FMI 2.0 path's answer to the same model).
+            StepOutcome::Terminated {
+                last_successful_time,
+            } => {
+                self.discarded(j, t, true, Some(last_successful_time), false);
                 Ok(false)
             }
         }
     }
 
     #[cold]
-    fn discarded(&mut self, j: usize, t: f64, terminated: bool, last_successful_time: Option<f64>) {
+    fn discarded(
+        &mut self,
+        j: usize,
+        t: f64,
+        terminated: bool,
+        last_successful_time: Option<f64>,
+        discarded: bool,
+    ) {
         let instance = &self.instances[j];
         self.ended = Some(Some(Stop {
             instance: instance.name().to_string(),
             time: t,
             terminated,
+            discarded,
             last_successful_time,
             reason: instance
                 .log()
