@@ -91,17 +91,12 @@ pub enum StepOutcome {
     /// `fmi2Discard`: the FMU could not complete the step. `terminated` is its answer
     /// to `fmi2GetBooleanStatus(fmi2Terminated)`, `last_successful_time` to
     /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)` (`None` where it gave none). For
-    /// FMI 3.0: `fmi3Discard`, with `fmi3DoStep`'s own `terminateSimulation` and
-    /// `lastSuccessfulTime`.
+    /// FMI 3.0: `fmi3Discard`, or a step that completed and asked to terminate the
+    /// simulation (then [`Instance::step_discarded`] is false), with `fmi3DoStep`'s
+    /// own `terminateSimulation` and `lastSuccessfulTime`.
     Discarded {
         terminated: bool,
         last_successful_time: Option<f64>,
-    },
-    /// FMI 3.0: the step completed (fmi3OK or fmi3Warning) and the FMU asked to
-    /// terminate the simulation (`terminateSimulation`), having computed up to
-    /// `last_successful_time`. The instance stays usable (fmi3Terminate is due).
-    Terminated {
-        last_successful_time: f64,
     },
 }
 
@@ -279,10 +274,7 @@ impl Instance<Stepping> {
                 // A step that completed and asks to end the run ends it as a
                 // discarded step does, but leaves the instance usable.
                 if r.terminate_requested() && (status == Status::OK || status == Status::WARNING) {
-                    let (_, last) = r.discarded();
-                    return Ok(StepOutcome::Terminated {
-                        last_successful_time: last.unwrap_or(time + step),
-                    });
+                    return Ok(self.discarded());
                 }
                 status
             }
@@ -307,6 +299,13 @@ impl Instance<Stepping> {
             terminated,
             last_successful_time,
         }
+    }
+
+    /// Whether the step that ended the run was discarded (fmi2Discard, fmi3Discard),
+    /// rather than completed with FMI 3.0's `terminateSimulation`, after which the
+    /// instance stays usable.
+    pub fn step_discarded(&self) -> bool {
+        matches!(self.core.failed, Some((_, Status::DISCARD)))
     }
 
     /// `fmi2Terminate`, then `fmi2FreeInstance` (by dropping).

@@ -399,35 +399,23 @@ impl Simulation {
                 terminated,
                 last_successful_time,
             } => {
-                self.discarded(j, t, terminated, last_successful_time, true);
-                Ok(false)
-            }
-            // As a discarded step that asked to terminate: the run ends at `t`, with
-            // the rows before it (the FMI 2.0 path's answer to the same model).
-            StepOutcome::Terminated {
-                last_successful_time,
-            } => {
-                self.discarded(j, t, true, Some(last_successful_time), false);
+                self.discarded(j, t, terminated, last_successful_time);
                 Ok(false)
             }
         }
     }
 
+    /// The run ends at `t`, with the rows before it: on a discarded step, and on an
+    /// FMI 3.0 step that completed and asked to terminate (the FMI 2.0 path's answer
+    /// to the same model, which discards that step).
     #[cold]
-    fn discarded(
-        &mut self,
-        j: usize,
-        t: f64,
-        terminated: bool,
-        last_successful_time: Option<f64>,
-        discarded: bool,
-    ) {
+    fn discarded(&mut self, j: usize, t: f64, terminated: bool, last_successful_time: Option<f64>) {
         let instance = &self.instances[j];
         self.ended = Some(Some(Stop {
             instance: instance.name().to_string(),
             time: t,
             terminated,
-            discarded,
+            discarded: instance.step_discarded(),
             last_successful_time,
             reason: instance
                 .log()
