@@ -42,8 +42,12 @@ pub struct Stop {
     pub instance: String,
     /// The communication point from which the step was discarded.
     pub time: f64,
-    /// The FMU asked to end the simulation (`fmi2Terminated`).
+    /// The FMU asked to end the simulation (`fmi2Terminated`, FMI 3.0's
+    /// `terminateSimulation`).
     pub terminated: bool,
+    /// The FMU discarded the step (fmi2Discard, fmi3Discard); false where an FMI 3.0
+    /// step completed and asked to terminate.
+    pub discarded: bool,
     pub last_successful_time: Option<f64>,
     /// The instance's last log line, if any.
     pub reason: String,
@@ -53,8 +57,13 @@ impl std::fmt::Display for Stop {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "instance \"{}\" discarded the step from t={}{}",
+            "instance \"{}\" {} the step from t={}{}",
             self.instance,
+            if self.discarded {
+                "discarded"
+            } else {
+                "completed"
+            },
             self.time,
             if self.terminated {
                 " and asked to terminate"
@@ -125,6 +134,7 @@ impl Simulation {
             mut inputs,
             mut signals,
             columns,
+            arrays,
             column_slots,
             edges,
             feedthrough,
@@ -173,7 +183,7 @@ impl Simulation {
             Algorithm::GaussSeidel => gauss_seidel_order(n, &edges, &feedthrough),
             Algorithm::Jacobi => (0..n).collect(),
         };
-        let row = Row::new(columns, &column_slots, &outputs, &inputs);
+        let row = Row::new(columns, arrays, &column_slots, &outputs, &inputs);
         let mut sim = Simulation {
             instances,
             outputs,
@@ -206,6 +216,12 @@ impl Simulation {
     /// The recorded variables' names, in column order (without "time").
     pub fn columns(&self) -> &[String] {
         self.row.columns()
+    }
+
+    /// The recorded FMI 3.0 arrays: (name, first column, number of elements); their
+    /// elements are columns `name[1]`, `name[2]`, … of [`Simulation::columns`].
+    pub fn arrays(&self) -> &[(String, usize, usize)] {
+        self.row.arrays()
     }
 
     /// The rows a run from the start to the stop time records: the start, one every
@@ -258,6 +274,9 @@ impl Simulation {
 
     /// Records the current row, then steps to the end; returns why it ended.
     pub fn run(&mut self, recorder: &mut dyn Recorder) -> Result<Option<Stop>> {
+        if !self.row.arrays().is_empty() {
+            recorder.arrays(self.row.arrays());
+        }
         recorder.header(self.row.columns())?;
         recorder.row(self.time, self.row.values())?;
         loop {
@@ -386,6 +405,9 @@ impl Simulation {
         }
     }
 
+    /// The run ends at `t`, with the rows before it: on a discarded step, and on an
+    /// FMI 3.0 step that completed and asked to terminate (the FMI 2.0 path's answer
+    /// to the same model, which discards that step).
     #[cold]
     fn discarded(&mut self, j: usize, t: f64, terminated: bool, last_successful_time: Option<f64>) {
         let instance = &self.instances[j];
@@ -393,6 +415,7 @@ impl Simulation {
             instance: instance.name().to_string(),
             time: t,
             terminated,
+            discarded: instance.step_discarded(),
             last_successful_time,
             reason: instance
                 .log()
@@ -422,6 +445,7 @@ fn apply_starts<S>(
         match value {
             Value::Real(v) => instance.set_real(&vr, &[*v])?,
             Value::Integer(v) => instance.set_integer(&vr, &[*v])?,
+            Value::Int64(v) => instance.set_int64(&vr, &[*v])?,
             Value::Boolean(v) => instance.set_boolean(&vr, &[i32::from(*v)])?,
             Value::String(v) => instance.set_string(&vr, &[v.as_str()])?,
         }
