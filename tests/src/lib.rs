@@ -7,6 +7,7 @@
 //! the README's prerequisites says it did not run ([`prerequisites`]).
 
 pub mod fixtures;
+pub mod fmi3_fixtures;
 pub mod prerequisites;
 pub mod scenario;
 pub mod shards;
