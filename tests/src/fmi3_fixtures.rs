@@ -221,11 +221,9 @@ pub mod accumulator3 {
     pub const U: f64 = 1.0;
     pub const GAIN: f64 = 2.0;
     pub const TAG: &str = "py3";
-    /// The elements of the array output `xs` (`{x, 2·x}`).
-    pub const XS_SIZE: usize = 2;
 
     /// Every variable: name, causality, FMI 3.0 type.
-    pub const VARIABLES: [(&str, &str, &str); 10] = [
+    pub const VARIABLES: [(&str, &str, &str); 9] = [
         ("time", "independent", "Float64"),
         ("u", "input", "Float64"),
         ("gain", "parameter", "Float64"),
@@ -235,7 +233,6 @@ pub mod accumulator3 {
         ("freeze", "input", "Boolean"),
         ("positive", "output", "Boolean"),
         ("tag", "parameter", "String"),
-        ("xs", "output", "Float64"),
     ];
 
     /// One step as `do_step` computes it (Python floats are IEEE doubles and the
@@ -267,11 +264,24 @@ pub fn require_pythonfmu3() -> String {
 }
 
 /// `Accumulator3.fmu`, built by `python -m pythonfmu3 build -f Accumulator3.py -d
-/// <dir>` with the venv's PythonFMU3. Like PythonFMU 2.0's FMUs, its binary
-/// (`binaries/x86_64-linux/Accumulator3.so`, also `x86_64-windows/Accumulator3.dll`)
-/// embeds a Python interpreter without linking libpython (the `Py*` symbols are left
-/// for the process to provide) and imports the model from `resources/`, named in
-/// `resources/slavemodule.txt`.
+/// <dir>` with the venv's PythonFMU3 (a random instantiation token each build).
+///
+/// - Its binaries are `binaries/x86_64-linux/Accumulator3.so` and
+///   `binaries/x86_64-windows/Accumulator3.dll` (none for macOS). Like PythonFMU 2.0's,
+///   the Linux one embeds a Python interpreter without linking libpython: no
+///   `DT_NEEDED` entry for it, the `Py*` symbols left undefined for the process to
+///   provide (`dlopen` alone fails on `_Py_NoneStruct`), and `resources/slavemodule.txt`
+///   names the model module, which `resources/` carries with its own copy of the
+///   `pythonfmu3` package.
+/// - Unlike PythonFMU 2.0 it starts the interpreter with the program name
+///   `./PythonFMU` (when no interpreter runs yet), so the interpreter takes the prefix
+///   its libpython was built for, whatever `python3` is first on `PATH`: the standard
+///   library is found, a virtual environment's site-packages are not. Hence the model
+///   has no array: PythonFMU3 needs numpy for those.
+/// - It removes a literal `file://` from the resource path, so the FMI 3.0 path and a
+///   `file:///` URI both work.
+/// - Its `fmi3InstantiateScheduledExecution` throws a C++ exception through the C
+///   ABI, which ends the process: an importer must not call it.
 pub fn pythonfmu3_fmu() -> PathBuf {
     let version = require_pythonfmu3();
     let py = python();

@@ -431,7 +431,7 @@ fn check_accumulator3_outputs(
     gain: f64,
     input: impl Fn(f64) -> (f64, bool),
 ) -> Vec<f64> {
-    assert_eq!(r.names, ["time", "x", "xs", "steps", "big", "positive"]);
+    assert_eq!(r.names, ["time", "x", "steps", "big", "positive"]);
     let time = r.column("time");
     let mut x = vec![0.0];
     for (i, h) in steps(&time).iter().enumerate() {
@@ -442,16 +442,9 @@ fn check_accumulator3_outputs(
             accumulator3::step(x[i], u, gain, *h)
         });
     }
-    let (xs, steps_, big, positive) = (
-        r.cells("xs"),
-        r.column("steps"),
-        r.column("big"),
-        r.column("positive"),
-    );
+    let (steps_, big, positive) = (r.column("steps"), r.column("big"), r.column("positive"));
     for (i, t) in time.iter().enumerate() {
         assert_eq!(r.column("x")[i].to_bits(), x[i].to_bits(), "x at t={t}");
-        assert_eq!(xs[i], [x[i], 2.0 * x[i]], "xs at t={t}");
-        assert_eq!(xs[i].len(), accumulator3::XS_SIZE);
         assert_eq!(steps_[i], i as f64, "steps at t={t}");
         assert_eq!(
             big[i],
@@ -498,12 +491,7 @@ fn pythonfmu3_fmu_passes_fmpy_validation_and_needs_the_python_c_api() {
         "{variables:?}"
     );
     for (v, (name, causality, ty)) in variables.iter().zip(accumulator3::VARIABLES) {
-        let shape: &[u64] = if name == "xs" {
-            &[accumulator3::XS_SIZE as u64]
-        } else {
-            &[]
-        };
-        assert_eq!(v, &serde_json::json!([name, ty, causality, shape]));
+        assert_eq!(v, &serde_json::json!([name, ty, causality, []]));
     }
     // What the runner's libpython lookup keys on (runner::python): the binary leaves
     // the Python C API undefined and the FMU has PythonFMU's resources layout.
@@ -611,9 +599,4 @@ fn runner_info_lists_pythonfmu3_variables_with_their_fmi3_types() {
             "{name}: no type {ty} in {row:?}"
         );
     }
-    let xs = info_row(&info, "xs");
-    assert!(
-        xs.iter().any(|w| w.contains("[2]")),
-        "xs's dimension: {xs:?}"
-    );
 }
