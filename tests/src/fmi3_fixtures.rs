@@ -518,12 +518,18 @@ pub fn runner_info(fmu: &Path, path: Option<&OsStr>) -> String {
     stdout
 }
 
-/// Asserts that `runner` is the same table as `fmpy`: the same column names in the
-/// same order (time first), the same number of rows, the time column bit for bit
+/// Asserts that `runner` is the same table as `fmpy`: the same columns (time first;
+/// the others by name, since FMPy groups its outputs by type and the runner keeps the
+/// model description's order), the same number of rows, the time column bit for bit
 /// (both use the grid formula `t_n = t0 + n·Δt`), the same number of elements in each
 /// cell, and every element within `bound`.
 pub fn compare3(what: &str, runner: &Table3, fmpy: &Table3, bound: Bound) {
-    assert_eq!(runner.names, fmpy.names, "{what}: the columns");
+    let sorted = |t: &Table3| {
+        let mut names = t.names.clone();
+        names.sort();
+        names
+    };
+    assert_eq!(sorted(runner), sorted(fmpy), "{what}: the columns");
     assert_eq!(
         runner.names.first().map(String::as_str),
         Some("time"),
@@ -543,7 +549,7 @@ pub fn compare3(what: &str, runner: &Table3, fmpy: &Table3, bound: Bound) {
     );
     for (i, (r, f)) in runner.rows.iter().zip(&fmpy.rows).enumerate() {
         for (c, name) in runner.names.iter().enumerate() {
-            let (a, b) = (&r[c], &f[c]);
+            let (a, b) = (&r[c], &f[fmpy.col(name)]);
             assert_eq!(
                 a.len(),
                 b.len(),
@@ -617,6 +623,20 @@ mod tests {
             "runner",
         );
         compare3("same", &runner, &fmpy, Bound::Exact);
+    }
+
+    /// The same table with its columns after time in another order (the runner's
+    /// model-description order against FMPy's by-type order) is the same table.
+    #[test]
+    fn compare3_compares_columns_by_name() {
+        let fmpy = Table3::parse(FMPY_CSV, "fmpy");
+        let mut reordered = fmpy.clone();
+        let last = reordered.names.len() - 1;
+        reordered.names.swap(1, last);
+        for row in &mut reordered.rows {
+            row.swap(1, last);
+        }
+        compare3("reordered", &reordered, &fmpy, Bound::Exact);
     }
 
     /// Positive controls: one ulp in one array element, a missing element, and the
