@@ -24,9 +24,12 @@ pub(crate) struct Cs {
     /// What `fmi2SetupExperiment` would take, for fmi3EnterInitializationMode.
     experiment: (Option<f64>, f64, Option<f64>),
     /// Booleans are C `bool`s in FMI 3.0, `int`s in the neutral API: converted here.
-    booleans: Vec<bool>,
-    /// The last fmi3DoStep's `terminateSimulation` and `lastSuccessfulTime`.
-    terminate: bool,
+    /// Held as bytes, since a foreign FMU may write any byte and only 0 and 1 are
+    /// valid Rust `bool`s.
+    booleans: Vec<u8>,
+    /// The last fmi3DoStep's `terminateSimulation` (a byte, as the booleans) and
+    /// `lastSuccessfulTime`.
+    terminate: u8,
     last_successful_time: f64,
 }
 
@@ -78,7 +81,7 @@ impl Cs {
             logger,
             experiment: (None, 0.0, None),
             booleans: Vec::new(),
-            terminate: false,
+            terminate: 0,
             last_successful_time: 0.0,
         })
     }
@@ -133,18 +136,24 @@ impl Cs {
     // match on the version into the step loop, which stays small for FMI 2.0.
     #[inline(never)]
     pub(crate) fn do_step(&mut self, time: f64, step: f64) -> Status {
-        let (mut event, mut early) = (false, false);
+        let (mut event, mut early) = (0u8, 0u8);
+        // What an FMU that writes nothing on an error path leaves: no request to end,
+        // the step's end.
+        self.terminate = 0;
+        self.last_successful_time = time + step;
         // SAFETY: a live instance in Step Mode; the out-pointers are valid locals and
-        // fields. We never restore an earlier state.
+        // fields, bytes passed as C `bool`s (same size and alignment) so that any byte
+        // the FMU writes is read without undefined behaviour. We never restore an
+        // earlier state.
         status(unsafe {
             (self.library.do_step)(
                 self.instance,
                 time,
                 step,
                 abi::TRUE,
-                &mut event,
-                &mut self.terminate,
-                &mut early,
+                (&mut event as *mut u8).cast(),
+                (&mut self.terminate as *mut u8).cast(),
+                (&mut early as *mut u8).cast(),
                 &mut self.last_successful_time,
             )
         })
@@ -153,13 +162,13 @@ impl Cs {
     /// Whether the last fmi3DoStep set `terminateSimulation`.
     #[inline(always)]
     pub(crate) fn terminate_requested(&self) -> bool {
-        self.terminate
+        self.terminate != 0
     }
 
     /// After a discarded (or terminating) step: `terminateSimulation` and
     /// `lastSuccessfulTime` of that fmi3DoStep.
     pub(crate) fn discarded(&mut self) -> (bool, Option<f64>) {
-        (self.terminate, Some(self.last_successful_time))
+        (self.terminate != 0, Some(self.last_successful_time))
     }
 
     pub(crate) fn terminate(&mut self) -> Status {
@@ -175,19 +184,21 @@ impl Cs {
     /// `fmi3GetBoolean` into `int`s.
     pub(crate) fn get_boolean(&mut self, vrs: &[ValueReference], values: &mut [i32]) -> Status {
         self.booleans.clear();
-        self.booleans.resize(values.len(), false);
-        // SAFETY: both buffers have vrs.len() elements (the caller checks values').
+        self.booleans.resize(values.len(), 0);
+        // SAFETY: both buffers have vrs.len() elements (the caller checks values'); the
+        // bytes stand for C `bool`s (same size and alignment), so any byte the FMU
+        // writes is read without undefined behaviour.
         let s = status(unsafe {
             (self.library.get_boolean)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
-                self.booleans.as_mut_ptr(),
+                self.booleans.as_mut_ptr().cast(),
                 self.booleans.len(),
             )
         });
         for (v, &b) in values.iter_mut().zip(&self.booleans) {
-            *v = i32::from(b);
+            *v = i32::from(b != 0);
         }
         s
     }
@@ -195,14 +206,16 @@ impl Cs {
     /// `fmi3SetBoolean` from `int`s (non-zero is true).
     pub(crate) fn set_boolean(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
         self.booleans.clear();
-        self.booleans.extend(values.iter().map(|&v| v != 0));
-        // SAFETY: both buffers have vrs.len() elements (the caller checks values').
+        self.booleans
+            .extend(values.iter().map(|&v| u8::from(v != 0)));
+        // SAFETY: both buffers have vrs.len() elements (the caller checks values'); each
+        // byte is 0 or 1, a valid C `bool`.
         status(unsafe {
             (self.library.set_boolean)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
-                self.booleans.as_ptr(),
+                self.booleans.as_ptr().cast(),
                 self.booleans.len(),
             )
         })

@@ -62,10 +62,6 @@ pub struct Logger {
     target: Box<LogTarget>,
 }
 
-// SAFETY: the environment pointer points into `target`, owned by this value; the
-// sink is behind a Mutex, so the FMU may log from any thread.
-unsafe impl Send for Logger {}
-
 impl Logger {
     /// A logger into `sink` for the instance `instance`; with `echo`, lines of status
     /// OK, Warning and Discard are printed to stderr as well.
