@@ -35,7 +35,7 @@ const ACCUMULATOR3_PY: &str = include_str!("../fixtures/python3/Accumulator3.py"
 
 /// The only platform the C fixtures are built for.
 const TARGET: &str = "x86_64-unknown-linux-gnu";
-/// The FMI 3.0 platform tuple of [`TARGET`].
+/// The FMI 3.0 platform tuple of the C fixtures' target (x86-64 Linux).
 pub const PLATFORM: &str = "x86_64-linux";
 
 /// The C FMU `Lag3` (`tests/fixtures/lag3/lag3.c`): `T·der(y) = k·u − y`, `y(0) = y0`,
@@ -63,7 +63,7 @@ pub mod lag3 {
 
     /// Every variable: name, causality, FMI 3.0 type (as the model description's
     /// element names it).
-    pub const VARIABLES: [(&str, &str, &str); 15] = [
+    pub const VARIABLES: [(&str, &str, &str); 16] = [
         ("time", "independent", "Float64"),
         ("u", "input", "Float64"),
         ("y", "output", "Float64"),
@@ -79,6 +79,7 @@ pub mod lag3 {
         ("high", "output", "Boolean"),
         ("label", "parameter", "String"),
         ("yv", "output", "Float64"),
+        ("t_end", "parameter", "Float64"),
     ];
 
     /// One communication step of the FMU, with the same floating-point operations in
@@ -263,8 +264,8 @@ pub fn require_pythonfmu3() -> String {
     String::from_utf8_lossy(&out.stdout).trim().to_string()
 }
 
-/// `Accumulator3.fmu`, built by `python -m pythonfmu3 build -f Accumulator3.py -d
-/// <dir>` with the venv's PythonFMU3 (a random instantiation token each build).
+/// `Accumulator3.fmu`, built by `python -m pythonfmu3 build -f Accumulator3.py -d DIR`
+/// with the venv's PythonFMU3 (a random instantiation token each build).
 ///
 /// - Its binaries are `binaries/x86_64-linux/Accumulator3.so` and
 ///   `binaries/x86_64-windows/Accumulator3.dll` (none for macOS). Like PythonFMU 2.0's,

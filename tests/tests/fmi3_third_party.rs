@@ -358,6 +358,29 @@ fn runner_simulates_lag3_as_fmpy_does() {
     }
 }
 
+/// A step that completes and sets `terminateSimulation` (Lag3's `t_end`, off the 0.1 s
+/// grid's last point) ends the run after that step's row, in FMPy (which records the
+/// step, then stops) and in the runner alike: the same rows, bit for bit.
+#[test]
+fn runner_keeps_the_row_of_a_step_that_completes_and_asks_to_terminate() {
+    let fmu = lag3_fmu();
+    let e = Experiment {
+        start_values: &[("u", 1.0), ("t_end", 2.0)],
+        ..lag3_default()
+    };
+    let fmpy = fmpy3_simulate(&fmu, &e, &[]);
+    let (runner, log) = runner3_simulate(&fmu, &runner3_args(&e, &[]), None);
+    compare3("Lag3 ending at t_end = 2", &runner, &fmpy, Bound::Exact);
+    let time = runner.column("time");
+    assert_eq!(
+        time.last().copied(),
+        Some(2.0),
+        "the last row is the terminating step's end, 2 s, not the stop time 5 s: {time:?}"
+    );
+    assert_eq!(time.len(), 21, "rows at 0, 0.1, …, 2");
+    assert!(log.contains("ended early"), "the runner says so:\n{log}");
+}
+
 #[test]
 fn runner_passes_lag3_messages_with_a_percent_sign_unformatted() {
     let fmu = lag3_fmu();
