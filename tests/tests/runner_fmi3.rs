@@ -282,9 +282,23 @@ fn other_arrays_and_types_are_refused_by_name() {
         assert!(!status.status.success(), "{stdout}\n{stderr}");
         stderr
     };
-    // Recording the outputs (the default) meets the Int32 array first: the runner
-    // records Float64 arrays of fixed size only.
-    let e = refused(&[]);
+    // The default recording (every output, as FMPy's) leaves them out with a note:
+    // the runner records Float64 arrays of fixed size and scalars of its types.
+    let (status, stdout, stderr) =
+        output_text(&mut fixtures::simulate_cmd(&fmu, &[] as &[&str], &out));
+    assert!(status.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains("not recorded: counts, gain32, sized"),
+        "{stderr}"
+    );
+    let header = std::fs::read_to_string(&out).unwrap();
+    let header = header.lines().next().unwrap();
+    assert!(
+        header.contains("\"torque\"") && !header.contains("counts") && !header.contains("gain32"),
+        "{header}"
+    );
+    // Asked for by name, each is refused, with why.
+    let e = refused(&["--output-variables", "counts"]);
     assert!(
         e.contains("\"counts\"") && e.contains("array variable (Int32 [3])"),
         "{e}"

@@ -6,7 +6,17 @@ use std::collections::HashMap;
 use crate::error::Result;
 use crate::input::Signal;
 use crate::instance::{Instance, Readable, ValueReference};
-use crate::model::VarType;
+use crate::model::{VarType, Variable};
+
+/// A slot for `var` of `port`'s instance among its output buffers' reads (the one
+/// it has if it is read already).
+pub(super) fn read_slot(outputs: &mut [Buffers], port: Port, var: &Variable, kind: Kind) -> Slot {
+    Slot {
+        unit: port.unit,
+        kind,
+        index: outputs[port.unit].slot(kind, var.value_reference),
+    }
+}
 
 /// A variable of one instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -198,6 +208,11 @@ impl Inputs {
     pub(super) fn fill(&mut self, outputs: &[Buffers], signals: &mut [Signal], t: f64) {
         for &(kind, index, source) in &self.sources {
             let v = match source {
+                // Exact, as an i64 beyond 2^53 would not survive the f64 below.
+                Source::Output(s) if kind == Kind::Int64 && s.kind == Kind::Int64 => {
+                    self.buffers.int64.1[index] = outputs[s.unit].int64.1[s.index];
+                    continue;
+                }
                 Source::Output(s) => outputs[s.unit].get(s.kind, s.index),
                 Source::External(k) => signals[k].at(t),
             };

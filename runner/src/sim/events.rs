@@ -26,9 +26,10 @@
 
 use std::collections::HashMap;
 
+use super::buffers::read_slot;
 use super::buffers::{Buffers, Kind, Port, Slot};
 use super::condition::{Condition, Leaf, State, Test};
-use super::plan::{Names, Plan};
+use super::names::Names;
 use crate::error::{Error, Result};
 use crate::input::Interpolation;
 use crate::instance::ValueReference;
@@ -118,7 +119,7 @@ pub(super) struct Events {
 pub(super) fn resolve(
     events: Vec<Event>,
     names: &Names,
-    plan: &mut Plan,
+    outputs: &mut [Buffers],
     driven: &HashMap<Port, String>,
     step: f64,
 ) -> Result<Option<Events>> {
@@ -159,7 +160,7 @@ pub(super) fn resolve(
                             reason: "a condition cannot use a String variable".into(),
                         })?;
                         Ok(Leaf {
-                            at: plan.read_slot(port, var, kind),
+                            at: read_slot(outputs, port, var, kind),
                             held: Interpolation::of(var) == Interpolation::Hold,
                         })
                     })

@@ -5,7 +5,7 @@ use super::buffers::{Buffers, Inputs, Source};
 use super::events::{Events, Fired};
 use super::experiment::{steps_per_output, Experiment};
 use super::graph::{gauss_seidel_order, topological_order};
-use super::plan::Plan;
+use super::plan::{Plan, System};
 use super::recorder::Row;
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
@@ -124,6 +124,15 @@ pub struct Simulation {
     events: Option<Box<Events>>,
 }
 
+impl System {
+    /// Checks everything, instantiates and initializes the instances, and returns the
+    /// simulation at the start time, its first row computed.
+    pub fn start(self, experiment: &Experiment, algorithm: Algorithm) -> Result<Simulation> {
+        let plan = Plan::new(self, experiment)?;
+        Simulation::start(plan, experiment, algorithm)
+    }
+}
+
 impl Simulation {
     pub(super) fn start(plan: Plan, e: &Experiment, algorithm: Algorithm) -> Result<Simulation> {
         let steps_per_output = steps_per_output(e)?;
@@ -141,9 +150,9 @@ impl Simulation {
             options,
             steps,
             events,
+            mut warnings,
         } = plan;
         let n = members.len();
-        let mut warnings = Vec::new();
         let (init_order, algebraic_loop) = topological_order(n, &feedthrough);
         if algebraic_loop {
             warnings.push(
@@ -339,6 +348,10 @@ impl Simulation {
             self.ended = Some(None);
             return Ok(Advance::Row);
         }
+        if self.ended.is_some() {
+            // An FMU completed the step and asked to end the run: this row, then `Ended`.
+            return Ok(Advance::Row);
+        }
         if self.until_row == 0 || self.taken == self.steps {
             if self.until_row == 0 {
                 self.until_row = self.steps_per_output;
@@ -388,8 +401,9 @@ impl Simulation {
         inputs.buffers.write(&mut self.instances[j])
     }
 
-    /// `fmi2DoStep` of instance `j`; false if it discarded the step, and then
-    /// `self.ended` says why. (A bool rather than an `Option<Stop>`, which the hot
+    /// `fmi2DoStep` of instance `j`; false if it discarded the step (or an FMI 3.0
+    /// step stopped short of its end), and then `self.ended` says why; true with
+    /// `self.ended` set if it completed the step and asked to end the run. (A bool rather than an `Option<Stop>`, which the hot
     /// path would move around at every step.)
     #[inline(always)]
     fn do_step(&mut self, j: usize, t: f64, h: f64) -> Result<bool> {
@@ -400,14 +414,13 @@ impl Simulation {
                 last_successful_time,
             } => {
                 self.discarded(j, t, terminated, last_successful_time);
-                Ok(false)
+                Ok(self.completed(j, t + h, last_successful_time))
             }
         }
     }
 
-    /// The run ends at `t`, with the rows before it: on a discarded step, and on an
-    /// FMI 3.0 step that completed and asked to terminate (the FMI 2.0 path's answer
-    /// to the same model, which discards that step).
+    /// The run ends at `t`: on a discarded step, and on an FMI 3.0 step that asked to
+    /// terminate (see [`Simulation::completed`] for which of them keep the step's row).
     #[cold]
     fn discarded(&mut self, j: usize, t: f64, terminated: bool, last_successful_time: Option<f64>) {
         let instance = &self.instances[j];
@@ -423,6 +436,17 @@ impl Simulation {
                 .map(|l| l.message.clone())
                 .unwrap_or_default(),
         }));
+    }
+
+    /// Whether instance `j`, which asked to end the run, did so after completing its
+    /// step to `next` (FMI 3.0's `terminateSimulation` with `lastSuccessfulTime` at the
+    /// step's end): then the step's results stand and make the run's last row, as FMPy
+    /// records them. A discarded step, or one that stopped short, ends the run with
+    /// the rows before it.
+    #[cold]
+    fn completed(&self, j: usize, next: f64, last_successful_time: Option<f64>) -> bool {
+        !self.instances[j].step_discarded()
+            && last_successful_time.is_some_and(|l| l >= next - 1e-12 * next.abs().max(1.0))
     }
 
     #[inline(always)]

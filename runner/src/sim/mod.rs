@@ -47,6 +47,7 @@ pub mod events;
 pub mod experiment;
 pub mod graph;
 mod master;
+mod names;
 mod plan;
 mod recorder;
 

@@ -7,17 +7,16 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use super::buffers::{Buffers, Inputs, Kind, Port, Slot, Source};
+use super::buffers::{read_slot, Buffers, Inputs, Kind, Port, Slot, Source};
 use super::events::{self, Event, Events};
 use super::experiment::{check_grid, Experiment};
 use super::graph::has_feedthrough;
-use super::master::{Algorithm, Simulation};
+use super::names::Names;
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
 use crate::input::{CsvInput, Interpolation, Signal};
 use crate::instance::InstanceOptions;
 use crate::model::{Causality, SetState, VarType, Variable};
-use crate::suggest::nearest;
 use crate::value::Value;
 use crate::xml_name;
 
@@ -122,13 +121,6 @@ impl System {
         self.events.push(event);
         self
     }
-
-    /// Checks everything, instantiates and initializes the instances, and returns the
-    /// simulation at the start time, its first row computed.
-    pub fn start(self, experiment: &Experiment, algorithm: Algorithm) -> Result<Simulation> {
-        let plan = Plan::new(self, experiment)?;
-        Simulation::start(plan, experiment, algorithm)
-    }
 }
 
 /// Everything [`System::start`] resolved, before any FMU call.
@@ -151,10 +143,12 @@ pub(super) struct Plan {
     /// The number of communication steps.
     pub(super) steps: u64,
     pub(super) events: Option<Events>,
+    /// Notes for the user, such as outputs left out of the default recording.
+    pub(super) warnings: Vec<String>,
 }
 
 impl Plan {
-    fn new(system: System, experiment: &Experiment) -> Result<Plan> {
+    pub(super) fn new(system: System, experiment: &Experiment) -> Result<Plan> {
         let System {
             members,
             starts,
@@ -182,6 +176,7 @@ impl Plan {
             members: Vec::new(),
             steps: check_grid(&members, experiment)?.0,
             events: None,
+            warnings: Vec::new(),
         };
 
         for (name, text) in &starts {
@@ -193,7 +188,7 @@ impl Plan {
         // column order, before connections and events add theirs: where one FMU's
         // outputs are recorded, its Real buffer starts with the row, and a due row
         // is that buffer (`Row::fill`) however many more values the events read.
-        let recorded: Vec<Port> = match &record {
+        let mut recorded: Vec<Port> = match &record {
             Record::Variables(list) => list
                 .iter()
                 .map(|n| names.resolve(n))
@@ -220,6 +215,22 @@ impl Plan {
                 })
                 .collect(),
         };
+        if record == Record::Outputs {
+            // FMPy records every output; those of a type or shape the runner cannot
+            // read are left out of the default with a note, not refused (asked for
+            // by name, they are refused below, with why).
+            let (kept, left): (Vec<Port>, Vec<Port>) = recorded.into_iter().partition(|&p| {
+                recordable_array(names.variable(p)).is_some() || names.usable(p).is_ok()
+            });
+            if !left.is_empty() {
+                let left: Vec<String> = left.iter().map(|&p| names.display(p)).collect();
+                plan.warnings.push(format!(
+                    "not recorded: {} (the runner records Float64, Int32, Int64 and Boolean scalars and Float64 arrays of fixed size)",
+                    left.join(", ")
+                ));
+            }
+            recorded = kept;
+        }
         for port in recorded {
             let var = names.variable(port);
             if let Some(n) = recordable_array(var) {
@@ -336,7 +347,7 @@ impl Plan {
                 })?;
         }
 
-        plan.events = events::resolve(events, &names, &mut plan, &driven, experiment.step)?;
+        plan.events = events::resolve(events, &names, &mut plan.outputs, &driven, experiment.step)?;
         plan.members = members;
         Ok(plan)
     }
@@ -361,129 +372,13 @@ impl Plan {
     }
 
     pub(super) fn read_slot(&mut self, port: Port, var: &Variable, kind: Kind) -> Slot {
-        let index = self.outputs[port.unit].slot(kind, var.value_reference);
-        Slot {
-            unit: port.unit,
-            kind,
-            index,
-        }
+        read_slot(&mut self.outputs, port, var, kind)
     }
 
     fn add_input(&mut self, port: Port, var: &Variable, kind: Kind, source: Source) {
         let inputs = &mut self.inputs[port.unit];
         let index = inputs.buffers.slot(kind, var.value_reference);
         inputs.sources.push((kind, index, source));
-    }
-}
-
-/// Looks names up in the system's instances.
-pub(super) struct Names<'a> {
-    pub(super) members: &'a [(String, Arc<Fmu>)],
-}
-
-impl Names<'_> {
-    pub(super) fn variable(&self, p: Port) -> &Variable {
-        &self.members[p.unit].1.model_description().variables()[p.var]
-    }
-
-    /// Refuses a variable that the master cannot read or write: an FMI 3.0 array, or
-    /// a type it has no calls for, naming it.
-    pub(super) fn usable(&self, p: Port) -> Result<()> {
-        let v = self.variable(p);
-        let why = if v.is_array() {
-            let dims: Vec<String> = v
-                .dimensions
-                .iter()
-                .map(|d| d.map_or("?".to_string(), |n| n.to_string()))
-                .collect();
-            format!(
-                "it is an array variable ({} [{}]); the runner records Float64 arrays of fixed size, and connects, sets and tests scalar variables only",
-                v.type_name,
-                dims.join(", ")
-            )
-        } else if v.var_type == VarType::Unsupported {
-            format!(
-                "it is of type {}; the runner reads and writes Float64, Int32, Int64, Boolean and String variables only",
-                v.type_name
-            )
-        } else {
-            return Ok(());
-        };
-        Err(Error::BadValue {
-            text: self.display(p),
-            reason: why,
-        })
-    }
-
-    /// `instance.variable`, or the plain name in a system of one instance.
-    fn display(&self, p: Port) -> String {
-        let var = &self.variable(p).name;
-        if self.members.len() == 1 {
-            var.clone()
-        } else {
-            format!("{}.{var}", self.members[p.unit].0)
-        }
-    }
-
-    pub(super) fn resolve(&self, name: &str) -> Result<Port> {
-        let find = |unit: usize, var_name: &str| {
-            let md = self.members[unit].1.model_description();
-            md.variables()
-                .iter()
-                .position(|v| v.name == var_name)
-                .map(|var| Port { unit, var })
-        };
-        if self.members.len() == 1 {
-            if let Some(p) = find(0, name) {
-                return Ok(p);
-            }
-        }
-        if let Some((instance, var_name)) = name.split_once('.') {
-            if let Some(unit) = self.members.iter().position(|(n, _)| n == instance) {
-                if let Some(p) = find(unit, var_name) {
-                    return Ok(p);
-                }
-            }
-        }
-        let all: Vec<String> = (0..self.members.len())
-            .flat_map(|unit| {
-                let md = self.members[unit].1.model_description();
-                (0..md.variables().len()).map(move |var| Port { unit, var })
-            })
-            .map(|p| self.display(p))
-            .collect();
-        Err(Error::UnknownVariable {
-            owner: match self.members {
-                [(_, fmu)] => format!("the FMU {}", fmu.path().display()),
-                _ => "the system".to_string(),
-            },
-            name: name.to_string(),
-            suggestion: nearest(name, all.iter().map(String::as_str)),
-        })
-    }
-
-    /// `name` as a variable that a master may set between steps, for `setter` (the
-    /// message's subject: "an event", "an external input"). FMI 2.0 lets a master set
-    /// inputs and tunable parameters there (as FMPy does for input-file columns of
-    /// either); String variables are not set by the master.
-    pub(super) fn settable(&self, name: &str, setter: &str) -> Result<(Port, &Variable, Kind)> {
-        let port = self.resolve(name)?;
-        let var = self.variable(port);
-        let bad = |reason: String| Error::BadValue {
-            text: name.to_string(),
-            reason,
-        };
-        if !var.settable_in(SetState::Stepping) {
-            return Err(bad(format!(
-                "{setter} can set only inputs and tunable parameters, not a variable of causality {} and variability {}",
-                xml_name(var.causality),
-                xml_name(var.variability)
-            )));
-        }
-        self.usable(port)?;
-        let kind = Kind::of(var.var_type)
-            .ok_or_else(|| bad(format!("{setter} cannot set a String variable")))?;
-        Ok((port, var, kind))
     }
 }
 
