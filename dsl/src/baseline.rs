@@ -628,16 +628,17 @@ fn compare_cells(
                 _ if x == y => {}
                 // Records and other text with numbers inside: the same text, and each
                 // number within the tolerance.
-                _ if numbers_in(x).0 == numbers_in(y).0 => {
-                    let (a, b) = (numbers_in(x).1, numbers_in(y).1);
-                    for (k, (x, y)) in a.into_iter().zip(b).enumerate() {
-                        cell(x, y, format!("{name}[{k}]"), c, found);
+                _ => match (numbers_in(x), numbers_in(y)) {
+                    ((tx, a), (ty, b)) if tx == ty => {
+                        for (k, (x, y)) in a.into_iter().zip(b).enumerate() {
+                            cell(x, y, format!("{name}[{k}]"), c, found);
+                        }
                     }
-                }
-                _ => c.problems.push(format!(
-                    "{file}: {name}, row {}: \"{x}\", the reference \"{y}\"",
-                    r + 1
-                )),
+                    _ => c.problems.push(format!(
+                        "{file}: {name}, row {}: \"{x}\", the reference \"{y}\"",
+                        r + 1
+                    )),
+                },
             }
         }
     }

@@ -751,10 +751,10 @@ impl Dynamics {
         let varying = matches!(self.gain, Gain::Finite { .. }) && self.config.controller.lqr();
         let m = (!varying).then(|| self.generator(&self.steering_loop(t, v).0));
         if let Some(g) = &self.grid {
-            // The kit's limit on substeps, scaled to what a cell costs here: about the
-            // kit's 50–500 ns with a fixed generator, about 10 µs when each cell needs
-            // its own exponential (the finite horizon's time-varying gain): 20 times
-            // fewer.
+            // The kit's limit on substeps, scaled to what a cell costs here: the kit's
+            // with a fixed generator, a twentieth where each cell needs its own
+            // exponential (the finite horizon's time-varying gain), which costs about
+            // twenty cells of the first kind.
             let limit = if m.is_some() {
                 fmu_export::integrate::MAX_SUBSTEPS
             } else {
