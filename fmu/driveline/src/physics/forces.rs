@@ -3,7 +3,7 @@
 
 use super::gearbox::Ratio;
 use super::{y, Contact, Inputs, State, Vehicle, Y};
-use fmu_export::integrate::rk4_step;
+use fmu_export::integrate::OdeState;
 
 /// The reference speed of the rolling resistance's speed term: 160 km/h, as in Wong's
 /// f_r = 0.01 (1 + V / 160 km/h).
@@ -181,7 +181,12 @@ impl Vehicle {
 
     /// The time derivatives of [`Y`].
     fn rates(&self, st: &State, u: &Inputs, y: &Y) -> Y {
-        let f = self.solve(st, u, y);
+        self.rates_of(st, u, y, &self.solve(st, u, y))
+    }
+
+    /// The time derivatives of [`Y`] from the force balance `f` already solved at `y`
+    /// in the current mode.
+    pub(super) fn rates_of(&self, st: &State, u: &Inputs, y: &Y, f: &Forces) -> Y {
         let (v, omega_w, omega_e) = (y[y::V], y[y::OMEGA_W], y[y::OMEGA_E]);
         let phi = f.ratio.map_or(0.0, |r| r.phi);
         let mut d: Y = [0.0; 10];
@@ -206,8 +211,59 @@ impl Vehicle {
     }
 
     /// One RK4 step of the mode's equations (the inputs are held, so time does not
-    /// appear).
+    /// appear): the reference [`Self::rk4_from`] must equal.
+    #[cfg(test)]
     pub(super) fn rk4(&self, st: &State, u: &Inputs, y0: &Y, h: f64) -> Y {
-        rk4_step(|_, y: Y| self.rates(st, u, &y), 0.0, *y0, h)
+        fmu_export::integrate::rk4_step(|_, y: Y| self.rates(st, u, &y), 0.0, *y0, h)
+    }
+
+    /// [`Self::rk4`] with its first stage, the rates at `y0`, given: a substep starts
+    /// where the force balance was just solved, so it need not be solved again. The
+    /// same operations in the same order as `rk4_step`, so the result is the same.
+    pub(super) fn rk4_from(&self, st: &State, u: &Inputs, y0: &Y, k1: &Y, h: f64) -> Y {
+        let (x, k1) = (*y0, *k1);
+        let k2 = self.rates(st, u, &x.axpy(h / 2.0, k1));
+        let k3 = self.rates(st, u, &x.axpy(h / 2.0, k2));
+        let k4 = self.rates(st, u, &x.axpy(h, k3));
+        x.axpy(h / 6.0, k1)
+            .axpy(h / 3.0, k2)
+            .axpy(h / 3.0, k3)
+            .axpy(h / 6.0, k4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Inputs;
+    use fmu_export::Values;
+
+    #[test]
+    fn rk4_from_the_solved_balance_is_the_kit_rk4_to_the_bit() {
+        // The Florida from standstill, shift law (a).
+        let mut v = Values::start(crate::VARIABLES);
+        v[crate::V_0] = 0.0;
+        v[crate::SHIFT_LAW] = 1.0;
+        let vehicle = super::Vehicle::new(crate::params(&v).unwrap()).unwrap();
+        let u = Inputs {
+            torque: 95.0,
+            clutch: 0.7,
+            gear: 2,
+            brake: 0.0,
+            n_t: 3000.0,
+            n_p: 6000.0,
+        };
+        let mut st = vehicle.initial(&u).unwrap();
+        // Gripping and slipping modes alike: a launch that spins the wheels.
+        for _ in 0..400 {
+            let y0 = st.y;
+            let f0 = vehicle.solve(&st, &u, &y0);
+            let k1 = vehicle.rates_of(&st, &u, &y0, &f0);
+            for h in [1e-3, 3.7e-4] {
+                let a = vehicle.rk4(&st, &u, &y0, h);
+                let b = vehicle.rk4_from(&st, &u, &y0, &k1, h);
+                assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+            }
+            vehicle.advance(&mut st, &u, 1e-2).unwrap();
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! transitions, and the settling of the contacts after every change.
 
 use super::forces::Forces;
-use super::{y, Contact, CvtRange, Drive, Inputs, ShiftLaw, State, Vehicle, RPM, Y};
+use super::{y, Contact, CvtRange, Drive, Inputs, Shift, ShiftLaw, State, Vehicle, RPM, Y};
 use fmu_export::integrate::substeps;
 
 /// A locked contact lets go only when its force exceeds the capacity by this fraction:
@@ -35,6 +35,19 @@ pub(super) const EVENTS: [Event; 6] = [
 ];
 
 /// The mode of the friction contact that event `e` concerns (clutch, tyre or ground).
+/// What the force balance depends on in a state besides the integrated quantities.
+type Mode = (Drive, CvtRange, Option<Shift>, Contact, Contact, Contact);
+
+fn mode(st: &State) -> Mode {
+    (st.drive, st.cvt, st.shift, st.clutch, st.tyre, st.ground)
+}
+
+/// Whether two states of the integrated quantities are the same bits (a force balance
+/// solved at one then holds at the other).
+fn same_bits(a: &Y, b: &Y) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 pub(super) fn contact_mut(st: &mut State, e: Event) -> &mut Contact {
     match e {
         Event::Clutch => &mut st.clutch,
@@ -142,8 +155,8 @@ impl Vehicle {
             }
         }
         self.reconnect(&mut st, u);
-        self.settle(&mut st, u, &mut 0)?;
-        self.report(&mut st, u);
+        let f = self.settle(&mut st, u, &mut 0)?;
+        self.report(&mut st, u, f);
         Ok(st)
     }
 
@@ -161,7 +174,9 @@ impl Vehicle {
             }
         }
         // New inputs (clutch, torque, brake) may overload a locked contact.
-        self.settle(st, u, &mut events)?;
+        // `known`: the force balance at st.y in the current mode, when one was solved
+        // there already (each is a pure function of the two, so it is reused as is).
+        let mut known = Some(self.settle(st, u, &mut events)?);
         let mut done = 0.0;
         loop {
             let remaining = h - done;
@@ -176,8 +191,9 @@ impl Vehicle {
             }
             let last = hs == remaining;
             let y0 = st.y;
-            let f0 = self.solve(st, u, &y0);
-            let y1 = self.rk4(st, u, &y0, hs);
+            let f0 = known.take().unwrap_or_else(|| self.solve(st, u, &y0));
+            let k1 = self.rates_of(st, u, &y0, &f0);
+            let y1 = self.rk4_from(st, u, &y0, &k1, hs);
             let f1 = self.solve(st, u, &y1);
             // The earliest event in this substep, located by root finding.
             let mut first: Option<(f64, Event)> = None;
@@ -189,43 +205,58 @@ impl Vehicle {
                     continue;
                 };
                 if g0 > 0.0 && g1 <= 0.0 {
-                    let tau = self.locate(st, u, &y0, hs, e, g0, g1);
+                    let tau = self.locate(st, u, &y0, &k1, hs, e, g0, g1);
                     if first.is_none_or(|(t, _)| tau < t) {
                         first = Some((tau, e));
                     }
                 }
             }
             let Some((tau, event)) = first else {
+                let before = mode(st);
                 st.y = y1;
                 self.snap(st, u);
                 done += hs;
                 self.tick(st, u, hs, &mut events)?;
+                if same_bits(&st.y, &y1) && mode(st) == before {
+                    known = Some(f1);
+                }
                 if last {
                     break;
                 }
                 continue;
             };
-            st.y = self.rk4(st, u, &y0, tau);
+            st.y = self.rk4_from(st, u, &y0, &k1, tau);
             done += tau;
             self.tick(st, u, tau, &mut events)?;
             self.transition(st, u, event);
-            self.settle(st, u, &mut events)?;
+            known = Some(self.settle(st, u, &mut events)?);
             if done >= h {
                 break;
             }
         }
-        self.report(st, u);
+        let f = known.unwrap_or_else(|| self.solve(st, u, &st.y));
+        self.report(st, u, f);
         Ok(())
     }
 
     /// The time in (0, hs] at which event `e` fires: Illinois iteration on the RK4
-    /// solution from `y0`, which is smooth in the step length.
+    /// solution from `y0` (rates `k1` there), which is smooth in the step length.
     #[allow(clippy::too_many_arguments)]
-    fn locate(&self, st: &State, u: &Inputs, y0: &Y, hs: f64, e: Event, g0: f64, g1: f64) -> f64 {
+    fn locate(
+        &self,
+        st: &State,
+        u: &Inputs,
+        y0: &Y,
+        k1: &Y,
+        hs: f64,
+        e: Event,
+        g0: f64,
+        g1: f64,
+    ) -> f64 {
         // Normalise so that the value is positive before the event.
         let sign = if g0 > 0.0 { 1.0 } else { -1.0 };
         let value = |tau: f64| {
-            let yt = self.rk4(st, u, y0, tau);
+            let yt = self.rk4_from(st, u, y0, k1, tau);
             let ft = self.solve(st, u, &yt);
             sign * self.watch(st, u, &yt, &ft, e).unwrap_or(0.0)
         };
@@ -326,13 +357,14 @@ impl Vehicle {
     /// re-engagement) is taken as locked; then the most overloaded of them (relative
     /// to its capacity) is released, in the direction of its force, until none is
     /// overloaded. Finally an automatic law whose trigger is already past shifts, and
-    /// the contacts are decided again for the new gear.
+    /// the contacts are decided again for the new gear. Returns the force balance at
+    /// the settled state.
     pub(super) fn settle(
         &self,
         st: &mut State,
         u: &Inputs,
         events: &mut usize,
-    ) -> Result<(), String> {
+    ) -> Result<Forces, String> {
         // New inputs (a changed target) may have ended the CVT's branch.
         if st.drive == Drive::Cvt && self.cvt_margin(st, u, st.omega_w()) < 0.0 {
             st.cvt = self.cvt_range(u, st.omega_w());
@@ -344,7 +376,7 @@ impl Vehicle {
                 }
             }
             self.snap(st, u);
-            loop {
+            let f = loop {
                 *events += 1;
                 if *events > MAX_EVENTS {
                     return Err(format!(
@@ -371,15 +403,14 @@ impl Vehicle {
                 }
                 match worst {
                     Some((_, e)) => self.transition(st, u, e),
-                    None => break,
+                    None => break f,
                 }
-            }
-            let f = self.solve(st, u, &st.y);
+            };
             let Some(e) = [Event::Upshift, Event::Downshift]
                 .into_iter()
                 .find(|&e| self.watch(st, u, &st.y, &f, e).is_some_and(|g| g <= 0.0))
             else {
-                return Ok(());
+                return Ok(f);
             };
             self.transition(st, u, e);
         }
@@ -401,9 +432,9 @@ impl Vehicle {
         (outer - inner).abs() <= 1e-12 * (outer.abs() + inner.abs())
     }
 
-    /// Stores what the outputs report from the end of a step.
-    fn report(&self, st: &mut State, u: &Inputs) {
-        let f = self.solve(st, u, &st.y);
+    /// Stores what the outputs report from the end of a step; `f` is the force balance
+    /// there.
+    fn report(&self, st: &mut State, u: &Inputs, f: Forces) {
         st.a = f.a;
         st.traction = f.f_t;
         st.clutch_torque = if f.ratio.is_some() { f.t_c } else { 0.0 };
