@@ -16,7 +16,9 @@
 //!   `fuzz/corpus/<target>` seeded from `fuzz/seeds/<target>` and the repository's own
 //!   scripts, systems and model descriptions; fails on any crash,
 //!   panic or hang and prints the executions per target.
-//! - `bench`: pack, venv, then the benchmarks (`FMPY_PYTHON` set): `step_overhead`
+//! - `bench`: pack, venv, then the benchmarks (`FMPY_PYTHON` set): `fmu_steps` (the
+//!   table of BENCHMARKS.md: ns and instructions per step of every FMU and of the
+//!   Fig. 17 system, called directly and through the runner), `step_overhead`
 //!   (time per communication step of the Engine called directly, through the runner
 //!   and through FMPy), `events_overhead` (what condition events cost per step) and
 //!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores), and
@@ -228,6 +230,7 @@ fn bench() -> Result<()> {
     pack(Platforms::Host)?;
     let python = venv()?;
     for (package, bench) in [
+        ("runner", "fmu_steps"),
         ("runner", "step_overhead"),
         ("runner", "events_overhead"),
         ("runner", "csv_rows"),
