@@ -191,11 +191,36 @@ pub(super) struct Inputs {
     pub(super) buffers: Buffers,
     /// (kind, index into `buffers`, source)
     pub(super) sources: Vec<(Kind, usize, Source)>,
+    /// The same sources as (unit, index into its Reals, index into `buffers.real`),
+    /// when every one is a Real output feeding a Real input (the usual system): then
+    /// a fill is plain copies, without the per-kind dispatch.
+    real_links: Option<Vec<(usize, usize, usize)>>,
 }
 
 impl Inputs {
+    pub(super) fn push(&mut self, kind: Kind, index: usize, source: Source) {
+        self.sources.push((kind, index, source));
+        self.real_links = self
+            .sources
+            .iter()
+            .map(|&(kind, index, source)| match source {
+                Source::Output(s) if kind == Kind::Real && s.kind == Kind::Real => {
+                    Some((s.unit, s.index, index))
+                }
+                _ => None,
+            })
+            .collect();
+    }
+
     #[inline]
     pub(super) fn fill(&mut self, outputs: &[Buffers], signals: &mut [Signal], t: f64) {
+        if let Some(links) = &self.real_links {
+            let real = &mut self.buffers.real.1;
+            for &(unit, from, to) in links {
+                real[to] = outputs[unit].real.1[from];
+            }
+            return;
+        }
         for &(kind, index, source) in &self.sources {
             let v = match source {
                 Source::Output(s) => outputs[s.unit].get(s.kind, s.index),

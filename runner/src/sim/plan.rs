@@ -372,7 +372,7 @@ impl Plan {
     fn add_input(&mut self, port: Port, var: &Variable, kind: Kind, source: Source) {
         let inputs = &mut self.inputs[port.unit];
         let index = inputs.buffers.slot(kind, var.value_reference);
-        inputs.sources.push((kind, index, source));
+        inputs.push(kind, index, source);
     }
 }
 
