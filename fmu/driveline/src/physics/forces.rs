@@ -59,7 +59,7 @@ impl Vehicle {
     }
 
     fn drag(&self, v: f64) -> f64 {
-        0.5 * self.p.rho * self.p.c_d * self.p.area * v * v
+        self.drag_k * v * v
     }
 
     /// The driven axle's load as N = base − transfer · F, F the tyre force on the body.
@@ -102,7 +102,7 @@ impl Vehicle {
         let ground_locked = st.ground == Contact::Locked;
         let g = ratio.map_or(0.0, |r| r.g);
         let k = ratio.map_or(0.0, |r| r.k);
-        let to_wheel = |t: f64| g * t * if t >= 0.0 { p.eta } else { 1.0 / p.eta };
+        let to_wheel = |t: f64| g * t * if t >= 0.0 { p.eta } else { self.inv_eta };
 
         let t_slip = match (ratio, st.clutch) {
             (Some(_), c @ Contact::Slipping { .. }) => c.sign() * self.capacity(u),
@@ -136,7 +136,7 @@ impl Vehicle {
                 (self.j_driven, q_w)
             };
             let (i_v, q_v) = if tyre_locked {
-                (self.m_body + i_w / (p.r_d * p.r_d), q_v + q_w / p.r_d)
+                (self.m_body + i_w / self.r_d2, q_v + q_w / p.r_d)
             } else {
                 (self.m_body, q_v)
             };
@@ -173,7 +173,7 @@ impl Vehicle {
         // The sign of the locked clutch torque does not depend on the efficiency
         // assumed (its numerator is the same), so one retry settles it.
         if clutch_locked && forward.t_c < 0.0 {
-            attempt(1.0 / p.eta)
+            attempt(self.inv_eta)
         } else {
             forward
         }

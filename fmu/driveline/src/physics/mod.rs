@@ -249,6 +249,12 @@ pub struct Vehicle {
     /// (+ front drive: traction unloads the driven axle).
     n0: f64,
     kappa: f64,
+    /// Products and quotients of parameters the force balance takes at every
+    /// evaluation, formed once in the order it would form them: 1 / η, ½ ρ C_d A and
+    /// r_d².
+    inv_eta: f64,
+    drag_k: f64,
+    r_d2: f64,
 }
 
 impl Vehicle {
@@ -336,6 +342,9 @@ impl Vehicle {
             j_driven: 2.0 * p.j_w,
             n0: p.axle_load * normal,
             kappa,
+            inv_eta: 1.0 / p.eta,
+            drag_k: 0.5 * p.rho * p.c_d * p.area,
+            r_d2: p.r_d * p.r_d,
             p,
         })
     }

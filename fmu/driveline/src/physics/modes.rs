@@ -198,13 +198,15 @@ impl Vehicle {
             // The earliest event in this substep, located by root finding.
             let mut first: Option<(f64, Event)> = None;
             for e in EVENTS {
-                let (Some(g0), Some(g1)) = (
-                    self.watch(st, u, &y0, &f0, e),
-                    self.watch(st, u, &y1, &f1, e),
-                ) else {
+                // Whether an event can happen depends on the mode alone, the same at
+                // both ends; one that is not armed at the start cannot fire.
+                let Some(g0) = self.watch(st, u, &y0, &f0, e).filter(|&g| g > 0.0) else {
                     continue;
                 };
-                if g0 > 0.0 && g1 <= 0.0 {
+                let Some(g1) = self.watch(st, u, &y1, &f1, e) else {
+                    continue;
+                };
+                if g1 <= 0.0 {
                     let tau = self.locate(st, u, &y0, &k1, hs, e, g0, g1);
                     if first.is_none_or(|(t, _)| tau < t) {
                         first = Some((tau, e));
