@@ -387,14 +387,13 @@ impl Model for Engine {
     }
 
     fn step(&self, _: &mut (), v: &mut Values, time: f64, h: f64) -> Result<(), ModelError> {
-        // Refuse an impossible step before anything changes (`advance` checks each
-        // part too, but the first part of a split step would already have run).
-        if self.bench {
-            substeps(h, self.h_max)?;
-        }
         let end = time + h;
         // The programmed step changes the demand inside this interval: split there.
         if self.bench && time < self.step_time && self.step_time < end {
+            // Refuse an impossible step before anything changes: `advance` checks each
+            // part too, but the first part would already have run. An unsplit step is
+            // checked by `advance` before it changes anything.
+            substeps(h, self.h_max)?;
             self.advance(v, self.step_time - time, self.demand(v, time))?;
             self.advance(v, end - self.step_time, self.demand(v, self.step_time))?;
         } else {
