@@ -127,6 +127,21 @@ fn regress(ctx: &Context, name: &str, options: &Map) -> Rr<()> {
     Ok(())
 }
 
+/// Records a figure (as `report` does): not inside sweep points, each name once.
+pub fn push_figure(ctx: &Context, name: &str, value: Value, unit: Option<&str>) -> Rr<()> {
+    outside_points("report")?;
+    let mut report = ctx.report();
+    if report.figures.iter().any(|f| f.name == name) {
+        return Err(fail(format!("the figure \"{name}\" was already reported")));
+    }
+    report.figures.push(Figure {
+        name: name.to_string(),
+        value,
+        unit: unit.map(str::to_string),
+    });
+    Ok(())
+}
+
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let c = ctx.clone();
     engine.register_fn("regress", move |name: &str, options: Map| -> Rr<()> {
@@ -250,22 +265,12 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     }
 
     let figure = |ctx: &Context, name: &str, value: &Dynamic, unit: Option<&str>| -> Rr<()> {
-        outside_points("report")?;
         let value = if value.is_unit() {
             Value::Null
         } else {
             to_json(value)?
         };
-        let mut report = ctx.report();
-        if report.figures.iter().any(|f| f.name == name) {
-            return Err(fail(format!("the figure \"{name}\" was already reported")));
-        }
-        report.figures.push(Figure {
-            name: name.to_string(),
-            value,
-            unit: unit.map(str::to_string),
-        });
-        Ok(())
+        push_figure(ctx, name, value, unit)
     };
     let c = ctx.clone();
     engine.register_fn("report", move |name: &str, value: Dynamic| -> Rr<()> {

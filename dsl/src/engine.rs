@@ -67,6 +67,8 @@ pub fn build(ctx: &Arc<Context>) -> Engine {
     crate::table::register(&mut engine, ctx);
     crate::plot::register(&mut engine, ctx);
     crate::criteria::register(&mut engine);
+    crate::sampling::register(&mut engine);
+    crate::probability::register(&mut engine, ctx);
     engine
 }
 

@@ -14,7 +14,8 @@
 //! share), `errors` (`file:line:col: message` with suggestions), `expr` (signals and
 //! conditions), `system` (building systems), `run` (running them, querying results),
 //! `checks`, `sweep` (its points' `records`, its `worker` processes), `shard` (shards,
-//! resume, merge), `boundary`, `table` (terminal tables and CSV), `plot` (SVG and
+//! resume, merge), `boundary`, `sampling` (seeded distributions and designs), `probability`
+//! (estimates with intervals), `table` (terminal tables and CSV), `plot` (SVG and
 //! PNG), `criteria` (the crash library's criteria on any series), `report` (the
 //! verdict and `summary.json`), `scenario` (one script run), `suite` (`runner test`)
 //! with `baseline` (its reference results) and `html` (its report page).
@@ -29,9 +30,11 @@ pub mod errors;
 mod expr;
 pub mod html;
 mod plot;
+pub mod probability;
 pub mod records;
 pub mod report;
 mod run;
+pub mod sampling;
 pub mod sandbox;
 pub mod scenario;
 pub mod shard;
