@@ -7,6 +7,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::OnceLock;
 
 use crate::fixtures::cached;
 use crate::{target_dir, workspace_root};
@@ -107,16 +108,30 @@ pub fn run_windows3(wine: &Path, args: &[&str]) -> Output {
 fn run_windows_exe(wine: &Path, exe: &Path, args: &[&str]) -> Output {
     let prefix = target_dir().join("wine-prefix");
     // Neither Mono nor Gecko (a new prefix would offer to install them), and the
-    // stand-in before Wine's own bcryptprimitives. A first run makes the prefix.
-    crate::scenario::output_within(
-        Command::new(wine)
-            .arg(exe)
-            .args(args)
+    // stand-in before Wine's own bcryptprimitives.
+    let command = |program: &Path| {
+        let mut c = Command::new(wine);
+        c.arg(program)
             .env("WINEPREFIX", &prefix)
             .env("WINEDEBUG", "-all")
-            .env("WINEDLLOVERRIDES", "bcryptprimitives=n;mscoree,mshtml="),
-        std::time::Duration::from_secs(300),
-    )
+            .env("WINEDLLOVERRIDES", "bcryptprimitives=n;mscoree,mshtml=");
+        c
+    };
+    // The prefix is made once, before any test uses it: two Wine processes making
+    // the same new prefix at once lose each other's server.
+    static PREFIX: OnceLock<()> = OnceLock::new();
+    PREFIX.get_or_init(|| {
+        let made = crate::scenario::output_within(
+            command(Path::new("wineboot")).arg("--init"),
+            std::time::Duration::from_secs(300),
+        );
+        assert!(
+            made.status.success(),
+            "wineboot --init failed: {}",
+            String::from_utf8_lossy(&made.stderr)
+        );
+    });
+    crate::scenario::output_within(command(exe).args(args), std::time::Duration::from_secs(300))
 }
 
 /// Runs the Linux `importer3` (FMI 3.0) with `args`.
