@@ -205,3 +205,40 @@ pub fn assert_rel(what: &str, actual: f64, expected: f64, tol: f64) {
         "{what}: {actual} vs {expected} (relative tolerance {tol})"
     );
 }
+
+/// `fmutool -input FMU -check` (fmu-manipulation-toolbox) must find `fmu` compliant
+/// with FMI `version` ("2" or "3") and flag nothing (it prefixes what it flags with
+/// ERROR or WARNING); panics with its output otherwise.
+pub fn fmutool_check(fmu: &Path, version: &str) {
+    // fmutool may write next to its working directory: give it a scratch one.
+    let scratch = tempfile::tempdir().expect("a scratch folder");
+    let out = Command::new(venv_tool("fmutool"))
+        .arg("-input")
+        .arg(fmu)
+        .arg("-check")
+        .current_dir(scratch.path())
+        .output()
+        .expect("fmutool starts");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let name = fmu.display();
+    assert!(out.status.success(), "{name}: fmutool failed:\n{text}");
+    assert!(
+        text.contains(&format!("seems to be compliant with FMI-{version}.0")),
+        "{name}: not compliant:\n{text}"
+    );
+    assert!(
+        text.contains(&format!(
+            "No semantic error against the FMI-{version} standard"
+        )),
+        "{name}: semantic errors:\n{text}"
+    );
+    let flagged: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("ERROR") || l.starts_with("WARNING"))
+        .collect();
+    assert!(flagged.is_empty(), "{name}: {flagged:?}");
+}

@@ -5,8 +5,7 @@
 //! two instances in two threads, and a run past the end of Crash's record. The checks are in tests/python/fmi3_fmpy.py;
 //! fmutool's FMI 3.0 checks are here.
 
-use e2e::{fmu, fmu3, run_python_file, venv_tool, MODELS};
-use std::process::Command;
+use e2e::{fmu, fmu3, run_python_file, MODELS};
 
 fn check(name: &str, args: &[&std::path::Path]) -> String {
     let args: Vec<&str> = std::iter::once(name)
@@ -33,35 +32,11 @@ fn fmpy_finds_no_problems_in_any_fmi3_fmu() {
 fn fmutool_finds_every_fmi3_fmu_compliant_with_no_semantic_error() {
     for model in MODELS {
         let fmu = fmu3(model);
-        let scratch = tempfile::tempdir().unwrap();
-        let out = Command::new(venv_tool("fmutool"))
-            .arg("-input")
-            .arg(&fmu)
-            .arg("-check")
-            .current_dir(scratch.path())
-            .output()
-            .expect("fmutool starts");
-        let text = format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
+        e2e::fmutool_check(&fmu, "3");
+        println!(
+            "{}: compliant with FMI 3.0, no semantic error",
+            fmu.display()
         );
-        let name = fmu.display();
-        assert!(out.status.success(), "{name}: fmutool failed:\n{text}");
-        assert!(
-            text.contains("seems to be compliant with FMI-3.0"),
-            "{name}: not compliant:\n{text}"
-        );
-        assert!(
-            text.contains("No semantic error against the FMI-3 standard"),
-            "{name}: semantic errors:\n{text}"
-        );
-        let flagged: Vec<&str> = text
-            .lines()
-            .filter(|l| l.starts_with("ERROR") || l.starts_with("WARNING"))
-            .collect();
-        assert!(flagged.is_empty(), "{name}: {flagged:?}");
-        println!("{name}: compliant with FMI 3.0, no semantic error");
     }
 }
 
