@@ -221,6 +221,35 @@ fn the_help_says_what_an_output_interval_alone_does() {
     );
 }
 
+/// `runner --help` is a table of contents: one line a command, within 80 columns; the
+/// details are in `runner help COMMAND`.
+#[test]
+fn the_help_lists_each_command_in_one_line() {
+    let (out, stdout, _) = fixtures::output_text(fixtures::runner_cmd().arg("--help"));
+    assert!(out.status.success());
+    let commands: Vec<&str> = stdout
+        .lines()
+        .skip_while(|l| *l != "Commands:")
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .collect();
+    let names: Vec<&str> = commands
+        .iter()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    assert_eq!(
+        names,
+        ["info", "simulate", "system", "run", "test", "merge", "cache", "help"],
+        "{stdout}"
+    );
+    for line in &commands {
+        assert!(line.chars().count() <= 80, "longer than 80 columns: {line}");
+    }
+    let (out, stdout, _) = fixtures::output_text(fixtures::runner_cmd().args(["help", "run"]));
+    assert!(out.status.success());
+    assert!(stdout.contains("Exit code 0 pass, 1 a check"), "{stdout}");
+}
+
 #[test]
 fn lag_quirky_description_is_accepted() {
     let (quirky, _) = fixtures::runner_simulate(

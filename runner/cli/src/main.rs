@@ -32,7 +32,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Shows an FMU's model description: capabilities, default experiment, variables.
+    /// Shows an FMU's variables, capabilities and default experiment.
     Info { fmu: PathBuf },
     /// Simulates one FMU and writes its results as CSV.
     Simulate {
@@ -92,12 +92,14 @@ enum Command {
         #[arg(long)]
         output: Option<PathBuf>,
     },
-    /// Runs a scenario script (Rhai): prints its checks, figures and verdict, and
-    /// writes its CSV files, plots and summary.json into the results folder. Exit
-    /// code 0 pass, 1 a check (or sweep point) failed, 2 the script stopped with an
-    /// error. Sweep points run in worker processes (see --in-process), each of which
-    /// runs the script again from the top up to its sweep: a script must do the same
-    /// every time it runs (no clock or random numbers in its points).
+    /// Runs a scenario script (Rhai) and writes its results.
+    ///
+    /// Prints the script's checks, figures and verdict, and writes its CSV files,
+    /// plots and summary.json into the results folder. Exit code 0 pass, 1 a check
+    /// (or sweep point) failed, 2 the script stopped with an error. Sweep points run
+    /// in worker processes (see --in-process), each of which runs the script again
+    /// from the top up to its sweep: a script must do the same every time it runs
+    /// (no clock or unseeded random numbers in its points).
     Run {
         script: PathBuf,
         #[command(flatten)]
@@ -110,9 +112,11 @@ enum Command {
         #[command(flatten)]
         hidden: scenario::Hidden,
     },
-    /// Runs every scenario script under a folder (not those in lib/ folders) as a
-    /// regression suite: prints a summary table, writes JUnit XML, exits non-zero on
-    /// any failure.
+    /// Runs every scenario under a folder as a regression suite.
+    ///
+    /// Runs every scenario script under the folder (not those in lib/ folders),
+    /// compares each with its baseline, prints a summary table, writes JUnit XML and
+    /// exits non-zero on any failure.
     Test {
         dir: PathBuf,
         #[command(flatten)]
@@ -137,10 +141,12 @@ enum Command {
         #[arg(long, short = 'j', value_parser = clap::value_parser!(u64).range(1..))]
         jobs: Option<u64>,
     },
-    /// Combines the results folders of the shards of one `runner run --shard` (or
-    /// `runner test --shard`) into what one machine would have written: the same
-    /// summary.json, CSV, plots (JUnit XML and summary table for tests) and exit code.
-    /// Every shard 0..N-1 must be given once; no sweep point is recomputed.
+    /// Combines the results of the shards of one run into one machine's.
+    ///
+    /// Takes the results folders of the shards of one `runner run --shard` (or
+    /// `runner test --shard`) and writes what one machine would have written: the
+    /// same summary.json, CSV, plots (JUnit XML and summary table for tests) and exit
+    /// code. Every shard 0..N-1 must be given once; no sweep point is recomputed.
     Merge {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
@@ -154,8 +160,10 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         report: Option<PathBuf>,
     },
-    /// Shows or trims the cache of unpacked FMUs ($FMU_RUNNER_CACHE, else
-    /// $XDG_CACHE_HOME/fmu-runner, else ~/.cache/fmu-runner).
+    /// Shows or trims the cache of unpacked FMUs.
+    ///
+    /// The cache is $FMU_RUNNER_CACHE, else $XDG_CACHE_HOME/fmu-runner, else
+    /// ~/.cache/fmu-runner.
     Cache {
         #[command(subcommand)]
         action: cache::Action,
