@@ -1,6 +1,9 @@
 //! The Crash FMU and library: paper 3 (MVM 36(1), 2010, "Measurement of deceleration
 //! on the accelerator pedal connection").
 //!
+//! Paper 3's Table 1, the vehicle sets and the pedal-joint variants, with their figures,
+//! are in `fmu/crash/README.md`.
+//!
 //! The library, usable on any series (records, filtered channels, simulated runs):
 //!
 //! - [`record`]: displacement records (CSV: time \[s\], displacement \[m\]); Table 1 of the

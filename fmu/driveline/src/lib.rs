@@ -3,6 +3,9 @@
 //! longitudinal vehicle. With the Engine FMU (driven, `bench = false`) it makes the
 //! vehicle of the overtaking experiments.
 //!
+//! Its inputs and outputs, the Florida run and its figures against the published ones
+//! are in `fmu/driveline/README.md`. This page is the model.
+//!
 //! # The model
 //!
 //! The tractive balance of the paper, a = (F_o − ΣR) / (m δ) with
@@ -57,7 +60,7 @@
 //!   full-throttle launch spins through 1st (and again while the clutch grabs 2nd)
 //!   with any such curve; the flat curve
 //!   (`phi_s` = `phi`), the most any curve peaking at φ can give, bounds what the
-//!   falling branch costs (the florida e2e test prints it, README).
+//!   falling branch costs (the florida e2e test prints it; `fmu/driveline/README.md`).
 //! - **Clutch**: torque capacity `clutch` × `T_clutch` (static = sliding), locked or
 //!   slipping. It locks when the slip speed reaches zero and the locked torque is
 //!   within the capacity, and slips when the torque it must carry exceeds the capacity
@@ -108,8 +111,8 @@
 //! `speed` directly, the pair Engine + Driveline has no loop of direct feedthrough, the
 //! runner's Gauss–Seidel steps the Driveline first (with the torque of the last
 //! communication point, held over the step: first order in the communication step,
-//! 0.035 % on the 0–100 km/h time at 5 ms, the e2e test
-//! `the_launch_is_first_order_in_the_communication_step` measures it) and the Engine
+//! as the e2e test `the_launch_is_first_order_in_the_communication_step` measures;
+//! the figure is in `fmu/driveline/README.md`) and the Engine
 //! after it with the new speed. `scenarios/florida.json` is that system; `runner system
 //! scenarios/florida.json` runs it.
 //!

@@ -1,5 +1,8 @@
 //! The Engine FMU: paper 1 (Radonjić & Janković, MVM 36(1), 2010), section 3.
 //!
+//! Its inputs, outputs and how to run it are in `fmu/engine/README.md`. This page is
+//! the model.
+//!
 //! Full-load torque from the empirical cubic power law (eqs. 1–8, d = 0):
 //! `T_full(ω) = a ω² + b ω + c`, with a, b, c fixed by P_emax at n_P and the torque
 //! maximum at n_T = e_n · n_P. Part load (the paper's "non-steady" model):

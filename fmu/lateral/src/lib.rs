@@ -1,6 +1,8 @@
 //! The LateralDynamics FMU: paper 2 (Janković et al., "Vehicle steering control",
 //! MVM 36(1), 2010) on the export kit.
 //!
+//! Its inputs, outputs and where it is checked are in `fmu/lateral/README.md`.
+//!
 //! - [`vehicle`]: the linear single-track model at constant forward speed in
 //!   path-error coordinates, state [y, ẏ, ε, ε̇] (Rajamani, *Vehicle Dynamics and
 //!   Control*, eq. 2.45), input the front-wheel angle δ = β / i_s.
