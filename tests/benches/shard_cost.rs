@@ -1,6 +1,6 @@
 //! What a shard costs against a sweep point, and what a merge of many shards costs
 //! (`cargo bench -p e2e --bench shard_cost`, also in `cargo xtask bench`; figures in
-//! the README's Benchmarks section).
+//! BENCHMARKS.md).
 //!
 //! - process start: `runner --version`;
 //! - FMU unpack from a cold cache: a one-step Florida run (Engine + Driveline) with an

@@ -20,9 +20,11 @@
 //!   table of BENCHMARKS.md: ns and instructions per step of every FMU and of the
 //!   Fig. 17 system, called directly and through the runner), `step_overhead`
 //!   (time per communication step of the Engine called directly, through the runner
-//!   and through FMPy), `events_overhead` (what condition events cost per step) and
-//!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores), and
-//!   `csv_rows` (what writing every row to CSV costs against formatting alone).
+//!   and through FMPy), `events_overhead` (what condition events cost per step),
+//!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores),
+//!   `csv_rows` (what writing every row to CSV costs against formatting alone),
+//!   `shard_cost` (a shard against a sweep point, and a merge) and `sweep_scale`
+//!   (memory per sweep point, in threads and in worker processes); see BENCHMARKS.md.
 
 mod pack;
 mod test;
