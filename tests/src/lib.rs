@@ -7,7 +7,8 @@
 //! the README's prerequisites says it did not run ([`prerequisites`]).
 
 pub mod fixtures;
-pub mod fmi3_fixtures;
+/// The FMI 3.0 fixtures' former module, now part of [`fixtures`].
+pub use fixtures as fmi3_fixtures;
 pub mod prerequisites;
 pub mod scenario;
 pub mod shards;
@@ -16,6 +17,29 @@ pub mod windows;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// A table of test cases that share one body: each `NAME => CASE` becomes
+/// `#[test] fn NAME() { RUN(CASE); }`, with the doc comment and attributes written
+/// above it. Each case keeps a test name of its own, to run alone with `--exact`.
+///
+/// ```ignore
+/// e2e::test_cases! { check;
+///     /// Why this case, and its tolerance.
+///     default_experiment_matches => "defaults",
+/// }
+/// ```
+#[macro_export]
+macro_rules! test_cases {
+    ($run:expr; $($(#[$meta:meta])* $name:ident => $case:expr),+ $(,)?) => {
+        $(
+            $(#[$meta])*
+            #[test]
+            fn $name() {
+                $run($case);
+            }
+        )+
+    };
+}
 
 /// The workspace root (this crate lives in `<root>/tests`).
 pub fn workspace_root() -> PathBuf {

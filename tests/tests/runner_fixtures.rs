@@ -17,6 +17,20 @@ fn lag_fmu_is_valid_for_fmpy() {
     );
 }
 
+/// The fixtures whose descriptions are derived from Lag's through `fmi2::md` are as
+/// schema-valid as Lag's own.
+#[test]
+fn gain_and_misbehave_are_valid_for_fmpy() {
+    for fmu in [fixtures::gain_fmu(), fixtures::misbehave_fmu()] {
+        let problems = fixtures::fmpy_validate(&fmu);
+        assert!(
+            problems.is_empty(),
+            "fmpy.validate_fmu({}): {problems:#?}",
+            fmu.display()
+        );
+    }
+}
+
 #[test]
 fn lag_fmu_in_fmpy_matches_its_closed_form_and_its_recursion() {
     let (k, t_const, y0, u) = (2.0, 0.5, 0.25, 1.0);

@@ -63,8 +63,13 @@ pub struct ModelDescription {
     )]
     pub number_of_event_indicators: Option<u32>,
 
-    /// Read only so that an importer can say "this FMU is Model Exchange only".
-    #[serde(rename = "ModelExchange", default, skip_serializing)]
+    /// Read so that an importer can say "this FMU is Model Exchange only"; written
+    /// only for test fixtures (our FMUs are Co-Simulation only).
+    #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub model_exchange: Option<ModelExchange>,
     #[serde(
         rename = "CoSimulation",
