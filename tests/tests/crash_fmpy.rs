@@ -11,29 +11,13 @@ fn check(name: &str) -> String {
     run_python_file("crash_fmpy.py", &[name, fmu("Crash").to_str().unwrap()])
 }
 
-#[test]
-fn the_default_experiment_plays_back_table1() {
-    check("defaults");
-}
-
-#[test]
-fn the_printed_g_column_divides_by_10() {
-    check("g_column");
-}
-
-#[test]
-fn the_cfc_route_equals_scipy() {
-    check("scipy_filter");
-}
-
-#[test]
-fn the_barrier_impact_matches_closed_forms_and_brute_force_criteria() {
-    check("barrier");
-}
-
-#[test]
-fn bad_records_are_refused_with_the_fmus_message() {
-    check("rejects");
+e2e::test_cases! { check;
+    the_default_experiment_plays_back_table1 => "defaults",
+    the_printed_g_column_divides_by_10 => "g_column",
+    the_cfc_route_equals_scipy => "scipy_filter",
+    the_barrier_impact_matches_closed_forms_and_brute_force_criteria => "barrier",
+    bad_records_are_refused_with_the_fmus_message => "rejects",
+    the_calls_around_the_records_end_follow_the_state_machine => "terminated_calls",
 }
 
 /// A run past the record's end (to 0.2 s) ends at it, 0.16 s, in both importers: the
@@ -76,9 +60,4 @@ fn a_run_past_the_records_end_ends_at_it_in_fmpy_and_the_runner() {
         "Crash to 0.2 s: both importers end at t = {} after 21 rows",
         t[20]
     );
-}
-
-#[test]
-fn the_calls_around_the_records_end_follow_the_state_machine() {
-    check("terminated_calls");
 }

@@ -12,12 +12,7 @@ fn check(name: &str) -> String {
     )
 }
 
-#[test]
-fn fmpy_simulates_the_default_flying_start_as_the_closed_form() {
-    check("defaults");
-}
-
-#[test]
-fn bad_parameters_are_refused_with_their_names() {
-    check("rejects");
+e2e::test_cases! { check;
+    fmpy_simulates_the_default_flying_start_as_the_closed_form => "defaults",
+    bad_parameters_are_refused_with_their_names => "rejects",
 }

@@ -8,6 +8,14 @@ fn check(name: &str) -> String {
     run_python_file("engine_fmpy.py", &[name, fmu("Engine").to_str().unwrap()])
 }
 
+e2e::test_cases! { check;
+    fmpy_simulates_defaults_and_start_values => "defaults",
+    torque_curves_of_fig9_match_the_closed_form => "fig9",
+    bench_reaches_the_brake_balance_after_the_throttle_step => "bench",
+    bench_steady_states_of_fig11 => "steady_curves",
+    out_of_range_parameters_are_rejected_with_a_message => "rejects",
+}
+
 #[test]
 fn fmpy_finds_no_problems() {
     assert!(check("validate").contains("No problems found"));
@@ -22,29 +30,4 @@ fn fmpy_finds_no_problems() {
         out.status.success() && stdout.contains("No problems found"),
         "{stdout}"
     );
-}
-
-#[test]
-fn fmpy_simulates_defaults_and_start_values() {
-    check("defaults");
-}
-
-#[test]
-fn torque_curves_of_fig9_match_the_closed_form() {
-    check("fig9");
-}
-
-#[test]
-fn bench_reaches_the_brake_balance_after_the_throttle_step() {
-    check("bench");
-}
-
-#[test]
-fn bench_steady_states_of_fig11() {
-    check("steady_curves");
-}
-
-#[test]
-fn out_of_range_parameters_are_rejected_with_a_message() {
-    check("rejects");
 }

@@ -14,6 +14,20 @@ fn check(name: &str, args: &[&std::path::Path]) -> String {
     run_python_file("fmi3_fmpy.py", &args)
 }
 
+/// The check of fmi3_fmpy.py named `name` on each model's FMI 3.0 FMU.
+fn check_each_model(name: &str) {
+    for model in MODELS {
+        check(name, &[&fmu3(model)]);
+    }
+}
+
+e2e::test_cases! { check_each_model;
+    illegal_calls_are_refused_and_the_instance_stays_usable => "illegal",
+    the_state_table_is_followed_and_refused_calls_change_nothing => "state_table",
+    bad_arguments_are_errors_naming_what_was_wrong => "bad_arguments",
+    what_is_not_offered_is_refused_with_a_clear_status => "refused",
+}
+
 #[test]
 fn fmpy_finds_no_problems_in_any_fmi3_fmu() {
     let fmus: Vec<_> = MODELS.iter().map(|m| fmu3(m)).collect();
@@ -50,34 +64,6 @@ fn fmi3_results_equal_fmi2_results_bit_for_bit() {
 #[test]
 fn a_run_past_the_crash_record_ends_at_it() {
     check("ended", &[&fmu("Crash"), &fmu3("Crash")]);
-}
-
-#[test]
-fn illegal_calls_are_refused_and_the_instance_stays_usable() {
-    for model in MODELS {
-        check("illegal", &[&fmu3(model)]);
-    }
-}
-
-#[test]
-fn the_state_table_is_followed_and_refused_calls_change_nothing() {
-    for model in MODELS {
-        check("state_table", &[&fmu3(model)]);
-    }
-}
-
-#[test]
-fn bad_arguments_are_errors_naming_what_was_wrong() {
-    for model in MODELS {
-        check("bad_arguments", &[&fmu3(model)]);
-    }
-}
-
-#[test]
-fn what_is_not_offered_is_refused_with_a_clear_status() {
-    for model in MODELS {
-        check("refused", &[&fmu3(model)]);
-    }
 }
 
 /// Crash's record ends after 20 steps of its default experiment, before the 65 steps

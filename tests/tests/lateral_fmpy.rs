@@ -11,44 +11,22 @@ fn check(name: &str) -> String {
     )
 }
 
+e2e::test_cases! { check;
+    lqr_gain_equals_scipy_at_several_speeds => "gains",
+    default_experiment_is_the_published_lqr_case => "defaults",
+    fixed_wheel_deviation_grows_without_bound => "fixed_wheel",
+    sinusoidal_steering_case_runs_as_the_closed_form => "sine",
+    steering_impulse_case_runs_as_the_closed_form => "impulse",
+    lqr_returns_to_the_path_from_both_disturbances => "lqr_cases",
+    lane_change_by_y_ref_is_tracked => "lane_change",
+    yaw_response_matches_the_textbook_bicycle_model => "yaw_response",
+    varying_speed_matches_the_body_fixed_ode => "speed",
+    bad_parameters_are_rejected_naming_them => "rejects",
+}
+
 #[test]
 fn fmpy_finds_no_problems() {
     assert!(check("validate").contains("No problems found"));
-}
-
-#[test]
-fn lqr_gain_equals_scipy_at_several_speeds() {
-    check("gains");
-}
-
-#[test]
-fn default_experiment_is_the_published_lqr_case() {
-    check("defaults");
-}
-
-#[test]
-fn fixed_wheel_deviation_grows_without_bound() {
-    check("fixed_wheel");
-}
-
-#[test]
-fn sinusoidal_steering_case_runs_as_the_closed_form() {
-    check("sine");
-}
-
-#[test]
-fn steering_impulse_case_runs_as_the_closed_form() {
-    check("impulse");
-}
-
-#[test]
-fn lqr_returns_to_the_path_from_both_disturbances() {
-    check("lqr_cases");
-}
-
-#[test]
-fn lane_change_by_y_ref_is_tracked() {
-    check("lane_change");
 }
 
 #[test]
@@ -78,19 +56,4 @@ fn driver_loses_stability_beyond_the_critical_delay() {
         "critical delay: Rust bisection {rust}, numpy phase margin {numpy}"
     );
     println!("critical driver delay at 20 m/s: Rust (Pade bisection) {rust:.10} s, numpy (phase margin) {numpy:.10} s");
-}
-
-#[test]
-fn yaw_response_matches_the_textbook_bicycle_model() {
-    check("yaw_response");
-}
-
-#[test]
-fn varying_speed_matches_the_body_fixed_ode() {
-    check("speed");
-}
-
-#[test]
-fn bad_parameters_are_rejected_naming_them() {
-    check("rejects");
 }

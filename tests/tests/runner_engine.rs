@@ -2,7 +2,7 @@
 //! experiment: bit for bit where no input is interpolated, to 1e-12 where both
 //! importers interpolate an input file (their formulas differ by an ulp or so).
 
-use e2e::fixtures::{self, compare, Bound, Experiment, Table};
+use e2e::fixtures::{self, compare, Bound, Experiment, InputFile, Parity, Table};
 
 /// The outputs compared in every run.
 const OUTPUTS: [&str; 11] = [
@@ -36,126 +36,132 @@ fn default_bench_run_is_bit_identical_to_fmpy() {
     compare("default bench run", &ours, &fmpy, &OUTPUTS, Bound::Exact);
 }
 
-#[test]
-fn start_values_give_the_same_run_as_in_fmpy() {
-    let (ours, fmpy) = fixtures::simulate_both(
-        &e2e::fmu("Engine"),
-        &Experiment {
-            stop_time: 5.0,
-            step: Some(0.005),
-            start_values: &[
-                ("P_emax", 45e3),
-                ("n_P", 5500.0),
-                ("e_n", 0.45),
-                ("throttle_rate", 2.0),
-            ],
-            validate: true,
-            ..Default::default()
-        },
-    );
-    compare("start values", &ours, &fmpy, &OUTPUTS, Bound::Exact);
-    // Equal runs would also pass if the shared Experiment plumbing dropped the start
-    // values for both importers: check that the FMU got them, from paper 1's
-    // definitions. Eq. 8: T_emax = T_P (3 − e_n) / 2 with T_P = P_emax / ω_P; the
-    // same real number as the FMU computes, rounded in another order (n_P·π/30 here,
-    // n_P·(π/30) there): a few ulps, 1e-15 relative (measured: 1.4e-16).
-    let t_p = 45e3 / (5500.0 * std::f64::consts::PI / 30.0);
-    let t_emax = ours.column("T_emax");
-    let expected = t_p * (3.0 - 0.45) / 2.0;
-    assert!(
-        (t_emax[0] - expected).abs() <= 1e-15 * expected,
-        "T_emax = {} vs {expected} from P_emax = 45 kW, n_P = 5500 rpm, e_n = 0.45",
-        t_emax[0]
-    );
-    // n_T = e_n n_P (eq. 7) and e_T = 1.5 − 0.5 e_n (eq. 8): one rounding each, the
-    // same as the FMU's, so exact.
-    assert_eq!(ours.column("n_T")[0], 0.45 * 5500.0);
-    assert_eq!(ours.column("e_T")[0], 1.5 - 0.5 * 0.45);
-    // throttle_rate = 2/s: the bench's throttle step (20 -> 60 % at 2 s, its
-    // defaults) is 0.1 s in at 0.2 + 2·(t − 2) = 0.4, not yet at 0.6 (where the
-    // default 5/s would be). 1e-13 absolute: the position adds the rate times each
-    // step's length, 20 steps rounding by about an ulp of 0.4 each, ~1e-15 (measured:
-    // exact).
-    let time = ours.column("time");
-    let i = time
-        .iter()
-        .position(|&t| t >= 2.1 - 1e-9)
-        .expect("a row at 2.1 s");
-    let position = ours.column("throttle_position")[i];
-    let expected = 0.2 + 2.0 * (time[i] - 2.0);
-    assert!(
-        (position - expected).abs() <= 1e-13,
-        "throttle position {position} at t = {} vs {expected}",
-        time[i]
-    );
+/// The Engine's experiment in these cases, before each case's changes: 0 to 5 s in
+/// steps of 0.01 s, validated by FMPy.
+const ENGINE: Experiment<'static> = Experiment {
+    start_time: 0.0,
+    stop_time: 5.0,
+    step: Some(0.01),
+    start_values: &[],
+    input: None,
+    validate: true,
+    outputs: &[],
+};
+
+/// An Engine case run by the runner and FMPy, compared on [`OUTPUTS`].
+fn engine(experiment: Experiment<'static>, input: Option<InputFile>, bound: Bound) -> Parity {
+    Parity {
+        fmu: || e2e::fmu("Engine"),
+        experiment,
+        input,
+        columns: &OUTPUTS,
+        bound,
+        check: |_| {},
+    }
 }
 
-#[test]
-fn driven_engine_with_an_input_file_matches_fmpy() {
-    // A speed sweep with a pedal blip; rows off the 0.01 s grid, so both importers
-    // interpolate linearly between them.
-    let input = fixtures::input_csv(
-        "time,speed,throttle\n0,80,0.3\n1.005,300,0.3\n1.5,320,1\n3.333,650,1\n4,500,0.1\n5,90,0\n",
-    );
-    let (ours, fmpy) = fixtures::simulate_both(
-        &e2e::fmu("Engine"),
-        &Experiment {
-            stop_time: 5.0,
-            step: Some(0.01),
-            start_values: &[("bench", 0.0)],
-            input: Some(&input),
-            validate: true,
-            ..Default::default()
+e2e::test_cases! { Parity::run;
+    /// Start values of parameters and no input: bit for bit. Equal runs would also
+    /// pass if the shared Experiment plumbing dropped the start values for both
+    /// importers, so the check asks paper 1's definitions whether the FMU got them.
+    start_values_give_the_same_run_as_in_fmpy => &Parity {
+        check: |ours| {
+            // Eq. 8: T_emax = T_P (3 − e_n) / 2 with T_P = P_emax / ω_P; the same real
+            // number as the FMU computes, rounded in another order (n_P·π/30 here,
+            // n_P·(π/30) there): a few ulps, 1e-15 relative.
+            let t_p = 45e3 / (5500.0 * std::f64::consts::PI / 30.0);
+            let t_emax = ours.column("T_emax");
+            let expected = t_p * (3.0 - 0.45) / 2.0;
+            assert!(
+                (t_emax[0] - expected).abs() <= 1e-15 * expected,
+                "T_emax = {} vs {expected} from P_emax = 45 kW, n_P = 5500 rpm, e_n = 0.45",
+                t_emax[0]
+            );
+            // n_T = e_n n_P (eq. 7) and e_T = 1.5 − 0.5 e_n (eq. 8): one rounding each,
+            // the same as the FMU's, so exact.
+            assert_eq!(ours.column("n_T")[0], 0.45 * 5500.0);
+            assert_eq!(ours.column("e_T")[0], 1.5 - 0.5 * 0.45);
+            // throttle_rate = 2/s: the bench's throttle step (20 -> 60 % at 2 s, its
+            // defaults) is 0.1 s in at 0.2 + 2·(t − 2) = 0.4, not yet at 0.6 (where the
+            // default 5/s would be). 1e-13 absolute: the position adds the rate times
+            // each step's length, 20 steps rounding by about an ulp of 0.4 each, ~1e-15.
+            let time = ours.column("time");
+            let i = time
+                .iter()
+                .position(|&t| t >= 2.1 - 1e-9)
+                .expect("a row at 2.1 s");
+            let position = ours.column("throttle_position")[i];
+            let expected = 0.2 + 2.0 * (time[i] - 2.0);
+            assert!(
+                (position - expected).abs() <= 1e-13,
+                "throttle position {position} at t = {} vs {expected}",
+                time[i]
+            );
         },
-    );
-    // The speed follows the file: the runner really drove the engine. As in FMPy, the
-    // row at t = 1 holds the outputs after the step from 0.99, whose input was the
-    // file's value at 0.99 (held over the step).
-    let (time, w) = (ours.column("time"), ours.column("crank_speed"));
-    let at = |t: f64| 80.0 + 220.0 * t / 1.005;
-    // 1e-12 relative: the runner interpolates as 80 + ((t − 0)/1.005)·(300 − 80),
-    // this line as 80 + 220·t/1.005, the same real number rounded in another order
-    // (a few ulps of ~297 rad/s, ~1e-15 relative), 10³ below the bound.
-    assert!(
-        (w[100] - at(time[99])).abs() <= 1e-12 * w[100],
-        "speed at t = 1: {} vs {}",
-        w[100],
-        at(time[99])
-    );
-    // Interpolated inputs: FMPy computes w0·v0 + w1·v1, the runner v0 + w·(v1 − v0),
-    // an ulp or so apart (~2e-16), which no output amplifies (a driven engine's only
-    // state is the rate-limited throttle position); 1e-12 is 10³ above that.
-    compare(
-        "driven engine with input file",
-        &ours,
-        &fmpy,
-        &OUTPUTS,
-        Bound::Relative(1e-12),
-    );
-}
-
-#[test]
-fn default_step_for_another_stop_time_is_fmpys() {
-    // `--stop-time 30` without a step: FMPy doubles the DefaultExperiment's 0.01 s
-    // while it makes more than 1000 steps, to 0.04 s (750 steps); 1/500 of the
-    // interval or the plain stepSize would give other grids.
-    let (ours, fmpy) = fixtures::simulate_both(
-        &e2e::fmu("Engine"),
-        &Experiment {
-            stop_time: 30.0,
-            step: None,
-            validate: true,
-            ..Default::default()
+        ..engine(
+            Experiment {
+                step: Some(0.005),
+                start_values: &[
+                    ("P_emax", 45e3),
+                    ("n_P", 5500.0),
+                    ("e_n", 0.45),
+                    ("throttle_rate", 2.0),
+                ],
+                ..ENGINE
+            },
+            None,
+            Bound::Exact,
+        )
+    },
+    /// A speed sweep with a pedal blip; rows off the 0.01 s grid, so both importers
+    /// interpolate linearly between them. FMPy computes w0·v0 + w1·v1, the runner
+    /// v0 + w·(v1 − v0), an ulp or so apart (~2e-16), which no output amplifies (a
+    /// driven engine's only state is the rate-limited throttle position); 1e-12
+    /// relative is 10³ above that.
+    driven_engine_with_an_input_file_matches_fmpy => &Parity {
+        check: |ours| {
+            // The speed follows the file: the runner really drove the engine. As in
+            // FMPy, the row at t = 1 holds the outputs after the step from 0.99, whose
+            // input was the file's value at 0.99 (held over the step).
+            let (time, w) = (ours.column("time"), ours.column("crank_speed"));
+            let at = |t: f64| 80.0 + 220.0 * t / 1.005;
+            // 1e-12 relative: the runner interpolates as 80 + ((t − 0)/1.005)·(300 −
+            // 80), this line as 80 + 220·t/1.005, the same real number rounded in
+            // another order (a few ulps of ~297 rad/s, ~1e-15 relative), 10³ below the
+            // bound.
+            assert!(
+                (w[100] - at(time[99])).abs() <= 1e-12 * w[100],
+                "speed at t = 1: {} vs {}",
+                w[100],
+                at(time[99])
+            );
         },
-    );
-    assert_eq!(ours.rows.len(), 751);
-    compare(
-        "stop 30, default step",
-        &ours,
-        &fmpy,
-        &OUTPUTS,
-        Bound::Exact,
-    );
+        ..engine(
+            Experiment {
+                start_values: &[("bench", 0.0)],
+                ..ENGINE
+            },
+            Some(InputFile::Text(
+                "time,speed,throttle\n0,80,0.3\n1.005,300,0.3\n1.5,320,1\n3.333,650,1\n4,500,0.1\n5,90,0\n",
+            )),
+            Bound::Relative(1e-12),
+        )
+    },
+    /// `--stop-time 30` without a step: FMPy doubles the DefaultExperiment's 0.01 s
+    /// while it makes more than 1000 steps, to 0.04 s (750 steps); 1/500 of the
+    /// interval or the plain stepSize would give other grids. No input: bit for bit.
+    default_step_for_another_stop_time_is_fmpys => &Parity {
+        check: |ours| assert_eq!(ours.rows.len(), 751),
+        ..engine(
+            Experiment {
+                stop_time: 30.0,
+                step: None,
+                ..ENGINE
+            },
+            None,
+            Bound::Exact,
+        )
+    },
 }
 
 #[test]

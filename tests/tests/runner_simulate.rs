@@ -6,7 +6,9 @@
 //!
 //! Needs the venv's Python with FMPy and PythonFMU; fails (never skips) without it.
 
-use e2e::fixtures::{self, compare, lag, Bound, Experiment, Table};
+use e2e::fixtures::{
+    self, compare, lag, sampled_input, Bound, Experiment, InputFile, Parity, Table,
+};
 
 /// The first `rows` times of the grid t_n = n·`step` from 0, as the runner and FMPy
 /// compute it.
@@ -23,33 +25,150 @@ const LAG_OUTPUTS: [&str; 3] = ["y", "n", "high"];
 /// 10⁴ above rounding and far below any real error.
 const INTERPOLATED: Bound = Bound::Relative(1e-12);
 
-#[test]
-fn lag_with_start_values_equals_fmpy_and_the_recursion() {
-    let (runner, fmpy) = fixtures::simulate_both(
-        &fixtures::lag_fmu(),
-        &Experiment {
-            start_time: 0.0,
-            stop_time: 5.0,
-            step: Some(0.1),
-            start_values: &[("k", 2.0), ("T", 0.5), ("y0", 0.25), ("u", 1.0)],
-            validate: true,
-            ..Default::default()
-        },
-    );
-    compare("Lag", &runner, &fmpy, &LAG_OUTPUTS, Bound::Exact);
-    // With a constant input there is no interpolation at all, so the runner's y is
-    // bit-identical to the discrete recursion on its own time grid.
-    let t = runner.column("time");
-    let y = runner.column("y");
-    let mut expected = 0.25;
-    assert_eq!(y[0], expected);
-    for i in 1..t.len() {
-        expected = lag::step(expected, 1.0, 2.0, 0.5, t[i] - t[i - 1]);
-        assert_eq!(y[i], expected, "row {i}");
+/// Lag's experiment in these cases, before each case's changes: 0 to 1 s in steps
+/// of 0.1 s, validated by FMPy.
+const LAG: Experiment<'static> = Experiment {
+    start_time: 0.0,
+    stop_time: 1.0,
+    step: Some(0.1),
+    start_values: &[],
+    input: None,
+    validate: true,
+    outputs: &[],
+};
+
+/// A Lag case run by the runner and FMPy, compared on [`LAG_OUTPUTS`].
+fn lag(experiment: Experiment<'static>, input: Option<InputFile>, bound: Bound) -> Parity {
+    Parity {
+        fmu: fixtures::lag_fmu,
+        experiment,
+        input,
+        columns: &LAG_OUTPUTS,
+        bound,
+        check: |_| {},
     }
-    // (The CSV text itself, booleans as 0/1 and integers without a fraction, is
-    // checked by lag_runner_csv_follows_the_cross_check_conventions: Table::read
-    // turns true/false into 1/0 and cannot see it.)
+}
+
+e2e::test_cases! { Parity::run;
+    /// Start values and a constant input: no interpolation at all, so bit for bit, and
+    /// the runner's y is the discrete recursion on its own time grid, bit for bit.
+    lag_with_start_values_equals_fmpy_and_the_recursion => &Parity {
+        check: |runner| {
+            let t = runner.column("time");
+            let y = runner.column("y");
+            let mut expected = 0.25;
+            assert_eq!(y[0], expected);
+            for i in 1..t.len() {
+                expected = lag::step(expected, 1.0, 2.0, 0.5, t[i] - t[i - 1]);
+                assert_eq!(y[i], expected, "row {i}");
+            }
+            // (The CSV text itself, booleans as 0/1 and integers without a fraction,
+            // is checked by lag_runner_csv_follows_the_cross_check_conventions:
+            // Table::read turns true/false into 1/0 and cannot see it.)
+        },
+        ..lag(
+            Experiment {
+                stop_time: 5.0,
+                start_values: &[("k", 2.0), ("T", 0.5), ("y0", 0.25), ("u", 1.0)],
+                ..LAG
+            },
+            None,
+            Bound::Exact,
+        )
+    },
+    /// A smooth input sampled at every communication point: both importers read its
+    /// samples exactly, so bit for bit.
+    lag_with_an_input_file_equals_fmpy => &lag(
+        Experiment {
+            stop_time: 3.0,
+            step: Some(0.05),
+            start_values: &[("T", 0.3)],
+            ..LAG
+        },
+        Some(InputFile::Sampled("u", |t| (2.0 * t).sin() + 0.5)),
+        Bound::Exact,
+    ),
+    /// Input samples every 0.35 s, so both importers interpolate linearly between
+    /// samples at every communication point: [`INTERPOLATED`].
+    lag_with_a_coarse_off_grid_input_equals_fmpy => &lag(
+        Experiment {
+            stop_time: 2.0,
+            ..LAG
+        },
+        Some(InputFile::Text(
+            "time,u\n0,0\n0.35,1\n0.7,-0.5\n1.05,2\n1.4,2\n2.1,0.25\n",
+        )),
+        INTERPOLATED,
+    ),
+    /// Two rows at t = 0.5 (0 then 1): a discontinuity on a communication point. FMPy
+    /// applies the value after the event at t = 0.5 (`after_event=True` for
+    /// Co-Simulation), so the step from 0.5 already sees u = 1. Bit for bit: nothing
+    /// is interpolated.
+    lag_with_a_step_input_on_the_grid_equals_fmpy => &Parity {
+        check: |runner| {
+            let y = runner.column("y");
+            assert_eq!(y[5], 0.0, "y stays 0 until t = 0.5");
+            assert!(y[6] > 0.0, "the step from t = 0.5 sees u = 1");
+        },
+        ..lag(
+            LAG,
+            Some(InputFile::Text("time,u\n0,0\n0.5,0\n0.5,1\n2,1\n")),
+            Bound::Exact,
+        )
+    },
+    /// A start time other than 0, the grid `t0 + n·Δt` from it; a constant input, so
+    /// bit for bit.
+    lag_from_a_later_start_time_equals_fmpy => &Parity {
+        check: |runner| assert_eq!(runner.column("time")[0], 1.5),
+        ..lag(
+            Experiment {
+                start_time: 1.5,
+                stop_time: 3.0,
+                step: Some(0.25),
+                start_values: &[("u", -1.0)],
+                ..LAG
+            },
+            None,
+            Bound::Exact,
+        )
+    },
+    /// FMI 2.0 lets a master set tunable parameters in stepComplete, and FMPy takes
+    /// them from the input file like discrete inputs (held between rows). Lag's
+    /// `threshold` is tunable; `high = y > threshold` shows when it changed. Held
+    /// values, so bit for bit.
+    a_tunable_parameter_in_the_input_file_is_applied_like_fmpy => &Parity {
+        check: |runner| {
+            // high switches on at 0.2 (y > 0.1) and off at 0.7 (threshold 0.9 from
+            // t = 0.6).
+            let high = runner.column("high");
+            assert_eq!(high, [0., 0., 1., 1., 1., 1., 1., 0., 0., 0., 0.]);
+        },
+        ..lag(
+            Experiment {
+                start_values: &[("u", 1.0)],
+                ..LAG
+            },
+            Some(InputFile::Text("time,threshold\n0,0.1\n0.55,0.9\n1,0.9\n")),
+            Bound::Exact,
+        )
+    },
+    /// --stop-time 300 without a step: the DefaultExperiment's 0.1 s would make 3000
+    /// steps; FMPy doubles it while there are more than 1000: 0.4 s, 750 steps. (Lag
+    /// cannot change its step, so a different grid would also fail in FMPy's loop.)
+    /// A constant input: bit for bit.
+    lag_default_step_is_fmpys_for_a_long_stop_time => &Parity {
+        check: |runner| assert_eq!(runner.rows.len(), 751),
+        ..lag(
+            Experiment {
+                stop_time: 300.0,
+                step: None,
+                start_values: &[("u", 1.0)],
+                ..LAG
+            },
+            None,
+            Bound::Exact,
+        )
+    },
 }
 
 #[test]
@@ -97,35 +216,6 @@ fn lag_runner_csv_follows_the_cross_check_conventions() {
         assert_eq!(cells[3], high, "row {i}: high");
     }
     assert_eq!(lines[3].split(',').nth(3), Some("1"), "high switched on");
-}
-
-/// A smooth input sampled at every communication point, its times written with the
-/// grid's own formula, in FMPy's CSV format.
-fn sampled_input(name: &str, stop: f64, step: f64, f: impl Fn(f64) -> f64) -> tempfile::TempPath {
-    let n = (stop / step).round() as usize;
-    let mut text = format!("\"time\",\"{name}\"\n");
-    for i in 0..=n {
-        let t = i as f64 * step;
-        text.push_str(&format!("{t:?},{:?}\n", f(t)));
-    }
-    fixtures::input_csv(&text)
-}
-
-#[test]
-fn lag_with_an_input_file_equals_fmpy() {
-    let input = sampled_input("u", 3.0, 0.05, |t| (2.0 * t).sin() + 0.5);
-    let (runner, fmpy) = fixtures::simulate_both(
-        &fixtures::lag_fmu(),
-        &Experiment {
-            stop_time: 3.0,
-            step: Some(0.05),
-            start_values: &[("T", 0.3)],
-            input: Some(&input),
-            validate: true,
-            ..Default::default()
-        },
-    );
-    compare("Lag with input", &runner, &fmpy, &LAG_OUTPUTS, Bound::Exact);
 }
 
 #[test]
@@ -709,81 +799,6 @@ fn runner_info_describes_the_third_party_fmus() {
 }
 
 #[test]
-fn lag_with_a_coarse_off_grid_input_equals_fmpy() {
-    // Input samples every 0.35 s, so both importers interpolate linearly between
-    // samples at every communication point.
-    let input = fixtures::input_csv("time,u\n0,0\n0.35,1\n0.7,-0.5\n1.05,2\n1.4,2\n2.1,0.25\n");
-    let (runner, fmpy) = fixtures::simulate_both(
-        &fixtures::lag_fmu(),
-        &Experiment {
-            stop_time: 2.0,
-            step: Some(0.1),
-            input: Some(&input),
-            validate: true,
-            ..Default::default()
-        },
-    );
-    compare(
-        "Lag, coarse input",
-        &runner,
-        &fmpy,
-        &LAG_OUTPUTS,
-        INTERPOLATED,
-    );
-}
-
-#[test]
-fn lag_with_a_step_input_on_the_grid_equals_fmpy() {
-    // Two rows at t = 0.5 (0 then 1): a discontinuity on a communication point. FMPy
-    // applies the value after the event at t = 0.5 (`after_event=True` for
-    // Co-Simulation), so the step from 0.5 already sees u = 1.
-    let input = fixtures::input_csv("time,u\n0,0\n0.5,0\n0.5,1\n2,1\n");
-    let (runner, fmpy) = fixtures::simulate_both(
-        &fixtures::lag_fmu(),
-        &Experiment {
-            stop_time: 1.0,
-            step: Some(0.1),
-            input: Some(&input),
-            validate: true,
-            ..Default::default()
-        },
-    );
-    compare(
-        "Lag, step input",
-        &runner,
-        &fmpy,
-        &LAG_OUTPUTS,
-        Bound::Exact,
-    );
-    let y = runner.column("y");
-    assert_eq!(y[5], 0.0, "y stays 0 until t = 0.5");
-    assert!(y[6] > 0.0, "the step from t = 0.5 sees u = 1");
-}
-
-#[test]
-fn lag_from_a_later_start_time_equals_fmpy() {
-    let (runner, fmpy) = fixtures::simulate_both(
-        &fixtures::lag_fmu(),
-        &Experiment {
-            start_time: 1.5,
-            stop_time: 3.0,
-            step: Some(0.25),
-            start_values: &[("u", -1.0)],
-            validate: true,
-            ..Default::default()
-        },
-    );
-    assert_eq!(runner.column("time")[0], 1.5);
-    compare(
-        "Lag from t = 1.5",
-        &runner,
-        &fmpy,
-        &LAG_OUTPUTS,
-        Bound::Exact,
-    );
-}
-
-#[test]
 fn recorded_variables_can_be_chosen() {
     let fmu = fixtures::lag_fmu();
     let (all, _) = fixtures::runner_simulate(
@@ -905,35 +920,6 @@ fn fmi2_terminate_is_not_called_after_an_error() {
 }
 
 #[test]
-fn a_tunable_parameter_in_the_input_file_is_applied_like_fmpy() {
-    // FMI 2.0 lets a master set tunable parameters in stepComplete, and FMPy takes
-    // them from the input file like discrete inputs (held between rows). Lag's
-    // `threshold` is tunable; `high = y > threshold` shows when it changed.
-    let input = fixtures::input_csv("time,threshold\n0,0.1\n0.55,0.9\n1,0.9\n");
-    let (runner, fmpy) = fixtures::simulate_both(
-        &fixtures::lag_fmu(),
-        &Experiment {
-            stop_time: 1.0,
-            step: Some(0.1),
-            start_values: &[("u", 1.0)],
-            input: Some(&input),
-            validate: true,
-            ..Default::default()
-        },
-    );
-    compare(
-        "Lag, tunable threshold from the input",
-        &runner,
-        &fmpy,
-        &LAG_OUTPUTS,
-        Bound::Exact,
-    );
-    // high switches on at 0.2 (y > 0.1) and off at 0.7 (threshold 0.9 from t = 0.6).
-    let high = runner.column("high");
-    assert_eq!(high, [0., 0., 1., 1., 1., 1., 1., 0., 0., 0., 0.]);
-}
-
-#[test]
 fn long_log_messages_are_formatted_in_full() {
     // A cache path of ~700 characters makes Lag's fmi2Instantiate message longer than
     // any small fixed buffer an importer's logger might format into.
@@ -991,31 +977,6 @@ fn a_failed_run_leaves_no_stale_result_beside_its_partial_one() {
     assert!(!out.exists(), "the previous run's out.csv is still there");
     let partial = dir.path().join("out.csv.partial");
     assert_eq!(Table::read(&partial).rows.len(), 6, "rows 0 … 0.5");
-}
-
-#[test]
-fn lag_default_step_is_fmpys_for_a_long_stop_time() {
-    // --stop-time 300 without a step: the DefaultExperiment's 0.1 s would make 3000
-    // steps; FMPy doubles it while there are more than 1000: 0.4 s, 750 steps. (Lag
-    // cannot change its step, so a different grid would also fail in FMPy's loop.)
-    let (r, fmpy) = fixtures::simulate_both(
-        &fixtures::lag_fmu(),
-        &Experiment {
-            stop_time: 300.0,
-            step: None,
-            start_values: &[("u", 1.0)],
-            validate: true,
-            ..Default::default()
-        },
-    );
-    assert_eq!(r.rows.len(), 751);
-    compare(
-        "Lag, stop 300, default step",
-        &r,
-        &fmpy,
-        &LAG_OUTPUTS,
-        Bound::Exact,
-    );
 }
 
 #[test]
