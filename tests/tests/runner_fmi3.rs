@@ -14,19 +14,8 @@
 use std::path::{Path, PathBuf};
 
 use e2e::fixtures::{self, compare, output_text, runner_cmd, Bound, Experiment, Table};
-
-/// A packed FMI 3.0 FMU of ours, `target/fmu/fmi3/<model>.fmu`.
-fn fmu3(model: &str) -> PathBuf {
-    let p = e2e::target_dir()
-        .join("fmu/fmi3")
-        .join(format!("{model}.fmu"));
-    assert!(
-        p.is_file(),
-        "{} is missing: run `cargo xtask pack` (it packs the FMI 3.0 FMUs too)",
-        p.display()
-    );
-    p
-}
+use e2e::fmu3;
+use fmi3::md::{Causality, Dimension, ModelDescription, ModelVariable, VarType, Variable};
 
 /// `runner simulate FMU ARGS` into a temporary CSV: its text, and the runner's
 /// stdout + stderr. Panics unless it succeeds.
@@ -212,27 +201,41 @@ check("the FMI 3.0 Engine drives as the FMI 2.0 one does", differing == 0 && a.l
     ran.assert_passed();
 }
 
-/// The FMI 3.0 Engine unpacked into `dir` with `extra` added to its variables (the
-/// binary never hears of them: the runner refuses them before the first call), and
-/// `edit` applied to its description.
-fn engine_edited(dir: &Path, extra: &str, edit: impl Fn(String) -> String) -> PathBuf {
+/// The FMI 3.0 Engine unpacked into `dir`, its description read into `fmi3::md`'s
+/// structs, changed by `edit` and written back. The binary never hears of a variable
+/// added: the runner refuses such variables before the first call.
+fn engine_edited(dir: &Path, edit: impl FnOnce(&mut ModelDescription)) -> PathBuf {
     let bytes = std::fs::read(fmu3("Engine")).unwrap();
     let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
     let out = dir.join("Engine");
     archive.extract(&out).unwrap();
-    let md = out.join("modelDescription.xml");
-    let xml = std::fs::read_to_string(&md).unwrap();
-    assert!(xml.contains("</ModelVariables>"));
-    std::fs::write(
-        &md,
-        edit(xml).replace("</ModelVariables>", &format!("{extra}</ModelVariables>")),
-    )
-    .unwrap();
+    let path = out.join("modelDescription.xml");
+    let mut md = ModelDescription::from_xml(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut md);
+    std::fs::write(&path, md.to_xml().unwrap()).unwrap();
     out
 }
 
-fn engine_with(dir: &Path, extra: &str) -> PathBuf {
-    engine_edited(dir, extra, |xml| xml)
+/// An output variable of type `ty` named `name`, with the array dimensions `dims`.
+fn output(ty: VarType, name: &str, value_reference: u32, dims: &[Dimension]) -> ModelVariable {
+    ModelVariable::new(
+        ty,
+        Variable {
+            name: name.into(),
+            value_reference,
+            causality: Some(Causality::Output),
+            dimensions: dims.to_vec(),
+            ..Default::default()
+        },
+    )
+}
+
+/// A `<Dimension>` of fixed size `n`.
+fn fixed(n: u64) -> Dimension {
+    Dimension {
+        start: Some(n),
+        ..Default::default()
+    }
 }
 
 #[test]
@@ -243,15 +246,16 @@ fn a_float64_array_is_recorded_as_fmpy_writes_it() {
     // FMPy's, the array's name with its elements space-separated (here one), and the
     // numbers are those of the scalar run.
     let dir = tempfile::tempdir().unwrap();
-    let one = r#"><Dimension start="1"/></Float64>"#;
-    let fmu = engine_edited(dir.path(), "", |xml| {
-        let mut xml = xml;
-        for name in ["torque", "power"] {
-            let at = xml.find(&format!("<Float64 name=\"{name}\"")).unwrap();
-            let end = at + xml[at..].find("/>").unwrap();
-            xml.replace_range(end..end + 2, one);
+    let fmu = engine_edited(dir.path(), |md| {
+        let mut edited = 0;
+        for v in &mut md.model_variables.variables {
+            if ["torque", "power"].contains(&v.name()) {
+                assert_eq!(v.var_type(), VarType::Float64);
+                v.variable_mut().dimensions.push(fixed(1));
+                edited += 1;
+            }
         }
-        xml
+        assert_eq!(edited, 2, "torque and power");
     });
     let args = ["--stop-time", "1", "--output-variables", "n,torque,power"];
     let (arrays, _) = simulate_text(&fmu, &args);
@@ -270,12 +274,17 @@ fn a_float64_array_is_recorded_as_fmpy_writes_it() {
 #[test]
 fn other_arrays_and_types_are_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
-    let fmu = engine_with(
-        dir.path(),
-        r#"<Int32 name="counts" valueReference="9000" causality="output"><Dimension start="3"/></Int32>
-<Float32 name="gain32" valueReference="9001" causality="output"/>
-<Float64 name="sized" valueReference="9002" causality="output"><Dimension valueReference="9003"/></Float64>"#,
-    );
+    let sized_by_9003 = Dimension {
+        value_reference: Some(9003),
+        ..Default::default()
+    };
+    let fmu = engine_edited(dir.path(), |md| {
+        md.model_variables.variables.extend([
+            output(VarType::Int32, "counts", 9000, &[fixed(3)]),
+            output(VarType::Float32, "gain32", 9001, &[]),
+            output(VarType::Float64, "sized", 9002, &[sized_by_9003]),
+        ]);
+    });
     let out = dir.path().join("out.csv");
     let refused = |args: &[&str]| {
         let (status, stdout, stderr) = output_text(&mut fixtures::simulate_cmd(&fmu, args, &out));
