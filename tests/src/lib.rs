@@ -22,7 +22,7 @@ use std::process::Command;
 /// `#[test] fn NAME() { RUN(CASE); }`, with the doc comment and attributes written
 /// above it. Each case keeps a test name of its own, to run alone with `--exact`.
 ///
-/// ```ignore
+/// ```text
 /// e2e::test_cases! { check;
 ///     /// Why this case, and its tolerance.
 ///     default_experiment_matches => "defaults",

@@ -49,7 +49,7 @@ const ENGINE: Experiment<'static> = Experiment {
 };
 
 /// An Engine case run by the runner and FMPy, compared on [`OUTPUTS`].
-fn engine(experiment: Experiment<'static>, input: Option<InputFile>, bound: Bound) -> Parity {
+fn engine_case(experiment: Experiment<'static>, input: Option<InputFile>, bound: Bound) -> Parity {
     Parity {
         fmu: || e2e::fmu("Engine"),
         experiment,
@@ -98,7 +98,7 @@ e2e::test_cases! { Parity::run;
                 time[i]
             );
         },
-        ..engine(
+        ..engine_case(
             Experiment {
                 step: Some(0.005),
                 start_values: &[
@@ -136,7 +136,7 @@ e2e::test_cases! { Parity::run;
                 at(time[99])
             );
         },
-        ..engine(
+        ..engine_case(
             Experiment {
                 start_values: &[("bench", 0.0)],
                 ..ENGINE
@@ -152,7 +152,7 @@ e2e::test_cases! { Parity::run;
     /// interval or the plain stepSize would give other grids. No input: bit for bit.
     default_step_for_another_stop_time_is_fmpys => &Parity {
         check: |ours| assert_eq!(ours.rows.len(), 751),
-        ..engine(
+        ..engine_case(
             Experiment {
                 stop_time: 30.0,
                 step: None,

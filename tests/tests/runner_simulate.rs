@@ -38,7 +38,7 @@ const LAG: Experiment<'static> = Experiment {
 };
 
 /// A Lag case run by the runner and FMPy, compared on [`LAG_OUTPUTS`].
-fn lag(experiment: Experiment<'static>, input: Option<InputFile>, bound: Bound) -> Parity {
+fn lag_case(experiment: Experiment<'static>, input: Option<InputFile>, bound: Bound) -> Parity {
     Parity {
         fmu: fixtures::lag_fmu,
         experiment,
@@ -66,7 +66,7 @@ e2e::test_cases! { Parity::run;
             // is checked by lag_runner_csv_follows_the_cross_check_conventions:
             // Table::read turns true/false into 1/0 and cannot see it.)
         },
-        ..lag(
+        ..lag_case(
             Experiment {
                 stop_time: 5.0,
                 start_values: &[("k", 2.0), ("T", 0.5), ("y0", 0.25), ("u", 1.0)],
@@ -78,7 +78,7 @@ e2e::test_cases! { Parity::run;
     },
     /// A smooth input sampled at every communication point: both importers read its
     /// samples exactly, so bit for bit.
-    lag_with_an_input_file_equals_fmpy => &lag(
+    lag_with_an_input_file_equals_fmpy => &lag_case(
         Experiment {
             stop_time: 3.0,
             step: Some(0.05),
@@ -90,7 +90,7 @@ e2e::test_cases! { Parity::run;
     ),
     /// Input samples every 0.35 s, so both importers interpolate linearly between
     /// samples at every communication point: [`INTERPOLATED`].
-    lag_with_a_coarse_off_grid_input_equals_fmpy => &lag(
+    lag_with_a_coarse_off_grid_input_equals_fmpy => &lag_case(
         Experiment {
             stop_time: 2.0,
             ..LAG
@@ -110,7 +110,7 @@ e2e::test_cases! { Parity::run;
             assert_eq!(y[5], 0.0, "y stays 0 until t = 0.5");
             assert!(y[6] > 0.0, "the step from t = 0.5 sees u = 1");
         },
-        ..lag(
+        ..lag_case(
             LAG,
             Some(InputFile::Text("time,u\n0,0\n0.5,0\n0.5,1\n2,1\n")),
             Bound::Exact,
@@ -120,7 +120,7 @@ e2e::test_cases! { Parity::run;
     /// bit for bit.
     lag_from_a_later_start_time_equals_fmpy => &Parity {
         check: |runner| assert_eq!(runner.column("time")[0], 1.5),
-        ..lag(
+        ..lag_case(
             Experiment {
                 start_time: 1.5,
                 stop_time: 3.0,
@@ -143,7 +143,7 @@ e2e::test_cases! { Parity::run;
             let high = runner.column("high");
             assert_eq!(high, [0., 0., 1., 1., 1., 1., 1., 0., 0., 0., 0.]);
         },
-        ..lag(
+        ..lag_case(
             Experiment {
                 start_values: &[("u", 1.0)],
                 ..LAG
@@ -158,7 +158,7 @@ e2e::test_cases! { Parity::run;
     /// A constant input: bit for bit.
     lag_default_step_is_fmpys_for_a_long_stop_time => &Parity {
         check: |runner| assert_eq!(runner.rows.len(), 751),
-        ..lag(
+        ..lag_case(
             Experiment {
                 stop_time: 300.0,
                 step: None,
