@@ -30,10 +30,20 @@ fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
     unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(Into::into)
 }
 
-#[cfg(not(unix))]
+/// `LoadLibraryExW` of the absolute path, its dependencies looked for in the DLL's own
+/// folder (`binaries/win64`, where an FMU ships them) and the system's, as Python's
+/// ctypes (and so FMPy) loads FMU binaries since Python 3.8: not on `PATH` nor in the
+/// current folder.
+#[cfg(windows)]
 fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    use libloading::os::windows::{
+        Library, LOAD_LIBRARY_SEARCH_DEFAULT_DIRS, LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR,
+    };
+    // The DLL's folder is searched only for an absolute path.
+    let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let flags = LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR | LOAD_LIBRARY_SEARCH_DEFAULT_DIRS;
     // SAFETY: loading native code is inherently trusting it (see `open`).
-    unsafe { libloading::Library::new(path) }
+    unsafe { Library::load_with_flags(path, flags) }.map(Into::into)
 }
 
 /// Copies the strings an FMU returned (NULL as empty).

@@ -4,7 +4,8 @@
 //!   reads its `modelDescription.xml` into the version-neutral [`model`] and resolves
 //!   the functions of its binary. The
 //!   cache is the user's own ([`cache::cache_root`]: `$FMU_RUNNER_CACHE`, else
-//!   `$XDG_CACHE_HOME/fmu-runner`, else `~/.cache/fmu-runner`), created with mode 0700;
+//!   `$XDG_CACHE_HOME/fmu-runner`, else `~/.cache/fmu-runner`; on macOS
+//!   `~/Library/Caches/fmu-runner`, on Windows `%LOCALAPPDATA%\fmu-runner`), created with mode 0700;
 //!   a cache folder that is a symbolic link, another user's, or writable by others is
 //!   refused, since the runner executes the binaries it finds there. [`cache`] lists
 //!   and cleans it; an entry that a process has loaded is never removed.

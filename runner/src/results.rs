@@ -8,12 +8,11 @@
 //! formatted straight into one buffer, which goes to the file when it holds
 //! [`BUFFER_SIZE`] bytes, at least every [`FLUSH_INTERVAL`], on error and on drop, so
 //! even a crash inside an FMU leaves all but the last moment's rows; with
-//! [`CsvWriter::keep_on_crash`] it leaves all of them (the rows still in the buffer
-//! are written by a signal handler).
+//! [`CsvWriter::keep_on_crash`] it leaves all of them (on Unix the rows still in the
+//! buffer are written by a signal handler; on Windows each row is written at once).
 
 use std::fs::File;
 use std::io::Write;
-use std::os::fd::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -180,8 +179,12 @@ impl CsvWriter {
     /// the process ends by the same signal as it would have. One writer of the process
     /// at a time (the last that called this); the handlers replace the standard
     /// library's stack-overflow report.
+    ///
+    /// On Windows, where a timeout terminates the process without a word and no
+    /// handler runs as safely as a signal handler, each row is written to the file as
+    /// it comes instead (a system call per row).
     pub fn keep_on_crash(&mut self) {
-        crash::register(self.file.as_raw_fd(), &self.buffer);
+        crash::register(&self.file, &self.buffer);
         self.crash_safe = true;
     }
 
@@ -241,7 +244,7 @@ impl CsvWriter {
 impl Drop for CsvWriter {
     fn drop(&mut self) {
         if self.crash_safe {
-            crash::unregister(self.file.as_raw_fd());
+            crash::unregister(&self.file);
         }
         let _ = self.file.write_all(&self.buffer);
     }
@@ -252,9 +255,15 @@ impl Drop for CsvWriter {
 /// only read these atomics and call `write` (async-signal-safe); the buffer's address
 /// is stored before its length, so a signal between the two sees a valid prefix (a
 /// grown buffer begins with the old one's bytes).
+#[cfg(unix)]
 mod crash {
+    use std::fs::File;
+    use std::os::fd::AsRawFd;
     use std::sync::atomic::{AtomicI32, AtomicPtr, AtomicUsize, Ordering::SeqCst};
     use std::sync::Once;
+
+    /// Rows wait in the buffer: the handler writes them.
+    pub const WRITE_THROUGH: bool = false;
 
     static FD: AtomicI32 = AtomicI32::new(-1);
     static PTR: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
@@ -271,10 +280,10 @@ mod crash {
         libc::SIGHUP,
     ];
 
-    pub fn register(fd: i32, buffer: &[u8]) {
+    pub fn register(file: &File, buffer: &[u8]) {
         static INSTALL: Once = Once::new();
         publish(buffer);
-        FD.store(fd, SeqCst);
+        FD.store(file.as_raw_fd(), SeqCst);
         INSTALL.call_once(|| {
             for signal in SIGNALS {
                 // SAFETY: a zeroed sigaction is valid; `save_rows` is an
@@ -294,8 +303,11 @@ mod crash {
         });
     }
 
-    pub fn unregister(fd: i32) {
-        if FD.compare_exchange(fd, -1, SeqCst, SeqCst).is_ok() {
+    pub fn unregister(file: &File) {
+        if FD
+            .compare_exchange(file.as_raw_fd(), -1, SeqCst, SeqCst)
+            .is_ok()
+        {
             LEN.store(0, SeqCst);
         }
     }
@@ -325,6 +337,21 @@ mod crash {
         // ends the process as it would have without the handler.
         unsafe { libc::raise(signal) };
     }
+}
+
+/// [`CsvWriter::keep_on_crash`] on Windows: every row goes to the file at once, so
+/// there is nothing left to save when the process ends.
+#[cfg(windows)]
+mod crash {
+    use std::fs::File;
+
+    pub const WRITE_THROUGH: bool = true;
+
+    pub fn register(_: &File, _: &[u8]) {}
+
+    pub fn unregister(_: &File) {}
+
+    pub fn publish(_: &[u8]) {}
 }
 
 impl Recorder for CsvWriter {
@@ -364,6 +391,9 @@ impl Recorder for CsvWriter {
         }
         self.buffer.push(b'\n');
         if self.crash_safe {
+            if crash::WRITE_THROUGH {
+                return self.flush();
+            }
             crash::publish(&self.buffer);
         }
         self.flush_if_due()
@@ -754,6 +784,7 @@ mod tests {
     /// The child of [`rows_survive_a_crash`]: writes 1000 rows (in the buffer: far
     /// from full, and flushed only at the header) into `$CRASH_TEST_CSV`, then ends by
     /// the signal `$CRASH_TEST_SIGNAL` (`abort` for `abort()`).
+    #[cfg(unix)]
     #[test]
     #[ignore = "run by rows_survive_a_crash in a child process"]
     fn crash_child() {
@@ -772,6 +803,7 @@ mod tests {
         panic!("the signal did not end the process");
     }
 
+    #[cfg(unix)]
     #[test]
     fn rows_survive_a_crash() {
         use std::os::unix::process::ExitStatusExt;

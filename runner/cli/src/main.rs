@@ -155,7 +155,8 @@ enum Command {
         report: Option<PathBuf>,
     },
     /// Shows or trims the cache of unpacked FMUs ($FMU_RUNNER_CACHE, else
-    /// $XDG_CACHE_HOME/fmu-runner, else ~/.cache/fmu-runner).
+    /// $XDG_CACHE_HOME/fmu-runner, else ~/.cache/fmu-runner; on macOS
+    /// ~/Library/Caches/fmu-runner, on Windows %LOCALAPPDATA%\fmu-runner).
     Cache {
         #[command(subcommand)]
         action: cache::Action,
@@ -163,6 +164,8 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Before any child starts: a crashed FMU's process ends without a dialog.
+    runner::process::no_crash_dialogs();
     let cli = Cli::parse();
     match cli.command {
         Command::Simulate {

@@ -3,58 +3,39 @@
 //! endless loop ends that child, not the runner. This module says how a child ended,
 //! in words ("SIGSEGV (signal 11)"), waits for it with a deadline, ends it, and keeps
 //! the last lines it wrote (an FMU's log) for the message.
+//!
+//! What differs between platforms is in `process/unix.rs` (signals) and
+//! `process/windows.rs` (exception codes, the standard output handle, crash dialogs),
+//! which export the same functions.
 
 use std::collections::VecDeque;
-use std::fs::File;
 use std::io::{self, BufRead, BufReader, Read};
-use std::os::unix::process::ExitStatusExt;
 use std::process::{Child, ExitStatus};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-/// The name of a signal (`SIGSEGV`), for the ones a crash or a kill sends.
-pub fn signal_name(signal: i32) -> Option<&'static str> {
-    Some(match signal {
-        libc::SIGHUP => "SIGHUP",
-        libc::SIGINT => "SIGINT",
-        libc::SIGQUIT => "SIGQUIT",
-        libc::SIGILL => "SIGILL",
-        libc::SIGTRAP => "SIGTRAP",
-        libc::SIGABRT => "SIGABRT",
-        libc::SIGBUS => "SIGBUS",
-        libc::SIGFPE => "SIGFPE",
-        libc::SIGKILL => "SIGKILL",
-        libc::SIGUSR1 => "SIGUSR1",
-        libc::SIGSEGV => "SIGSEGV",
-        libc::SIGUSR2 => "SIGUSR2",
-        libc::SIGPIPE => "SIGPIPE",
-        libc::SIGALRM => "SIGALRM",
-        libc::SIGTERM => "SIGTERM",
-        libc::SIGXCPU => "SIGXCPU",
-        libc::SIGXFSZ => "SIGXFSZ",
-        libc::SIGSYS => "SIGSYS",
-        _ => return None,
-    })
-}
+#[cfg(unix)]
+mod unix;
+#[cfg(unix)]
+use unix::ask_to_end;
+#[cfg(unix)]
+pub use unix::{
+    die_with_parent, killed_by, no_crash_dialogs, signal_name, signal_text, take_stdout,
+};
 
-/// A signal in words: "SIGSEGV (signal 11)".
-pub fn signal_text(signal: i32) -> String {
-    match signal_name(signal) {
-        Some(name) => format!("{name} (signal {signal})"),
-        None => format!("signal {signal}"),
-    }
-}
+#[cfg(windows)]
+mod windows;
+#[cfg(windows)]
+use windows::ask_to_end;
+#[cfg(windows)]
+pub use windows::{die_with_parent, exception_text, killed_by, no_crash_dialogs, take_stdout};
 
-/// The signal that ended a process, in words, if a signal ended it.
-pub fn killed_by(status: ExitStatus) -> Option<String> {
-    status.signal().map(signal_text)
-}
-
-/// How a process ended: "exit code 3", or "SIGSEGV (signal 11)".
+/// How a process ended: "exit code 3", or what ended it ("SIGSEGV (signal 11)",
+/// "access violation (exception 0xC0000005)").
 pub fn describe(status: ExitStatus) -> String {
     match (status.code(), killed_by(status)) {
-        (_, Some(signal)) => signal,
+        (_, Some(cause)) => cause,
         (Some(code), None) => format!("exit code {code}"),
         (None, None) => status.to_string(),
     }
@@ -82,58 +63,22 @@ pub fn wait_until(child: &mut Child, limit: Option<Duration>) -> io::Result<Opti
     }
 }
 
-/// Ends `child`: SIGTERM first (so that it can save what it has: `runner simulate`
-/// writes its rows), SIGKILL if it is still there after `grace`.
+/// Ends `child`: asked to end first where the platform can ask (SIGTERM, so that it
+/// can save what it has: `runner simulate` writes its rows), killed if it is still
+/// there after `grace`. On Windows it is killed at once (TerminateProcess): there a
+/// crash-safe result file holds every row already (see
+/// [`crate::results::CsvWriter::keep_on_crash`]).
 pub fn terminate(child: &mut Child, grace: Duration) -> io::Result<ExitStatus> {
     if let Some(status) = child.try_wait()? {
         return Ok(status);
     }
-    let pid = libc::pid_t::try_from(child.id())
-        .map_err(|_| io::Error::other("the child's process id does not fit a pid_t"))?;
-    // SAFETY: kill(2) with a process id of our own child, which has not been reaped
-    // (try_wait above found it running), so the id is not reused yet.
-    unsafe { libc::kill(pid, libc::SIGTERM) };
-    match wait_until(child, Some(grace))? {
-        Some(status) => Ok(status),
-        None => {
-            child.kill()?;
-            child.wait()
+    if ask_to_end(child)? {
+        if let Some(status) = wait_until(child, Some(grace))? {
+            return Ok(status);
         }
     }
-}
-
-/// In a child process: ends it (SIGKILL) when the process that started it ends, so
-/// that no worker outlives a supervisor that was killed. Best effort: where it is
-/// not available the child still ends when its input closes.
-pub fn die_with_parent() {
-    #[cfg(target_os = "linux")]
-    {
-        // SAFETY: prctl(PR_SET_PDEATHSIG) takes a signal number and changes nothing
-        // but this process's own death signal.
-        unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) };
-        // SAFETY: getppid cannot fail. If the parent ended before the prctl, the
-        // process was already given to init (or a subreaper): end now.
-        if unsafe { libc::getppid() } == 1 {
-            std::process::exit(1);
-        }
-    }
-}
-
-/// Takes this process's standard output for a protocol: returns it as a file, and
-/// sends everything else written to file descriptor 1 from now on (a C FMU's
-/// `printf`) to standard error, so that nothing but the protocol reaches the reader.
-pub fn take_stdout() -> io::Result<File> {
-    use std::os::fd::FromRawFd;
-    io::Write::flush(&mut io::stdout())?;
-    // SAFETY: dup and dup2 on the standard descriptors, which are open; the new
-    // descriptor is owned by the returned File alone.
-    unsafe {
-        let protocol = libc::dup(1);
-        if protocol < 0 || libc::dup2(2, 1) < 0 {
-            return Err(io::Error::last_os_error());
-        }
-        Ok(File::from_raw_fd(protocol))
-    }
+    child.kill()?;
+    child.wait()
 }
 
 /// The peak resident memory of process `pid` (`VmHWM` of /proc/PID/status), in KiB.
@@ -228,6 +173,7 @@ pub fn last_lines(lines: &[String]) -> String {
 }
 
 #[cfg(test)]
+#[cfg(unix)]
 mod tests {
     use super::*;
     use std::process::{Command, Stdio};

@@ -3,7 +3,8 @@
 //! from growing forever.
 //!
 //! An entry in use is never removed. A process that loads an FMU from the cache holds
-//! a shared advisory lock (`flock`) on the entry's folder for as long as the binary is
+//! a shared advisory lock on the entry's folder (`flock`; on Windows `LockFileEx` on
+//! the file `<entry>.lock` beside it, see `cache/lock.rs`) for as long as the binary is
 //! loaded (the [`Fmu`](crate::Fmu) and each of its instances keep it); [`clean`]
 //! removes only the
 //! entries it can lock exclusively at that moment, and moves each out of the way in
@@ -17,43 +18,58 @@
 //! support, say, where Linux emulates `flock` with POSIX locks): loaders then load
 //! without the lock, with a note, and `clean` keeps every entry, unable to tell.
 
-use std::fs::{self, File};
+use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
 
 use crate::error::{Error, Result};
 
+mod lock;
+use lock::{cannot_lock, FolderLock, Lock};
+
 /// The environment variable that overrides the cache folder.
 pub const CACHE_ENV: &str = "FMU_RUNNER_CACHE";
 
-/// The cache root, private to the user: `$FMU_RUNNER_CACHE`, else
-/// `$XDG_CACHE_HOME/fmu-runner`, else `$HOME/.cache/fmu-runner`, else
+/// The cache root, private to the user: `$FMU_RUNNER_CACHE`, else `fmu-runner` in the
+/// platform's folder for caches (Linux and other Unix: `$XDG_CACHE_HOME`, else
+/// `$HOME/.cache`; macOS: `~/Library/Caches`; Windows: `%LOCALAPPDATA%`), else
 /// `<temp dir>/fmu-runner-<uid>`.
 ///
 /// Per user, because [`unpack`](crate::fmu::unpack) trusts what it finds there: an FMU already unpacked
 /// under its hash is loaded without being extracted again, so whoever can write into
 /// the cache can plant a binary that the next run executes. The runner creates the
 /// root with mode 0700 and refuses one that is a symbolic link, not owned by the
-/// current user, or writable by others.
+/// current user, or writable by others (on Windows: one that is a symbolic link or
+/// junction; the folders of `%LOCALAPPDATA%` are the user's by their access lists).
 pub fn cache_root() -> PathBuf {
     cache_root_from(|name| std::env::var_os(name), current_uid())
 }
 
 /// [`cache_root`] with the environment and the user id given.
 fn cache_root_from(env: impl Fn(&str) -> Option<std::ffi::OsString>, uid: u32) -> PathBuf {
-    // XDG: relative or empty values are invalid and are to be ignored.
-    let absolute = |name| env(name).map(PathBuf::from).filter(|p| p.is_absolute());
     if let Some(dir) = env(CACHE_ENV).filter(|v| !v.is_empty()) {
         return PathBuf::from(dir);
     }
-    if let Some(xdg) = absolute("XDG_CACHE_HOME") {
-        return xdg.join("fmu-runner");
-    }
-    if let Some(home) = absolute("HOME") {
-        return home.join(".cache").join("fmu-runner");
+    if let Some(dir) = platform_cache_dir(&env) {
+        return dir.join("fmu-runner");
     }
     std::env::temp_dir().join(format!("fmu-runner-{uid}"))
+}
+
+/// The XDG base directory rules: `$XDG_CACHE_HOME`, else `$HOME/.cache`; relative or
+/// empty values are invalid and are to be ignored.
+#[cfg(not(any(windows, target_os = "macos")))]
+fn platform_cache_dir(env: &impl Fn(&str) -> Option<std::ffi::OsString>) -> Option<PathBuf> {
+    let absolute = |name| env(name).map(PathBuf::from).filter(|p| p.is_absolute());
+    absolute("XDG_CACHE_HOME").or_else(|| Some(absolute("HOME")?.join(".cache")))
+}
+
+/// The platform's own: `~/Library/Caches` (macOS), the Local AppData known folder
+/// (Windows).
+#[cfg(any(windows, target_os = "macos"))]
+fn platform_cache_dir(_: &impl Fn(&str) -> Option<std::ffi::OsString>) -> Option<PathBuf> {
+    dirs::cache_dir()
 }
 
 #[cfg(unix)]
@@ -128,16 +144,16 @@ fn check_cache_root(root: &Path, uid: u32) -> Result<()> {
 /// A shared lock on a cache entry: while it lives, [`clean`] leaves the entry alone.
 #[derive(Debug)]
 pub(crate) struct EntryLock {
-    _folder: File,
+    _folder: FolderLock,
 }
 
 /// Locks the entry folder `entry` for use (waiting while a [`clean`] holds it, with a
 /// note after [`QUIET_WAIT`]) and stamps its last use. `None` if there is no complete
 /// entry there (anymore): unpack it then.
 pub(crate) fn hold(entry: &Path) -> Result<Option<EntryLock>> {
-    let folder = match File::open(entry) {
-        Ok(f) => f,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+    let folder = match FolderLock::open(entry) {
+        Ok(Some(f)) => f,
+        Ok(None) => return Ok(None),
         Err(e) => return Err(Error::io(entry, "open the cache entry")(e)),
     };
     match lock_shared(&folder, entry) {
@@ -146,11 +162,10 @@ pub(crate) fn hold(entry: &Path) -> Result<Option<EntryLock>> {
         Err(e) => return Err(Error::io(entry, "lock the cache entry")(e)),
     }
     // A cleaner may have moved the folder away while we waited for the lock.
-    if !is_at(&folder, entry) || !entry.join("modelDescription.xml").is_file() {
+    if !folder.is_at(entry) || !entry.join("modelDescription.xml").is_file() {
         return Ok(None);
     }
-    // The last use; a cache on a read-only file system simply keeps the old stamp.
-    let _ = folder.set_modified(SystemTime::now());
+    folder.stamp(entry);
     Ok(Some(EntryLock { _folder: folder }))
 }
 
@@ -161,11 +176,11 @@ const QUIET_WAIT: Duration = Duration::from_secs(1);
 
 /// Takes a shared lock on the entry `folder` (opened from `entry`), polling while an
 /// exclusive one is held: a wait of more than [`QUIET_WAIT`] is noted on stderr.
-fn lock_shared(folder: &File, entry: &Path) -> io::Result<()> {
+fn lock_shared(folder: &FolderLock, entry: &Path) -> io::Result<()> {
     let start = Instant::now();
     let mut noted = false;
     loop {
-        match lock(folder, Lock::SharedNow) {
+        match folder.lock(Lock::SharedNow) {
             Err(e) if e.kind() == io::ErrorKind::WouldBlock => {}
             done => return done,
         }
@@ -235,7 +250,7 @@ pub fn entries(root: &Path) -> Result<Vec<Entry>> {
         return Ok(found);
     }
     for (hash, path) in entry_folders(root)? {
-        let Ok(folder) = File::open(&path) else {
+        let Ok(Some(folder)) = FolderLock::open(&path) else {
             continue; // removed meanwhile
         };
         let in_use = match try_lock_exclusive(&folder, &path)? {
@@ -247,7 +262,7 @@ pub fn entries(root: &Path) -> Result<Vec<Entry>> {
         // Released before the slow part: loaders of the entry must not wait for a
         // listing (nor for one that was suspended).
         // (Should that fail, the lock goes when the folder is closed, a moment later.)
-        let _ = lock(&folder, Lock::Release);
+        let _ = folder.lock(Lock::Release);
         found.push(describe(hash, path, &folder, in_use));
     }
     found.sort_by_key(|e| std::cmp::Reverse(e.last_used));
@@ -264,7 +279,7 @@ pub fn clean(root: &Path, older_than: Option<Duration>) -> Result<Cleaned> {
     }
     let now = SystemTime::now();
     for (hash, path) in entry_folders(root)? {
-        let Ok(folder) = File::open(&path) else {
+        let Ok(Some(folder)) = FolderLock::open(&path) else {
             continue;
         };
         match try_lock_exclusive(&folder, &path)? {
@@ -312,7 +327,7 @@ pub(crate) fn clear_damaged(root: &Path, hash: &str, entry: &Path) -> Result<()>
             _ => Ok(()),
         };
     }
-    let Ok(folder) = File::open(entry) else {
+    let Ok(Some(folder)) = FolderLock::open(entry) else {
         return Ok(());
     };
     if try_lock_exclusive(&folder, entry)? == Probe::Locked
@@ -345,10 +360,15 @@ fn existing_root(root: &Path) -> Result<bool> {
 
 /// Locks the new staging folder `dir` of an unpacker, so that [`clean`] leaves it
 /// alone (whatever its age) for as long as the lock lives. `None` where the file
-/// system cannot lock: the age protects it then.
+/// system cannot lock, or staging folders are not locked (Windows): the age
+/// protects it then.
 pub(crate) fn claim_staging(dir: &Path) -> Result<Option<EntryLock>> {
-    let folder = File::open(dir).map_err(Error::io(dir, "open a folder in the FMU cache"))?;
-    match lock(&folder, Lock::SharedNow) {
+    let folder = match FolderLock::of_staging(dir) {
+        Ok(Some(folder)) => folder,
+        Ok(None) => return Ok(None),
+        Err(e) => return Err(Error::io(dir, "open a folder in the FMU cache")(e)),
+    };
+    match folder.lock(Lock::SharedNow) {
         Ok(()) => Ok(Some(EntryLock { _folder: folder })),
         Err(e) if cannot_lock(&e) => Ok(None),
         Err(e) => Err(Error::io(dir, "lock a folder in the FMU cache")(e)),
@@ -377,10 +397,13 @@ fn remove_leftovers(root: &Path, now: SystemTime) -> Result<usize> {
         if !is_leftover || !meta.is_dir() || age.is_none_or(|a| a < LEFTOVER_AGE) {
             continue;
         }
-        let Ok(folder) = File::open(item.path()) else {
-            continue;
+        let unclaimed = match FolderLock::of_staging(&item.path()) {
+            Ok(Some(folder)) => try_lock_exclusive(&folder, &item.path())? == Probe::Locked,
+            // Not locked where staging folders are not (Windows): old enough is enough.
+            Ok(None) => item.path().is_dir(),
+            Err(_) => false,
         };
-        if try_lock_exclusive(&folder, &item.path())? == Probe::Locked {
+        if unclaimed {
             remove_folder(&item.path())?;
             removed += 1;
         }
@@ -423,14 +446,11 @@ fn is_hash(name: &str) -> bool {
             .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
 }
 
-fn describe(hash: String, path: PathBuf, folder: &File, in_use: Option<bool>) -> Entry {
+fn describe(hash: String, path: PathBuf, folder: &FolderLock, in_use: Option<bool>) -> Entry {
     let model_name = fs::read(path.join("modelDescription.xml"))
         .ok()
         .and_then(|xml| crate::xml::root_attribute(&String::from_utf8_lossy(&xml), "modelName"));
-    let last_used = folder
-        .metadata()
-        .and_then(|m| m.modified())
-        .unwrap_or(SystemTime::UNIX_EPOCH);
+    let last_used = folder.last_used(&path);
     Entry {
         bytes: size_of(&path),
         hash,
@@ -463,23 +483,6 @@ fn remove_folder(path: &Path) -> Result<()> {
     }
 }
 
-/// Whether the open `file` is the one at `path` (not one moved or replaced since).
-fn is_at(file: &File, path: &Path) -> bool {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        match (file.metadata(), fs::metadata(path)) {
-            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
-            _ => false,
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = file;
-        path.exists()
-    }
-}
-
 /// What [`try_lock_exclusive`] found.
 #[derive(Debug, PartialEq)]
 enum Probe {
@@ -497,20 +500,16 @@ enum Probe {
 /// `list` or `clean` holds for a moment to probe the entry (an exclusive one, unlike
 /// a loader's) is waited for, up to [`QUIET_WAIT`], so that the two do not report
 /// each other as a process using it.
-fn try_lock_exclusive(folder: &File, path: &Path) -> Result<Probe> {
+fn try_lock_exclusive(folder: &FolderLock, path: &Path) -> Result<Probe> {
     let start = Instant::now();
     loop {
-        let found = probe(
-            lock(folder, Lock::ExclusiveNow),
-            || is_at(folder, path),
-            path,
-        )?;
+        let found = probe(folder.lock(Lock::ExclusiveNow), || folder.is_at(path), path)?;
         if found != Probe::InUse || start.elapsed() >= QUIET_WAIT {
             return Ok(found);
         }
         // A shared lock is had only beside loaders' shared ones: then it is in use.
-        if lock(folder, Lock::SharedNow).is_ok() {
-            let _ = lock(folder, Lock::Release);
+        if folder.lock(Lock::SharedNow).is_ok() {
+            let _ = folder.lock(Lock::Release);
             return Ok(Probe::InUse);
         }
         std::thread::sleep(Duration::from_millis(10));
@@ -529,65 +528,11 @@ fn probe(locked: io::Result<()>, is_at: impl FnOnce() -> bool, path: &Path) -> R
     }
 }
 
-/// Whether `e` says that the file system cannot lock: ENOLCK (NFS without lockd),
-/// EBADF (NFS emulates `flock` with POSIX locks, and an exclusive one needs a file
-/// open for writing, which a folder is not), EINVAL or EOPNOTSUPP (file systems
-/// without `flock`, some FUSE ones).
-fn cannot_lock(e: &io::Error) -> bool {
-    #[cfg(unix)]
-    {
-        matches!(
-            e.raw_os_error(),
-            Some(libc::ENOLCK | libc::EBADF | libc::EINVAL | libc::EOPNOTSUPP)
-        )
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = e;
-        false
-    }
-}
-
-enum Lock {
-    /// Fail with WouldBlock if an exclusive lock is held.
-    SharedNow,
-    /// Fail with WouldBlock if any lock is held.
-    ExclusiveNow,
-    /// Give up the lock this open file holds.
-    Release,
-}
-
-/// `flock(2)`: a lock on the open file, not the process (two opens in one process
-/// exclude each other too), released when the file is closed.
-#[cfg(unix)]
-fn lock(file: &File, kind: Lock) -> io::Result<()> {
-    use std::os::fd::AsRawFd;
-    let operation = match kind {
-        Lock::SharedNow => libc::LOCK_SH | libc::LOCK_NB,
-        Lock::ExclusiveNow => libc::LOCK_EX | libc::LOCK_NB,
-        Lock::Release => libc::LOCK_UN,
-    };
-    loop {
-        // SAFETY: flock takes any file descriptor; this one is open while `file` lives.
-        if unsafe { libc::flock(file.as_raw_fd(), operation) } == 0 {
-            return Ok(());
-        }
-        let e = io::Error::last_os_error();
-        if e.kind() != io::ErrorKind::Interrupted {
-            return Err(e);
-        }
-    }
-}
-
-/// Elsewhere the cache is not locked: Windows refuses to delete a loaded binary.
-#[cfg(not(unix))]
-fn lock(_: &File, _: Lock) -> io::Result<()> {
-    Ok(())
-}
-
 #[cfg(test)]
+#[cfg(unix)]
 mod tests {
     use super::*;
+    use std::fs::File;
 
     /// A cache entry of `model` with a file of `len` bytes, last used `age` ago.
     fn entry(root: &Path, hash_digit: char, model: &str, age: Duration) -> PathBuf {
@@ -745,14 +690,14 @@ mod tests {
     fn a_held_folder_that_was_moved_away_is_not_the_entry() {
         let tmp = tempfile::tempdir().unwrap();
         let path = entry(tmp.path(), 'd', "M", Duration::ZERO);
-        let opened = File::open(&path).unwrap();
-        assert!(is_at(&opened, &path));
+        let opened = FolderLock::open(&path).unwrap().unwrap();
+        assert!(opened.is_at(&path));
         // What a cleaner does under its lock: the waiting loader must see it.
         fs::rename(&path, tmp.path().join("moved")).unwrap();
-        assert!(!is_at(&opened, &path));
+        assert!(!opened.is_at(&path));
         assert!(hold(&path).unwrap().is_none(), "nothing there");
         entry(tmp.path(), 'd', "M", Duration::ZERO);
-        assert!(!is_at(&opened, &path), "another folder under the same name");
+        assert!(!opened.is_at(&path), "another folder under the same name");
         // An incomplete folder is not an entry either.
         fs::remove_file(path.join("modelDescription.xml")).unwrap();
         assert!(hold(&path).unwrap().is_none());
