@@ -3,19 +3,37 @@
 //! built twice from one source, for Linux (with `cc`) and for Windows (with Zig,
 //! `zig cc -target x86_64-windows-gnu`, from the cross toolchain that
 //! `cargo xtask pack` installs), beside the test-only stand-in for
-//! `bcryptprimitives.dll` that Wine 8 lacks.
+//! `bcryptprimitives.dll` that Wine 8 lacks; the `runner` itself built for Windows
+//! (`runner.exe`, by cargo-zigbuild) beside the same stand-in; and `Misbehave.fmu`
+//! with a `win64` DLL of `lag.c` besides its Linux binary.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use crate::fixtures::cached;
+use crate::fixtures::{cached, misbehave_fmu, write_zip, Entry};
 use crate::{target_dir, workspace_root};
 
 const IMPORTER: &str = include_str!("../fixtures/importer/importer.c");
 const PRNG: &str = include_str!("../fixtures/importer/processprng.c");
 const HEADER: &str = include_str!("../fixtures/lag/fmi2_min.h");
 const IMPORTER3: &str = include_str!("../fixtures/importer3/importer3.c");
+const LAG_C: &str = include_str!("../fixtures/lag/lag.c");
+
+/// The DLLs of Windows 10 and later (in System32) that our Windows binaries may
+/// import, besides its API sets (`api-ms-win-*`).
+pub const SYSTEM_DLLS: [&str; 7] = [
+    "kernel32.dll",
+    "ntdll.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+    "bcryptprimitives.dll",
+    "advapi32.dll",
+    "msvcrt.dll",
+];
+
+/// The Windows target of the cross toolchain.
+pub const WINDOWS: &str = "x86_64-pc-windows-gnu";
 
 /// The python of the cross toolchain, which has Zig (`python -m ziglang`).
 pub fn zig_python() -> PathBuf {
@@ -66,31 +84,121 @@ fn build_importer(dir: &str, name: &str, sources: &[&[u8]]) -> PathBuf {
                 .arg("-ldl"),
             &format!("cc {name}.c"),
         );
-        let zig = |args: &[&str], out: &str, source: &Path| {
-            build(
-                Command::new(zig_python())
-                    .args([
-                        "-m",
-                        "ziglang",
-                        "cc",
-                        "-target",
-                        "x86_64-windows-gnu",
-                        "-O2",
-                    ])
-                    .args(args)
-                    .arg("-o")
-                    .arg(work.join(out))
-                    .arg(source),
-                &format!("zig cc {}", source.display()),
-            )
-        };
-        zig(&[], &format!("{name}.exe"), &source);
-        zig(
-            &["-shared"],
-            "bcryptprimitives.dll",
-            &fixtures.join("importer").join("processprng.c"),
-        );
+        zig_cc(work, &[], &format!("{name}.exe"), &source);
+        build_prng(work);
     })
+}
+
+/// Runs `zig cc -target x86_64-windows-gnu -O2 ARGS -o work/OUT SOURCE`, panicking
+/// with the compiler's message if it fails.
+fn zig_cc(work: &Path, args: &[&str], out: &str, source: &Path) {
+    let what = format!("zig cc {}", source.display());
+    let built = Command::new(zig_python())
+        .args([
+            "-m",
+            "ziglang",
+            "cc",
+            "-target",
+            "x86_64-windows-gnu",
+            "-O2",
+        ])
+        .args(args)
+        .arg("-o")
+        .arg(work.join(out))
+        .arg(source)
+        .output()
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(
+        built.status.success(),
+        "{what} failed:\n{}",
+        String::from_utf8_lossy(&built.stderr)
+    );
+}
+
+/// The stand-in `bcryptprimitives.dll` (its `ProcessPrng`, which Wine 8 lacks and
+/// Rust's standard library calls) built into `work`, beside a Windows program.
+fn build_prng(work: &Path) {
+    let source = workspace_root().join("tests/fixtures/importer/processprng.c");
+    zig_cc(work, &["-shared"], "bcryptprimitives.dll", &source);
+}
+
+/// The folder of `runner.exe`, the runner built for Windows in release mode with
+/// cargo-zigbuild (from the cross toolchain in `target/cross-venv`), beside the
+/// stand-in `bcryptprimitives.dll`; built once per process, as fresh as the sources
+/// (cargo rebuilds what changed).
+pub fn runner_windows() -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let bin = zig_python().parent().expect("cross-venv/bin").to_path_buf();
+        let path = std::env::var_os("PATH").unwrap_or_default();
+        let path = std::env::join_paths(std::iter::once(bin).chain(std::env::split_paths(&path)))
+            .expect("PATH");
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let built = Command::new(cargo)
+            .args(["zigbuild", "--quiet", "--release", "-p", "runner-cli"])
+            .args(["--bin", "runner", "--target", WINDOWS])
+            .arg("--manifest-path")
+            .arg(workspace_root().join("Cargo.toml"))
+            .env("CARGO_TARGET_DIR", target_dir())
+            .env("PATH", path)
+            .output()
+            .expect("cargo zigbuild runs");
+        assert!(
+            built.status.success(),
+            "cargo zigbuild of runner.exe failed:\n{}",
+            String::from_utf8_lossy(&built.stderr)
+        );
+        let exe = target_dir()
+            .join(WINDOWS)
+            .join("release")
+            .join("runner.exe");
+        let bytes = std::fs::read(&exe).unwrap_or_else(|e| panic!("{}: {e}", exe.display()));
+        cached("runner-windows", &[&bytes, PRNG.as_bytes()], |work| {
+            std::fs::write(work.join("runner.exe"), &bytes).expect("copy runner.exe");
+            build_prng(work);
+        })
+    })
+    .clone()
+}
+
+/// [`misbehave_fmu`] with `binaries/win64/Lag.dll` besides its Linux binary: `lag.c`
+/// built for Windows by Zig with the same definitions.
+pub fn misbehave_fmu_windows() -> PathBuf {
+    let linux = misbehave_fmu();
+    let archive = std::fs::read(&linux).expect("Misbehave.fmu");
+    let dir = cached(
+        "misbehave-win64",
+        &[&archive, LAG_C.as_bytes(), HEADER.as_bytes()],
+        |work| {
+            let guid = format!("-DLAG_GUID=\"{}\"", crate::fixtures::lag::MISBEHAVE_GUID);
+            let source = workspace_root().join("tests/fixtures/lag/lag.c");
+            zig_cc(
+                work,
+                &["-shared", "-std=c99", "-DLAG_MISBEHAVE=1", &guid],
+                "Lag.dll",
+                &source,
+            );
+            let dll = std::fs::read(work.join("Lag.dll")).expect("Lag.dll");
+            let mut zip = zip::ZipArchive::new(std::io::Cursor::new(&archive)).expect("a zip");
+            let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+            for i in 0..zip.len() {
+                let mut e = zip.by_index(i).expect("an entry");
+                let mut data = Vec::new();
+                std::io::Read::read_to_end(&mut e, &mut data).expect("read an entry");
+                files.push((e.name().expect("a name").into_owned(), data));
+            }
+            files.push(("binaries/win64/Lag.dll".into(), dll));
+            let entries: Vec<Entry<'_>> = files
+                .iter()
+                .map(|(name, data)| Entry::File(name, data))
+                .collect();
+            write_zip(&work.join("Misbehave.fmu"), &entries);
+            for built in ["Lag.dll", "Lag.pdb", "Lag.lib"] {
+                let _ = std::fs::remove_file(work.join(built));
+            }
+        },
+    );
+    dir.join("Misbehave.fmu")
 }
 
 /// Runs `importer.exe` with `args` under Wine, in a Wine prefix of the test suite's
@@ -106,6 +214,15 @@ pub fn run_windows3(wine: &Path, args: &[&str]) -> Output {
 
 /// Runs `exe` under Wine with `args`, in the test suite's Wine prefix.
 fn run_windows_exe(wine: &Path, exe: &Path, args: &[&str]) -> Output {
+    crate::scenario::output_within(
+        wine_command(wine, exe).args(args),
+        std::time::Duration::from_secs(300),
+    )
+}
+
+/// The command that runs `exe` under Wine in the test suite's Wine prefix (made on
+/// first use), with the stand-in `bcryptprimitives.dll` preferred; add its arguments.
+pub fn wine_command(wine: &Path, exe: &Path) -> Command {
     let prefix = target_dir().join("wine-prefix");
     // Neither Mono nor Gecko (a new prefix would offer to install them), and the
     // stand-in before Wine's own bcryptprimitives.
@@ -131,7 +248,7 @@ fn run_windows_exe(wine: &Path, exe: &Path, args: &[&str]) -> Output {
             String::from_utf8_lossy(&made.stderr)
         );
     });
-    crate::scenario::output_within(command(exe).args(args), std::time::Duration::from_secs(300))
+    command(exe)
 }
 
 /// Runs the Linux `importer3` (FMI 3.0) with `args`.

@@ -116,16 +116,7 @@ fn the_windows_binary_exports_every_function_and_imports_only_windows() {
     if !cross_packed("win64 binaries (tests/platforms.rs)") {
         return;
     }
-    // What Windows 10 and later have in System32 (api-ms-win-* are its API sets).
-    let system = [
-        "kernel32.dll",
-        "ntdll.dll",
-        "userenv.dll",
-        "ws2_32.dll",
-        "bcryptprimitives.dll",
-        "advapi32.dll",
-        "msvcrt.dll",
-    ];
+    let system = e2e::windows::SYSTEM_DLLS;
     for fmu in packed_fmus() {
         let data = entry(&fmu, &format!("binaries/win64/{}.dll", id(&fmu)));
         let file = object::File::parse(&*data).unwrap();

@@ -3,11 +3,15 @@
 //! - `pack [--host-only]`: build every model crate for Linux, Windows and macOS (or
 //!   Linux alone) and write `target/fmu/<modelIdentifier>.fmu` for each (see
 //!   [`mod@pack`]).
+//! - `dist`: pack, then build the `runner` for Linux, Windows and macOS in release
+//!   mode and write `target/dist/runner-<version>-<target>.zip` (Windows) or
+//!   `.tar.gz` with the binary, the FMUs, a README, the LICENSE and checksums (see
+//!   [`mod@dist`]).
 //! - `demo`: pack for Linux, then run the flagship experiment, paper 1's Fig. 17
 //!   (`scenarios/overtaking/fig17_power.rhai`), with `runner run`; the results (CSV,
 //!   plots, summary.json) go to `target/demo/fig17_power/`.
 //! - `venv`: create `target/venv` with the Python tools of `tests/requirements.txt`.
-//! - `test`: pack (all platforms), venv, then `cargo test --workspace --release --no-fail-fast` with
+//! - `test`: dist (so pack, all platforms), venv, then `cargo test --workspace --release --no-fail-fast` with
 //!   `FMPY_PYTHON` set, ending with one summary of what failed and what could not run
 //!   here (see [`mod@test`]).
 //! - `fuzz [--seconds S | --runs N] [TARGET...]`: pack, then run every fuzz target
@@ -24,6 +28,7 @@
 //!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores), and
 //!   `csv_rows` (what writing every row to CSV costs against formatting alone).
 
+mod dist;
 mod pack;
 mod test;
 
@@ -113,7 +118,8 @@ fn demo() -> Result<()> {
 }
 
 fn test(extra: &[String]) -> Result<()> {
-    pack(Platforms::All)?;
+    // The archives' test (tests/tests/dist.rs) reads them; dist packs the FMUs first.
+    dist::dist()?;
     let python = venv()?;
     test::run(extra, &python)
 }
@@ -254,12 +260,13 @@ fn main() -> ExitCode {
             Some("--host-only") => pack(Platforms::Host).map(|_| ()),
             Some(other) => Err(format!("pack takes --host-only or nothing, not {other}")),
         },
+        Some("dist") => dist::dist().map(|_| ()),
         Some("demo") => demo(),
         Some("venv") => venv().map(|p| println!("{}", p.display())),
         Some("test") => test(&args[1..]),
         Some("bench") => bench(),
         Some("fuzz") => fuzz(&args[1..]),
-        _ => Err("usage: cargo xtask <demo|pack|venv|test|bench|fuzz> [args]".into()),
+        _ => Err("usage: cargo xtask <demo|pack|dist|venv|test|bench|fuzz> [args]".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -35,9 +35,9 @@ pub enum Platforms {
 }
 
 /// The Windows target.
-const WINDOWS: &str = "x86_64-pc-windows-gnu";
+pub(crate) const WINDOWS: &str = "x86_64-pc-windows-gnu";
 /// The two macOS targets, joined into one universal binary.
-const MACOS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"];
+pub(crate) const MACOS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"];
 /// Linux on ARM: in the FMI 3.0 archive only (FMI 2.0 names no folder for it).
 const LINUX_ARM: &str = "aarch64-unknown-linux-gnu";
 
@@ -143,7 +143,7 @@ fn resource_files(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
 
 /// Installs what the cross build needs, where it is missing; returns the folder of
 /// cargo-zigbuild and the python with Zig, and the PATH with it first.
-fn cross_toolchain() -> Result<(PathBuf, std::ffi::OsString)> {
+pub(crate) fn cross_toolchain() -> Result<(PathBuf, std::ffi::OsString)> {
     let installed = Command::new("rustup")
         .args(["target", "list", "--installed"])
         .output()

@@ -10,7 +10,8 @@ use windows_sys::Win32::System::Console::{
     GetStdHandle, SetStdHandle, STD_ERROR_HANDLE, STD_OUTPUT_HANDLE,
 };
 use windows_sys::Win32::System::Diagnostics::Debug::{
-    SetErrorMode, SEM_FAILCRITICALERRORS, SEM_NOGPFAULTERRORBOX, SEM_NOOPENFILEERRORBOX,
+    SetErrorMode, SetUnhandledExceptionFilter, EXCEPTION_EXECUTE_HANDLER, EXCEPTION_POINTERS,
+    SEM_FAILCRITICALERRORS, SEM_NOGPFAULTERRORBOX, SEM_NOOPENFILEERRORBOX,
 };
 
 /// The name of an exception code that ends a process, for the ones a crash gives.
@@ -82,11 +83,21 @@ pub fn take_stdout() -> io::Result<File> {
 }
 
 /// Turns off the dialogs Windows shows when a process crashes or a DLL is missing,
-/// which would hold a crashed child until someone clicks them away; inherited by the
-/// child processes started from now on.
+/// which would hold a crashed child until someone clicks them away (the error mode
+/// is inherited by the child processes started from now on), and has a crash end
+/// this process at once with the exception's code as its exit code, without starting
+/// a debugger (Windows Error Reporting; Wine's winedbg, which ignores the error mode).
 pub fn no_crash_dialogs() {
-    // SAFETY: SetErrorMode changes only this process's error mode.
+    // SAFETY: SetErrorMode changes only this process's error mode;
+    // SetUnhandledExceptionFilter takes a function that is valid for the whole
+    // process (a plain fn item).
     unsafe {
         SetErrorMode(SEM_FAILCRITICALERRORS | SEM_NOGPFAULTERRORBOX | SEM_NOOPENFILEERRORBOX);
+        SetUnhandledExceptionFilter(Some(end_at_once));
     }
+}
+
+/// The last chance of an exception nothing handled: end the process with its code.
+unsafe extern "system" fn end_at_once(_: *const EXCEPTION_POINTERS) -> i32 {
+    EXCEPTION_EXECUTE_HANDLER
 }
