@@ -311,7 +311,8 @@ impl Context {
     }
 }
 
-/// The environment variable listing the folders of shipped FMUs (`:`-separated).
+/// The environment variable listing the folders of shipped FMUs (separated as `PATH`
+/// is: `:`, or `;` on Windows).
 pub const FMU_PATH_ENV: &str = "RUNNER_FMU_PATH";
 
 /// Where shipped FMUs are: the folders of `$RUNNER_FMU_PATH`, else `target/fmu` of the

@@ -67,15 +67,24 @@ impl CsvInput {
     }
 
     /// Parses CSV text; `path` names the source in errors.
-    pub fn from_reader(path: &Path, reader: impl std::io::Read) -> Result<CsvInput> {
+    pub fn from_reader(path: &Path, mut reader: impl std::io::Read) -> Result<CsvInput> {
         let err = |line: u64, reason: String| Error::Parse {
             path: path.to_path_buf(),
             line,
             reason,
         };
+        // In memory, to number the lines from the bytes: the csv crate's own numbers
+        // are one short after a CRLF line end (a file saved on Windows).
+        let mut data = Vec::new();
+        reader
+            .read_to_end(&mut data)
+            .map_err(Error::io(path, "read the input file"))?;
+        let line_at = |position: Option<&csv::Position>| {
+            position.map_or(0, |p| line_of(&data, p.byte() as usize))
+        };
         let mut csv = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
-            .from_reader(reader);
+            .from_reader(data.as_slice());
         let header = csv.headers().map_err(|e| err(1, e.to_string()))?.clone();
         if header.is_empty() {
             return Err(err(
@@ -87,11 +96,8 @@ impl CsvInput {
         let mut times = Vec::new();
         let mut columns = vec![Vec::new(); names.len()];
         for record in csv.records() {
-            let record = record.map_err(|e| {
-                let line = e.position().map_or(0, |p| p.line());
-                err(line, e.to_string())
-            })?;
-            let line = record.position().map_or(0, |p| p.line());
+            let record = record.map_err(|e| err(line_at(e.position()), e.to_string()))?;
+            let line = line_at(record.position());
             let mut cells = record.iter();
             let time = parse_cell(cells.next().unwrap_or_default())
                 .ok_or_else(|| err(line, format!("time \"{}\" is not a number", &record[0])))?;
@@ -121,6 +127,15 @@ impl CsvInput {
             columns,
         })
     }
+}
+
+/// The line (from 1) of the record that starts at byte `at` of `data`: a record's
+/// position may point at the `\n` of the CRLF before it, which belongs to the line
+/// before.
+fn line_of(data: &[u8], at: usize) -> u64 {
+    let at = at.min(data.len());
+    let before = data[..at].iter().filter(|&&b| b == b'\n').count();
+    1 + before as u64 + u64::from(data.get(at) == Some(&b'\n'))
 }
 
 /// A finite number, or a Boolean written as `true`/`false`.
@@ -180,6 +195,18 @@ mod tests {
         assert_eq!(input.names, ["u", "n"]);
         assert_eq!(&*input.times, &[0.0, 1.0, 1.0, 2.0]);
         assert_eq!(input.columns[1], [1.0, 2.0, 3.0, 1.0]);
+    }
+
+    /// A file saved on Windows ends its lines with CRLF: the same table, and the
+    /// last name has no `\r`.
+    #[test]
+    fn crlf_line_ends_read_as_lf() {
+        let lf = csv("\"time\",\"u\",\"n\"\n0,0,1\n1,2,2\n").unwrap();
+        let crlf = csv("\"time\",\"u\",\"n\"\r\n0,0,1\r\n1,2,2\r\n").unwrap();
+        assert_eq!(crlf, lf);
+        assert_eq!(crlf.names, ["u", "n"]);
+        let e = csv("time,u\r\n0,0\r\n1,x\r\n").unwrap_err().to_string();
+        assert!(e.contains("in.csv:3") && e.contains("\"x\""), "{e}");
     }
 
     #[test]

@@ -14,7 +14,13 @@
 //! free-threaded or debug build of Python is refused: its objects are laid out
 //! differently from those of the regular build that PythonFMU's binary is compiled for.
 //!
-//! Linux only: the undefined symbol is read from glibc's `dlopen` message.
+//! The undefined symbol is read from the loader's message: glibc's ("undefined symbol:
+//! NAME") or macOS dyld's ("symbol not found in flat namespace '_NAME'"). Windows'
+//! loader names no missing DLL: a binary of PythonFMU's layout that fails to load for
+//! a missing module is taken to want the Python DLL, which is loaded first by its full
+//! path (`sys.dllhandle` of `python` on `PATH`), so that the binary's import of
+//! `pythonXY.dll` resolves to it. Only Linux is tested (tests/runner_python.rs);
+//! macOS and Windows have the unit tests of the messages below.
 //!
 //! Why that Python: the embedded interpreter finds its standard library from the
 //! program name `python3` looked up on `PATH` (PythonFMU sets no home), so the first
@@ -53,8 +59,14 @@ static LOADED: OnceLock<Result<LoadedPython, String>> = OnceLock::new();
 /// Why the binary of the FMU unpacked in `dir` would load with Python's C API in the
 /// process: a sentence for messages, if the loader's `reason` says so.
 pub(crate) fn needed(reason: &str, dir: &Path) -> Option<String> {
-    let symbol = undefined_symbol(reason)?;
     let pythonfmu = dir.join("resources").join("slavemodule.txt").is_file();
+    let Some(symbol) = undefined_symbol(reason) else {
+        return (pythonfmu && missing_module(reason)).then(|| {
+            "the FMU was exported by PythonFMU and its binary needs the Python DLL, which \
+             the loader did not find"
+                .to_string()
+        });
+    };
     match (is_python_symbol(symbol), pythonfmu) {
         (_, true) => Some(format!(
             "the FMU was exported by PythonFMU and its binary needs the Python C API (undefined symbol {symbol})"
@@ -88,14 +100,29 @@ pub(crate) fn still_failing(reason: &str, python: &LoadedPython) -> String {
     }
 }
 
-/// The symbol in glibc's `dlopen` message "…: undefined symbol: NAME", if it is one.
+/// The symbol in glibc's `dlopen` message "…: undefined symbol: NAME", or in dyld's
+/// "… symbol not found in flat namespace '_NAME'" (Mach-O's leading underscore
+/// dropped), if it is one.
 fn undefined_symbol(reason: &str) -> Option<&str> {
-    reason
-        .split("undefined symbol: ")
-        .nth(1)?
-        .split(|c: char| c.is_whitespace() || c == ',' || c == ')')
-        .next()
-        .filter(|s| !s.is_empty())
+    fn name(rest: &str) -> Option<&str> {
+        rest.split(|c: char| c.is_whitespace() || matches!(c, ',' | ')' | '\''))
+            .next()
+            .filter(|s| !s.is_empty())
+    }
+    if let Some(rest) = reason.split("undefined symbol: ").nth(1) {
+        return name(rest);
+    }
+    let rest = reason
+        .split("symbol not found in flat namespace '")
+        .nth(1)
+        .or_else(|| reason.split("Symbol not found: ").nth(1))?;
+    name(rest).map(|s| s.strip_prefix('_').unwrap_or(s))
+}
+
+/// Whether Windows' loader said that a DLL the binary imports is missing
+/// (ERROR_MOD_NOT_FOUND).
+fn missing_module(reason: &str) -> bool {
+    reason.contains("(os error 126)")
 }
 
 /// Whether `symbol` belongs to Python's C API (`Py…`, `_Py…`).
@@ -127,6 +154,9 @@ struct Report {
     gil_disabled: bool,
     /// A debug build (`--with-pydebug`): another object layout and C ABI.
     debug: bool,
+    /// Windows: the path of the Python DLL the interpreter runs on.
+    #[serde(default)]
+    dll: Option<String>,
 }
 
 /// Run with `python3 -I`: isolated, so that neither the current folder (which `-c`
@@ -139,14 +169,19 @@ print(json.dumps({'executable': sys.executable, 'version': '%d.%d.%d' % sys.vers
   'major_minor': '%d.%d' % sys.version_info[:2], 'base_prefix': sys.base_prefix,\n\
   'libdir': v('LIBDIR'), 'instsoname': v('INSTSONAME'), 'ldlibrary': v('LDLIBRARY'),\n\
   'shared': bool(v('Py_ENABLE_SHARED')), 'gil_disabled': bool(v('Py_GIL_DISABLED')),\n\
-  'debug': bool(v('Py_DEBUG')) or hasattr(sys, 'gettotalrefcount')}))";
+  'debug': bool(v('Py_DEBUG')) or hasattr(sys, 'gettotalrefcount'),\n\
+  'dll': __import__('_winapi').GetModuleFileName(sys.dllhandle) if hasattr(sys, 'dllhandle') else None}))";
+
+/// The Python on `PATH`: `python3`, or `python` on Windows (where python.org's
+/// installer puts no `python3`).
+const PYTHON: &str = if cfg!(windows) { "python" } else { "python3" };
 
 /// What a user without a usable Python can do, after the reason.
 const OTHERWISE: &str = "or set LD_PRELOAD to a shared libpython3.X.so and PYTHONHOME to \
 that Python's prefix (sys.base_prefix)";
 
 fn find_and_load() -> Result<LoadedPython, String> {
-    let out = match Command::new("python3").args(["-I", "-c", QUERY]).output() {
+    let out = match Command::new(PYTHON).args(["-I", "-c", QUERY]).output() {
         Ok(out) => out,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Err(format!(
@@ -224,7 +259,20 @@ fn unusable_build(report: &Report) -> Option<&'static str> {
 /// `<base prefix>/lib` (for an installation moved since), each with the run-time
 /// name (`INSTSONAME`) first, then the link-time one (`LDLIBRARY`).
 fn candidates(report: &Report) -> Vec<PathBuf> {
-    let names = [&report.instsoname, &report.ldlibrary];
+    if cfg!(windows) {
+        // The DLL the interpreter itself runs on, else the installer's layout.
+        let installed = Path::new(&report.base_prefix)
+            .join(format!("python{}.dll", report.major_minor.replace('.', "")));
+        return report
+            .dll
+            .iter()
+            .map(PathBuf::from)
+            .chain([installed])
+            .collect();
+    }
+    // A framework build (macOS) names the framework; its LIBDIR has the dylib too.
+    let dylib = cfg!(target_os = "macos").then(|| format!("libpython{}.dylib", report.major_minor));
+    let names = [&report.instsoname, &report.ldlibrary, &dylib];
     let dirs = [
         report.libdir.as_ref().map(PathBuf::from),
         Some(Path::new(&report.base_prefix).join("lib")),
@@ -250,7 +298,7 @@ fn candidates(report: &Report) -> Vec<PathBuf> {
 /// `dlopen(path, RTLD_NOW | RTLD_GLOBAL)`, never closed: the FMU binaries loaded
 /// after it resolve their Python symbols against it, and an interpreter cannot be
 /// unloaded.
-#[cfg(target_os = "linux")]
+#[cfg(unix)]
 fn open_global(path: &Path) -> Result<(), String> {
     use libloading::os::unix::{Library, RTLD_GLOBAL, RTLD_NOW};
     // SAFETY: loading libpython runs its initialisers, which only set up the library;
@@ -269,9 +317,20 @@ fn open_global(path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-#[cfg(not(target_os = "linux"))]
-fn open_global(_: &Path) -> Result<(), String> {
-    Err("loading libpython for an FMU is supported on Linux only".into())
+/// `LoadLibraryExW` of the Python DLL, never freed: the FMU's binary loaded after it
+/// imports `pythonXY.dll` by name, which Windows resolves to the module already loaded.
+#[cfg(windows)]
+fn open_global(path: &Path) -> Result<(), String> {
+    use libloading::os::windows::{Library, LOAD_WITH_ALTERED_SEARCH_PATH};
+    // SAFETY: loading the Python DLL runs its initialisers, which only set up the
+    // library; the interpreter starts when an FMU calls Py_Initialize.
+    let library = unsafe { Library::load_with_flags(path, LOAD_WITH_ALTERED_SEARCH_PATH) }
+        .map_err(|e| match std::error::Error::source(&e) {
+            Some(source) => format!("{e}: {source}"),
+            None => e.to_string(),
+        })?;
+    std::mem::forget(library);
+    Ok(())
 }
 
 #[cfg(test)]
@@ -299,6 +358,27 @@ mod tests {
         std::fs::write(tmp.path().join("resources/slavemodule.txt"), "M").unwrap();
         let why = needed("x.so: undefined symbol: _ZN5pybind", tmp.path()).unwrap();
         assert!(why.contains("exported by PythonFMU"), "{why}");
+    }
+
+    /// The messages of macOS's dyld and Windows' loader, as they name what is missing.
+    #[test]
+    fn dyld_and_windows_messages_are_read_too() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dyld = "dlopen(/c/binaries/darwin64/Oscillator.dylib, 0x0006): symbol not found in flat namespace '__Py_NoneStruct'";
+        assert_eq!(undefined_symbol(dyld), Some("_Py_NoneStruct"));
+        let old =
+            "dlopen(x.dylib, 6): Symbol not found: _PyFloat_AsDouble\n  Referenced from: x.dylib";
+        assert_eq!(undefined_symbol(old), Some("PyFloat_AsDouble"));
+        assert!(needed(dyld, tmp.path()).is_some());
+        let windows =
+            "LoadLibraryExW failed: The specified module could not be found. (os error 126)";
+        assert_eq!(needed(windows, tmp.path()), None, "not PythonFMU's layout");
+        std::fs::create_dir(tmp.path().join("resources")).unwrap();
+        std::fs::write(tmp.path().join("resources/slavemodule.txt"), "M").unwrap();
+        let why = needed(windows, tmp.path()).unwrap();
+        assert!(why.contains("needs the Python DLL"), "{why}");
+        let other = "LoadLibraryExW failed: %1 is not a valid Win32 application. (os error 193)";
+        assert_eq!(needed(other, tmp.path()), None);
     }
 
     #[test]
@@ -336,6 +416,7 @@ mod tests {
             shared: true,
             gil_disabled: false,
             debug: false,
+            dll: None,
         };
         assert_eq!(
             candidates(&report),

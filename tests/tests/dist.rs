@@ -6,9 +6,10 @@
 //! and the binary is the platform's, read with the `object` crate: the Linux one an
 //! x86-64 ELF that runs here (`--version`); the Windows one an x86-64 PE importing
 //! only Windows' own DLLs; each macOS one a Mach-O of its architecture that links
-//! only the system's libraries, calls `flock` (the cache's locks) and `dlopen`, and,
-//! for Apple silicon, carries the code signature without which macOS refuses to run
-//! an arm64 binary. Running the macOS ones needs a Mac; the Windows one runs under
+//! only the system's libraries, calls `flock` (the cache's locks) and `dlopen`, is
+//! marked for Rust's oldest macOS of its architecture (10.12, 11.0) and, for Apple
+//! silicon, carries the code signature without which macOS refuses to run an arm64
+//! binary. Running the macOS ones needs a Mac; the Windows one runs under
 //! Wine in tests/runner_windows.rs.
 
 use std::path::{Path, PathBuf};
@@ -198,7 +199,8 @@ fn check_binary(target: &str, path: &Path) {
             assert_eq!(file.format(), object::BinaryFormat::Elf);
             assert_eq!(file.architecture(), object::Architecture::X86_64);
             let version = run(Command::new(path).arg("--version"));
-            assert_eq!(version.trim(), format!("runner {VERSION}"));
+            // clap names the package: the binary is `runner`, the package `runner-cli`.
+            assert_eq!(version.trim(), format!("runner-cli {VERSION}"));
         }
         "x86_64-pc-windows-gnu" => {
             assert_eq!(file.format(), object::BinaryFormat::Pe);
@@ -206,7 +208,7 @@ fn check_binary(target: &str, path: &Path) {
             let mut dlls: Vec<String> = file
                 .imports()
                 .unwrap()
-                .map(|i| String::from_utf8_lossy(i.library()).to_lowercase())
+                .map(|i| String::from_utf8_lossy(i.unwrap().library()).to_lowercase())
                 .collect();
             dlls.sort();
             dlls.dedup();
@@ -245,18 +247,30 @@ fn check_binary(target: &str, path: &Path) {
                 object::macho::MachHeader64::<object::Endianness>::parse(&*data, 0).unwrap();
             let endian = header.endian().unwrap();
             let mut commands = header.load_commands(endian, &*data, 0).unwrap();
-            let (mut libraries, mut signed) = (Vec::new(), false);
+            let (mut libraries, mut signed, mut minos) = (Vec::new(), false, None);
             while let Some(command) = commands.next().unwrap() {
                 if command.cmd() == object::macho::LC_CODE_SIGNATURE {
                     signed = true;
                 }
-                if let LoadCommandVariant::Dylib(d) = command.variant().unwrap() {
-                    libraries.push(
+                match command.variant().unwrap() {
+                    LoadCommandVariant::Dylib(d) => libraries.push(
                         String::from_utf8_lossy(command.string(endian, d.dylib.name).unwrap())
                             .into_owned(),
-                    );
+                    ),
+                    LoadCommandVariant::BuildVersion(b, _) => minos = Some(b.minos.get(endian)),
+                    _ => {}
                 }
             }
+            // The oldest macOS it runs on: Rust's minimum for the target, 10.12
+            // (x86-64) or 11.0 (arm64), not the linker's newest.
+            let minos = minos.expect("an LC_BUILD_VERSION");
+            let version = format!("{}.{}", minos.major(), minos.minor());
+            let oldest = if arch == object::Architecture::Aarch64 {
+                "11.0"
+            } else {
+                "10.12"
+            };
+            assert_eq!(version, oldest, "{macos}: the oldest macOS it runs on");
             assert!(
                 libraries.iter().any(|l| l == "/usr/lib/libSystem.B.dylib"),
                 "{libraries:?}"
@@ -271,7 +285,7 @@ fn check_binary(target: &str, path: &Path) {
                 assert!(signed, "{macos}: no code signature (LC_CODE_SIGNATURE)");
             }
             println!(
-                "{macos}: Mach-O {arch:?}, links {}{}",
+                "{macos}: Mach-O {arch:?} for macOS {version} and later, links {}{}",
                 libraries.join(", "),
                 if signed { ", signed (ad hoc)" } else { "" }
             );

@@ -25,6 +25,16 @@ const LINUX: &str = "x86_64-unknown-linux-gnu";
 /// zip crate's default, so that both kinds of archive show the same date.
 const ZIP_EPOCH: u64 = 315_532_800;
 
+/// The oldest macOS a binary for `target` runs on: Rust's own minimum for the
+/// target (Zig would otherwise mark the binary for the newest macOS it knows).
+pub fn oldest_macos(target: &str) -> Option<&'static str> {
+    match target {
+        "x86_64-apple-darwin" => Some("10.12"),
+        "aarch64-apple-darwin" => Some("11.0"),
+        _ => None,
+    }
+}
+
 /// Where `dist` says why it wrote the Linux archive alone.
 pub fn cross_note() -> PathBuf {
     dist_dir().join("cross-build.txt")
@@ -68,12 +78,16 @@ pub fn dist() -> Result<Vec<PathBuf>> {
     match cross_toolchain() {
         Ok((_, path)) => {
             for target in std::iter::once(WINDOWS).chain(MACOS) {
-                run(cargo()
+                let mut build = cargo();
+                build
                     .args(["zigbuild", "--release", "--package", "runner-cli"])
                     .args(["--bin", "runner", "--target", target])
                     .current_dir(root())
-                    .env("PATH", &path))
-                .map_err(|e| format!("the runner's {target} build failed: {e}"))?;
+                    .env("PATH", &path);
+                if let Some(version) = oldest_macos(target) {
+                    build.env("MACOSX_DEPLOYMENT_TARGET", version);
+                }
+                run(&mut build).map_err(|e| format!("the runner's {target} build failed: {e}"))?;
                 let exe = if target == WINDOWS {
                     "runner.exe"
                 } else {
