@@ -1,7 +1,7 @@
 //! The release archives of `cargo xtask dist` (`target/dist/`), read with tools
 //! independent of the code that wrote them: `sha256sum -c` checks `SHA256SUMS` of
-//! the archives and, inside each unpacked archive, of its files; `tar` and `unzip`
-//! list and unpack them. Each archive holds its folder with the binary, the eight
+//! the archives and, inside each unpacked archive, of its files; `tar` and Python's
+//! `zipfile` list and unpack them. Each archive holds its folder with the binary, the eight
 //! FMUs byte for byte as `target/fmu` has them, README.md, LICENSE and SHA256SUMS,
 //! and the binary is the platform's, read with the `object` crate: the Linux one an
 //! x86-64 ELF that runs here (`--version`); the Windows one an x86-64 PE importing
@@ -30,6 +30,11 @@ const TARGETS: [(&str, bool); 4] = [
     ("x86_64-apple-darwin", false),
     ("aarch64-apple-darwin", false),
 ];
+
+/// Lists a zip (argv[1]) as `tar -tv` does, mode first and name last.
+const ZIP_LIST: &str = "import stat, sys, zipfile
+for i in zipfile.ZipFile(sys.argv[1]).infolist():
+    print(stat.filemode(i.external_attr >> 16), i.file_size, i.filename)";
 
 fn dist() -> PathBuf {
     target_dir().join("dist")
@@ -110,11 +115,11 @@ fn every_archive_holds_the_binary_the_fmus_and_checksums_that_sha256sum_accepts(
     let Some(archives) = archives(TEST) else {
         return;
     };
-    if which("sha256sum").is_none() || which("unzip").is_none() {
+    if which("sha256sum").is_none() {
         not_run(
             TEST,
-            "no sha256sum or unzip here",
-            "`sudo apt-get install coreutils unzip`",
+            "no sha256sum here",
+            "`sudo apt-get install coreutils`",
         );
         return;
     }
@@ -130,12 +135,22 @@ fn every_archive_holds_the_binary_the_fmus_and_checksums_that_sha256sum_accepts(
     for (target, zip, archive) in &archives {
         let folder = format!("runner-{VERSION}-{target}");
         let exe = if *zip { "runner.exe" } else { "runner" };
+        // Each file with its mode: `tar -tvzf` begins a line with it, the zip's is in
+        // the high half of each entry's external attributes.
         let listing = if *zip {
-            run(Command::new("unzip").arg("-Z1").arg(archive))
+            run(Command::new("python3").arg("-c").arg(ZIP_LIST).arg(archive))
         } else {
-            run(Command::new("tar").arg("-tzf").arg(archive))
+            run(Command::new("tar").arg("-tvzf").arg(archive))
         };
-        let mut listed: Vec<&str> = listing.lines().filter(|l| !l.ends_with('/')).collect();
+        let files: Vec<(&str, &str)> = listing
+            .lines()
+            .map(|l| {
+                let mut words = l.split_whitespace();
+                (words.next().unwrap(), words.last().unwrap())
+            })
+            .filter(|(_, name)| !name.ends_with('/'))
+            .collect();
+        let mut listed: Vec<&str> = files.iter().map(|f| f.1).collect();
         listed.sort();
         let mut want: Vec<String> = std::iter::once(exe.to_string())
             .chain(shared_files())
@@ -143,12 +158,18 @@ fn every_archive_holds_the_binary_the_fmus_and_checksums_that_sha256sum_accepts(
             .collect();
         want.sort();
         assert_eq!(listed, want, "{}", archive.display());
+        let exe_mode = files.iter().find(|f| f.1.ends_with(&format!("/{exe}")));
+        assert_eq!(
+            exe_mode.map(|f| f.0),
+            Some("-rwxr-xr-x"),
+            "{}: the binary is not executable",
+            archive.display()
+        );
         let tmp = tempfile::tempdir().unwrap();
         if *zip {
-            run(Command::new("unzip")
-                .arg("-q")
+            run(Command::new("python3")
+                .args(["-m", "zipfile", "-e"])
                 .arg(archive)
-                .arg("-d")
                 .arg(tmp.path()));
         } else {
             run(Command::new("tar")
@@ -175,10 +196,10 @@ fn every_archive_holds_the_binary_the_fmus_and_checksums_that_sha256sum_accepts(
             );
         }
         let binary = unpacked.join(exe);
-        {
+        if *zip {
+            // zipfile does not restore modes; the listing showed it.
             use std::os::unix::fs::PermissionsExt;
-            let mode = std::fs::metadata(&binary).unwrap().permissions().mode();
-            assert_eq!(mode & 0o111, 0o111, "{}: not executable", binary.display());
+            std::fs::set_permissions(&binary, std::fs::Permissions::from_mode(0o755)).unwrap();
         }
         check_binary(target, &binary);
         println!(
@@ -213,7 +234,7 @@ fn check_binary(target: &str, path: &Path) {
             dlls.sort();
             dlls.dedup();
             // Besides the FMUs' DLLs: the Known Folders API (%LOCALAPPDATA%).
-            let known_folders = ["shell32.dll", "ole32.dll"];
+            let known_folders = ["shell32.dll", "ole32.dll", "combase.dll"];
             for dll in &dlls {
                 assert!(
                     SYSTEM_DLLS.contains(&dll.as_str())
@@ -258,12 +279,14 @@ fn check_binary(target: &str, path: &Path) {
                             .into_owned(),
                     ),
                     LoadCommandVariant::BuildVersion(b, _) => minos = Some(b.minos.get(endian)),
+                    // The older command, which a linker writes for macOS before 10.14.
+                    LoadCommandVariant::VersionMin(v) => minos = Some(v.version.get(endian)),
                     _ => {}
                 }
             }
             // The oldest macOS it runs on: Rust's minimum for the target, 10.12
             // (x86-64) or 11.0 (arm64), not the linker's newest.
-            let minos = minos.expect("an LC_BUILD_VERSION");
+            let minos = minos.expect("an LC_BUILD_VERSION or LC_VERSION_MIN_MACOSX");
             let version = format!("{}.{}", minos.major(), minos.minor());
             let oldest = if arch == object::Architecture::Aarch64 {
                 "11.0"

@@ -17,9 +17,10 @@
 //!   same `summary.json` as the Linux runner, but for the script's path; numbers
 //!   compared under the same bound.
 //! - `Misbehave.fmu` with a `win64` DLL: a write through NULL is reported as an
-//!   access violation (0xC0000005) with the last good time, an endless loop ends at
-//!   `--timeout`, each with the rows before it; in a sweep those points fail alone
-//!   and the others finish.
+//!   access violation (0xC0000005) with the last good time, `abort()` as such (exit
+//!   code 3, the C runtime's), an endless loop ends at `--timeout`, each with the
+//!   rows before it; in a sweep the crashing and the hanging point fail alone and the
+//!   others finish.
 //! - the cache's locks (LockFileEx on `<entry>.lock`): `runner cache clean` keeps the
 //!   entry that a running simulation has loaded and removes the idle one.
 
@@ -411,6 +412,18 @@ fn a_crash_is_an_access_violation_and_a_hang_ends_at_the_timeout() {
         "{stderr}"
     );
     assert_eq!(times, before, "every row before the crash");
+
+    // abort() of the C runtime ends a process with exit code 3, not an exception.
+    let (ran, times) = misbehave(&wine, 5, &[]);
+    let stderr = text(&ran.stderr);
+    assert_eq!(ran.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(
+            "error: the FMU crashed: abort() (exit code 3) after t = 0.2 (the last row written)"
+        ),
+        "{stderr}"
+    );
+    assert_eq!(times, before, "every row before abort()");
 
     let started = Instant::now();
     let (ran, times) = misbehave(&wine, 4, &["--timeout", "1.5"]);

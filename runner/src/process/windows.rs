@@ -45,11 +45,18 @@ pub fn exception_text(code: u32) -> String {
     }
 }
 
-/// The exception that ended a process, in words, if one did: an exit code that is
-/// an NTSTATUS of error severity (0xC…) or a breakpoint. (A program may exit with
-/// such a code itself; none of ours does.)
+/// The C runtime's `abort()` ends a process with this exit code, not an exception.
+const ABORT_EXIT_CODE: u32 = 3;
+
+/// What ended a process abnormally, in words, if something did: an exit code that is
+/// an NTSTATUS of error severity (0xC…) or a breakpoint, an exception; exit code 3,
+/// `abort()`. (A program may exit with such a code itself; no runner process does:
+/// it exits with 0, 1 or 2.)
 pub fn killed_by(status: ExitStatus) -> Option<String> {
     let code = status.code()? as u32;
+    if code == ABORT_EXIT_CODE {
+        return Some(format!("abort() (exit code {code})"));
+    }
     (code >> 30 == 0b11 || code == 0x8000_0003).then(|| exception_text(code))
 }
 
