@@ -15,18 +15,21 @@ pub const MAX_SUBSTEPS: usize = 10_000_000;
 /// 1e-4) takes the substeps the exact step takes: a ratio within 1e-9 (relative) of a
 /// whole number is that number. More than [`MAX_SUBSTEPS`] is an error naming both
 /// step sizes.
+///
+/// Inlined into the models' steps, which call it at every communication step; the
+/// errors are built out of line.
+#[inline]
 pub fn substeps(h: f64, h_max: f64) -> Result<usize, ModelError> {
     if !(h.is_finite() && h > 0.0 && h_max.is_finite() && h_max > 0.0) {
-        return Err(format!("substeps of a step h = {h} s with h_max = {h_max} s").into());
+        return Err(not_a_step(h, h_max));
+    }
+    // The usual case, without the division: h / h_max <= 1 gives one substep below.
+    if h <= h_max {
+        return Ok(1);
     }
     let ratio = h / h_max;
     if ratio > MAX_SUBSTEPS as f64 * (1.0 + 1e-9) {
-        let n = ratio.ceil();
-        return Err(format!(
-            "a step of {h} s would take {n:e} substeps of h_max = {h_max} s, more than {MAX_SUBSTEPS:e}: \
-             take shorter communication steps or a larger h_max"
-        )
-        .into());
+        return Err(too_many(h, h_max, ratio));
     }
     // ceil(ratio), but a ratio at most 1e-9 (relative) above a whole number is that
     // number. By truncation and a comparison rather than f64::ceil, which is a libm
@@ -38,6 +41,23 @@ pub fn substeps(h: f64, h_max: f64) -> Result<usize, ModelError> {
         whole + 1
     };
     Ok(n.max(1))
+}
+
+#[cold]
+#[inline(never)]
+fn not_a_step(h: f64, h_max: f64) -> ModelError {
+    format!("substeps of a step h = {h} s with h_max = {h_max} s").into()
+}
+
+#[cold]
+#[inline(never)]
+fn too_many(h: f64, h_max: f64, ratio: f64) -> ModelError {
+    let n = ratio.ceil();
+    format!(
+        "a step of {h} s would take {n:e} substeps of h_max = {h_max} s, more than {MAX_SUBSTEPS:e}: \
+         take shorter communication steps or a larger h_max"
+    )
+    .into()
 }
 
 /// A state an explicit integrator can advance: `x + a·d`.
@@ -85,6 +105,7 @@ mod tests {
         );
         assert_eq!(substeps(1.0000001e-3, 1e-3).unwrap(), 2, "a real excess");
         assert_eq!(substeps(1e-4, 1e-3).unwrap(), 1, "shorter than h_max");
+        assert_eq!(substeps(1e-3, 1e-3).unwrap(), 1, "h_max itself");
         assert_eq!(substeps(0.025, 0.01).unwrap(), 3);
         let e = substeps(1e4, 1e-6).unwrap_err().to_string();
         assert!(

@@ -216,6 +216,7 @@ impl Variable {
 
     /// Whether `value` is allowed: finite, within the range, whole for an Integer,
     /// 0 or 1 for a Boolean.
+    #[inline]
     pub const fn allows(&self, value: f64) -> bool {
         if !value.is_finite() {
             return false;
@@ -237,16 +238,25 @@ impl Variable {
         }
     }
 
-    /// `Err` naming the variable and its range when `value` is not allowed.
+    /// `Err` naming the variable and its range when `value` is not allowed. Inlined
+    /// into the kit's set loop, which calls it for every value at every step; the
+    /// error is built out of line.
+    #[inline]
     pub fn check(&self, value: f64) -> Result<(), RangeError> {
         if self.allows(value) {
             Ok(())
         } else {
-            Err(RangeError {
-                name: self.name,
-                value,
-                allowed: self.range_text(),
-            })
+            Err(self.range_error(value))
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn range_error(&self, value: f64) -> RangeError {
+        RangeError {
+            name: self.name,
+            value,
+            allowed: self.range_text(),
         }
     }
 }
