@@ -1,7 +1,7 @@
 //! The force balance in one mode: resistances, the tyre with its load transfer, the
 //! reduction of the locked cluster, and the rates the integrator advances.
 
-use super::gearbox::Ratio;
+use super::gearbox::{Gearing, Ratio};
 use super::{y, Contact, Inputs, State, Vehicle, Y};
 use fmu_export::integrate::OdeState;
 
@@ -10,7 +10,7 @@ use fmu_export::integrate::OdeState;
 pub const V_ROLL: f64 = 160.0 / 3.6;
 
 /// The solution of the force balance in one mode.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(super) struct Forces {
     pub(super) a: f64,
     pub(super) alpha_w: f64,
@@ -25,6 +25,54 @@ pub(super) struct Forces {
     /// Ground force on the body, positive backward: the rolling resistance and brake
     /// while moving, the holding force while stopped.
     pub(super) f_g: f64,
+}
+
+/// The force balance of one mode with the inputs held, made by [`Vehicle::balance`]:
+/// what does not depend on the integrated quantities is formed once, by the
+/// operations [`Vehicle::forces`] would repeat at every evaluation and in their order,
+/// so every evaluation gives the bits of a balance solved from scratch. RK4's stages,
+/// the event watch and the root finding evaluate one mode many times. (The default,
+/// nothing engaged and no inputs, is a placeholder for one made for a state.)
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct Balance {
+    /// What is engaged.
+    pub(super) gearing: Gearing,
+    clutch_locked: bool,
+    /// The slipping tyre's direction (±1); None while it grips.
+    tyre_slip: Option<f64>,
+    ground_locked: bool,
+    torque: f64,
+    /// The slipping clutch's torque (0 when locked or open) and the engine's net torque.
+    t_slip: f64,
+    q_e: f64,
+    brake: f64,
+    /// The locked cluster reduced with η and with 1/η, where it does not depend on the
+    /// state: with a fixed ratio (or none) and the tyre gripping, the usual driving.
+    cluster: Option<[Cluster; 2]>,
+}
+
+/// What [`Vehicle::forces`] solves for at one state before it reduces the cluster.
+struct At {
+    ratio: Option<Ratio>,
+    g: f64,
+    k: f64,
+    /// The slipping tyre's force, the moving ground's, and the external force on the
+    /// body.
+    f_slip: f64,
+    f_move: f64,
+    q_v: f64,
+}
+
+/// The locked cluster reduced from the engine inwards for one gearbox efficiency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cluster {
+    /// Inertia and generalised force at the wheels (with the engine, clutch locked).
+    i_w: f64,
+    q_w: f64,
+    /// Inertia of the body (with the wheels, tyre gripping) and the wheels' share of
+    /// its force (0 and unused while the tyre slips).
+    i_v: f64,
+    q_v_wheels: f64,
 }
 
 impl Vehicle {
@@ -52,10 +100,10 @@ impl Vehicle {
         self.p.f_0 * self.normal + self.brake_force(u)
     }
 
-    /// Rolling resistance and brake while moving.
-    fn moving_resistance(&self, u: &Inputs, v: f64) -> f64 {
+    /// Rolling resistance and the brake force `brake` while moving.
+    fn moving_resistance(&self, brake: f64, v: f64) -> f64 {
         let f = self.p.f_0 + self.p.f_v * v / V_ROLL;
-        f * self.normal + self.brake_force(u)
+        f * self.normal + brake
     }
 
     fn drag(&self, v: f64) -> f64 {
@@ -67,126 +115,204 @@ impl Vehicle {
     /// rolling resistance and brake while moving) balance the inertia, the drag and the
     /// grade at the centre of gravity (drag at h_a = h_cg, as in Wong's maximum
     /// tractive effort), so N = ψ m g cosθ − κ (F − F_g). Stopped, the body is held and
-    /// F − F_g = drag + climb, whatever F is.
-    fn axle_load(&self, st: &State, u: &Inputs, v: f64) -> (f64, f64) {
-        if st.ground == Contact::Locked {
+    /// F − F_g = drag + climb, whatever F is. `f_move`: the moving ground's
+    /// resistance at `v` (unused when it is locked).
+    fn axle_load(&self, ground_locked: bool, f_move: f64, v: f64) -> (f64, f64) {
+        if ground_locked {
             (self.n0 - self.kappa * (self.drag(v) + self.climb), 0.0)
         } else {
-            (
-                self.n0 + self.kappa * self.moving_resistance(u, v),
-                self.kappa,
-            )
+            (self.n0 + self.kappa * f_move, self.kappa)
         }
     }
 
     /// The tyre force μ N in the direction `s` (±1) with N's dependence on it solved
     /// for. φ |κ| < 1 keeps the denominator positive; a lifted axle carries nothing.
-    fn tyre_force(&self, st: &State, u: &Inputs, v: f64, mu: f64, s: f64) -> f64 {
-        let (base, transfer) = self.axle_load(st, u, v);
+    fn tyre_force(&self, ground_locked: bool, f_move: f64, v: f64, mu: f64, s: f64) -> f64 {
+        let (base, transfer) = self.axle_load(ground_locked, f_move, v);
         s * mu * base.max(0.0) / (1.0 + s * mu * transfer)
     }
 
-    /// The largest tyre force in the direction of `f` before the tyre slips.
-    pub(super) fn grip_limit(&self, st: &State, u: &Inputs, v: f64, f: f64) -> f64 {
-        let s = if f >= 0.0 { 1.0 } else { -1.0 };
-        self.tyre_force(st, u, v, self.p.phi, s).abs()
+    /// The largest tyre force in the direction of the tyre's force before it slips,
+    /// from the forces `f` solved at the state's speed `v` in its mode (whose ground
+    /// force is the moving resistance while the body moves).
+    pub(super) fn grip_limit(&self, st: &State, f: &Forces, v: f64) -> f64 {
+        let s = if f.f_t >= 0.0 { 1.0 } else { -1.0 };
+        let ground_locked = st.ground == Contact::Locked;
+        self.tyre_force(ground_locked, f.f_g, v, self.p.phi, s)
+            .abs()
+    }
+
+    /// A torque `t` on the gearbox input as the wheels get it through the ratio G =
+    /// `g`, with the efficiency in the direction it flows.
+    fn to_wheel(&self, g: f64, t: f64) -> f64 {
+        g * t * if t >= 0.0 { self.p.eta } else { self.inv_eta }
+    }
+
+    /// The generalised force on the wheels from the slipping contacts: the clutch's
+    /// torque through the gearbox and the tyre's force.
+    fn wheel_force(&self, g: f64, t_slip: f64, f_slip: f64) -> f64 {
+        self.to_wheel(g, t_slip) - self.p.r_d * f_slip
+    }
+
+    /// The locked cluster reduced from the engine inwards, with the efficiency `eff`
+    /// assumed for the locked clutch's torque and the wheel force `q_w`.
+    fn reduce(&self, b: &Balance, g: f64, k: f64, eff: f64, q_w: f64) -> Cluster {
+        let p = &self.p;
+        let (i_w, q_w) = if b.clutch_locked {
+            (self.j_driven + g * eff * k * p.j_e, q_w + g * eff * b.q_e)
+        } else {
+            (self.j_driven, q_w)
+        };
+        let (i_v, q_v_wheels) = if b.tyre_slip.is_none() {
+            (self.m_body + i_w / self.r_d2, q_w / p.r_d)
+        } else {
+            (self.m_body, 0.0)
+        };
+        Cluster {
+            i_w,
+            q_w,
+            i_v,
+            q_v_wheels,
+        }
+    }
+
+    /// The force balance of the state's mode with the inputs `u`.
+    pub(super) fn balance(&self, st: &State, u: &Inputs) -> Balance {
+        let gearing = self.gearing(st, u);
+        let engaged = gearing != Gearing::Open;
+        let t_slip = match (engaged, st.clutch) {
+            (true, c @ Contact::Slipping { .. }) => c.sign() * self.capacity(u),
+            _ => 0.0,
+        };
+        let tyre_slip = match st.tyre {
+            Contact::Slipping { .. } => Some(st.tyre.sign()),
+            Contact::Locked => None,
+        };
+        let mut b = Balance {
+            gearing,
+            clutch_locked: engaged && st.clutch == Contact::Locked,
+            tyre_slip,
+            ground_locked: st.ground == Contact::Locked,
+            torque: u.torque,
+            t_slip,
+            q_e: u.torque - t_slip,
+            brake: self.brake_force(u),
+            cluster: None,
+        };
+        // G and K as `forces` takes them from the ratio; a gripping tyre exerts no
+        // slip force.
+        let fixed = match gearing {
+            Gearing::Open => Some(0.0),
+            Gearing::Fixed(g) => Some(g),
+            Gearing::Holding(_) => None,
+        };
+        if let (Some(g), None) = (fixed, tyre_slip) {
+            let q_w = self.wheel_force(g, t_slip, 0.0);
+            b.cluster = Some([
+                self.reduce(&b, g, g, self.p.eta, q_w),
+                self.reduce(&b, g, g, self.inv_eta, q_w),
+            ]);
+        }
+        b
     }
 
     /// The force balance in a mode: accelerations and contact forces.
     pub(super) fn solve(&self, st: &State, u: &Inputs, y: &Y) -> Forces {
-        let p = &self.p;
-        let (v, omega_w) = (y[y::V], y[y::OMEGA_W]);
-        let ratio = self.ratio(st, u, omega_w);
-        let clutch_locked = ratio.is_some() && st.clutch == Contact::Locked;
-        let tyre_locked = st.tyre == Contact::Locked;
-        let ground_locked = st.ground == Contact::Locked;
-        let g = ratio.map_or(0.0, |r| r.g);
-        let k = ratio.map_or(0.0, |r| r.k);
-        let to_wheel = |t: f64| g * t * if t >= 0.0 { p.eta } else { self.inv_eta };
+        self.forces(&self.balance(st, u), y)
+    }
 
-        let t_slip = match (ratio, st.clutch) {
-            (Some(_), c @ Contact::Slipping { .. }) => c.sign() * self.capacity(u),
-            _ => 0.0,
-        };
-        let f_slip = match st.tyre {
-            Contact::Slipping { .. } => {
-                let s = st.tyre.sign();
-                let mu = p.phi - (p.phi - p.phi_s) * self.slip(y).abs();
-                self.tyre_force(st, u, v, mu, s)
-            }
-            Contact::Locked => 0.0,
-        };
-        let f_move = if ground_locked {
+    /// The balance `b` solved at `y`: accelerations and contact forces.
+    pub(super) fn forces(&self, b: &Balance, y: &Y) -> Forces {
+        let p = &self.p;
+        let v = y[y::V];
+        let ratio = b.gearing.at(y[y::OMEGA_W]);
+        let f_move = if b.ground_locked {
             0.0
         } else {
-            self.moving_resistance(u, v)
+            self.moving_resistance(b.brake, v)
         };
-        // External generalised forces on engine, wheels and body, with the forces of
-        // the slipping contacts.
-        let q_e = u.torque - t_slip;
-        let q_w = to_wheel(t_slip) - p.r_d * f_slip;
-        let q_v = f_slip - self.drag(v) - self.climb - f_move;
-
-        // Reduce the locked cluster from the engine inwards; `eff` is the gearbox's
-        // efficiency in the direction the locked clutch's torque turns out to have.
-        let attempt = |eff: f64| {
-            let (i_w, q_w) = if clutch_locked {
-                (self.j_driven + g * eff * k * p.j_e, q_w + g * eff * q_e)
-            } else {
-                (self.j_driven, q_w)
-            };
-            let (i_v, q_v) = if tyre_locked {
-                (self.m_body + i_w / self.r_d2, q_v + q_w / p.r_d)
-            } else {
-                (self.m_body, q_v)
-            };
-            let a = if ground_locked { 0.0 } else { q_v / i_v };
-            let f_g = if ground_locked { q_v } else { f_move };
-            let alpha_w = if tyre_locked { a / p.r_d } else { q_w / i_w };
-            let f_t = if tyre_locked {
-                (q_w - i_w * alpha_w) / p.r_d
-            } else {
-                f_slip
-            };
-            let alpha_e = if clutch_locked {
-                k * alpha_w
-            } else {
-                q_e / p.j_e
-            };
-            let t_c = if clutch_locked {
-                q_e - p.j_e * alpha_e
-            } else {
-                t_slip
-            };
-            Forces {
-                a,
-                alpha_w,
-                alpha_e,
-                ratio,
-                t_c,
-                t_wheel: to_wheel(t_c),
-                f_t,
-                f_g,
+        let f_slip = match b.tyre_slip {
+            Some(s) => {
+                let mu = p.phi - (p.phi - p.phi_s) * self.slip(y).abs();
+                self.tyre_force(b.ground_locked, f_move, v, mu, s)
             }
+            None => 0.0,
         };
-        let forward = attempt(p.eta);
+        // External generalised forces on the body, with the forces of the slipping
+        // contacts (those on the engine and the wheels are the cluster's).
+        let at = At {
+            ratio,
+            g: ratio.map_or(0.0, |r| r.g),
+            k: ratio.map_or(0.0, |r| r.k),
+            f_slip,
+            f_move,
+            q_v: f_slip - self.drag(v) - self.climb - f_move,
+        };
+        let forward = self.attempt(b, &at, 0, p.eta);
         // The sign of the locked clutch torque does not depend on the efficiency
         // assumed (its numerator is the same), so one retry settles it.
-        if clutch_locked && forward.t_c < 0.0 {
-            attempt(self.inv_eta)
+        if b.clutch_locked && forward.t_c < 0.0 {
+            self.attempt(b, &at, 1, self.inv_eta)
         } else {
             forward
         }
     }
 
-    /// The time derivatives of [`Y`].
-    fn rates(&self, st: &State, u: &Inputs, y: &Y) -> Y {
-        self.rates_of(st, u, y, &self.solve(st, u, y))
+    /// The locked cluster reduced from the engine inwards and solved, with the
+    /// efficiency `eff` (`which`: η 0, 1/η 1) assumed for the locked clutch's torque.
+    #[inline(always)]
+    fn attempt(&self, b: &Balance, at: &At, which: usize, eff: f64) -> Forces {
+        let p = &self.p;
+        let (g, k) = (at.g, at.k);
+        let tyre_locked = b.tyre_slip.is_none();
+        let c = match &b.cluster {
+            Some(c) => c[which],
+            None => self.reduce(b, g, k, eff, self.wheel_force(g, b.t_slip, at.f_slip)),
+        };
+        let (i_w, q_w, i_v) = (c.i_w, c.q_w, c.i_v);
+        let q_v = if tyre_locked {
+            at.q_v + c.q_v_wheels
+        } else {
+            at.q_v
+        };
+        let a = if b.ground_locked { 0.0 } else { q_v / i_v };
+        let f_g = if b.ground_locked { q_v } else { at.f_move };
+        let alpha_w = if tyre_locked { a / p.r_d } else { q_w / i_w };
+        let f_t = if tyre_locked {
+            (q_w - i_w * alpha_w) / p.r_d
+        } else {
+            at.f_slip
+        };
+        let alpha_e = if b.clutch_locked {
+            k * alpha_w
+        } else {
+            b.q_e / p.j_e
+        };
+        let t_c = if b.clutch_locked {
+            b.q_e - p.j_e * alpha_e
+        } else {
+            b.t_slip
+        };
+        Forces {
+            a,
+            alpha_w,
+            alpha_e,
+            ratio: at.ratio,
+            t_c,
+            t_wheel: self.to_wheel(g, t_c),
+            f_t,
+            f_g,
+        }
+    }
+
+    /// The time derivatives of [`Y`] in the balance `b`.
+    fn rates(&self, b: &Balance, y: &Y) -> Y {
+        self.rates_of(b, y, &self.forces(b, y))
     }
 
     /// The time derivatives of [`Y`] from the force balance `f` already solved at `y`
-    /// in the current mode.
-    pub(super) fn rates_of(&self, st: &State, u: &Inputs, y: &Y, f: &Forces) -> Y {
+    /// in the balance `b`.
+    pub(super) fn rates_of(&self, b: &Balance, y: &Y, f: &Forces) -> Y {
         let (v, omega_w, omega_e) = (y[y::V], y[y::OMEGA_W], y[y::OMEGA_E]);
         let phi = f.ratio.map_or(0.0, |r| r.phi);
         let mut d: Y = [0.0; 10];
@@ -194,17 +320,13 @@ impl Vehicle {
         d[y::V] = f.a;
         d[y::OMEGA_W] = f.alpha_w;
         d[y::OMEGA_E] = f.alpha_e;
-        d[y::W_ENGINE] = u.torque * omega_e;
+        d[y::W_ENGINE] = b.torque * omega_e;
         if f.ratio.is_some() {
             d[y::W_CLUTCH] = f.t_c * (omega_e - phi);
             d[y::W_GEAR] = f.t_c * phi - f.t_wheel * omega_w;
         }
         d[y::W_TYRE] = f.f_t * (self.p.r_d * omega_w - v);
-        let rolling = if st.ground == Contact::Locked {
-            0.0
-        } else {
-            f.f_g
-        };
+        let rolling = if b.ground_locked { 0.0 } else { f.f_g };
         d[y::W_ROAD] = (rolling + self.drag(v)) * v;
         d[y::W_GRADE] = self.climb * v;
         d
@@ -213,18 +335,18 @@ impl Vehicle {
     /// One RK4 step of the mode's equations (the inputs are held, so time does not
     /// appear): the reference [`Self::rk4_from`] must equal.
     #[cfg(test)]
-    pub(super) fn rk4(&self, st: &State, u: &Inputs, y0: &Y, h: f64) -> Y {
-        fmu_export::integrate::rk4_step(|_, y: Y| self.rates(st, u, &y), 0.0, *y0, h)
+    pub(super) fn rk4(&self, b: &Balance, y0: &Y, h: f64) -> Y {
+        fmu_export::integrate::rk4_step(|_, y: Y| self.rates(b, &y), 0.0, *y0, h)
     }
 
     /// [`Self::rk4`] with its first stage, the rates at `y0`, given: a substep starts
     /// where the force balance was just solved, so it need not be solved again. The
     /// same operations in the same order as `rk4_step`, so the result is the same.
-    pub(super) fn rk4_from(&self, st: &State, u: &Inputs, y0: &Y, k1: &Y, h: f64) -> Y {
+    pub(super) fn rk4_from(&self, b: &Balance, y0: &Y, k1: &Y, h: f64) -> Y {
         let (x, k1) = (*y0, *k1);
-        let k2 = self.rates(st, u, &x.axpy(h / 2.0, k1));
-        let k3 = self.rates(st, u, &x.axpy(h / 2.0, k2));
-        let k4 = self.rates(st, u, &x.axpy(h, k3));
+        let k2 = self.rates(b, &x.axpy(h / 2.0, k1));
+        let k3 = self.rates(b, &x.axpy(h / 2.0, k2));
+        let k4 = self.rates(b, &x.axpy(h, k3));
         x.axpy(h / 6.0, k1)
             .axpy(h / 3.0, k2)
             .axpy(h / 3.0, k3)
@@ -235,35 +357,56 @@ impl Vehicle {
 #[cfg(test)]
 mod tests {
     use super::super::Inputs;
+    use super::Forces;
     use fmu_export::Values;
 
+    fn bits(f: &Forces) -> Vec<u64> {
+        let r = f.ratio.map_or([0.0; 3], |r| [r.phi, r.k, r.g]);
+        [f.a, f.alpha_w, f.alpha_e, f.t_c, f.t_wheel, f.f_t, f.f_g]
+            .iter()
+            .chain(&r)
+            .map(|x| x.to_bits())
+            .chain([u64::from(f.ratio.is_some())])
+            .collect()
+    }
+
     #[test]
-    fn rk4_from_the_solved_balance_is_the_kit_rk4_to_the_bit() {
-        // The Florida from standstill, shift law (a).
-        let mut v = Values::start(crate::VARIABLES);
-        v[crate::V_0] = 0.0;
-        v[crate::SHIFT_LAW] = 1.0;
-        let vehicle = super::Vehicle::new(crate::params(&v).unwrap()).unwrap();
-        let u = Inputs {
-            torque: 95.0,
-            clutch: 0.7,
-            gear: 2,
-            brake: 0.0,
-            n_t: 3000.0,
-            n_p: 6000.0,
-        };
-        let mut st = vehicle.initial(&u).unwrap();
-        // Gripping and slipping modes alike: a launch that spins the wheels.
-        for _ in 0..400 {
-            let y0 = st.y;
-            let f0 = vehicle.solve(&st, &u, &y0);
-            let k1 = vehicle.rates_of(&st, &u, &y0, &f0);
-            for h in [1e-3, 3.7e-4] {
-                let a = vehicle.rk4(&st, &u, &y0, h);
-                let b = vehicle.rk4_from(&st, &u, &y0, &k1, h);
-                assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    fn rk4_from_the_balance_formed_once_is_the_kit_rk4_to_the_bit() {
+        // The Florida from standstill with shift law (a), and on the CVT holding n_P
+        // until it brakes to a stop: gripping and slipping tyre and clutch, neutral,
+        // fixed and holding ratios, moving and stopped.
+        for (law, brake) in [(1.0, 0.0), (4.0, 0.8)] {
+            let mut v = Values::start(crate::VARIABLES);
+            v[crate::V_0] = 0.0;
+            v[crate::SHIFT_LAW] = law;
+            let vehicle = super::Vehicle::new(crate::params(&v).unwrap()).unwrap();
+            let mut u = Inputs {
+                torque: 95.0,
+                clutch: 0.7,
+                gear: 2,
+                brake: 0.0,
+                n_t: 3000.0,
+                n_p: 6000.0,
+            };
+            let mut st = vehicle.initial(&u).unwrap();
+            for i in 0..800 {
+                if i == 400 {
+                    (u.torque, u.brake) = (0.0, brake);
+                }
+                let b = vehicle.balance(&st, &u);
+                let y0 = st.y;
+                let f0 = vehicle.forces(&b, &y0);
+                // The cluster formed once is the one reduced at each evaluation.
+                let each = super::Balance { cluster: None, ..b };
+                assert_eq!(bits(&vehicle.forces(&each, &y0)), bits(&f0), "step {i}");
+                let k1 = vehicle.rates_of(&b, &y0, &f0);
+                for h in [1e-3, 3.7e-4] {
+                    let a = vehicle.rk4(&b, &y0, h);
+                    let b = vehicle.rk4_from(&b, &y0, &k1, h);
+                    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+                }
+                vehicle.advance(&mut st, &u, 1e-2).unwrap();
             }
-            vehicle.advance(&mut st, &u, 1e-2).unwrap();
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The gearbox: step gears and the CVT's ratio branches, the shift laws of paper 1,
 //! Fig. 14, and gear changes with their torque interruption.
 
+use super::forces::{Balance, Forces};
 use super::{Contact, CvtRange, Drive, Inputs, Shift, State, Vehicle, RPM};
 use serde::{Deserialize, Serialize};
 
@@ -47,13 +48,35 @@ pub(super) struct Ratio {
     pub(super) g: f64,
 }
 
-impl Ratio {
-    /// A fixed ratio G.
-    fn fixed(g: f64, omega_w: f64) -> Ratio {
-        Ratio {
-            phi: g * omega_w,
-            k: g,
-            g,
+/// What is engaged, as the kinematics take it: everything of [`Ratio`] but the wheel
+/// speed, so that a force balance evaluated at many states forms it once.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) enum Gearing {
+    #[default]
+    Open,
+    /// A fixed ratio G: a step gear, or the CVT at a limit.
+    Fixed(f64),
+    /// The CVT holding the engine at this speed (rad/s): G = target / ω_w.
+    Holding(f64),
+}
+
+impl Gearing {
+    /// The kinematics at the wheel speed `omega_w` (None when nothing is engaged).
+    pub(super) fn at(self, omega_w: f64) -> Option<Ratio> {
+        match self {
+            Gearing::Open => None,
+            Gearing::Fixed(g) => Some(Ratio {
+                phi: g * omega_w,
+                k: g,
+                g,
+            }),
+            // omega_w > target / g_max > 0 in this branch: its event fires before the
+            // wheels could slow anywhere near zero.
+            Gearing::Holding(target) => Some(Ratio {
+                phi: target,
+                k: 0.0,
+                g: target / omega_w,
+            }),
         }
     }
 }
@@ -73,25 +96,21 @@ impl Vehicle {
 
     /// The gearbox kinematics of what is engaged, at the wheel speed `omega_w`.
     pub(super) fn ratio(&self, st: &State, u: &Inputs, omega_w: f64) -> Option<Ratio> {
+        self.gearing(st, u).at(omega_w)
+    }
+
+    /// What is engaged in the state's mode with the inputs `u`.
+    pub(super) fn gearing(&self, st: &State, u: &Inputs) -> Gearing {
         match st.drive {
-            Drive::Neutral => None,
-            Drive::Gear(k) => Some(Ratio::fixed(self.gear_g(k), omega_w)),
+            Drive::Neutral => Gearing::Open,
+            Drive::Gear(k) => Gearing::Fixed(self.gear_g(k)),
             Drive::Cvt => {
                 let (g_min, g_max) = self.cvt_limits();
-                Some(match st.cvt {
-                    CvtRange::AtMax => Ratio::fixed(g_max, omega_w),
-                    CvtRange::AtMin => Ratio::fixed(g_min, omega_w),
-                    CvtRange::Holding => {
-                        // omega_w > target / g_max > 0 in this branch: its event fires
-                        // before the wheels could slow anywhere near zero.
-                        let target = self.target(u);
-                        Ratio {
-                            phi: target,
-                            k: 0.0,
-                            g: target / omega_w,
-                        }
-                    }
-                })
+                match st.cvt {
+                    CvtRange::AtMax => Gearing::Fixed(g_max),
+                    CvtRange::AtMin => Gearing::Fixed(g_min),
+                    CvtRange::Holding => Gearing::Holding(self.target(u)),
+                }
             }
         }
     }
@@ -200,26 +219,29 @@ impl Vehicle {
         st.shift.map_or(st.drive, |s| s.to)
     }
 
-    /// Counts down a shift in progress and engages its gear when it is over.
+    /// Counts down a shift in progress and engages its gear when it is over; true
+    /// then, with the new mode settled into `b` and `f` (see [`Vehicle::settle`]).
     pub(super) fn tick(
         &self,
         st: &mut State,
         u: &Inputs,
         dt: f64,
         events: &mut usize,
-    ) -> Result<(), String> {
+        b: &mut Balance,
+        f: &mut Forces,
+    ) -> Result<bool, String> {
         if let Some(mut s) = st.shift {
             s.remaining -= dt;
             if s.remaining <= 0.0 {
                 st.shift = None;
                 st.drive = s.to;
                 self.reconnect(st, u);
-                self.settle(st, u, events)?;
-            } else {
-                st.shift = Some(s);
+                self.settle(st, u, events, b, f)?;
+                return Ok(true);
             }
+            st.shift = Some(s);
         }
-        Ok(())
+        Ok(false)
     }
 
     /// Starts a gear change: the gearbox is in neutral for t_shift, then `to` engages.

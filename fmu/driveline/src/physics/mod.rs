@@ -55,6 +55,8 @@ mod modes;
 pub use forces::V_ROLL;
 pub use gearbox::ShiftLaw;
 
+use gearbox::Ratio;
+
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -352,8 +354,13 @@ impl Vehicle {
     /// The rotating-mass coefficient of the locked driveline in the engaged ratio
     /// (forward power flow): δ = 1 + (4 J_w + η J_e (i_m i_0)²) / (m r_d²).
     pub fn delta(&self, st: &State, u: &Inputs) -> f64 {
+        self.delta_in(st, self.ratio(st, u, st.omega_w()))
+    }
+
+    /// [`Self::delta`] with the gearbox kinematics at the state given.
+    fn delta_in(&self, st: &State, ratio: Option<Ratio>) -> f64 {
         let p = &self.p;
-        let engine = match self.ratio(st, u, st.omega_w()) {
+        let engine = match ratio {
             Some(r) if st.clutch == Contact::Locked => p.eta * p.j_e * r.g * r.k,
             _ => 0.0,
         };
@@ -362,8 +369,11 @@ impl Vehicle {
 
     /// The gearbox ratio i_m of the engaged gear or CVT (0 when nothing is engaged).
     pub fn gear_ratio(&self, st: &State, u: &Inputs) -> f64 {
-        self.ratio(st, u, st.omega_w())
-            .map_or(0.0, |r| r.g / self.p.i_0)
+        self.gear_ratio_in(self.ratio(st, u, st.omega_w()))
+    }
+
+    fn gear_ratio_in(&self, ratio: Option<Ratio>) -> f64 {
+        ratio.map_or(0.0, |r| r.g / self.p.i_0)
     }
 
     /// The tyre slip (r ω_w − v) / max(r ω_w, v): 0 while the tyre grips.

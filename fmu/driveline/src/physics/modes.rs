@@ -1,8 +1,9 @@
 //! The hybrid stepping: event functions, their location by root finding, the mode
 //! transitions, and the settling of the contacts after every change.
 
-use super::forces::Forces;
-use super::{y, Contact, CvtRange, Drive, Inputs, Shift, ShiftLaw, State, Vehicle, RPM, Y};
+use super::forces::{Balance, Forces};
+use super::gearbox::Gearing;
+use super::{y, Contact, CvtRange, Drive, Inputs, ShiftLaw, State, Vehicle, RPM, Y};
 use fmu_export::integrate::substeps;
 
 /// A locked contact lets go only when its force exceeds the capacity by this fraction:
@@ -34,20 +35,6 @@ pub(super) const EVENTS: [Event; 6] = [
     Event::Downshift,
 ];
 
-/// The mode of the friction contact that event `e` concerns (clutch, tyre or ground).
-/// What the force balance depends on in a state besides the integrated quantities.
-type Mode = (Drive, CvtRange, Option<Shift>, Contact, Contact, Contact);
-
-fn mode(st: &State) -> Mode {
-    (st.drive, st.cvt, st.shift, st.clutch, st.tyre, st.ground)
-}
-
-/// Whether two states of the integrated quantities are the same bits (a force balance
-/// solved at one then holds at the other).
-fn same_bits(a: &Y, b: &Y) -> bool {
-    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-}
-
 pub(super) fn contact_mut(st: &mut State, e: Event) -> &mut Contact {
     match e {
         Event::Clutch => &mut st.clutch,
@@ -59,6 +46,8 @@ pub(super) fn contact_mut(st: &mut State, e: Event) -> &mut Contact {
 impl Vehicle {
     /// The value of an event function in the current mode, or None when the event
     /// cannot happen. Every event fires when its value goes from > 0 to <= 0.
+    /// Inlined where the event is known, so that only its arm remains.
+    #[inline(always)]
     fn watch(&self, st: &State, u: &Inputs, y: &Y, f: &Forces, e: Event) -> Option<f64> {
         let p = &self.p;
         let (v, omega_w, omega_e) = (y[y::V], y[y::OMEGA_W], y[y::OMEGA_E]);
@@ -71,9 +60,7 @@ impl Vehicle {
                 })
             }
             Event::Tyre => Some(match st.tyre {
-                Contact::Locked => {
-                    self.grip_limit(st, u, v, f.f_t) * (1.0 + STICTION) - f.f_t.abs()
-                }
+                Contact::Locked => self.grip_limit(st, f, v) * (1.0 + STICTION) - f.f_t.abs(),
                 c => c.sign() * (p.r_d * omega_w - v),
             }),
             Event::Ground => Some(match st.ground {
@@ -155,8 +142,9 @@ impl Vehicle {
             }
         }
         self.reconnect(&mut st, u);
-        let f = self.settle(&mut st, u, &mut 0)?;
-        self.report(&mut st, u, f);
+        let (mut b, mut f) = (Balance::default(), Forces::default());
+        self.settle(&mut st, u, &mut 0, &mut b, &mut f)?;
+        self.report(&mut st, &f);
         Ok(st)
     }
 
@@ -173,10 +161,12 @@ impl Vehicle {
                 self.start_shift(st, u, drive);
             }
         }
-        // New inputs (clutch, torque, brake) may overload a locked contact.
-        // `known`: the force balance at st.y in the current mode, when one was solved
-        // there already (each is a pure function of the two, so it is reused as is).
-        let mut known = Some(self.settle(st, u, &mut events)?);
+        // New inputs (clutch, torque, brake) may overload a locked contact. From here
+        // on `b` is the balance of the current mode and `f0` its forces at st.y: each
+        // is a pure function of the mode, the inputs and the state, so it is carried
+        // rather than solved again.
+        let (mut b, mut f0) = (Balance::default(), Forces::default());
+        self.settle(st, u, &mut events, &mut b, &mut f0)?;
         let mut done = 0.0;
         loop {
             let remaining = h - done;
@@ -191,10 +181,9 @@ impl Vehicle {
             }
             let last = hs == remaining;
             let y0 = st.y;
-            let f0 = known.take().unwrap_or_else(|| self.solve(st, u, &y0));
-            let k1 = self.rates_of(st, u, &y0, &f0);
-            let y1 = self.rk4_from(st, u, &y0, &k1, hs);
-            let f1 = self.solve(st, u, &y1);
+            let k1 = self.rates_of(&b, &y0, &f0);
+            let y1 = self.rk4_from(&b, &y0, &k1, hs);
+            let f1 = self.forces(&b, &y1);
             // The earliest event in this substep, located by root finding.
             let mut first: Option<(f64, Event)> = None;
             for e in EVENTS {
@@ -207,37 +196,37 @@ impl Vehicle {
                     continue;
                 };
                 if g1 <= 0.0 {
-                    let tau = self.locate(st, u, &y0, &k1, hs, e, g0, g1);
+                    let tau = self.locate(st, u, &b, &y0, &k1, hs, e, g0, g1);
                     if first.is_none_or(|(t, _)| tau < t) {
                         first = Some((tau, e));
                     }
                 }
             }
             let Some((tau, event)) = first else {
-                let before = mode(st);
                 st.y = y1;
-                self.snap(st, u);
+                let snapped = self.snap(st, b.gearing);
                 done += hs;
-                self.tick(st, u, hs, &mut events)?;
-                if same_bits(&st.y, &y1) && mode(st) == before {
-                    known = Some(f1);
+                // Unless a shift ended (and settled the new mode), the mode is the
+                // same; snapping moves the state by rounding, and the forces there
+                // are then solved again.
+                if !self.tick(st, u, hs, &mut events, &mut b, &mut f0)? {
+                    f0 = if snapped { self.forces(&b, &st.y) } else { f1 };
                 }
                 if last {
                     break;
                 }
                 continue;
             };
-            st.y = self.rk4_from(st, u, &y0, &k1, tau);
+            st.y = self.rk4_from(&b, &y0, &k1, tau);
             done += tau;
-            self.tick(st, u, tau, &mut events)?;
+            self.tick(st, u, tau, &mut events, &mut b, &mut f0)?;
             self.transition(st, u, event);
-            known = Some(self.settle(st, u, &mut events)?);
+            self.settle(st, u, &mut events, &mut b, &mut f0)?;
             if done >= h {
                 break;
             }
         }
-        let f = known.unwrap_or_else(|| self.solve(st, u, &st.y));
-        self.report(st, u, f);
+        self.report(st, &f0);
         Ok(())
     }
 
@@ -248,6 +237,7 @@ impl Vehicle {
         &self,
         st: &State,
         u: &Inputs,
+        b: &Balance,
         y0: &Y,
         k1: &Y,
         hs: f64,
@@ -258,8 +248,8 @@ impl Vehicle {
         // Normalise so that the value is positive before the event.
         let sign = if g0 > 0.0 { 1.0 } else { -1.0 };
         let value = |tau: f64| {
-            let yt = self.rk4_from(st, u, y0, k1, tau);
-            let ft = self.solve(st, u, &yt);
+            let yt = self.rk4_from(b, y0, k1, tau);
+            let ft = self.forces(b, &yt);
             sign * self.watch(st, u, &yt, &ft, e).unwrap_or(0.0)
         };
         let (mut lo, mut f_lo, mut hi, mut f_hi) = (0.0, sign * g0, hs, sign * g1);
@@ -335,12 +325,15 @@ impl Vehicle {
                 }
             }
         }
-        self.snap(st, u);
+        self.snap(st, self.gearing(st, u));
     }
 
     /// Makes the speeds of locked contacts match exactly (from the road outwards): the
-    /// located events leave a slip of rounding size, removed here.
-    fn snap(&self, st: &mut State, u: &Inputs) {
+    /// located events leave a slip of rounding size, removed here. `gearing` is what
+    /// is engaged in the state's mode. Returns whether a speed changed.
+    fn snap(&self, st: &mut State, gearing: Gearing) -> bool {
+        let speeds = |st: &State| [y::V, y::OMEGA_W, y::OMEGA_E].map(|i| st.y[i].to_bits());
+        let before = speeds(st);
         if st.ground == Contact::Locked {
             st.y[y::V] = 0.0;
         }
@@ -348,10 +341,11 @@ impl Vehicle {
             st.y[y::OMEGA_W] = st.v() / self.p.r_d;
         }
         if st.clutch == Contact::Locked {
-            if let Some(r) = self.ratio(st, u, st.omega_w()) {
+            if let Some(r) = gearing.at(st.omega_w()) {
                 st.y[y::OMEGA_E] = r.phi;
             }
         }
+        speeds(st) != before
     }
 
     /// Brings the mode in line with the forces. Every contact whose two sides run at
@@ -359,14 +353,16 @@ impl Vehicle {
     /// re-engagement) is taken as locked; then the most overloaded of them (relative
     /// to its capacity) is released, in the direction of its force, until none is
     /// overloaded. Finally an automatic law whose trigger is already past shifts, and
-    /// the contacts are decided again for the new gear. Returns the force balance at
-    /// the settled state.
+    /// the contacts are decided again for the new gear. Leaves the force balance of
+    /// the settled mode in `b` and its forces at the settled state in `f`.
     pub(super) fn settle(
         &self,
         st: &mut State,
         u: &Inputs,
         events: &mut usize,
-    ) -> Result<Forces, String> {
+        b: &mut Balance,
+        f: &mut Forces,
+    ) -> Result<(), String> {
         // New inputs (a changed target) may have ended the CVT's branch.
         if st.drive == Drive::Cvt && self.cvt_margin(st, u, st.omega_w()) < 0.0 {
             st.cvt = self.cvt_range(u, st.omega_w());
@@ -377,8 +373,8 @@ impl Vehicle {
                     *contact_mut(st, e) = Contact::Locked;
                 }
             }
-            self.snap(st, u);
-            let f = loop {
+            self.snap(st, self.gearing(st, u));
+            loop {
                 *events += 1;
                 if *events > MAX_EVENTS {
                     return Err(format!(
@@ -386,33 +382,36 @@ impl Vehicle {
                         st.v()
                     ));
                 }
-                let f = self.solve(st, u, &st.y);
+                *b = self.balance(st, u);
+                *f = self.forces(b, &st.y);
                 let mut worst: Option<(f64, Event)> = None;
-                for (e, capacity) in [
-                    (Event::Clutch, self.capacity(u)),
-                    (Event::Tyre, self.grip_limit(st, u, st.v(), f.f_t)),
-                    (Event::Ground, self.hold_capacity(u)),
-                ] {
+                for e in [Event::Clutch, Event::Tyre, Event::Ground] {
                     if *contact_mut(st, e) != Contact::Locked {
                         continue;
                     }
-                    if let Some(g) = self.watch(st, u, &st.y, &f, e) {
-                        let relative = g / capacity.max(f64::MIN_POSITIVE);
-                        if g < 0.0 && worst.is_none_or(|(w, _)| relative < w) {
-                            worst = Some((relative, e));
-                        }
+                    let Some(g) = self.watch(st, u, &st.y, f, e).filter(|&g| g < 0.0) else {
+                        continue;
+                    };
+                    let capacity = match e {
+                        Event::Clutch => self.capacity(u),
+                        Event::Tyre => self.grip_limit(st, f, st.v()),
+                        _ => self.hold_capacity(u),
+                    };
+                    let relative = g / capacity.max(f64::MIN_POSITIVE);
+                    if worst.is_none_or(|(w, _)| relative < w) {
+                        worst = Some((relative, e));
                     }
                 }
                 match worst {
                     Some((_, e)) => self.transition(st, u, e),
-                    None => break f,
+                    None => break,
                 }
-            };
+            }
             let Some(e) = [Event::Upshift, Event::Downshift]
                 .into_iter()
-                .find(|&e| self.watch(st, u, &st.y, &f, e).is_some_and(|g| g <= 0.0))
+                .find(|&e| self.watch(st, u, &st.y, f, e).is_some_and(|g| g <= 0.0))
             else {
-                return Ok(f);
+                return Ok(());
             };
             self.transition(st, u, e);
         }
@@ -435,12 +434,12 @@ impl Vehicle {
     }
 
     /// Stores what the outputs report from the end of a step; `f` is the force balance
-    /// there.
-    fn report(&self, st: &mut State, u: &Inputs, f: Forces) {
+    /// there, in the state's mode.
+    fn report(&self, st: &mut State, f: &Forces) {
         st.a = f.a;
         st.traction = f.f_t;
         st.clutch_torque = if f.ratio.is_some() { f.t_c } else { 0.0 };
-        st.gear_ratio = self.gear_ratio(st, u);
-        st.delta = self.delta(st, u);
+        st.gear_ratio = self.gear_ratio_in(f.ratio);
+        st.delta = self.delta_in(st, f.ratio);
     }
 }
