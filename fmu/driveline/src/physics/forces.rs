@@ -63,6 +63,16 @@ struct At {
     q_v: f64,
 }
 
+impl Balance {
+    /// Whether what the outputs report of the forces (the accelerations, the tyre
+    /// force, the clutch torque, and G and K of the ratio) depends on the wheel speed
+    /// and not only on the body's: with a slipping tyre, and with the CVT holding its
+    /// target. No force depends on the engine speed.
+    pub(super) fn reports_wheel_speed(&self) -> bool {
+        self.tyre_slip.is_some() || matches!(self.gearing, Gearing::Holding(_))
+    }
+}
+
 /// The locked cluster reduced from the engine inwards for one gearbox efficiency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cluster {
@@ -102,7 +112,11 @@ impl Vehicle {
 
     /// Rolling resistance and the brake force `brake` while moving.
     fn moving_resistance(&self, brake: f64, v: f64) -> f64 {
-        let f = self.p.f_0 + self.p.f_v * v / V_ROLL;
+        let f = if self.constant_rolling && v.is_finite() {
+            self.p.f_0
+        } else {
+            self.p.f_0 + self.p.f_v * v / V_ROLL
+        };
         f * self.normal + brake
     }
 
@@ -406,6 +420,61 @@ mod tests {
                     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
                 }
                 vehicle.advance(&mut st, &u, 1e-2).unwrap();
+            }
+        }
+    }
+
+    #[test]
+    fn the_reported_forces_are_those_solved_at_the_end_of_the_step() {
+        // advance() reports from the forces before the end state's speeds were
+        // snapped when the snap moved nothing they depend on: what it reports must
+        // be what a balance solved at the end state gives, in every mode. Launches
+        // that spin the wheels (law a), the CVT holding n_P, locked driving with a
+        // torque that changes at every step, and braking to a stop.
+        // (shift law, v_0, the torque, clutch and brake at step i)
+        type Inputs3 = fn(usize) -> (f64, f64, f64);
+        let cases: [(f64, f64, Inputs3); 3] = [
+            (1.0, 0.0, |i| {
+                (110.0 + (i % 7) as f64, (i as f64 / 1500.0).min(1.0), 0.0)
+            }),
+            (4.0, 0.0, |i| (90.0, 1.0, if i > 6000 { 0.7 } else { 0.0 })),
+            (0.0, 25.0, |i| {
+                let t = i as f64 * 1e-3;
+                (
+                    60.0 + 20.0 * (3.0 * t).sin(),
+                    1.0,
+                    if t > 6.0 { 0.9 } else { 0.0 },
+                )
+            }),
+        ];
+        for (law, v_0, inputs) in cases {
+            let mut v = Values::start(crate::VARIABLES);
+            v[crate::V_0] = v_0;
+            v[crate::SHIFT_LAW] = law;
+            let vehicle = super::Vehicle::new(crate::params(&v).unwrap()).unwrap();
+            let mut u = Inputs {
+                torque: 0.0,
+                clutch: 0.0,
+                gear: if law == 0.0 { 3 } else { 1 },
+                brake: 0.0,
+                n_t: 3000.0,
+                n_p: 6000.0,
+            };
+            let mut st = vehicle.initial(&u).unwrap();
+            for i in 0..9000 {
+                (u.torque, u.clutch, u.brake) = inputs(i);
+                vehicle.advance(&mut st, &u, 1e-3).unwrap();
+                let f = vehicle.solve(&st, &u, &st.y);
+                let torque = if f.ratio.is_some() { f.t_c } else { 0.0 };
+                let fresh = [f.a, f.f_t, torque]
+                    .map(f64::to_bits)
+                    .into_iter()
+                    .chain([vehicle.gear_ratio(&st, &u), vehicle.delta(&st, &u)].map(f64::to_bits));
+                let reported = [st.a, st.traction, st.clutch_torque, st.gear_ratio, st.delta];
+                assert!(
+                    fresh.eq(reported.map(f64::to_bits)),
+                    "law {law}, step {i}: reported {reported:?}, solved {f:?}"
+                );
             }
         }
     }

@@ -257,6 +257,9 @@ pub struct Vehicle {
     inv_eta: f64,
     drag_k: f64,
     r_d2: f64,
+    /// f_v = 0 and f_0 >= +0: the rolling resistance's speed term is ±0 at every
+    /// finite speed and f = f_0 exactly, without the division on the balance's chain.
+    constant_rolling: bool,
 }
 
 impl Vehicle {
@@ -347,6 +350,7 @@ impl Vehicle {
             inv_eta: 1.0 / p.eta,
             drag_k: 0.5 * p.rho * p.c_d * p.area,
             r_d2: p.r_d * p.r_d,
+            constant_rolling: p.f_v == 0.0 && p.f_0.is_sign_positive(),
             p,
         })
     }

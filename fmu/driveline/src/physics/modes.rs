@@ -35,6 +35,20 @@ pub(super) const EVENTS: [Event; 6] = [
     Event::Downshift,
 ];
 
+/// Which speeds [`Vehicle::snap`] changed.
+#[derive(Debug, Clone, Copy)]
+struct Moved {
+    v: bool,
+    omega_w: bool,
+    omega_e: bool,
+}
+
+impl Moved {
+    fn any(self) -> bool {
+        self.v || self.omega_w || self.omega_e
+    }
+}
+
 pub(super) fn contact_mut(st: &mut State, e: Event) -> &mut Contact {
     match e {
         Event::Clutch => &mut st.clutch,
@@ -204,13 +218,19 @@ impl Vehicle {
             }
             let Some((tau, event)) = first else {
                 st.y = y1;
-                let snapped = self.snap(st, b.gearing);
+                let moved = self.snap(st, b.gearing);
                 done += hs;
                 // Unless a shift ended (and settled the new mode), the mode is the
-                // same; snapping moves the state by rounding, and the forces there
-                // are then solved again.
+                // same; snapping moves speeds by rounding, and the forces there are
+                // then solved again, unless this is the step's end and they moved
+                // nothing the report reads (then `f0` is that much of the forces).
                 if !self.tick(st, u, hs, &mut events, &mut b, &mut f0)? {
-                    f0 = if snapped { self.forces(&b, &st.y) } else { f1 };
+                    let reported = last && !moved.v && !(moved.omega_w && b.reports_wheel_speed());
+                    f0 = if !moved.any() || reported {
+                        f1
+                    } else {
+                        self.forces(&b, &st.y)
+                    };
                 }
                 if last {
                     break;
@@ -330,8 +350,8 @@ impl Vehicle {
 
     /// Makes the speeds of locked contacts match exactly (from the road outwards): the
     /// located events leave a slip of rounding size, removed here. `gearing` is what
-    /// is engaged in the state's mode. Returns whether a speed changed.
-    fn snap(&self, st: &mut State, gearing: Gearing) -> bool {
+    /// is engaged in the state's mode. Returns which speeds changed.
+    fn snap(&self, st: &mut State, gearing: Gearing) -> Moved {
         let speeds = |st: &State| [y::V, y::OMEGA_W, y::OMEGA_E].map(|i| st.y[i].to_bits());
         let before = speeds(st);
         if st.ground == Contact::Locked {
@@ -345,7 +365,12 @@ impl Vehicle {
                 st.y[y::OMEGA_E] = r.phi;
             }
         }
-        speeds(st) != before
+        let after = speeds(st);
+        Moved {
+            v: after[0] != before[0],
+            omega_w: after[1] != before[1],
+            omega_e: after[2] != before[2],
+        }
     }
 
     /// Brings the mode in line with the forces. Every contact whose two sides run at
