@@ -1,7 +1,6 @@
 //! The gearbox: step gears and the CVT's ratio branches, the shift laws of paper 1,
 //! Fig. 14, and gear changes with their torque interruption.
 
-use super::forces::{Balance, Forces};
 use super::{Contact, CvtRange, Drive, Inputs, Shift, State, Vehicle, RPM};
 use serde::{Deserialize, Serialize};
 
@@ -217,31 +216,6 @@ impl Vehicle {
     /// Where the gearbox is going: the shift's target, else what is engaged.
     pub(super) fn destination(&self, st: &State) -> Drive {
         st.shift.map_or(st.drive, |s| s.to)
-    }
-
-    /// Counts down a shift in progress and engages its gear when it is over; true
-    /// then, with the new mode settled into `b` and `f` (see [`Vehicle::settle`]).
-    pub(super) fn tick(
-        &self,
-        st: &mut State,
-        u: &Inputs,
-        dt: f64,
-        events: &mut usize,
-        b: &mut Balance,
-        f: &mut Forces,
-    ) -> Result<bool, String> {
-        if let Some(mut s) = st.shift {
-            s.remaining -= dt;
-            if s.remaining <= 0.0 {
-                st.shift = None;
-                st.drive = s.to;
-                self.reconnect(st, u);
-                self.settle(st, u, events, b, f)?;
-                return Ok(true);
-            }
-            st.shift = Some(s);
-        }
-        Ok(false)
     }
 
     /// Starts a gear change: the gearbox is in neutral for t_shift, then `to` engages.

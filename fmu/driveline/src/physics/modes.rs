@@ -250,6 +250,31 @@ impl Vehicle {
         Ok(())
     }
 
+    /// Counts down a shift in progress and engages its gear when it is over; true
+    /// then, with the new mode settled into `b` and `f` (see [`Vehicle::settle`]).
+    fn tick(
+        &self,
+        st: &mut State,
+        u: &Inputs,
+        dt: f64,
+        events: &mut usize,
+        b: &mut Balance,
+        f: &mut Forces,
+    ) -> Result<bool, String> {
+        if let Some(mut s) = st.shift {
+            s.remaining -= dt;
+            if s.remaining <= 0.0 {
+                st.shift = None;
+                st.drive = s.to;
+                self.reconnect(st, u);
+                self.settle(st, u, events, b, f)?;
+                return Ok(true);
+            }
+            st.shift = Some(s);
+        }
+        Ok(false)
+    }
+
     /// The time in (0, hs] at which event `e` fires: Illinois iteration on the RK4
     /// solution from `y0` (rates `k1` there), which is smooth in the step length.
     #[allow(clippy::too_many_arguments)]
