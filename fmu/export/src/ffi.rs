@@ -71,6 +71,10 @@ unsafe fn instance<'a, M: Model>(c: Component, expected: u64) -> Option<&'a mut 
 
 /// Runs `f` on the instance behind `c` if `function` is allowed in its state.
 ///
+/// The common case, an allowed call that succeeds and logs nothing, is kept small,
+/// as it runs several times per communication step: refusals, logging, errors and
+/// panics are handled out of line, each as if the whole call had been guarded.
+///
 /// # Safety
 ///
 /// `c` as for [`instance`]; `f` may dereference the importer's arguments under the
@@ -87,42 +91,94 @@ pub(crate) unsafe fn call<M: Model>(
         // Not an instance of this FMU: there is no logger to tell.
         return Status::ERROR;
     };
+    let allowed = mask & crate::instance::bit(inst.live.state) != 0;
+    let logs = inst.logs_calls();
     let inst: *mut Instance<M> = inst;
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: checked by `instance` just above; no other reference is live.
-        let inst = unsafe { &mut *inst };
-        if mask & crate::instance::bit(inst.live.state) == 0 {
-            let e = if function.starts_with("fmi3") {
-                Error::IllegalCall3(inst.live.state)
-            } else {
-                Error::IllegalCall(inst.live.state)
-            };
-            inst.log_error(function, &e);
-            return Status::ERROR;
+    if !allowed {
+        return refused(inst, function);
+    }
+    if logs {
+        let s = log_call(inst, function);
+        if s != Status::OK {
+            return s;
         }
-        if inst.logs_calls() {
-            inst.log(Status::OK, CAT_CALLS, function);
-        }
-        match f(inst) {
-            Ok(s) => s,
-            Err(e) => {
-                inst.log_error(function, &e);
-                e.status()
-            }
-        }
-    }));
-    result.unwrap_or_else(|p| {
-        // SAFETY: as above; the reference of the panicked closure is gone. The
-        // instance is now unusable, hence Fatal.
-        let inst = unsafe { &mut *inst };
-        inst.live.state = CsState::Fatal;
-        let msg = format!("{function}: internal error (panic): {}", panic_text(&*p));
-        // The logger itself may have panicked: do not let a second panic escape.
-        let _ = catch_unwind(AssertUnwindSafe(|| {
-            inst.log(Status::FATAL, CAT_FATAL, &msg)
-        }));
-        Status::FATAL
+    }
+    // SAFETY: checked by `instance` just above; no other reference is live.
+    match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *inst }))) {
+        Ok(Ok(s)) => s,
+        Ok(Err(e)) => failed(inst, function, e),
+        Err(p) => panicked(inst, function, p),
+    }
+}
+
+/// Runs `body` on the live instance `inst` of a call; a panic makes the instance
+/// unusable (fmi2Fatal, logged) instead of unwinding across the C ABI.
+fn guarded<M: Model>(
+    inst: *mut Instance<M>,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
+) -> Status {
+    // SAFETY: `inst` is the call's instance, checked by `call`; no other reference
+    // to it is live.
+    match catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *inst }))) {
+        Ok(s) => s,
+        Err(p) => panicked(inst, function, p),
+    }
+}
+
+/// A call in a state where it is not allowed: fmi2Error, logged.
+#[cold]
+#[inline(never)]
+fn refused<M: Model>(inst: *mut Instance<M>, function: &'static str) -> Status {
+    guarded(inst, function, |inst| {
+        let e = if function.starts_with("fmi3") {
+            Error::IllegalCall3(inst.live.state)
+        } else {
+            Error::IllegalCall(inst.live.state)
+        };
+        inst.log_error(function, &e);
+        Status::ERROR
     })
+}
+
+/// Logs the call, for the logCalls category: fmi2OK, or fmi2Fatal if that panicked.
+#[cold]
+#[inline(never)]
+fn log_call<M: Model>(inst: *mut Instance<M>, function: &'static str) -> Status {
+    guarded(inst, function, |inst| {
+        inst.log(Status::OK, CAT_CALLS, function);
+        Status::OK
+    })
+}
+
+/// A call that failed: its error logged, its status returned.
+#[cold]
+#[inline(never)]
+fn failed<M: Model>(inst: *mut Instance<M>, function: &'static str, e: Error) -> Status {
+    guarded(inst, function, |inst| {
+        inst.log_error(function, &e);
+        e.status()
+    })
+}
+
+/// A call that panicked: the instance is now unusable, hence fmi2Fatal.
+#[cold]
+#[inline(never)]
+fn panicked<M: Model>(
+    inst: *mut Instance<M>,
+    function: &'static str,
+    p: Box<dyn std::any::Any + Send>,
+) -> Status {
+    // SAFETY: `inst` is the call's instance; the reference of the code that
+    // panicked is gone.
+    let inst = unsafe { &mut *inst };
+    inst.live.state = CsState::Fatal;
+    let msg = format!("{function}: internal error (panic): {}", panic_text(&*p));
+    // The logger itself may have panicked: do not let a second panic escape.
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        inst.log(Status::FATAL, CAT_FATAL, &msg)
+    }));
+    Status::FATAL
 }
 
 /// `(p, n)` as a slice; a null `p` with `n > 0` is an error naming the argument.
