@@ -117,6 +117,9 @@ pub struct Simulation {
     /// `taken % steps_per_output`: no division per step).
     until_row: u64,
     taken: u64,
+    /// `taken + 1` as an f64 (exact: a run has at most 10^12 steps), counted beside it: the
+    /// next communication point without an integer conversion per step.
+    next_index: f64,
     time: f64,
     ended: Option<Option<Stop>>,
     warnings: Vec<String>,
@@ -208,6 +211,7 @@ impl Simulation {
             steps_per_output,
             until_row: steps_per_output,
             taken: 0,
+            next_index: 1.0,
             time: e.start,
             ended: None,
             warnings,
@@ -312,7 +316,7 @@ impl Simulation {
         let next = if self.taken + 1 == self.steps {
             self.stop
         } else {
-            self.start + (self.taken + 1) as f64 * self.step
+            self.start + self.next_index * self.step
         };
         let h = next - t;
         match self.algorithm {
@@ -341,6 +345,7 @@ impl Simulation {
             }
         }
         self.taken += 1;
+        self.next_index += 1.0;
         self.time = next;
         self.until_row -= 1;
         if self.events.is_some() && self.events_stop(t, next)? {
