@@ -35,6 +35,18 @@ pub(super) const EVENTS: [Event; 6] = [
     Event::Downshift,
 ];
 
+/// One RK4 substep of `hs` in the balance `b`: from `y0` (forces `f0`, rates `k1`)
+/// to `y1` (forces `f1`).
+struct Substep<'a> {
+    b: &'a Balance,
+    y0: &'a Y,
+    f0: &'a Forces,
+    k1: &'a Y,
+    hs: f64,
+    y1: &'a Y,
+    f1: &'a Forces,
+}
+
 /// Which speeds [`Vehicle::snap`] changed.
 #[derive(Debug, Clone, Copy)]
 struct Moved {
@@ -49,6 +61,10 @@ impl Moved {
     }
 }
 
+/// The events of the three friction contacts.
+const CONTACTS: [Event; 3] = [Event::Clutch, Event::Tyre, Event::Ground];
+
+/// The mode of the friction contact that event `e` concerns (clutch, tyre or ground).
 pub(super) fn contact_mut(st: &mut State, e: Event) -> &mut Contact {
     match e {
         Event::Clutch => &mut st.clutch,
@@ -198,25 +214,16 @@ impl Vehicle {
             let k1 = self.rates_of(&b, &y0, &f0);
             let y1 = self.rk4_from(&b, &y0, &k1, hs);
             let f1 = self.forces(&b, &y1);
-            // The earliest event in this substep, located by root finding.
-            let mut first: Option<(f64, Event)> = None;
-            for e in EVENTS {
-                // Whether an event can happen depends on the mode alone, the same at
-                // both ends; one that is not armed at the start cannot fire.
-                let Some(g0) = self.watch(st, u, &y0, &f0, e).filter(|&g| g > 0.0) else {
-                    continue;
-                };
-                let Some(g1) = self.watch(st, u, &y1, &f1, e) else {
-                    continue;
-                };
-                if g1 <= 0.0 {
-                    let tau = self.locate(st, u, &b, &y0, &k1, hs, e, g0, g1);
-                    if first.is_none_or(|(t, _)| tau < t) {
-                        first = Some((tau, e));
-                    }
-                }
-            }
-            let Some((tau, event)) = first else {
+            let substep = Substep {
+                b: &b,
+                y0: &y0,
+                f0: &f0,
+                k1: &k1,
+                hs,
+                y1: &y1,
+                f1: &f1,
+            };
+            let Some((tau, event)) = self.first_event(st, u, &substep) else {
                 st.y = y1;
                 let moved = self.snap(st, b.gearing);
                 done += hs;
@@ -275,9 +282,52 @@ impl Vehicle {
         Ok(false)
     }
 
+    /// The earliest event in a substep and its time, located by root finding. Out of
+    /// line and with its events written out: each `watch` then compiles to the
+    /// event's arm, and nothing the other events would take is formed.
+    #[inline(never)]
+    fn first_event(&self, st: &State, u: &Inputs, s: &Substep) -> Option<(f64, Event)> {
+        let [clutch, tyre, ground, cvt, up, down] = EVENTS;
+        let mut first: Option<(f64, Event)> = None;
+        self.fired(st, u, s, clutch, &mut first);
+        self.fired(st, u, s, tyre, &mut first);
+        self.fired(st, u, s, ground, &mut first);
+        self.fired(st, u, s, cvt, &mut first);
+        self.fired(st, u, s, up, &mut first);
+        self.fired(st, u, s, down, &mut first);
+        first
+    }
+
+    /// Whether event `e` fires in the substep `s`, and then whether it is the first
+    /// so far. An event fires where its function goes from > 0 at the start to <= 0
+    /// at the end. Whether it can happen depends on the mode alone, the same at both
+    /// ends; the start is looked at only where the end is <= 0, the rare case.
+    #[inline(always)]
+    fn fired(
+        &self,
+        st: &State,
+        u: &Inputs,
+        s: &Substep,
+        e: Event,
+        first: &mut Option<(f64, Event)>,
+    ) {
+        let Some(g1) = self.watch(st, u, s.y1, s.f1, e).filter(|&g| g <= 0.0) else {
+            return;
+        };
+        let Some(g0) = self.watch(st, u, s.y0, s.f0, e).filter(|&g| g > 0.0) else {
+            return;
+        };
+        let tau = self.locate(st, u, s.b, s.y0, s.k1, s.hs, e, g0, g1);
+        if first.is_none_or(|(t, _)| tau < t) {
+            *first = Some((tau, e));
+        }
+    }
+
     /// The time in (0, hs] at which event `e` fires: Illinois iteration on the RK4
     /// solution from `y0` (rates `k1` there), which is smooth in the step length.
+    /// (Out of line: events are rare, and the watch of every substep stays small.)
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn locate(
         &self,
         st: &State,
@@ -417,12 +467,12 @@ impl Vehicle {
         if st.drive == Drive::Cvt && self.cvt_margin(st, u, st.omega_w()) < 0.0 {
             st.cvt = self.cvt_range(u, st.omega_w());
         }
+        // The events are written out, as in `first_event`.
+        let [clutch, tyre, ground] = CONTACTS;
         loop {
-            for e in [Event::Clutch, Event::Tyre, Event::Ground] {
-                if self.speeds_match(st, u, e) {
-                    *contact_mut(st, e) = Contact::Locked;
-                }
-            }
+            self.lock_if_matched(st, u, clutch);
+            self.lock_if_matched(st, u, tyre);
+            self.lock_if_matched(st, u, ground);
             self.snap(st, self.gearing(st, u));
             loop {
                 *events += 1;
@@ -435,35 +485,59 @@ impl Vehicle {
                 *b = self.balance(st, u);
                 *f = self.forces(b, &st.y);
                 let mut worst: Option<(f64, Event)> = None;
-                for e in [Event::Clutch, Event::Tyre, Event::Ground] {
-                    if *contact_mut(st, e) != Contact::Locked {
-                        continue;
-                    }
-                    let Some(g) = self.watch(st, u, &st.y, f, e).filter(|&g| g < 0.0) else {
-                        continue;
-                    };
-                    let capacity = match e {
-                        Event::Clutch => self.capacity(u),
-                        Event::Tyre => self.grip_limit(st, f, st.v()),
-                        _ => self.hold_capacity(u),
-                    };
-                    let relative = g / capacity.max(f64::MIN_POSITIVE);
-                    if worst.is_none_or(|(w, _)| relative < w) {
-                        worst = Some((relative, e));
-                    }
-                }
+                self.overloaded(st, u, f, clutch, &mut worst);
+                self.overloaded(st, u, f, tyre, &mut worst);
+                self.overloaded(st, u, f, ground, &mut worst);
                 match worst {
                     Some((_, e)) => self.transition(st, u, e),
                     None => break,
                 }
             }
-            let Some(e) = [Event::Upshift, Event::Downshift]
-                .into_iter()
-                .find(|&e| self.watch(st, u, &st.y, f, e).is_some_and(|g| g <= 0.0))
-            else {
+            let due = |e| self.watch(st, u, &st.y, f, e).is_some_and(|g| g <= 0.0);
+            let e = if due(Event::Upshift) {
+                Event::Upshift
+            } else if due(Event::Downshift) {
+                Event::Downshift
+            } else {
                 return Ok(());
             };
             self.transition(st, u, e);
+        }
+    }
+
+    /// Takes the contact of event `e` as locked if its two sides run at the same speed.
+    #[inline(always)]
+    fn lock_if_matched(&self, st: &mut State, u: &Inputs, e: Event) {
+        if self.speeds_match(st, u, e) {
+            *contact_mut(st, e) = Contact::Locked;
+        }
+    }
+
+    /// Whether the locked contact of event `e` is overloaded with the forces `f`, and
+    /// then whether it is the most overloaded so far (relative to its capacity).
+    #[inline(always)]
+    fn overloaded(
+        &self,
+        st: &mut State,
+        u: &Inputs,
+        f: &Forces,
+        e: Event,
+        worst: &mut Option<(f64, Event)>,
+    ) {
+        if *contact_mut(st, e) != Contact::Locked {
+            return;
+        }
+        let Some(g) = self.watch(st, u, &st.y, f, e).filter(|&g| g < 0.0) else {
+            return;
+        };
+        let capacity = match e {
+            Event::Clutch => self.capacity(u),
+            Event::Tyre => self.grip_limit(st, f, st.v()),
+            _ => self.hold_capacity(u),
+        };
+        let relative = g / capacity.max(f64::MIN_POSITIVE);
+        if worst.is_none_or(|(w, _)| relative < w) {
+            *worst = Some((relative, e));
         }
     }
 
