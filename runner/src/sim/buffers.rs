@@ -162,6 +162,9 @@ impl Buffers {
         Ok(())
     }
 
+    /// Inlined into the master's one out-of-line call per instance that writes
+    /// inputs, with `Inputs::fill`.
+    #[inline(always)]
     pub(super) fn write<S>(&self, instance: &mut Instance<S>) -> Result<()> {
         if self.only_real {
             return instance.set_real(&self.real.0, &self.real.1);
@@ -222,7 +225,7 @@ impl Inputs {
             .collect();
     }
 
-    #[inline]
+    #[inline(always)]
     pub(super) fn fill(&mut self, outputs: &[Buffers], signals: &mut [Signal], t: f64) {
         if let Some(links) = &self.real_links {
             let real = &mut self.buffers.real.1;

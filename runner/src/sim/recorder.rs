@@ -66,6 +66,9 @@ impl Row {
         }
     }
 
+    /// The row as slice copies, one per run; inlined into the step loop, where a
+    /// call would cost as much as a short run.
+    #[inline(always)]
     fn copy(&mut self, outputs: &[Buffers]) {
         for run in &self.runs {
             let row = &mut self.values[run.column..run.column + run.len];
