@@ -190,7 +190,9 @@ impl Vehicle {
         }
     }
 
-    /// The force balance of the state's mode with the inputs `u`.
+    /// The force balance of the state's mode with the inputs `u`. Inlined: settle
+    /// keeps it in place, where a call's result was copied.
+    #[inline(always)]
     pub(super) fn balance(&self, st: &State, u: &Inputs) -> Balance {
         let gearing = self.gearing(st, u);
         let engaged = gearing != Gearing::Open;
