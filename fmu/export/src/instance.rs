@@ -451,7 +451,9 @@ impl<M: Model> Instance<M> {
     /// settable now, range, and — for a tunable parameter in step mode — the model's
     /// own checks) before any is changed, so a rejected call changes nothing.
     /// `value(i)` is the new value of `vrs[i]` (converted by the caller, without a
-    /// buffer: this runs at every communication step of a master that sets inputs).
+    /// buffer: this runs at every communication step of a master that sets inputs,
+    /// and is inlined into the C entry points; a retune is out of line).
+    #[inline(always)]
     pub(crate) fn set(
         &mut self,
         vrs: &[u32],
@@ -467,11 +469,7 @@ impl<M: Model> Instance<M> {
             retune |= v.causality == Causality::Parameter;
         }
         if retune && self.live.model.is_some() {
-            let mut candidate = self.live.values.clone();
-            for (i, &vr) in vrs.iter().enumerate() {
-                candidate.numbers[vr as usize] = value(i);
-            }
-            self.retune(candidate)?;
+            self.retune_with(vrs, &value)?;
         } else {
             for (i, &vr) in vrs.iter().enumerate() {
                 self.live.values.numbers[vr as usize] = value(i);
@@ -504,6 +502,18 @@ impl<M: Model> Instance<M> {
         }
         self.outputs_stale = true;
         Ok(())
+    }
+
+    /// Tunable parameters set in step mode: the values with `value(i)` for `vrs[i]`
+    /// become the model's, if it can be rebuilt from them.
+    #[cold]
+    #[inline(never)]
+    fn retune_with(&mut self, vrs: &[u32], value: &dyn Fn(usize) -> f64) -> Result<(), Error> {
+        let mut candidate = self.live.values.clone();
+        for (i, &vr) in vrs.iter().enumerate() {
+            candidate.numbers[vr as usize] = value(i);
+        }
+        self.retune(candidate)
     }
 
     /// Tunable parameters changed in step mode: the model is rebuilt from the new
