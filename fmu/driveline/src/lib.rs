@@ -322,6 +322,7 @@ pub fn params(v: &Values) -> Result<Params, String> {
 }
 
 /// The inputs of the table.
+#[inline]
 pub fn inputs(v: &Values) -> Inputs {
     Inputs {
         torque: v[ENGINE_TORQUE],

@@ -187,6 +187,8 @@ impl Vehicle {
     }
 
     /// The drive the inputs and the law ask for now (None: leave it to the law).
+    /// Inlined: it runs at every step.
+    #[inline(always)]
     pub(super) fn requested(&self, st: &State, u: &Inputs) -> Result<Option<Drive>, String> {
         if u.gear == 0 {
             return Ok(Some(Drive::Neutral));

@@ -259,6 +259,7 @@ impl Vehicle {
 
     /// Counts down a shift in progress and engages its gear when it is over; true
     /// then, with the new mode settled into `b` and `f` (see [`Vehicle::settle`]).
+    #[inline(always)]
     fn tick(
         &self,
         st: &mut State,
