@@ -20,12 +20,13 @@ pub const MAX_SUBSTEPS: usize = 10_000_000;
 /// errors are built out of line.
 #[inline]
 pub fn substeps(h: f64, h_max: f64) -> Result<usize, ModelError> {
+    // The usual case first, one substep: 0 < h <= h_max < inf (every comparison is
+    // false for a NaN) makes both finite and positive, and h / h_max <= 1.
+    if h > 0.0 && h <= h_max && h_max < f64::INFINITY {
+        return Ok(1);
+    }
     if !(h.is_finite() && h > 0.0 && h_max.is_finite() && h_max > 0.0) {
         return Err(not_a_step(h, h_max));
-    }
-    // The usual case, without the division: h / h_max <= 1 gives one substep below.
-    if h <= h_max {
-        return Ok(1);
     }
     let ratio = h / h_max;
     if ratio > MAX_SUBSTEPS as f64 * (1.0 + 1e-9) {
@@ -113,6 +114,16 @@ mod tests {
             "{e}"
         );
         assert!(substeps(0.0, 1e-3).is_err() && substeps(1.0, f64::NAN).is_err());
+        // Neither the one-substep case nor the general one takes these.
+        for (h, h_max) in [
+            (-1e-3, 1e-3),
+            (f64::NAN, 1e-3),
+            (1e-3, f64::INFINITY),
+            (f64::INFINITY, f64::INFINITY),
+            (1e-3, -1.0),
+        ] {
+            assert!(substeps(h, h_max).is_err(), "h = {h}, h_max = {h_max}");
+        }
         assert_eq!(substeps(1e3, 1e-4).unwrap(), 10_000_000, "the limit itself");
     }
 
