@@ -1,8 +1,9 @@
 //! The hybrid stepping: event functions, their location by root finding, the mode
 //! transitions, and the settling of the contacts after every change.
 
-use super::forces::Forces;
-use super::{y, Contact, CvtRange, Drive, Inputs, Shift, ShiftLaw, State, Vehicle, RPM, Y};
+use super::forces::{Balance, Forces};
+use super::gearbox::Gearing;
+use super::{y, Contact, CvtRange, Drive, Inputs, ShiftLaw, State, Vehicle, RPM, Y};
 use fmu_export::integrate::substeps;
 
 /// A locked contact lets go only when its force exceeds the capacity by this fraction:
@@ -34,20 +35,36 @@ pub(super) const EVENTS: [Event; 6] = [
     Event::Downshift,
 ];
 
+/// One RK4 substep of `hs` in the balance `b`: from `y0` (forces `f0`, rates `k1`)
+/// to `y1` (forces `f1`).
+struct Substep<'a> {
+    b: &'a Balance,
+    y0: &'a Y,
+    f0: &'a Forces,
+    k1: &'a Y,
+    hs: f64,
+    y1: &'a Y,
+    f1: &'a Forces,
+}
+
+/// Which speeds [`Vehicle::snap`] changed.
+#[derive(Debug, Clone, Copy)]
+struct Moved {
+    v: bool,
+    omega_w: bool,
+    omega_e: bool,
+}
+
+impl Moved {
+    fn any(self) -> bool {
+        self.v || self.omega_w || self.omega_e
+    }
+}
+
+/// The events of the three friction contacts.
+const CONTACTS: [Event; 3] = [Event::Clutch, Event::Tyre, Event::Ground];
+
 /// The mode of the friction contact that event `e` concerns (clutch, tyre or ground).
-/// What the force balance depends on in a state besides the integrated quantities.
-type Mode = (Drive, CvtRange, Option<Shift>, Contact, Contact, Contact);
-
-fn mode(st: &State) -> Mode {
-    (st.drive, st.cvt, st.shift, st.clutch, st.tyre, st.ground)
-}
-
-/// Whether two states of the integrated quantities are the same bits (a force balance
-/// solved at one then holds at the other).
-fn same_bits(a: &Y, b: &Y) -> bool {
-    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-}
-
 pub(super) fn contact_mut(st: &mut State, e: Event) -> &mut Contact {
     match e {
         Event::Clutch => &mut st.clutch,
@@ -59,6 +76,8 @@ pub(super) fn contact_mut(st: &mut State, e: Event) -> &mut Contact {
 impl Vehicle {
     /// The value of an event function in the current mode, or None when the event
     /// cannot happen. Every event fires when its value goes from > 0 to <= 0.
+    /// Inlined where the event is known, so that only its arm remains.
+    #[inline(always)]
     fn watch(&self, st: &State, u: &Inputs, y: &Y, f: &Forces, e: Event) -> Option<f64> {
         let p = &self.p;
         let (v, omega_w, omega_e) = (y[y::V], y[y::OMEGA_W], y[y::OMEGA_E]);
@@ -71,9 +90,7 @@ impl Vehicle {
                 })
             }
             Event::Tyre => Some(match st.tyre {
-                Contact::Locked => {
-                    self.grip_limit(st, u, v, f.f_t) * (1.0 + STICTION) - f.f_t.abs()
-                }
+                Contact::Locked => self.grip_limit(st, f, v) * (1.0 + STICTION) - f.f_t.abs(),
                 c => c.sign() * (p.r_d * omega_w - v),
             }),
             Event::Ground => Some(match st.ground {
@@ -155,8 +172,9 @@ impl Vehicle {
             }
         }
         self.reconnect(&mut st, u);
-        let f = self.settle(&mut st, u, &mut 0)?;
-        self.report(&mut st, u, f);
+        let (mut b, mut f) = (Balance::default(), Forces::default());
+        self.settle(&mut st, u, &mut 0, &mut b, &mut f)?;
+        self.report(&mut st, &f);
         Ok(st)
     }
 
@@ -173,10 +191,12 @@ impl Vehicle {
                 self.start_shift(st, u, drive);
             }
         }
-        // New inputs (clutch, torque, brake) may overload a locked contact.
-        // `known`: the force balance at st.y in the current mode, when one was solved
-        // there already (each is a pure function of the two, so it is reused as is).
-        let mut known = Some(self.settle(st, u, &mut events)?);
+        // New inputs (clutch, torque, brake) may overload a locked contact. From here
+        // on `b` is the balance of the current mode and `f0` its forces at st.y: each
+        // is a pure function of the mode, the inputs and the state, so it is carried
+        // rather than solved again.
+        let (mut b, mut f0) = (Balance::default(), Forces::default());
+        self.settle(st, u, &mut events, &mut b, &mut f0)?;
         let mut done = 0.0;
         loop {
             let remaining = h - done;
@@ -191,63 +211,129 @@ impl Vehicle {
             }
             let last = hs == remaining;
             let y0 = st.y;
-            let f0 = known.take().unwrap_or_else(|| self.solve(st, u, &y0));
-            let k1 = self.rates_of(st, u, &y0, &f0);
-            let y1 = self.rk4_from(st, u, &y0, &k1, hs);
-            let f1 = self.solve(st, u, &y1);
-            // The earliest event in this substep, located by root finding.
-            let mut first: Option<(f64, Event)> = None;
-            for e in EVENTS {
-                // Whether an event can happen depends on the mode alone, the same at
-                // both ends; one that is not armed at the start cannot fire.
-                let Some(g0) = self.watch(st, u, &y0, &f0, e).filter(|&g| g > 0.0) else {
-                    continue;
-                };
-                let Some(g1) = self.watch(st, u, &y1, &f1, e) else {
-                    continue;
-                };
-                if g1 <= 0.0 {
-                    let tau = self.locate(st, u, &y0, &k1, hs, e, g0, g1);
-                    if first.is_none_or(|(t, _)| tau < t) {
-                        first = Some((tau, e));
-                    }
-                }
-            }
-            let Some((tau, event)) = first else {
-                let before = mode(st);
+            let k1 = self.rates_of(&b, &y0, &f0);
+            let y1 = self.rk4_from(&b, &y0, &k1, hs);
+            let f1 = self.forces(&b, &y1);
+            let substep = Substep {
+                b: &b,
+                y0: &y0,
+                f0: &f0,
+                k1: &k1,
+                hs,
+                y1: &y1,
+                f1: &f1,
+            };
+            let Some((tau, event)) = self.first_event(st, u, &substep) else {
                 st.y = y1;
-                self.snap(st, u);
+                let moved = self.snap(st, b.gearing);
                 done += hs;
-                self.tick(st, u, hs, &mut events)?;
-                if same_bits(&st.y, &y1) && mode(st) == before {
-                    known = Some(f1);
+                // Unless a shift ended (and settled the new mode), the mode is the
+                // same; snapping moves speeds by rounding, and the forces there are
+                // then solved again, unless this is the step's end and they moved
+                // nothing the report reads (then `f0` is that much of the forces).
+                if !self.tick(st, u, hs, &mut events, &mut b, &mut f0)? {
+                    let reported = last && !moved.v && !(moved.omega_w && b.reports_wheel_speed());
+                    f0 = if !moved.any() || reported {
+                        f1
+                    } else {
+                        self.forces(&b, &st.y)
+                    };
                 }
                 if last {
                     break;
                 }
                 continue;
             };
-            st.y = self.rk4_from(st, u, &y0, &k1, tau);
+            st.y = self.rk4_from(&b, &y0, &k1, tau);
             done += tau;
-            self.tick(st, u, tau, &mut events)?;
+            self.tick(st, u, tau, &mut events, &mut b, &mut f0)?;
             self.transition(st, u, event);
-            known = Some(self.settle(st, u, &mut events)?);
+            self.settle(st, u, &mut events, &mut b, &mut f0)?;
             if done >= h {
                 break;
             }
         }
-        let f = known.unwrap_or_else(|| self.solve(st, u, &st.y));
-        self.report(st, u, f);
+        self.report(st, &f0);
         Ok(())
+    }
+
+    /// Counts down a shift in progress and engages its gear when it is over; true
+    /// then, with the new mode settled into `b` and `f` (see [`Vehicle::settle`]).
+    #[inline(always)]
+    fn tick(
+        &self,
+        st: &mut State,
+        u: &Inputs,
+        dt: f64,
+        events: &mut usize,
+        b: &mut Balance,
+        f: &mut Forces,
+    ) -> Result<bool, String> {
+        if let Some(mut s) = st.shift {
+            s.remaining -= dt;
+            if s.remaining <= 0.0 {
+                st.shift = None;
+                st.drive = s.to;
+                self.reconnect(st, u);
+                self.settle(st, u, events, b, f)?;
+                return Ok(true);
+            }
+            st.shift = Some(s);
+        }
+        Ok(false)
+    }
+
+    /// The earliest event in a substep and its time, located by root finding. Out of
+    /// line and with its events written out: each `watch` then compiles to the
+    /// event's arm, and nothing the other events would take is formed.
+    #[inline(never)]
+    fn first_event(&self, st: &State, u: &Inputs, s: &Substep) -> Option<(f64, Event)> {
+        let [clutch, tyre, ground, cvt, up, down] = EVENTS;
+        let mut first: Option<(f64, Event)> = None;
+        self.fired(st, u, s, clutch, &mut first);
+        self.fired(st, u, s, tyre, &mut first);
+        self.fired(st, u, s, ground, &mut first);
+        self.fired(st, u, s, cvt, &mut first);
+        self.fired(st, u, s, up, &mut first);
+        self.fired(st, u, s, down, &mut first);
+        first
+    }
+
+    /// Whether event `e` fires in the substep `s`, and then whether it is the first
+    /// so far. An event fires where its function goes from > 0 at the start to <= 0
+    /// at the end. Whether it can happen depends on the mode alone, the same at both
+    /// ends; the start is looked at only where the end is <= 0, the rare case.
+    #[inline(always)]
+    fn fired(
+        &self,
+        st: &State,
+        u: &Inputs,
+        s: &Substep,
+        e: Event,
+        first: &mut Option<(f64, Event)>,
+    ) {
+        let Some(g1) = self.watch(st, u, s.y1, s.f1, e).filter(|&g| g <= 0.0) else {
+            return;
+        };
+        let Some(g0) = self.watch(st, u, s.y0, s.f0, e).filter(|&g| g > 0.0) else {
+            return;
+        };
+        let tau = self.locate(st, u, s.b, s.y0, s.k1, s.hs, e, g0, g1);
+        if first.is_none_or(|(t, _)| tau < t) {
+            *first = Some((tau, e));
+        }
     }
 
     /// The time in (0, hs] at which event `e` fires: Illinois iteration on the RK4
     /// solution from `y0` (rates `k1` there), which is smooth in the step length.
+    /// (Out of line: events are rare, and the watch of every substep stays small.)
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     fn locate(
         &self,
         st: &State,
         u: &Inputs,
+        b: &Balance,
         y0: &Y,
         k1: &Y,
         hs: f64,
@@ -258,8 +344,8 @@ impl Vehicle {
         // Normalise so that the value is positive before the event.
         let sign = if g0 > 0.0 { 1.0 } else { -1.0 };
         let value = |tau: f64| {
-            let yt = self.rk4_from(st, u, y0, k1, tau);
-            let ft = self.solve(st, u, &yt);
+            let yt = self.rk4_from(b, y0, k1, tau);
+            let ft = self.forces(b, &yt);
             sign * self.watch(st, u, &yt, &ft, e).unwrap_or(0.0)
         };
         let (mut lo, mut f_lo, mut hi, mut f_hi) = (0.0, sign * g0, hs, sign * g1);
@@ -335,12 +421,15 @@ impl Vehicle {
                 }
             }
         }
-        self.snap(st, u);
+        self.snap(st, self.gearing(st, u));
     }
 
     /// Makes the speeds of locked contacts match exactly (from the road outwards): the
-    /// located events leave a slip of rounding size, removed here.
-    fn snap(&self, st: &mut State, u: &Inputs) {
+    /// located events leave a slip of rounding size, removed here. `gearing` is what
+    /// is engaged in the state's mode. Returns which speeds changed.
+    fn snap(&self, st: &mut State, gearing: Gearing) -> Moved {
+        let speeds = |st: &State| [y::V, y::OMEGA_W, y::OMEGA_E].map(|i| st.y[i].to_bits());
+        let before = speeds(st);
         if st.ground == Contact::Locked {
             st.y[y::V] = 0.0;
         }
@@ -348,9 +437,15 @@ impl Vehicle {
             st.y[y::OMEGA_W] = st.v() / self.p.r_d;
         }
         if st.clutch == Contact::Locked {
-            if let Some(r) = self.ratio(st, u, st.omega_w()) {
+            if let Some(r) = gearing.at(st.omega_w()) {
                 st.y[y::OMEGA_E] = r.phi;
             }
+        }
+        let after = speeds(st);
+        Moved {
+            v: after[0] != before[0],
+            omega_w: after[1] != before[1],
+            omega_e: after[2] != before[2],
         }
     }
 
@@ -359,26 +454,28 @@ impl Vehicle {
     /// re-engagement) is taken as locked; then the most overloaded of them (relative
     /// to its capacity) is released, in the direction of its force, until none is
     /// overloaded. Finally an automatic law whose trigger is already past shifts, and
-    /// the contacts are decided again for the new gear. Returns the force balance at
-    /// the settled state.
+    /// the contacts are decided again for the new gear. Leaves the force balance of
+    /// the settled mode in `b` and its forces at the settled state in `f`.
     pub(super) fn settle(
         &self,
         st: &mut State,
         u: &Inputs,
         events: &mut usize,
-    ) -> Result<Forces, String> {
+        b: &mut Balance,
+        f: &mut Forces,
+    ) -> Result<(), String> {
         // New inputs (a changed target) may have ended the CVT's branch.
         if st.drive == Drive::Cvt && self.cvt_margin(st, u, st.omega_w()) < 0.0 {
             st.cvt = self.cvt_range(u, st.omega_w());
         }
+        // The events are written out, as in `first_event`.
+        let [clutch, tyre, ground] = CONTACTS;
         loop {
-            for e in [Event::Clutch, Event::Tyre, Event::Ground] {
-                if self.speeds_match(st, u, e) {
-                    *contact_mut(st, e) = Contact::Locked;
-                }
-            }
-            self.snap(st, u);
-            let f = loop {
+            self.lock_if_matched(st, u, clutch);
+            self.lock_if_matched(st, u, tyre);
+            self.lock_if_matched(st, u, ground);
+            self.snap(st, self.gearing(st, u));
+            loop {
                 *events += 1;
                 if *events > MAX_EVENTS {
                     return Err(format!(
@@ -386,35 +483,62 @@ impl Vehicle {
                         st.v()
                     ));
                 }
-                let f = self.solve(st, u, &st.y);
+                *b = self.balance(st, u);
+                *f = self.forces(b, &st.y);
                 let mut worst: Option<(f64, Event)> = None;
-                for (e, capacity) in [
-                    (Event::Clutch, self.capacity(u)),
-                    (Event::Tyre, self.grip_limit(st, u, st.v(), f.f_t)),
-                    (Event::Ground, self.hold_capacity(u)),
-                ] {
-                    if *contact_mut(st, e) != Contact::Locked {
-                        continue;
-                    }
-                    if let Some(g) = self.watch(st, u, &st.y, &f, e) {
-                        let relative = g / capacity.max(f64::MIN_POSITIVE);
-                        if g < 0.0 && worst.is_none_or(|(w, _)| relative < w) {
-                            worst = Some((relative, e));
-                        }
-                    }
-                }
+                self.overloaded(st, u, f, clutch, &mut worst);
+                self.overloaded(st, u, f, tyre, &mut worst);
+                self.overloaded(st, u, f, ground, &mut worst);
                 match worst {
                     Some((_, e)) => self.transition(st, u, e),
-                    None => break f,
+                    None => break,
                 }
-            };
-            let Some(e) = [Event::Upshift, Event::Downshift]
-                .into_iter()
-                .find(|&e| self.watch(st, u, &st.y, &f, e).is_some_and(|g| g <= 0.0))
-            else {
-                return Ok(f);
+            }
+            let due = |e| self.watch(st, u, &st.y, f, e).is_some_and(|g| g <= 0.0);
+            let e = if due(Event::Upshift) {
+                Event::Upshift
+            } else if due(Event::Downshift) {
+                Event::Downshift
+            } else {
+                return Ok(());
             };
             self.transition(st, u, e);
+        }
+    }
+
+    /// Takes the contact of event `e` as locked if its two sides run at the same speed.
+    #[inline(always)]
+    fn lock_if_matched(&self, st: &mut State, u: &Inputs, e: Event) {
+        if self.speeds_match(st, u, e) {
+            *contact_mut(st, e) = Contact::Locked;
+        }
+    }
+
+    /// Whether the locked contact of event `e` is overloaded with the forces `f`, and
+    /// then whether it is the most overloaded so far (relative to its capacity).
+    #[inline(always)]
+    fn overloaded(
+        &self,
+        st: &mut State,
+        u: &Inputs,
+        f: &Forces,
+        e: Event,
+        worst: &mut Option<(f64, Event)>,
+    ) {
+        if *contact_mut(st, e) != Contact::Locked {
+            return;
+        }
+        let Some(g) = self.watch(st, u, &st.y, f, e).filter(|&g| g < 0.0) else {
+            return;
+        };
+        let capacity = match e {
+            Event::Clutch => self.capacity(u),
+            Event::Tyre => self.grip_limit(st, f, st.v()),
+            _ => self.hold_capacity(u),
+        };
+        let relative = g / capacity.max(f64::MIN_POSITIVE);
+        if worst.is_none_or(|(w, _)| relative < w) {
+            *worst = Some((relative, e));
         }
     }
 
@@ -435,12 +559,12 @@ impl Vehicle {
     }
 
     /// Stores what the outputs report from the end of a step; `f` is the force balance
-    /// there.
-    fn report(&self, st: &mut State, u: &Inputs, f: Forces) {
+    /// there, in the state's mode.
+    fn report(&self, st: &mut State, f: &Forces) {
         st.a = f.a;
         st.traction = f.f_t;
         st.clutch_torque = if f.ratio.is_some() { f.t_c } else { 0.0 };
-        st.gear_ratio = self.gear_ratio(st, u);
-        st.delta = self.delta(st, u);
+        st.gear_ratio = self.gear_ratio_in(f.ratio);
+        st.delta = self.delta_in(st, f.ratio);
     }
 }
