@@ -286,10 +286,14 @@ impl Crash {
             std::path::PathBuf::from(file)
         };
         let r = record::read(&path).map_err(|e| model_error("record_file", e))?;
-        let d = if v.bool(CFC_FILTER) {
-            pulse::filtered_differences(&r.t, &r.x, f64::from(v.int(CFC))).map_err(|e| {
+        let d = if v.get::<bool>(CFC_FILTER) {
+            pulse::filtered_differences(&r.t, &r.x, f64::from(v.get::<i32>(CFC))).map_err(|e| {
                 model_error(
-                    &format!("cfc_filter = true, cfc = {}, record {}", v.int(CFC), r.name),
+                    &format!(
+                        "cfc_filter = true, cfc = {}, record {}",
+                        v.get::<i32>(CFC),
+                        r.name
+                    ),
                     e,
                 )
             })?
@@ -310,7 +314,7 @@ impl Crash {
             mount_omega: v[OMEGA_MOUNT],
             mount_zeta: v[ZETA_MOUNT],
             front: v
-                .bool(ENGINE_FRONT)
+                .get::<bool>(ENGINE_FRONT)
                 .then(|| (v[GAP_ENGINE], v[F_ENGINE], v[X_ENGINE])),
         });
         let set = sets::Set {
@@ -354,13 +358,8 @@ impl Crash {
 }
 
 impl Model for Crash {
-    const INFO: ModelInfo = ModelInfo {
-        model_identifier: "Crash",
-        model_name: "Crash",
-        description: "Crash pulse at the accelerator-pedal joint (paper 3, MVM 36(1) 2010): playback of a \
-                      displacement record (Table 1 by default) by forward differences or the SAE J211 CFC route, \
-                      or a lumped-mass ECE R33 barrier impact; injury and design criteria of the pulse",
-        version: env!("CARGO_PKG_VERSION"),
+    const INFO: ModelInfo = fmu_export::model_info! {
+        identifier: "Crash",
         start_time: 0.0,
         // Table 1: 21 samples 8 ms apart; one communication step per row.
         stop_time: 0.16,
@@ -370,7 +369,7 @@ impl Model for Crash {
     type State = State;
 
     fn new(v: &Values, env: &Env) -> Result<Self, Error> {
-        let source = if v.int(MODE) == 0 {
+        let source = if v.get::<i32>(MODE) == 0 {
             Source::Record(Self::playback(v, env)?)
         } else {
             let (impact, h_max) = Self::barrier(v)?;
@@ -440,7 +439,7 @@ impl Model for Crash {
         v[X_PERM] = d.x_perm;
         v[T_X_PERM] = d.t_x_perm;
         v[RESTITUTION] = d.restitution;
-        v[ONE_SIGN] = f64::from(u8::from(p.one_sign));
+        v.set(ONE_SIGN, p.one_sign);
     }
 
     fn check_state(&self, state: &State) -> Result<(), Error> {

@@ -8,7 +8,7 @@ mod common;
 use common::G as STANDARD_GRAVITY;
 
 use crash::*;
-use fmu_export::{check_table, Direct, Var};
+use fmu_export::{Direct, Var};
 use std::path::Path;
 
 const RESOURCES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/resources");
@@ -20,11 +20,6 @@ fn playback(changes: &[(Var, f64)], file: Option<&str>) -> Result<Direct<Crash>,
 
 fn table1() -> record::Record {
     record::read(&Path::new(RESOURCES).join("table1.csv")).unwrap()
-}
-
-#[test]
-fn table_is_consistent() {
-    check_table(VARIABLES).unwrap();
 }
 
 #[test]

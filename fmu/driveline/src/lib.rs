@@ -140,28 +140,27 @@ pub mod florida;
 pub mod physics;
 
 use fmu_export::{
-    variables, Env, Model, ModelError, ModelInfo, Values, Variable, ALL_INPUTS_AND_PARAMETERS,
+    table_struct, variables, Env, FromValue, Model, ModelError, ModelInfo, Sourced, Values,
+    Variable, ALL_INPUTS_AND_PARAMETERS,
 };
-use physics::{Contact, Inputs, Params, ShiftLaw, State, Vehicle};
+use physics::{Contact, ShiftLaw, State, Vehicle};
 
 use florida as fl;
 
 /// A gear ratio parameter i_k (0 = absent).
-const fn gear(name: &'static str, value: fl::Value) -> Variable {
+const fn gear(name: &'static str, value: Sourced) -> Variable {
     Variable::real(name, "1")
-        .parameter(value.value)
+        .parameter_from(value)
         .range(0.0, 20.0)
         .describe("Gearbox ratio of this gear (engine speed / gearbox output speed); 0 = the gear is absent")
-        .source(value.source)
 }
 
 /// A shift speed of law (a).
-const fn shift_speed(name: &'static str, value: fl::Value) -> Variable {
+const fn shift_speed(name: &'static str, value: Sourced) -> Variable {
     Variable::real(name, "m/s")
-        .parameter(value.value)
+        .parameter_from(value)
         .range(0.0, 100.0)
         .describe("Shift law 1 (paper Fig. 14 a): vehicle speed v at which this upshift happens")
-        .source(value.source)
 }
 
 variables! {
@@ -178,80 +177,80 @@ variables! {
         .describe("Engine speed of maximum torque (connect the Engine's n_T): target of shift laws 2 and 3");
     N_P_IN = Variable::real("n_P", "rpm").input(6000.0).range(100.0, 30000.0)
         .describe("Engine speed of maximum power (connect the Engine's n_Pmax): target of shift laws 2 and 4");
-    M = Variable::real("m", "kg").parameter(fl::M.value).range(50.0, 60000.0)
-        .describe("Vehicle mass m (with driver and load)").source(fl::M.source);
-    R_D = Variable::real("r_d", "m").parameter(fl::R_D.value).range(0.1, 1.0)
-        .describe("Rolling radius r_d of the tyres").source(fl::R_D.source);
-    I_0 = Variable::real("i_0", "1").parameter(fl::I_0.value).range(1.0, 15.0)
-        .describe("Final drive ratio i_0").source(fl::I_0.source);
+    M = Variable::real("m", "kg").parameter_from(fl::M).range(50.0, 60000.0)
+        .describe("Vehicle mass m (with driver and load)");
+    R_D = Variable::real("r_d", "m").parameter_from(fl::R_D).range(0.1, 1.0)
+        .describe("Rolling radius r_d of the tyres");
+    I_0 = Variable::real("i_0", "1").parameter_from(fl::I_0).range(1.0, 15.0)
+        .describe("Final drive ratio i_0");
     I_1 = gear("i_1", fl::I_1);
     I_2 = gear("i_2", fl::I_2);
     I_3 = gear("i_3", fl::I_3);
     I_4 = gear("i_4", fl::I_4);
     I_5 = gear("i_5", fl::I_5);
-    ETA = Variable::real("eta", "1").parameter(fl::ETA.value).range_above(0.0, 1.0)
+    ETA = Variable::real("eta", "1").parameter_from(fl::ETA).range_above(0.0, 1.0)
         .describe("Transmission efficiency eta (gearbox and final drive), applied in the direction the power flows")
-        .source(fl::ETA.source);
-    F_0 = Variable::real("f_0", "1").parameter(fl::F_0.value).range(0.0, 0.5)
-        .describe("Rolling resistance coefficient f_0").source(fl::F_0.source);
-    F_V = Variable::real("f_v", "1").parameter(fl::F_V.value).range(0.0, 0.1)
+        ;
+    F_0 = Variable::real("f_0", "1").parameter_from(fl::F_0).range(0.0, 0.5)
+        .describe("Rolling resistance coefficient f_0");
+    F_V = Variable::real("f_v", "1").parameter_from(fl::F_V).range(0.0, 0.1)
         .describe("Speed term of the rolling resistance: f = f_0 + f_v v / (160 km/h); Wong's passenger-car tyres have 0.01; 0 = none (f = f_0, the paper's)")
-        .source(fl::F_V.source);
-    C_D = Variable::real("C_d", "1").parameter(fl::C_D.value).range(0.0, 2.0)
-        .describe("Aerodynamic drag coefficient C_d").source(fl::C_D.source);
-    AREA = Variable::real("A", "m2").parameter(fl::A.value).range(0.1, 20.0)
-        .describe("Frontal area A").source(fl::A.source);
-    RHO = Variable::real("rho", "kg/m3").parameter(fl::RHO.value).range(0.5, 1.5)
-        .describe("Air density rho").source(fl::RHO.source);
-    PHI = Variable::real("phi", "1").tunable(fl::PHI.value).range_above(0.0, 1.5)
+        ;
+    C_D = Variable::real("C_d", "1").parameter_from(fl::C_D).range(0.0, 2.0)
+        .describe("Aerodynamic drag coefficient C_d");
+    AREA = Variable::real("A", "m2").parameter_from(fl::A).range(0.1, 20.0)
+        .describe("Frontal area A");
+    RHO = Variable::real("rho", "kg/m3").parameter_from(fl::RHO).range(0.5, 1.5)
+        .describe("Air density rho");
+    PHI = Variable::real("phi", "1").tunable_from(fl::PHI).range_above(0.0, 1.5)
         .describe("Coefficient of adhesion phi: peak tyre force / wheel load (tunable: the road surface may change)")
-        .source(fl::PHI.source);
-    PHI_S = Variable::real("phi_s", "1").tunable(fl::PHI_S.value).range_above(0.0, 1.5)
+        ;
+    PHI_S = Variable::real("phi_s", "1").tunable_from(fl::PHI_S).range_above(0.0, 1.5)
         .describe("Sliding adhesion phi_s at full wheel spin (slip 1); mu falls linearly from phi at zero slip to it, the model's simplified tyre curve (tunable)")
-        .source(fl::PHI_S.source);
-    GRADE = Variable::real("grade", "1").tunable(fl::GRADE.value).range(-0.3, 0.3)
+        ;
+    GRADE = Variable::real("grade", "1").tunable_from(fl::GRADE).range(-0.3, 0.3)
         .describe("Road gradient tan(theta), positive uphill (0.05 = 5 %; tunable: the road profile may change)")
-        .source(fl::GRADE.source);
-    V_0 = Variable::real("v_0", "m/s").parameter(fl::V_0.value).range(0.0, 100.0)
-        .describe("Initial vehicle speed v_0 (a flying start when > 0)").source(fl::V_0.source);
-    SHIFT_LAW = Variable::integer("shift_law").parameter(fl::SHIFT_LAW.value).range(0.0, 4.0)
+        ;
+    V_0 = Variable::real("v_0", "m/s").parameter_from(fl::V_0).range(0.0, 100.0)
+        .describe("Initial vehicle speed v_0 (a flying start when > 0)");
+    SHIFT_LAW = Variable::integer("shift_law").parameter_from(fl::SHIFT_LAW).range(0.0, 4.0)
         .describe("Gearbox law (paper Fig. 14): 0 the gear input; 1 (a) maker's shift speeds; 2 (b) step shifts at n_P (up at n_P, down below n_T) or, with b_at_n_T, up at n_T; 3 (c) CVT holding n_T; 4 (d) CVT holding n_P")
-        .source(fl::SHIFT_LAW.source);
-    J_E = Variable::real("J_e", "kg.m2").parameter(fl::J_E.value).range(0.01, 10.0)
-        .describe("Inertia of the engine's crank, flywheel and clutch: the Driveline integrates the engine speed with it (the driven Engine, bench = false, has no inertia; the Engine's own J_e is its bench's, with the brake rotor, and has no effect when driven)").source(fl::J_E.source);
-    J_W = Variable::real("J_w", "kg.m2").parameter(fl::J_W.value).range(0.01, 50.0)
-        .describe("Inertia of one wheel (tyre, rim, hub, brake); the vehicle has four").source(fl::J_W.source);
-    WHEELBASE = Variable::real("wheelbase", "m").parameter(fl::WHEELBASE.value).range(1.0, 10.0)
-        .describe("Wheelbase L, for the load transfer").source(fl::WHEELBASE.source);
-    H_CG = Variable::real("h_cg", "m").parameter(fl::H_CG.value).range(0.0, 3.0)
-        .describe("Height of the centre of gravity, for the load transfer (0 = none)").source(fl::H_CG.source);
-    AXLE_LOAD = Variable::real("axle_load", "1").parameter(fl::AXLE_LOAD.value).range_above(0.0, 1.0)
-        .describe("Static share psi of the weight on the driven axle").source(fl::AXLE_LOAD.source);
-    FRONT_DRIVE = Variable::boolean("front_drive").parameter(fl::FRONT_DRIVE.value)
+        ;
+    J_E = Variable::real("J_e", "kg.m2").parameter_from(fl::J_E).range(0.01, 10.0)
+        .describe("Inertia of the engine's crank, flywheel and clutch: the Driveline integrates the engine speed with it (the driven Engine, bench = false, has no inertia; the Engine's own J_e is its bench's, with the brake rotor, and has no effect when driven)");
+    J_W = Variable::real("J_w", "kg.m2").parameter_from(fl::J_W).range(0.01, 50.0)
+        .describe("Inertia of one wheel (tyre, rim, hub, brake); the vehicle has four");
+    WHEELBASE = Variable::real("wheelbase", "m").parameter_from(fl::WHEELBASE).range(1.0, 10.0)
+        .describe("Wheelbase L, for the load transfer");
+    H_CG = Variable::real("h_cg", "m").parameter_from(fl::H_CG).range(0.0, 3.0)
+        .describe("Height of the centre of gravity, for the load transfer (0 = none)");
+    AXLE_LOAD = Variable::real("axle_load", "1").parameter_from(fl::AXLE_LOAD).range_above(0.0, 1.0)
+        .describe("Static share psi of the weight on the driven axle");
+    FRONT_DRIVE = Variable::boolean("front_drive").parameter_from(fl::FRONT_DRIVE)
         .describe("true: front-wheel drive (traction unloads the driven axle); false: rear-wheel drive")
-        .source(fl::FRONT_DRIVE.source);
-    T_CLUTCH = Variable::real("T_clutch", "N.m").parameter(fl::T_CLUTCH.value).range(1.0, 20000.0)
-        .describe("Clutch torque capacity at full engagement (static = sliding)").source(fl::T_CLUTCH.source);
-    T_SHIFT = Variable::real("t_shift", "s").parameter(fl::T_SHIFT.value).range(0.0, 5.0)
+        ;
+    T_CLUTCH = Variable::real("T_clutch", "N.m").parameter_from(fl::T_CLUTCH).range(1.0, 20000.0)
+        .describe("Clutch torque capacity at full engagement (static = sliding)");
+    T_SHIFT = Variable::real("t_shift", "s").parameter_from(fl::T_SHIFT).range(0.0, 5.0)
         .describe("Duration of a step gear change: no torque passes the gearbox meanwhile (0 = instantaneous)")
-        .source(fl::T_SHIFT.source);
-    I_CVT_MIN = Variable::real("i_cvt_min", "1").parameter(fl::I_CVT_MIN.value).range(0.1, 20.0)
-        .describe("Smallest CVT ratio (shift laws 3 and 4)").source(fl::I_CVT_MIN.source);
-    I_CVT_MAX = Variable::real("i_cvt_max", "1").parameter(fl::I_CVT_MAX.value).range(0.1, 20.0)
-        .describe("Largest CVT ratio (shift laws 3 and 4)").source(fl::I_CVT_MAX.source);
-    B_AT_N_T = Variable::boolean("b_at_n_T").parameter(fl::B_AT_N_T.value)
+        ;
+    I_CVT_MIN = Variable::real("i_cvt_min", "1").parameter_from(fl::I_CVT_MIN).range(0.1, 20.0)
+        .describe("Smallest CVT ratio (shift laws 3 and 4)");
+    I_CVT_MAX = Variable::real("i_cvt_max", "1").parameter_from(fl::I_CVT_MAX).range(0.1, 20.0)
+        .describe("Largest CVT ratio (shift laws 3 and 4)");
+    B_AT_N_T = Variable::boolean("b_at_n_T").parameter_from(fl::B_AT_N_T)
         .describe("Shift law 2 (b): true shifts up when the engine reaches n_T (T_emax), false when it reaches n_P (P_emax) and down below n_T")
-        .source(fl::B_AT_N_T.source);
+        ;
     V_12 = shift_speed("v_12", fl::V_12);
     V_23 = shift_speed("v_23", fl::V_23);
     V_34 = shift_speed("v_34", fl::V_34);
     V_45 = shift_speed("v_45", fl::V_45);
-    N_E0 = Variable::real("n_e0", "rpm").parameter(fl::N_E0.value).range(0.0, 19000.0)
+    N_E0 = Variable::real("n_e0", "rpm").parameter_from(fl::N_E0).range(0.0, 19000.0)
         .describe("Initial engine speed when the clutch does not start locked (standstill, neutral or clutch open); at most n_e_max")
-        .source(fl::N_E0.source);
-    N_E_MAX = Variable::real("n_e_max", "rpm").parameter(fl::N_E_MAX.value).range(1000.0, 19000.0)
+        ;
+    N_E_MAX = Variable::real("n_e_max", "rpm").parameter_from(fl::N_E_MAX).range(1000.0, 19000.0)
         .describe("Highest engine speed a start may impose: n_e0, or a flying start's i_m i_0 v_0 / r_d with the clutch locked, above it is refused (the range ends below the Engine's speed input limit, 2000 rad/s = 19099 rpm)")
-        .source(fl::N_E_MAX.source);
+        ;
     H_MAX = Variable::real("h_max", "s").parameter(1e-3).range(1e-6, 0.1)
         .describe("Largest internal RK4 step (independent of the communication step; mode changes are located exactly)")
         .source("typical value: RK4's error per step is about (lambda h)^5 / 120 at a rate lambda. The fastest rate is a spinning tyre running away on its falling branch, lambda = r_d^2 N (phi - phi_s) v / (J (r_d omega_w)^2), unbounded as a wheel breaks away at low speed (about 350 1/s at 0.1 m/s with the clutch open, 35 1/s at 1 m/s); 1 ms keeps lambda h <= 0.35 above 0.1 m/s, and a breakaway at 0.014 m/s (ice) stays within 1e-4 of a 10 us run (unit test); the other rates of the equations (a slipping clutch synchronising, about 10 1/s) are far lower");
@@ -285,54 +284,72 @@ variables! {
         .describe("The clutch is engaged without slip (false in neutral and during a shift)");
 }
 
-/// The parameters of the table as the physics takes them.
-pub fn params(v: &Values) -> Result<Params, String> {
-    let law = v.int(SHIFT_LAW);
-    let shift_law =
-        ShiftLaw::from_index(law).ok_or_else(|| format!("shift_law = {law} is not one of 0-4"))?;
-    Ok(Params {
-        m: v[M],
-        r_d: v[R_D],
-        i_0: v[I_0],
-        gears: [v[I_1], v[I_2], v[I_3], v[I_4], v[I_5]],
-        eta: v[ETA],
-        f_0: v[F_0],
-        f_v: v[F_V],
-        c_d: v[C_D],
-        area: v[AREA],
-        rho: v[RHO],
-        phi: v[PHI],
-        phi_s: v[PHI_S],
-        grade: v[GRADE],
-        v_0: v[V_0],
-        shift_law,
-        j_e: v[J_E],
-        j_w: v[J_W],
-        wheelbase: v[WHEELBASE],
-        h_cg: v[H_CG],
-        axle_load: v[AXLE_LOAD],
-        front_drive: v.bool(FRONT_DRIVE),
-        t_clutch: v[T_CLUTCH],
-        t_shift: v[T_SHIFT],
-        i_cvt_min: v[I_CVT_MIN],
-        i_cvt_max: v[I_CVT_MAX],
-        b_at_n_t: v.bool(B_AT_N_T),
-        v_shift: [v[V_12], v[V_23], v[V_34], v[V_45]],
-        n_e0: v[N_E0],
-        n_e_max: v[N_E_MAX],
-        h_max: v[H_MAX],
-    })
+table_struct! {
+    /// The parameters, in SI units except `n_e0` and `n_e_max` (rpm). Ranges are the
+    /// variable table's.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Params try from VARIABLES {
+        pub m: f64 = M,
+        pub r_d: f64 = R_D,
+        pub i_0: f64 = I_0,
+        /// i_1 … i_5; 0 = the gear is absent.
+        pub gears: [f64; 5] = [I_1, I_2, I_3, I_4, I_5],
+        pub eta: f64 = ETA,
+        pub f_0: f64 = F_0,
+        /// Speed term of the rolling resistance, f = f_0 + f_v v / (160 km/h).
+        pub f_v: f64 = F_V,
+        pub c_d: f64 = C_D,
+        pub area: f64 = AREA,
+        pub rho: f64 = RHO,
+        pub phi: f64 = PHI,
+        pub phi_s: f64 = PHI_S,
+        /// Road gradient tan θ (positive uphill).
+        pub grade: f64 = GRADE,
+        pub v_0: f64 = V_0,
+        pub shift_law: ShiftLaw = SHIFT_LAW,
+        pub j_e: f64 = J_E,
+        /// One wheel.
+        pub j_w: f64 = J_W,
+        pub wheelbase: f64 = WHEELBASE,
+        pub h_cg: f64 = H_CG,
+        /// Static share of the weight on the driven axle.
+        pub axle_load: f64 = AXLE_LOAD,
+        pub front_drive: bool = FRONT_DRIVE,
+        /// Clutch torque capacity at full engagement.
+        pub t_clutch: f64 = T_CLUTCH,
+        pub t_shift: f64 = T_SHIFT,
+        pub i_cvt_min: f64 = I_CVT_MIN,
+        pub i_cvt_max: f64 = I_CVT_MAX,
+        /// Law (b) shifts up at n_T instead of n_P.
+        pub b_at_n_t: bool = B_AT_N_T,
+        /// Law (a)'s upshift speeds v_12, v_23, v_34, v_45.
+        pub v_shift: [f64; 4] = [V_12, V_23, V_34, V_45],
+        /// Initial engine speed (rpm) when the clutch does not start locked.
+        pub n_e0: f64 = N_E0,
+        /// The highest engine speed (rpm) a start may impose.
+        pub n_e_max: f64 = N_E_MAX,
+        pub h_max: f64 = H_MAX,
+    }
 }
 
-/// The inputs of the table.
-pub fn inputs(v: &Values) -> Inputs {
-    Inputs {
-        torque: v[ENGINE_TORQUE],
-        clutch: v[CLUTCH],
-        gear: v.int(GEAR),
-        brake: v[BRAKE],
-        n_t: v[N_T_IN],
-        n_p: v[N_P_IN],
+table_struct! {
+    /// The inputs, held over a communication step.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Inputs from VARIABLES {
+        pub torque: f64 = ENGINE_TORQUE,
+        pub clutch: f64 = CLUTCH,
+        pub gear: i32 = GEAR,
+        pub brake: f64 = BRAKE,
+        /// Engine speeds of maximum torque and power (rpm), from the engine.
+        pub n_t: f64 = N_T_IN,
+        pub n_p: f64 = N_P_IN,
+    }
+}
+
+/// `shift_law` codes the laws 0-4.
+impl FromValue for ShiftLaw {
+    fn from_value(x: f64) -> Option<ShiftLaw> {
+        ShiftLaw::from_index(x as i32)
     }
 }
 
@@ -343,14 +360,8 @@ pub struct Driveline {
 }
 
 impl Model for Driveline {
-    const INFO: ModelInfo = ModelInfo {
-        model_identifier: "Driveline",
-        model_name: "Driveline",
-        description: "Driveline and longitudinal vehicle of Radonjic & Jankovic (MVM 36(1) 2010, paper 1, \
-                      sections 1 and 4): friction clutch, step gearbox or CVT with the shift laws of Fig. 14, \
-                      tyres with an adhesion limit, tractive balance; Zastava Florida 1.4 defaults. Default \
-                      experiment: flying start at 90 km/h in 4th gear with a constant 80 N.m",
-        version: env!("CARGO_PKG_VERSION"),
+    const INFO: ModelInfo = fmu_export::model_info! {
+        identifier: "Driveline",
         start_time: 0.0,
         stop_time: 20.0,
         step_size: 0.01,
@@ -360,12 +371,12 @@ impl Model for Driveline {
 
     fn new(v: &Values, _: &Env) -> Result<Self, ModelError> {
         Ok(Driveline {
-            vehicle: Vehicle::new(params(v)?)?,
+            vehicle: Vehicle::new(Params::read(v)?)?,
         })
     }
 
     fn initialize(&self, v: &mut Values, _time: f64) -> Result<State, ModelError> {
-        Ok(self.vehicle.initial(&inputs(v))?)
+        Ok(self.vehicle.initial(&Inputs::read(v))?)
     }
 
     fn outputs(&self, st: &State, v: &mut Values, _time: f64) {
@@ -374,20 +385,20 @@ impl Model for Driveline {
         v[V] = st.v();
         v[A] = st.a;
         v[GEAR_RATIO] = st.gear_ratio;
-        v[GEAR_ENGAGED] = f64::from(st.gear_engaged());
+        v.set(GEAR_ENGAGED, st.gear_engaged());
         v[WHEEL_SLIP] = self.vehicle.wheel_slip(st);
         v[WHEEL_SPEED] = st.omega_w();
         v[TRACTION_FORCE] = st.traction;
         v[CLUTCH_TORQUE] = st.clutch_torque;
         v[CLUTCH_ENERGY] = st.y[physics::y::W_CLUTCH];
         v[DELTA] = st.delta;
-        v[SHIFTING] = f64::from(u8::from(st.shift.is_some()));
+        v.set(SHIFTING, st.shift.is_some());
         let locked = st.clutch == Contact::Locked && st.drive != physics::Drive::Neutral;
-        v[CLUTCH_LOCKED] = f64::from(u8::from(locked));
+        v.set(CLUTCH_LOCKED, locked);
     }
 
     fn step(&self, st: &mut State, v: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
-        Ok(self.vehicle.advance(st, &inputs(v), h)?)
+        Ok(self.vehicle.advance(st, &Inputs::read(v), h)?)
     }
 }
 

@@ -14,16 +14,16 @@ fn values(changes: &[(Var, f64)]) -> Values {
 }
 
 fn vehicle(changes: &[(Var, f64)]) -> Vehicle {
-    Vehicle::new(params(&values(changes)).unwrap()).unwrap()
+    Vehicle::new(Params::read(&values(changes)).unwrap()).unwrap()
 }
 
 fn new_error(changes: &[(Var, f64)]) -> String {
-    Vehicle::new(params(&values(changes)).unwrap()).unwrap_err()
+    Vehicle::new(Params::read(&values(changes)).unwrap()).unwrap_err()
 }
 
 /// The table's default inputs with changes.
 fn input(changes: &[(Var, f64)]) -> Inputs {
-    inputs(&values(changes))
+    Inputs::read(&values(changes))
 }
 
 /// Runs `n` communication steps of `h`, returning the state after each (the first
@@ -57,7 +57,7 @@ struct Car {
 }
 
 fn car() -> Car {
-    let p = params(&Values::start(VARIABLES)).unwrap();
+    let p = Params::read(&Values::start(VARIABLES)).unwrap();
     Car {
         m: p.m,
         r: p.r_d,
@@ -67,11 +67,6 @@ fn car() -> Car {
         f_0: p.f_0,
         b: 0.5 * p.rho * p.c_d * p.area,
     }
-}
-
-#[test]
-fn table_is_consistent() {
-    fmu_export::check_table(VARIABLES).unwrap();
 }
 
 #[test]

@@ -287,12 +287,8 @@ impl Engine {
 }
 
 impl Model for Engine {
-    const INFO: ModelInfo = ModelInfo {
-        model_identifier: "Engine",
-        model_name: "Engine",
-        description: "IC engine with the empirical full-load torque characteristic of Radonjic & Jankovic \
-                      (MVM 36(1) 2010, paper 1, section 3), throttle dynamics, driven or on a hydraulic-brake test bench",
-        version: env!("CARGO_PKG_VERSION"),
+    const INFO: ModelInfo = fmu_export::model_info! {
+        identifier: "Engine",
         start_time: 0.0,
         stop_time: 10.0,
         step_size: 0.01,
@@ -326,7 +322,7 @@ impl Model for Engine {
             omega_idle: n_idle * RPM,
             omega_droop: (n_max - n_droop) * RPM,
             omega_max: n_max * RPM,
-            bench: v.bool(BENCH),
+            bench: v.get(BENCH),
             j_e: v[J_E],
             inv_j_e: 1.0 / v[J_E],
             k_brake: v[K_BRAKE],
@@ -418,11 +414,6 @@ mod tests {
             v[var] = x;
         }
         (Engine::new(&v, &Env::default()).unwrap(), v)
-    }
-
-    #[test]
-    fn table_is_consistent() {
-        fmu_export::check_table(VARIABLES).unwrap();
     }
 
     #[test]

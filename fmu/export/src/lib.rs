@@ -55,8 +55,8 @@ pub use fmi2;
 pub use fmi3;
 pub use instance::LogLine;
 pub use table::{
-    assert_table, check_table, table_problem, unit, Kind, Problem, RangeError, TableError, Var,
-    Variable, ALL_INPUTS_AND_PARAMETERS, UNITS,
+    assert_table, check_table, table_problem, unit, Kind, Problem, RangeError, Sourced, TableError,
+    Var, Variable, ALL_INPUTS_AND_PARAMETERS, UNITS,
 };
 pub use v3::{instantiation_token, model_description3, model_description3_xml, TIME_NAME};
 
@@ -74,6 +74,35 @@ pub struct ModelInfo {
     pub start_time: f64,
     pub stop_time: f64,
     pub step_size: f64,
+}
+
+/// A model's [`ModelInfo`] from its crate's metadata: the description and version of
+/// its `Cargo.toml`, the identifier (also the model name) and the default experiment.
+///
+/// ```
+/// const INFO: fmu_export::ModelInfo = fmu_export::model_info! {
+///     identifier: "Engine", start_time: 0.0, stop_time: 10.0, step_size: 0.01,
+/// };
+/// assert_eq!(INFO.version, env!("CARGO_PKG_VERSION"));
+/// ```
+#[macro_export]
+macro_rules! model_info {
+    (
+        identifier: $id:literal,
+        start_time: $start:expr,
+        stop_time: $stop:expr,
+        step_size: $step:expr $(,)?
+    ) => {
+        $crate::ModelInfo {
+            model_identifier: $id,
+            model_name: $id,
+            description: env!("CARGO_PKG_DESCRIPTION"),
+            version: env!("CARGO_PKG_VERSION"),
+            start_time: $start,
+            stop_time: $stop,
+            step_size: $step,
+        }
+    };
 }
 
 /// The log categories every exported FMU offers (`<LogCategories>`).
@@ -119,13 +148,15 @@ impl Values {
         }
     }
 
-    pub fn bool(&self, v: Var) -> bool {
-        self.numbers[v.0] != 0.0
+    /// A Real, Integer or Boolean variable as the type it is read into:
+    /// `let on: bool = v.get(FLAG)`. (A Real reads as `v[X]` too.)
+    pub fn get<T: Scalar>(&self, v: Var) -> T {
+        T::from_number(self.numbers[v.0])
     }
 
-    /// An Integer variable (exact in the `f64` it is stored in).
-    pub fn int(&self, v: Var) -> i32 {
-        self.numbers[v.0] as i32
+    /// Writes a Real, Integer or Boolean variable: `v.set(FLAG, true)`.
+    pub fn set<T: Scalar>(&mut self, v: Var, x: T) {
+        self.numbers[v.0] = x.to_number();
     }
 
     /// A String variable.
@@ -161,6 +192,70 @@ impl std::ops::IndexMut<Var> for Values {
     fn index_mut(&mut self, v: Var) -> &mut f64 {
         &mut self.numbers[v.0]
     }
+}
+
+/// A Real, Integer or Boolean value as a model reads and writes it. The kit stores all
+/// three in an `f64`, exactly: an Integer is whole and a Boolean 0 or 1 (the set
+/// checks of the kit see to it).
+pub trait Scalar: Copy {
+    fn from_number(x: f64) -> Self;
+    fn to_number(self) -> f64;
+}
+
+impl Scalar for f64 {
+    fn from_number(x: f64) -> f64 {
+        x
+    }
+    fn to_number(self) -> f64 {
+        self
+    }
+}
+
+impl Scalar for i32 {
+    fn from_number(x: f64) -> i32 {
+        x as i32
+    }
+    fn to_number(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+impl Scalar for bool {
+    fn from_number(x: f64) -> bool {
+        x != 0.0
+    }
+    fn to_number(self) -> f64 {
+        f64::from(u8::from(self))
+    }
+}
+
+/// The type of a field of a [`table_struct!`]: every [`Scalar`], and a model's enum
+/// coded as an Integer (`None` for a code that names no variant).
+pub trait FromValue: Sized {
+    fn from_value(x: f64) -> Option<Self>;
+}
+
+impl<T: Scalar> FromValue for T {
+    fn from_value(x: f64) -> Option<T> {
+        Some(T::from_number(x))
+    }
+}
+
+/// One field of a [`table_struct!`]: an error naming the variable if its value is not
+/// one of the type's.
+#[doc(hidden)]
+pub fn read_value<T: FromValue>(
+    values: &Values,
+    table: &[Variable],
+    var: Var,
+) -> Result<T, ModelError> {
+    let x = values[var];
+    T::from_value(x).ok_or_else(|| {
+        let name = table.get(var.0).map_or("?", |v| v.name);
+        ModelError::new(format!(
+            "{name} = {x} is not one of the values the model knows"
+        ))
+    })
 }
 
 /// What a model may know of its surroundings: the FMU's `resources/` folder.

@@ -267,7 +267,7 @@ mod tests {
         // The values: u as set, the parameters' start values, and the NaN that the
         // outputs start with (Values::start), all in the same bits.
         assert_eq!(back.values[crate::tests::U], 1.0);
-        assert_eq!(back.values.int(crate::tests::N), 3);
+        assert_eq!(back.values.get::<i32>(crate::tests::N), 3);
         assert!(back.values[crate::tests::Y].is_nan());
         assert_eq!(bits(back.values.numbers()), bits(s.values.numbers()));
         assert_eq!(back.values.string(crate::tests::LABEL), "ü label");

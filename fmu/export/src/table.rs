@@ -20,6 +20,21 @@ pub enum Kind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Var(pub usize);
 
+/// A parameter value and where it comes from: a model's parameter set is a list of
+/// these, and [`Variable::parameter_from`] puts one into the table in one call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sourced {
+    pub value: f64,
+    /// A citation, or "typical value: " and the reason (as [`Variable::source`]).
+    pub source: &'static str,
+}
+
+impl Sourced {
+    pub const fn new(value: f64, source: &'static str) -> Self {
+        Sourced { value, source }
+    }
+}
+
 /// One row of the table. Build it with the `const fn` builders:
 /// `Variable::real("P_emax", "W").parameter(60e3).range(1e3, 1e6).describe(..).source(..)`.
 #[derive(Debug, Clone, Copy)]
@@ -104,6 +119,16 @@ impl Variable {
         self = self.parameter(start);
         self.variability = Variability::Tunable;
         self
+    }
+
+    /// [`Variable::parameter`] with the value and source of a parameter set's entry.
+    pub const fn parameter_from(self, set: Sourced) -> Self {
+        self.parameter(set.value).source(set.source)
+    }
+
+    /// [`Variable::tunable`] with the value and source of a parameter set's entry.
+    pub const fn tunable_from(self, set: Sourced) -> Self {
+        self.tunable(set.value).source(set.source)
     }
 
     /// A fixed String parameter with its start value.
@@ -590,6 +615,88 @@ macro_rules! variables {
     (@ids $i:expr; $head:ident $($rest:ident)*) => {
         pub const $head: $crate::Var = $crate::Var($i);
         $crate::variables!(@ids $i + 1usize; $($rest)*);
+    };
+}
+
+/// Declares a struct that a model reads from its values, each field with the variable
+/// (or array of variables) it is read from, and its reader `fn read(&Values)`.
+///
+/// `struct S from TABLE` has fields of a [`Scalar`](crate::Scalar) type (`f64`, `i32`,
+/// `bool`), and `read` cannot fail. `struct S try from TABLE` may also have fields of a
+/// model's enum coded as an Integer ([`FromValue`](crate::FromValue)); its `read` then
+/// returns a `Result`, its error naming the variable of a code that names no variant.
+///
+/// ```
+/// fmu_export::variables! {
+///     pub static VARIABLES;
+///     GAIN = fmu_export::Variable::real("k", "1").parameter(2.0)
+///         .describe("Gain").source("typical value: example");
+///     ON = fmu_export::Variable::boolean("on").input(1.0).describe("On");
+/// }
+/// fmu_export::table_struct! {
+///     pub struct Params from VARIABLES {
+///         pub gain: f64 = GAIN,
+///         pub on: [bool; 1] = [ON],
+///     }
+/// }
+/// let p = Params::read(&fmu_export::Values::start(VARIABLES));
+/// assert_eq!((p.gain, p.on), (2.0, [true]));
+/// ```
+#[macro_export]
+macro_rules! table_struct {
+    (
+        $(#[$meta:meta])*
+        $vis:vis struct $name:ident from $table:ident {
+            $($(#[$field_meta:meta])* $field_vis:vis $field:ident : $ty:ty = $src:tt),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        $vis struct $name {
+            $($(#[$field_meta])* $field_vis $field: $ty,)*
+        }
+
+        impl $name {
+            /// Reads every field from the variable it is declared with.
+            $vis fn read(values: &$crate::Values) -> Self {
+                // The table is named for the `try from` form's errors only.
+                let _ = $table;
+                $name {
+                    $($field: $crate::table_struct!(@get values, $src),)*
+                }
+            }
+        }
+    };
+    (
+        $(#[$meta:meta])*
+        $vis:vis struct $name:ident try from $table:ident {
+            $($(#[$field_meta:meta])* $field_vis:vis $field:ident : $ty:ty = $src:tt),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        $vis struct $name {
+            $($(#[$field_meta])* $field_vis $field: $ty,)*
+        }
+
+        impl $name {
+            /// Reads every field from the variable it is declared with.
+            $vis fn read(values: &$crate::Values) -> ::std::result::Result<Self, $crate::ModelError> {
+                Ok($name {
+                    $($field: $crate::table_struct!(@read values, $table, $src),)*
+                })
+            }
+        }
+    };
+    (@get $values:ident, [$($var:ident),* $(,)?]) => {
+        [$($values.get($var)),*]
+    };
+    (@get $values:ident, $var:ident) => {
+        $values.get($var)
+    };
+    (@read $values:ident, $table:ident, [$($var:ident),* $(,)?]) => {
+        [$($crate::read_value($values, $table, $var)?),*]
+    };
+    (@read $values:ident, $table:ident, $var:ident) => {
+        $crate::read_value($values, $table, $var)?
     };
 }
 

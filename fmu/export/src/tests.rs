@@ -64,7 +64,7 @@ impl Model for Delay {
             return Err(format!("k = {} must be below k_max = {}", v[K], v[K_MAX]).into());
         }
         Ok(Delay {
-            n: v.int(N) as usize,
+            n: v.get::<i32>(N) as usize,
             k: v[K],
         })
     }

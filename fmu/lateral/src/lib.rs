@@ -26,9 +26,10 @@ pub mod vehicle;
 
 use control::Driver;
 use fmu_export::{
-    variables, Env, Model, ModelError, ModelInfo, Values, Variable, ALL_INPUTS_AND_PARAMETERS,
+    table_struct, variables, Env, Model, ModelError, ModelInfo, Values, Variable,
+    ALL_INPUTS_AND_PARAMETERS,
 };
-use sim::{Config, ConfigError, Controller, Disturbances, Dynamics, Inputs, State, Weights};
+use sim::{Config, ConfigError, Controller, Disturbances, Dynamics, State, Weights};
 use vehicle::Vehicle;
 
 const RAJAMANI: &str = "Rajamani, Vehicle Dynamics and Control, 2nd ed. (Springer 2012), ch. 3 (steering control for automated lane keeping): the passenger sedan of its simulation examples";
@@ -196,19 +197,26 @@ pub struct LateralDynamics {
     pub dynamics: Dynamics,
 }
 
-fn inputs(v: &Values) -> Inputs {
-    Inputs {
-        steer: v[STEER],
-        y_ref: v[Y_REF],
-        y_ref_rate: v[Y_REF_RATE],
-        v_x: v[V_X_IN],
+table_struct! {
+    /// The inputs held over a communication step.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Inputs from VARIABLES {
+        /// Steering-wheel angle from outside (rad).
+        pub steer: f64 = STEER,
+        /// Lateral position of the desired path (m) at the step's start.
+        pub y_ref: f64 = Y_REF,
+        /// Its rate (m/s): over the step the path is `y_ref + y_ref_rate (t − t_step)`.
+        pub y_ref_rate: f64 = Y_REF_RATE,
+        /// Forward speed (m/s), used with [`Config::speed_input`].
+        pub v_x: f64 = V_X_IN,
     }
 }
 
 /// The simulation's configuration from the parameter values.
 pub fn config(v: &Values) -> Result<Config, ModelError> {
-    let controller = Controller::from_code(v.int(CONTROLLER))
-        .ok_or_else(|| format!("controller = {} must be 0, 1, 2 or 3", v.int(CONTROLLER)))?;
+    let code = v.get::<i32>(CONTROLLER);
+    let controller = Controller::from_code(code)
+        .ok_or_else(|| format!("controller = {code} must be 0, 1, 2 or 3"))?;
     for (var, name) in [
         (Q_1, "Q_1"),
         (Q_2, "Q_2"),
@@ -239,7 +247,7 @@ pub fn config(v: &Values) -> Result<Config, ModelError> {
             c_r: v[C_R],
         },
         v_x: v[V_X],
-        speed_input: v.bool(USE_V_X_IN),
+        speed_input: v.get(USE_V_X_IN),
         i_s: v[I_S],
         controller,
         weights: Weights {
@@ -247,7 +255,7 @@ pub fn config(v: &Values) -> Result<Config, ModelError> {
             r: v[R],
             s: [v[S_1], v[S_2], v[S_3], v[S_4]],
         },
-        horizon_end: v.bool(FINITE_HORIZON).then_some(v[T_F]),
+        horizon_end: v.get::<bool>(FINITE_HORIZON).then_some(v[T_F]),
         driver: Driver {
             tau: v[TAU],
             t_n: v[T_N],
@@ -267,13 +275,8 @@ pub fn config(v: &Values) -> Result<Config, ModelError> {
 }
 
 impl Model for LateralDynamics {
-    const INFO: ModelInfo = ModelInfo {
-        model_identifier: "LateralDynamics",
-        model_name: "LateralDynamics",
-        description: "Linear single-track vehicle in path-error coordinates with a quasi-linear driver (true delay) \
-                      and an optimal (LQR) steering controller: Jankovic et al., Vehicle steering control \
-                      (MVM 36(1) 2010, paper 2); default experiment: LQR after a 1 m lateral disturbance at 20 m/s (Figs. 14-19)",
-        version: env!("CARGO_PKG_VERSION"),
+    const INFO: ModelInfo = fmu_export::model_info! {
+        identifier: "LateralDynamics",
         start_time: 0.0,
         stop_time: 10.0,
         step_size: 0.01,
@@ -286,7 +289,7 @@ impl Model for LateralDynamics {
         let dynamics = Dynamics::new(c).map_err(|e| match e {
             ConfigError::LateralDeviationUnweighted => ModelError::new(format!(
                 "Q_1 = 0 leaves the lateral deviation y unweighted; y is an undamped mode of the path-error model (a double zero eigenvalue), so no stabilising LQR exists for controller = {}: give Q_1 > 0",
-                v.int(CONTROLLER)
+                v.get::<i32>(CONTROLLER)
             )),
             ConfigError::Riccati(r) => ModelError::new(format!(
                 "no LQR gain for V_x = {} m/s, Q = diag({:e}, {:e}, {:e}, {:e}), R = {:e}: {r}",
@@ -300,11 +303,11 @@ impl Model for LateralDynamics {
     fn initialize(&self, v: &mut Values, time: f64) -> Result<State, ModelError> {
         Ok(self
             .dynamics
-            .initial_state(time, v[Y_0], v[VY_0], inputs(v))?)
+            .initial_state(time, v[Y_0], v[VY_0], Inputs::read(v))?)
     }
 
     fn outputs(&self, state: &State, v: &mut Values, time: f64) {
-        let input = inputs(v);
+        let input = Inputs::read(v);
         let o = self.dynamics.outputs(state, input, time);
         v[LATDEV] = o.y;
         v[LATVEL] = o.y_dot;
@@ -319,21 +322,22 @@ impl Model for LateralDynamics {
         for (var, k) in [K_1, K_2, K_3, K_4].into_iter().zip(o.k) {
             v[var] = k;
         }
-        v[P_CONVERGED] = if o.p_converged { 1.0 } else { 0.0 };
+        v.set(P_CONVERGED, o.p_converged);
     }
 
     fn step(&self, state: &mut State, v: &mut Values, time: f64, h: f64) -> Result<(), ModelError> {
         // The finite horizon's end is the model's: a step past it ends there.
         if let Some(t_f) = self.dynamics.past_horizon(time + h) {
             if t_f > time {
-                self.dynamics.advance(state, inputs(v), time, t_f - time)?;
+                self.dynamics
+                    .advance(state, Inputs::read(v), time, t_f - time)?;
             }
             return Err(ModelError::ended(
                 t_f,
                 format!("the finite horizon ends at t_f = {t_f} s, after which the optimal control problem is not defined (the steady gain, finite_horizon = false, has no end)"),
             ));
         }
-        Ok(self.dynamics.advance(state, inputs(v), time, h)?)
+        Ok(self.dynamics.advance(state, Inputs::read(v), time, h)?)
     }
 }
 
@@ -351,11 +355,6 @@ mod tests {
             Ok(_) => panic!("{changes:?} was accepted"),
             Err(e) => e.to_string(),
         }
-    }
-
-    #[test]
-    fn table_is_consistent() {
-        fmu_export::check_table(VARIABLES).unwrap();
     }
 
     #[test]

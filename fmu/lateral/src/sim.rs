@@ -498,18 +498,8 @@ pub struct State {
     pub maps: MapCache,
 }
 
-/// The inputs held over a communication step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Inputs {
-    /// Steering-wheel angle from outside (rad).
-    pub steer: f64,
-    /// Lateral position of the desired path (m) at the step's start.
-    pub y_ref: f64,
-    /// Its rate (m/s): over the step the path is `y_ref + y_ref_rate (t − t_step)`.
-    pub y_ref_rate: f64,
-    /// Forward speed (m/s), used with [`Config::speed_input`].
-    pub v_x: f64,
-}
+// Read from the variable table, where the crate declares them.
+pub use crate::Inputs;
 
 /// What the FMU reports.
 #[derive(Debug, Clone, Copy, PartialEq)]

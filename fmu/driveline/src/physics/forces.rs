@@ -243,7 +243,7 @@ mod tests {
         let mut v = Values::start(crate::VARIABLES);
         v[crate::V_0] = 0.0;
         v[crate::SHIFT_LAW] = 1.0;
-        let vehicle = super::Vehicle::new(crate::params(&v).unwrap()).unwrap();
+        let vehicle = super::Vehicle::new(crate::Params::read(&v).unwrap()).unwrap();
         let u = Inputs {
             torque: 95.0,
             clutch: 0.7,

@@ -64,63 +64,8 @@ pub const GRAVITY: f64 = 9.80665;
 /// rpm → rad/s.
 pub const RPM: f64 = PI / 30.0;
 
-/// The parameters, in SI units except `n_e0` and `n_e_max` (rpm). Ranges are the
-/// variable table's.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Params {
-    pub m: f64,
-    pub r_d: f64,
-    pub i_0: f64,
-    /// i_1 … i_5; 0 = the gear is absent.
-    pub gears: [f64; 5],
-    pub eta: f64,
-    pub f_0: f64,
-    /// Speed term of the rolling resistance, f = f_0 + f_v v / (160 km/h).
-    pub f_v: f64,
-    pub c_d: f64,
-    pub area: f64,
-    pub rho: f64,
-    pub phi: f64,
-    pub phi_s: f64,
-    /// Road gradient tan θ (positive uphill).
-    pub grade: f64,
-    pub v_0: f64,
-    pub shift_law: ShiftLaw,
-    pub j_e: f64,
-    /// One wheel.
-    pub j_w: f64,
-    pub wheelbase: f64,
-    pub h_cg: f64,
-    /// Static share of the weight on the driven axle.
-    pub axle_load: f64,
-    pub front_drive: bool,
-    /// Clutch torque capacity at full engagement.
-    pub t_clutch: f64,
-    pub t_shift: f64,
-    pub i_cvt_min: f64,
-    pub i_cvt_max: f64,
-    /// Law (b) shifts up at n_T instead of n_P.
-    pub b_at_n_t: bool,
-    /// Law (a)'s upshift speeds v_12, v_23, v_34, v_45.
-    pub v_shift: [f64; 4],
-    /// Initial engine speed (rpm) when the clutch does not start locked.
-    pub n_e0: f64,
-    /// The highest engine speed (rpm) a start may impose.
-    pub n_e_max: f64,
-    pub h_max: f64,
-}
-
-/// The inputs, held over a communication step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Inputs {
-    pub torque: f64,
-    pub clutch: f64,
-    pub gear: i32,
-    pub brake: f64,
-    /// Engine speeds of maximum torque and power (rpm), from the engine.
-    pub n_t: f64,
-    pub n_p: f64,
-}
+// Read from the variable table, where the crate declares them.
+pub use crate::{Inputs, Params};
 
 /// What the gearbox has engaged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
