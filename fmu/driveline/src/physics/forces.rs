@@ -395,7 +395,7 @@ mod tests {
             let mut v = Values::start(crate::VARIABLES);
             v[crate::V_0] = 0.0;
             v[crate::SHIFT_LAW] = law;
-            let vehicle = super::Vehicle::new(crate::params(&v).unwrap()).unwrap();
+            let vehicle = super::Vehicle::new(crate::Params::read(&v).unwrap()).unwrap();
             let mut u = Inputs {
                 torque: 95.0,
                 clutch: 0.7,
@@ -453,7 +453,7 @@ mod tests {
             let mut v = Values::start(crate::VARIABLES);
             v[crate::V_0] = v_0;
             v[crate::SHIFT_LAW] = law;
-            let vehicle = super::Vehicle::new(crate::params(&v).unwrap()).unwrap();
+            let vehicle = super::Vehicle::new(crate::Params::read(&v).unwrap()).unwrap();
             let mut u = Inputs {
                 torque: 0.0,
                 clutch: 0.0,
