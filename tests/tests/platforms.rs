@@ -173,12 +173,15 @@ fn the_macos_binary_is_universal_exports_every_function_and_links_only_the_syste
                 object::macho::MachHeader64::<object::Endianness>::parse(slice, 0).unwrap();
             let endian = header.endian().unwrap();
             let mut commands = header.load_commands(endian, slice, 0).unwrap();
-            let (mut name, mut libraries) = (None, Vec::new());
+            let (mut name, mut libraries, mut minos) = (None, Vec::new(), None);
             while let Some(command) = commands.next().unwrap() {
                 match command.variant().unwrap() {
                     LoadCommandVariant::IdDylib(d) => {
                         name = Some(command.string(endian, d.dylib.name).unwrap().to_vec());
                     }
+                    LoadCommandVariant::BuildVersion(b, _) => minos = Some(b.minos.get(endian)),
+                    // The older command, which a linker writes for macOS before 10.14.
+                    LoadCommandVariant::VersionMin(v) => minos = Some(v.version.get(endian)),
                     LoadCommandVariant::Dylib(d) => {
                         libraries.push(
                             String::from_utf8_lossy(command.string(endian, d.dylib.name).unwrap())
@@ -193,6 +196,21 @@ fn the_macos_binary_is_universal_exports_every_function_and_links_only_the_syste
                 Some(format!("@rpath/{id}.dylib").as_bytes()),
                 "{}: install name",
                 fmu.display()
+            );
+            // Rust's minimum for the target, as the runner's, not the linker's newest
+            // macOS: an FMU must load on the Macs the runner runs on.
+            let minos = minos.expect("an LC_BUILD_VERSION or LC_VERSION_MIN_MACOSX");
+            let oldest = if file.architecture() == object::Architecture::Aarch64 {
+                "11.0"
+            } else {
+                "10.12"
+            };
+            assert_eq!(
+                format!("{}.{}", minos.major(), minos.minor()),
+                oldest,
+                "{} ({:?}): the oldest macOS it loads on",
+                fmu.display(),
+                file.architecture()
             );
             assert!(
                 libraries.iter().any(|l| l == "/usr/lib/libSystem.B.dylib"),

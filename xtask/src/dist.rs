@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
 
-use crate::pack::{cross_toolchain, Platforms, MACOS, WINDOWS};
+use crate::pack::{cross_toolchain, oldest_macos, Platforms, MACOS, WINDOWS};
 use crate::{cargo, root, run, target_dir, Result};
 
 /// The Linux target, this machine's.
@@ -24,16 +24,6 @@ const LINUX: &str = "x86_64-unknown-linux-gnu";
 /// The time stamp of every tar entry: 1980-01-01, the zip format's earliest and the
 /// zip crate's default, so that both kinds of archive show the same date.
 const ZIP_EPOCH: u64 = 315_532_800;
-
-/// The oldest macOS a binary for `target` runs on: Rust's own minimum for the
-/// target (Zig would otherwise mark the binary for the newest macOS it knows).
-pub fn oldest_macos(target: &str) -> Option<&'static str> {
-    match target {
-        "x86_64-apple-darwin" => Some("10.12"),
-        "aarch64-apple-darwin" => Some("11.0"),
-        _ => None,
-    }
-}
 
 /// Where `dist` says why it wrote the Linux archive alone.
 pub fn cross_note() -> PathBuf {

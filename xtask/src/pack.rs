@@ -193,6 +193,16 @@ struct CrossBinaries {
     arm_so: PathBuf,
 }
 
+/// The oldest macOS a binary for `target` runs on: Rust's own minimum for the
+/// target (Zig would otherwise mark the binary for the newest macOS it knows).
+pub fn oldest_macos(target: &str) -> Option<&'static str> {
+    match target {
+        "x86_64-apple-darwin" => Some("10.12"),
+        "aarch64-apple-darwin" => Some("11.0"),
+        _ => None,
+    }
+}
+
 /// The Windows DLL, the macOS dylibs and the ARM Linux shared object of each model,
 /// built with `cargo zigbuild`; returns them by crate, in the order of `models`.
 fn build_cross(
@@ -215,13 +225,17 @@ fn build_cross(
         let lib = m.name.replace('-', "_");
         // One crate at a time, to give each dylib its own install name.
         for target in MACOS {
-            run(Command::new(bin.join("cargo-zigbuild"))
+            let mut build = Command::new(bin.join("cargo-zigbuild"));
+            build
                 .args(["rustc", "--release", "--lib", "--target", target])
                 .args(["--package", &m.name, "--"])
                 .arg(format!("-Clink-arg=-Wl,-install_name,@rpath/{id}.dylib"))
                 .current_dir(root())
-                .env("PATH", &path))
-            .map_err(|e| format!("the darwin64 build ({target}) failed: {e}"))?;
+                .env("PATH", &path);
+            if let Some(version) = oldest_macos(target) {
+                build.env("MACOSX_DEPLOYMENT_TARGET", version);
+            }
+            run(&mut build).map_err(|e| format!("the darwin64 build ({target}) failed: {e}"))?;
         }
         let universal = target_dir().join("darwin64").join(format!("{id}.dylib"));
         let thin = MACOS.map(|t| {
