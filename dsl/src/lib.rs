@@ -13,7 +13,8 @@
 //! folders a script may touch, module imports), `context` (the state script functions
 //! share), `errors` (`file:line:col: message` with suggestions), `expr` (signals and
 //! conditions), `system` (building systems), `run` (running them, querying results),
-//! `checks`, `sweep` (its points' `records`, its `worker` processes), `shard` (shards,
+//! `checks`, `sweep` (its points' `records`, kept on disk by `journal` and in memory by
+//! `rows`, its `worker` processes), `shard` (shards,
 //! resume, merge), `boundary`, `sampling` (seeded distributions and designs), `probability`
 //! (estimates with intervals), `table` (terminal tables and CSV), `plot` (SVG and
 //! PNG), `criteria` (the crash library's criteria on any series), `report` (the
@@ -29,10 +30,12 @@ mod engine;
 pub mod errors;
 mod expr;
 pub mod html;
+pub mod journal;
 mod plot;
 pub mod probability;
 pub mod records;
 pub mod report;
+pub mod rows;
 mod run;
 pub mod sampling;
 pub mod sandbox;

@@ -22,9 +22,10 @@ use serde_json::Value;
 use sha2::{Digest, Sha256};
 
 use crate::context::{fail, Context, Early, Options, Rr};
-use crate::records::{self, PointRecord};
+use crate::journal;
 use crate::report::write_atomic;
 use crate::report::Report;
+use crate::rows::Table;
 use crate::scenario::Outcome;
 use crate::suite::{BaselineUse, Suite};
 
@@ -124,63 +125,93 @@ pub struct Stop {
 /// What a sweep does at its start: the records it reuses, the points it computes.
 #[derive(Debug)]
 pub struct Plan {
-    /// By index: the record found (resumed or copied in by a merge), or none.
-    pub found: Vec<Option<PointRecord>>,
+    /// The outcomes of the points with a record of this script (resumed, or gathered
+    /// by a merge); the points computed join them.
+    pub table: Table,
     /// The indices this run computes: its own and without a record.
     pub compute: Vec<usize>,
-    /// Of `found`, how many records are present but made by another script or point.
-    pub stale: usize,
+    /// What the sweep's journals held besides: records of another script, sweep or
+    /// point, and torn lines.
+    pub ignored: Ignored,
 }
 
-/// The plan of sweep `name` over `points` (as JSON) with records in `dir`.
-/// `reuse`: read records there (--resume, merge); `shard`: the points to compute
-/// (all without one); `compute`: false in a merge, which computes nothing. A record
-/// file that is not this script's record of the point ([`records::read`]: another
-/// point, sweep or script, or no record at all) is stale: the point is computed again.
+/// The records a sweep's plan did not take.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct Ignored {
+    /// Records of another script, sweep or point.
+    pub stale: usize,
+    /// Lines of a journal that are not whole (torn by a kill) or fail their checksum.
+    pub torn: usize,
+}
+
+/// The plan of sweep `name` over `count` points, whose ids `id` gives, with its
+/// journals in `dir`. `reuse`: read the journals (--resume, merge); `shard`: the
+/// points to compute (all without one); `compute`: false in a merge, which computes
+/// nothing. A record is this script's record of the point when its journal's sweep
+/// and script hash and its point id match; any other is stale, and where two records
+/// of one point are this script's the later wins.
+#[allow(clippy::too_many_arguments)]
 pub fn plan(
     dir: &Path,
     name: &str,
-    points: &[Value],
+    count: usize,
+    id: &dyn Fn(usize) -> String,
     hash: &str,
     reuse: bool,
     shard: Option<&Shard>,
     compute: bool,
-) -> Plan {
-    let mut found = Vec::with_capacity(points.len());
-    let mut stale = 0;
-    for (index, point) in points.iter().enumerate() {
-        let record = if reuse {
-            records::read(dir, name, index, point, hash).ok().flatten()
-        } else {
-            None
-        };
-        if reuse && record.is_none() && records::record_path(dir, index).exists() {
-            stale += 1;
+) -> Result<Plan, String> {
+    let mut table = Table::new(count);
+    let mut ignored = Ignored::default();
+    if reuse {
+        let mut failed = None;
+        let found = journal::read(dir, |header, record| {
+            let ours = header.sweep == name
+                && header.script_hash == hash
+                && record.index < count
+                && id(record.index) == record.id;
+            if !ours {
+                ignored.stale += 1;
+            } else if let Err(e) = table.set(record.index, record.into_outcome()) {
+                failed.get_or_insert(e);
+            }
+        })?;
+        if let Some(e) = failed {
+            return Err(e);
         }
-        // A run that computes retries the failures of its own points (a timeout on a
-        // loaded node, a worker killed with its job): a merge takes them as they are.
-        let retry = compute && shard.is_none_or(|s| s.owns(index));
-        found.push(record.filter(|r| r.ok || !retry));
+        ignored.torn = found.dropped;
     }
-    let compute = (0..points.len())
-        .filter(|&i| compute && found[i].is_none() && shard.is_none_or(|s| s.owns(i)))
-        .collect();
-    Plan {
-        found,
+    let owns = |i: usize| compute && shard.is_none_or(|s| s.owns(i));
+    // A run that computes retries the failures of its own points (a timeout on a
+    // loaded node, a worker killed with its job): a merge takes them as they are.
+    for i in 0..count {
+        if owns(i) && table.failed_at(i) {
+            table.clear(i);
+        }
+    }
+    let compute = (0..count).filter(|&i| owns(i) && !table.has(i)).collect();
+    Ok(Plan {
+        table,
         compute,
-        stale,
-    }
+        ignored,
+    })
 }
 
-/// [`plan`] with the options of `ctx`'s run. The temporary files of records whose
-/// writing was cut short (a killed run) are removed first.
-pub fn plan_for(ctx: &Context, dir: &Path, name: &str, points: &[Value], hash: &str) -> Plan {
+/// [`plan`] with the options of `ctx`'s run.
+pub fn plan_for(
+    ctx: &Context,
+    dir: &Path,
+    name: &str,
+    count: usize,
+    id: &dyn Fn(usize) -> String,
+    hash: &str,
+) -> Result<Plan, String> {
     let o = &ctx.options;
-    records::remove_leftovers(dir);
     plan(
         dir,
         name,
-        points,
+        count,
+        id,
         hash,
         o.resume || o.merge,
         o.shard.as_ref().map(|a| &a.shard),
@@ -188,39 +219,37 @@ pub fn plan_for(ctx: &Context, dir: &Path, name: &str, points: &[Value], hash: &
     )
 }
 
-/// The records of a sweep, once `computed` joins the plan's: all of them when the
-/// sweep is complete. Else the run stops here (a shard's part is done: [`Stop`]); a
-/// merge that has some records of the sweep but not all is an error (a shard's
-/// results lack points), one that has none stops for the next stage of shards.
+/// The outcomes of a sweep once the points computed (`fresh` of them) have joined the
+/// `reused` ones of its plan: all of them when the sweep is complete. Else the run
+/// stops here (a shard's part is done: [`Stop`]); a merge that has some records of the
+/// sweep but not all is an error (a shard's results lack points), one that has none
+/// stops for the next stage of shards.
 pub fn complete(
     ctx: &Context,
     name: &str,
-    plan: Plan,
-    computed: Vec<PointRecord>,
-) -> Rr<Vec<PointRecord>> {
-    let Plan {
-        mut found, stale, ..
-    } = plan;
-    let reused = found.iter().filter(|r| r.is_some()).count();
-    let fresh = computed.len();
-    for record in computed {
-        let i = record.index;
-        found[i] = Some(record);
-    }
-    let total = found.len();
-    let have = found.iter().filter(|r| r.is_some()).count();
-    if ctx.options.echo && (reused > 0 || stale > 0 || have < total) {
-        let stale = if stale > 0 {
-            format!(", {stale} records of another script or point ignored")
-        } else {
-            String::new()
-        };
+    table: Table,
+    (reused, fresh): (usize, usize),
+    ignored: Ignored,
+) -> Rr<Table> {
+    let total = table.len();
+    let have = table.done();
+    let Ignored { stale, torn } = ignored;
+    if ctx.options.echo && (reused > 0 || stale > 0 || torn > 0 || have < total) {
+        let mut also = String::new();
+        if stale > 0 {
+            also.push_str(&format!(
+                ", {stale} records of another script or point ignored"
+            ));
+        }
+        if torn > 0 {
+            also.push_str(&format!(", {torn} torn or damaged journal lines dropped"));
+        }
         eprintln!(
-            "sweep {name}: {reused} of {total} points from earlier records, {fresh} computed{stale}"
+            "sweep {name}: {reused} of {total} points from earlier records, {fresh} computed{also}"
         );
     }
     if have == total {
-        return Ok(found.into_iter().flatten().collect());
+        return Ok(table);
     }
     // A merge that has no record of a sweep the shards computed (this one or one
     // before the sweep they stopped at): the script, or a module it imports, changed
@@ -242,7 +271,7 @@ pub fn complete(
     }
     if ctx.options.merge && have > 0 {
         let missing: Vec<String> = (0..total)
-            .filter(|&i| found[i].is_none())
+            .filter(|&i| !table.has(i))
             .take(10)
             .map(|i| i.to_string())
             .collect();
@@ -388,52 +417,6 @@ pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String
     }
     all.sort_by_key(|(_, m)| m.shard.as_ref().map_or(0, |s| s.index));
     Ok(all)
-}
-
-/// Puts the point records under `from/sweeps/` into `to/sweeps/` (hard links, as
-/// records are never changed after their rename; a copy across file systems). A
-/// record already there stays. With `owner`, only the records of the points that
-/// shard owns: a merge takes each point's record from its own shard first, which
-/// computed it last (a copy of an older record of it may sit in another shard's
-/// folder, as after a second stage). Returns how many were added.
-pub fn gather_records(from: &Path, to: &Path, owner: Option<&Shard>) -> Result<usize, String> {
-    let sweeps = from.join("sweeps");
-    let Ok(entries) = std::fs::read_dir(&sweeps) else {
-        return Ok(0);
-    };
-    let mut added = 0;
-    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    for sweep in entries {
-        let sweep = sweep.map_err(|e| io(&sweeps, e))?.path();
-        if !sweep.is_dir() {
-            continue;
-        }
-        let target = to
-            .join("sweeps")
-            .join(sweep.file_name().unwrap_or_default());
-        std::fs::create_dir_all(&target).map_err(|e| io(&target, e))?;
-        for record in std::fs::read_dir(&sweep).map_err(|e| io(&sweep, e))? {
-            let record = record.map_err(|e| io(&sweep, e))?;
-            let name = record.file_name();
-            // Only whole records: `<index>.json` (a temporary file starts with a dot).
-            let text = name.to_string_lossy();
-            if text.starts_with('.') || !text.ends_with(".json") {
-                continue;
-            }
-            let index = text.trim_end_matches(".json").parse::<usize>();
-            if owner.is_some_and(|s| index.is_ok_and(|i| !s.owns(i))) {
-                continue;
-            }
-            let dest = target.join(&name);
-            if dest.exists() {
-                continue;
-            }
-            let src = record.path();
-            link_or_copy(&src, &dest)?;
-            added += 1;
-        }
-    }
-    Ok(added)
 }
 
 /// The scenario files of a `runner test` shard (file i of the sorted list is shard
@@ -621,65 +604,81 @@ mod tests {
         assert_eq!(a.len(), 16);
     }
 
-    fn record(name: &str, index: usize, point: &Value, hash: &str) -> PointRecord {
-        PointRecord::new(
-            (name, hash),
-            index,
-            point,
-            Ok(serde_json::json!(index)),
-            0.5,
-        )
-    }
-
     #[test]
     fn plans_reuse_only_matching_records() {
+        use crate::journal::{Header, Writer};
+        use crate::records::{point_id, Outcome, PointRecord};
         let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let points: Vec<Value> = (0..6).map(|i| serde_json::json!({ "x": i })).collect();
-        let write = |i: usize, r: &PointRecord| {
-            std::fs::write(
-                tmp.path().join(format!("{i}.json")),
-                serde_json::to_vec(r).unwrap(),
-            )
-            .unwrap()
+        let id = |i: usize| point_id(&points[i]);
+        let record = |index: usize, point: &Value, ok: bool| {
+            let outcome = if ok {
+                Ok(serde_json::json!(index))
+            } else {
+                Err("timed out".to_string())
+            };
+            PointRecord::new(index, point.clone(), Outcome::new(outcome, 0.5))
         };
-        write(0, &record("s", 0, &points[0], "h"));
-        write(1, &record("s", 1, &points[1], "other script"));
-        write(2, &record("s", 2, &points[3], "h")); // another point's values
-        write(3, &record("t", 3, &points[3], "h")); // another sweep's
-        std::fs::write(tmp.path().join("4.json"), b"{ half a rec").unwrap();
-        let p = plan(tmp.path(), "s", &points, "h", true, None, true);
-        assert!(p.found[0].is_some());
-        assert_eq!(p.found.iter().filter(|r| r.is_some()).count(), 1);
+        let journal = |sweep: &str, hash: &str, records: &[PointRecord]| {
+            let w = Writer::create(dir, &Header::new(sweep, hash, 6)).unwrap();
+            for r in records {
+                w.append(r).unwrap();
+            }
+            w.finish().unwrap();
+        };
+        journal(
+            "s",
+            "h",
+            &[record(0, &points[0], true), record(2, &points[3], true)], // another point's values
+        );
+        journal("s", "other script", &[record(1, &points[1], true)]);
+        journal("t", "h", &[record(3, &points[3], true)]); // another sweep's
+                                                           // A line torn by a kill at the end of a journal.
+        let torn = dir.join("000001.journal");
+        let mut text = std::fs::read(&torn).unwrap();
+        text.extend_from_slice(b"{\"index\":4,\"id\":\"ab");
+        std::fs::write(&torn, text).unwrap();
+        let p = plan(dir, "s", 6, &id, "h", true, None, true).unwrap();
+        assert!(p.table.has(0));
+        assert_eq!(p.table.done(), 1);
         assert_eq!(p.compute, [1, 2, 3, 4, 5]);
-        assert_eq!(p.stale, 4);
+        assert_eq!(p.ignored, Ignored { stale: 3, torn: 1 });
         // Shard 1/2 computes its odd indices only; a merge computes nothing.
         let s = Shard { index: 1, count: 2 };
-        let p = plan(tmp.path(), "s", &points, "h", true, Some(&s), true);
+        let p = plan(dir, "s", 6, &id, "h", true, Some(&s), true).unwrap();
         assert_eq!(p.compute, [1, 3, 5]);
-        assert!(plan(tmp.path(), "s", &points, "h", true, None, false)
+        assert!(plan(dir, "s", 6, &id, "h", true, None, false)
+            .unwrap()
             .compute
             .is_empty());
         // Without --resume nothing is read.
-        let p = plan(tmp.path(), "s", &points, "h", false, None, true);
+        let p = plan(dir, "s", 6, &id, "h", false, None, true).unwrap();
         assert_eq!(p.compute, [0, 1, 2, 3, 4, 5]);
-        assert_eq!(p.stale, 0);
+        assert_eq!(p.ignored, Ignored::default());
         // A failed point is retried by the run that owns it, kept by the others and
-        // by a merge.
-        let mut failed = record("s", 5, &points[5], "h");
-        failed.ok = false;
-        failed.error = Some("timed out".into());
-        write(5, &failed);
-        let p = plan(tmp.path(), "s", &points, "h", true, None, true);
-        assert_eq!(p.compute, [1, 2, 3, 4, 5]);
-        assert_eq!(p.stale, 4, "a failed record of this script is not stale");
-        let p = plan(tmp.path(), "s", &points, "h", true, Some(&s), true);
+        // by a merge; a later record of a point replaces an earlier one.
+        journal(
+            "s",
+            "h",
+            &[record(5, &points[5], false), record(4, &points[4], false)],
+        );
+        journal("s", "h", &[record(4, &points[4], true)]);
+        let p = plan(dir, "s", 6, &id, "h", true, None, true).unwrap();
+        assert_eq!(p.compute, [1, 2, 3, 5]);
+        assert_eq!(
+            p.ignored.stale, 3,
+            "a failed record of this script is not stale"
+        );
+        let p = plan(dir, "s", 6, &id, "h", true, Some(&s), true).unwrap();
         assert_eq!(p.compute, [1, 3, 5], "shard 1/2 owns point 5");
         let even = Shard { index: 0, count: 2 };
-        let p = plan(tmp.path(), "s", &points, "h", true, Some(&even), true);
-        assert_eq!(p.compute, [2, 4]);
-        assert!(p.found[5].as_ref().is_some_and(|r| !r.ok));
-        let p = plan(tmp.path(), "s", &points, "h", true, None, false);
-        assert!(p.found[5].as_ref().is_some_and(|r| !r.ok));
+        let p = plan(dir, "s", 6, &id, "h", true, Some(&even), true).unwrap();
+        assert_eq!(p.compute, [2]);
+        assert!(p.table.failed_at(5));
+        assert!(p.table.has(4) && !p.table.failed_at(4));
+        let p = plan(dir, "s", 6, &id, "h", true, None, false).unwrap();
+        assert!(p.table.failed_at(5));
     }
 
     fn manifest(shard: Option<Shard>) -> Manifest {

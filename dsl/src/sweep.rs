@@ -3,11 +3,13 @@
 //! (each call builds and runs its own systems, so each has its own FMU instances).
 //!
 //! A sweep's points have stable identities: their index in the list, and an id that
-//! is a hash of the point's values. Each point's outcome is written, as soon as it is
-//! known, to its own record `sweeps/<name>/<index>.json` in the results folder
-//! ([`crate::records`]); a point that fails is recorded with its error and every other
-//! point still runs. The rows the script gets back, the sweep's CSV table and its part
-//! of `summary.json` are all built from those records, in point order. With
+//! is a hash of the point's values. Each point's outcome is appended, as soon as it is
+//! known, to the run's journal of the sweep, `sweeps/<name>/<NNNNNN>.journal` in the
+//! results folder ([`crate::journal`]), and kept in memory by column
+//! ([`crate::rows`]); a point that fails is recorded with its error and every other
+//! point still runs. The rows the script gets back (each point's map, with what it
+//! returned), the sweep's CSV table and its part of `summary.json` are all built from
+//! those outcomes, in point order. With
 //! `--shard`, `--resume` or in a merge, some points come from records already there
 //! and others are left to other shards: the sweep's plan ([`crate::shard::plan`])
 //! says which points this run computes, wherever they run.
@@ -21,7 +23,7 @@
 //! nothing outside it, and the rows do not depend on the order in which points ran.
 
 use std::io::IsTerminal;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -33,19 +35,15 @@ use crate::context::{
     describe_type, fail, number, outside_points, Context, Early, Isolated, Isolation, Rr,
 };
 use crate::errors::Describer;
-use crate::records::{self, PointRecord};
+use crate::journal::{Header, Writer};
+use crate::records::{self, Outcome, PointRecord, PointsHash};
 use crate::report::{FailedPoint, SweepSummary};
 use crate::table::{write_rows_csv, Columns};
 
 /// A sweep's or file's name: letters, digits, `_`, `-` and `.`, so it makes a file
 /// name everywhere.
 pub fn check_name(what: &str, name: &str) -> Rr<()> {
-    let ok = !name.is_empty()
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
-    if ok {
+    if crate::records::valid_name(name) {
         Ok(())
     } else {
         Err(fail(format!(
@@ -201,58 +199,17 @@ fn check_fields(point: &Dynamic, value: &Value) -> Result<(), String> {
     Ok(())
 }
 
-/// Computes point `index` and writes its record into `dir`; a record that cannot be
-/// written makes the point a failed one (what it returned is kept in the row), and is
-/// also the error.
-fn compute_point(
-    ncc: &NativeCallContext,
-    ctx: &Context,
-    f: &FnPtr,
-    (name, dir, hash): (&str, &std::path::Path, &str),
-    index: usize,
-    (point, point_json): (&Dynamic, &Value),
-) -> (PointRecord, Result<(), String>) {
+/// Computes a point: what it returned or why it failed, and how long it took.
+fn compute_point(ncc: &NativeCallContext, ctx: &Context, f: &FnPtr, point: &Dynamic) -> Outcome {
     let started = Instant::now();
     let outcome = call_point(ncc, ctx, f, point);
-    let seconds = started.elapsed().as_secs_f64();
-    let mut record = PointRecord::new((name, hash), index, point_json, outcome, seconds);
-    let written = records::write(dir, &record);
-    if let Err(e) = &written {
-        record.ok = false;
-        record.error = Some(e.clone());
-    }
-    (record, written)
+    Outcome::new(outcome, started.elapsed().as_secs_f64())
 }
 
-/// The row of a point: its values, then what the function returned (the fields of a
-/// map, else `value`), then `ok` (and `error`).
-fn row_of(record: &PointRecord) -> Rr<Dynamic> {
-    let mut row = Map::new();
-    if let Value::Object(point) = &record.point {
-        for (k, v) in point {
-            row.insert(k.as_str().into(), to_dynamic(v)?);
-        }
-    }
-    match &record.result {
-        Some(Value::Object(fields)) => {
-            for (k, v) in fields {
-                row.insert(k.as_str().into(), to_dynamic(v)?);
-            }
-        }
-        Some(v) => {
-            row.insert("value".into(), to_dynamic(v)?);
-        }
-        None => {}
-    }
-    row.insert("ok".into(), record.ok.into());
-    if let Some(e) = &record.error {
-        row.insert("error".into(), e.clone().into());
-    }
-    Ok(row.into())
-}
-
-fn to_dynamic(v: &Value) -> Rr<Dynamic> {
-    rhai::serde::to_dynamic(v)
+/// The JSON values of point `index` of `points` (checked to have them when the sweep
+/// starts).
+fn point_json(points: &Array, index: usize) -> Value {
+    to_json(&points[index]).unwrap_or(Value::Null)
 }
 
 fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: FnPtr) -> Rr<Array> {
@@ -261,7 +218,10 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
     ctx.claim("sweep", name)?;
     let csv = format!("{name}.csv");
     ctx.claim("file", &csv)?;
-    let mut points_json = Vec::with_capacity(points.len());
+    // Worker processes and their supervisor compare the hashes of their points.
+    let serving = ctx.serve.as_ref().is_some_and(|s| s.sweep == name);
+    let supervising = ctx.serve.is_none() && matches!(ctx.options.isolation, Isolation::Workers(_));
+    let mut points_hash = (serving || supervising).then(PointsHash::default);
     for (i, p) in points.iter().enumerate() {
         if !p.is_map() {
             return Err(fail(format!(
@@ -269,8 +229,13 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
                 describe_type(p)
             )));
         }
-        points_json.push(to_json(p).map_err(|e| fail(format!("sweep {name}: point {i}: {e}")))?);
+        let json = to_json(p).map_err(|e| fail(format!("sweep {name}: point {i}: {e}")))?;
+        if let Some(hash) = &mut points_hash {
+            hash.push(&json);
+        }
     }
+    let points_hash = points_hash.map(PointsHash::finish).unwrap_or_default();
+    let n = points.len();
     let records_dir = format!("sweeps/{name}");
     let dir = records::sweep_dir(ctx.results(), name);
     std::fs::create_dir_all(&dir).map_err(|e| {
@@ -280,94 +245,106 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
         ))
     })?;
     let hash = ctx.script_hash();
-    let compute = |index: usize| {
-        compute_point(
-            ncc,
-            ctx,
-            &f,
-            (name, &dir, &hash),
-            index,
-            (&points[index], &points_json[index]),
-        )
-    };
+    let id = |index: usize| records::point_id(&point_json(&points, index));
     let clock = Instant::now();
-    let records: Vec<PointRecord> = match (&ctx.serve, &ctx.options.isolation) {
+    let mut unwritten = None;
+    let table = match (&ctx.serve, &ctx.options.isolation) {
         (Some(serve), _) if serve.sweep == name => {
-            crate::worker::serve(ctx, serve, &points_json, |index| compute(index).1)?;
+            crate::worker::serve(ctx, serve, &points_hash, n, |index| {
+                compute_point(ncc, ctx, &f, &points[index])
+            })?;
             return Err(ctx.stop(Early::Served));
         }
         (Some(_), _) => {
             // A sweep before the worker's own: its supervisor finished it.
-            records::read_finished(ctx.results(), name, &points_json, &hash)
-                .map_err(fail)?
-                .into_iter()
-                .enumerate()
-                .map(|(index, r)| {
-                    r.ok_or_else(|| {
-                        fail(format!(
-                            "sweep {name}: point {index} has no record of this script in {}: a worker reads the sweeps before its own from their records",
-                            dir.display()
-                        ))
-                    })
-                })
-                .collect::<Rr<_>>()?
+            let plan =
+                crate::shard::plan(&dir, name, n, &id, &hash, true, None, false).map_err(fail)?;
+            if let Some(index) = (0..n).find(|&i| !plan.table.has(i)) {
+                return Err(fail(format!(
+                    "sweep {name}: point {index} has no record of this script in {}: a worker reads the sweeps before its own from their records",
+                    dir.display()
+                )));
+            }
+            plan.table
         }
         (None, isolation) => {
             // Which points have a record already, which this run computes.
-            let plan = crate::shard::plan_for(ctx, &dir, name, &points_json, &hash);
-            let bar = progress(ctx, name, plan.compute.len());
-            let computed = match isolation {
+            let plan = crate::shard::plan_for(ctx, &dir, name, n, &id, &hash).map_err(fail)?;
+            let (reused, fresh) = (plan.table.done(), plan.compute.len());
+            let bar = progress(ctx, name, fresh);
+            let journal = match fresh {
+                0 => None,
+                _ => Some(Writer::create(&dir, &Header::new(name, &hash, n)).map_err(fail)?),
+            };
+            let table = Mutex::new(plan.table);
+            let finished = |index: usize, outcome: Outcome| {
+                let record = PointRecord::new(index, point_json(&points, index), outcome);
+                // A record that cannot be written is kept in memory; the sweep says so
+                // when it ends.
+                if let Some(journal) = &journal {
+                    let _ = journal.append(&record);
+                }
+                let mut table = table.lock().unwrap_or_else(|e| e.into_inner());
+                // Fails only past 2^32 fields in all, which the map limit keeps out
+                // of reach.
+                let _ = table.set(index, record.into_outcome());
+                bar.inc(1);
+            };
+            match isolation {
                 Isolation::Workers(runner) => {
                     let job = crate::worker::Job {
                         name,
-                        points: &points_json,
+                        points: n,
+                        points_hash: &points_hash,
                         indices: &plan.compute,
-                        dir: &dir,
-                        script_hash: &hash,
                     };
-                    crate::worker::run_pool(ctx, runner, &job, &|| bar.inc(1))
-                        .map_err(|e| fail(format!("sweep {name}: {e}")))
+                    crate::worker::run_pool(ctx, runner, &job, &finished)
+                        .map_err(|e| fail(format!("sweep {name}: {e}")))?;
                 }
-                Isolation::InProcess => Ok(ctx.pool.install(|| {
-                    plan.compute
-                        .par_iter()
-                        .map(|&index| {
-                            let (record, _) = compute(index);
-                            bar.inc(1);
-                            record
-                        })
-                        .collect()
-                })),
-            };
+                Isolation::InProcess => ctx.pool.install(|| {
+                    plan.compute.par_iter().for_each(|&index| {
+                        finished(index, compute_point(ncc, ctx, &f, &points[index]))
+                    })
+                }),
+            }
             bar.finish_and_clear();
-            records::remove_leftovers(&dir);
-            crate::shard::complete(ctx, name, plan, computed?)?
+            unwritten = journal.and_then(|j| j.finish().err());
+            let table = table.into_inner().unwrap_or_else(|e| e.into_inner());
+            crate::shard::complete(ctx, name, table, (reused, fresh), plan.ignored)?
         }
     };
     let seconds = clock.elapsed().as_secs_f64();
-    let rows = records.iter().map(row_of).collect::<Rr<Array>>()?;
-    let path = ctx.sandbox.writable(&csv).map_err(fail)?;
-    write_rows_csv(&path, &rows, &Columns::Auto)?;
-    let failed = records
-        .iter()
-        .filter(|r| !r.ok)
-        .map(|r| FailedPoint {
-            index: r.index,
-            id: r.id.clone(),
-            point: r.point.clone(),
-            error: r.error.clone().unwrap_or_default(),
+    let failed: Vec<FailedPoint> = table
+        .failures()
+        .map(|(index, error)| {
+            let point = point_json(&points, index);
+            FailedPoint {
+                index,
+                id: records::point_id(&point),
+                point,
+                error: error.to_string(),
+            }
         })
         .collect();
+    let rows = table.into_rows(points)?;
+    let path = ctx.sandbox.writable(&csv).map_err(fail)?;
+    write_rows_csv(&path, &rows, &Columns::Auto)?;
     let mut report = ctx.report();
     report.sweeps.push(SweepSummary {
         name: name.to_string(),
-        points: records.len(),
+        points: rows.len(),
         failed,
         seconds,
         records: records_dir,
         csv: csv.clone(),
     });
-    report.files.push(csv);
+    report.files.push(csv.clone());
+    drop(report);
+    if let Some(e) = unwritten {
+        return Err(fail(format!(
+            "sweep {name}: its point records could not all be written ({e}): its rows are complete in {csv}, but --resume and runner merge cannot reuse them"
+        )));
+    }
     Ok(rows)
 }
 

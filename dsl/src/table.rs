@@ -33,7 +33,7 @@ impl Columns {
         Ok(Columns::Given(names))
     }
 
-    fn resolve(&self, rows: &[Map]) -> Vec<String> {
+    fn resolve<M: std::ops::Deref<Target = Map>>(&self, rows: &[M]) -> Vec<String> {
         match self {
             Columns::Given(names) => names.clone(),
             Columns::Auto => {
@@ -55,12 +55,12 @@ impl Columns {
     }
 }
 
-fn maps(rows: &Array) -> Rr<Vec<Map>> {
+/// The rows' maps, borrowed (a sweep of a million rows is not copied to be written).
+fn maps(rows: &Array) -> Rr<Vec<impl std::ops::Deref<Target = Map> + '_>> {
     rows.iter()
         .enumerate()
         .map(|(i, r)| {
-            r.clone()
-                .try_cast::<Map>()
+            r.read_lock::<Map>()
                 .ok_or_else(|| fail(format!("row {i} is {}; rows are maps", describe_type(r))))
         })
         .collect()

@@ -5,24 +5,31 @@
 //! `runner` again, `run SCRIPT --results DIR ... --serve-sweep NAME --points-hash H`.
 //! A worker runs the same script from the top ([`crate::scenario::serve_sweep`]):
 //! quietly, its files going to a scratch folder; the sweeps before NAME it does not
-//! compute but reads from their records, which the supervisor finished. At NAME it
+//! compute but reads from their journals, which the supervisor finished. At NAME it
 //! checks that it made the same points (scripts must be deterministic), says `ready`,
 //! and then computes the points whose indices it reads from its standard input, one
-//! per line: each point's record is written into the results folder as in a run in
-//! one process, and the worker answers `done INDEX` on its standard output (or
-//! `error INDEX MESSAGE` when the record could not be written). At the end of its
-//! input it stops, without running the rest of the script; and after a point in
-//! which an FMU returned fmi2Fatal, which forbids every further call of that FMU
-//! (FMI 2.0), it answers `done INDEX last` and stops, so that the next point gets a
-//! fresh worker and a fresh FMU.
+//! per line, answering each on its standard output with `done INDEX OUTCOME`, the
+//! point's [`Outcome`] as one line of JSON. The supervisor writes the records: a
+//! worker writes nothing into the results folder. At the end of its input it stops,
+//! without running the rest of the script; and after a point in which an FMU
+//! returned fmi2Fatal, which forbids every further call of that FMU (FMI 2.0), it
+//! answers `last INDEX OUTCOME` and stops, so that the next point gets a fresh worker
+//! and a fresh FMU.
+//!
+//! Points that take under a millisecond are sent a few at a time (up to
+//! [`MAX_WINDOW`] ahead of the answers), so that a worker does not wait for the pipe
+//! between them; slower ones one at a time, so that no worker holds points another
+//! could take. A worker works through its points in order, so the point it is on is
+//! always the first unanswered one.
 //!
 //! A worker that dies (a signal) or takes longer than `--timeout` for a point (it is
-//! killed, SIGKILL) leaves that point a record with `ok = false` and the reason: the
+//! killed, SIGKILL) leaves that point an outcome with `ok = false` and the reason: the
 //! signal or the timeout, and the last lines of the worker's standard error (the FMU's
-//! log: workers echo it there). A new worker takes its place.
+//! log: workers echo it there). A new worker takes its place and the points sent
+//! after that one.
 
+use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, Write};
-use std::path::Path;
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
@@ -30,10 +37,9 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use runner::process::{self, Tail};
-use serde_json::Value;
 
 use crate::context::{fail, Context, Rr, Runner, Serve};
-use crate::records::{self, PointRecord};
+use crate::records::Outcome;
 
 /// The hidden flags of a worker process.
 pub const SERVE_FLAG: &str = "--serve-sweep";
@@ -108,38 +114,51 @@ impl Worker {
         }
     }
 
-    /// Has the worker compute point `index`: `Ok(usable)` when its record is written
-    /// (and whether the worker takes another point), else why not, and whether the
-    /// worker is still usable.
-    fn compute(&mut self, index: usize, timeout: Option<Duration>) -> Result<bool, (String, bool)> {
-        let mark = self.stderr.mark();
-        let sent = writeln!(self.stdin, "{index}").and_then(|()| self.stdin.flush());
-        let answer = match (sent, timeout) {
-            (Err(_), _) => Err(RecvTimeoutError::Disconnected),
-            (Ok(()), Some(limit)) => self.answers.recv_timeout(limit),
-            (Ok(()), None) => self
+    /// Sends the indices `indices` (one write).
+    fn send(&mut self, indices: impl Iterator<Item = usize>) {
+        let mut lines = String::new();
+        for i in indices {
+            lines.push_str(&i.to_string());
+            lines.push('\n');
+        }
+        // A worker that is gone shows as the end of its answers.
+        let _ = self
+            .stdin
+            .write_all(lines.as_bytes())
+            .and_then(|()| self.stdin.flush());
+    }
+
+    /// Waits for the answer about point `index`, the one the worker is on, until
+    /// `deadline`: its outcome and whether the worker stops after it, or why there
+    /// is none (the worker is then dead or killed).
+    fn answer(
+        &mut self,
+        index: usize,
+        deadline: Option<Instant>,
+    ) -> Result<(Outcome, bool), NoAnswer> {
+        let answer = match deadline {
+            Some(at) => self
+                .answers
+                .recv_timeout(at.saturating_duration_since(Instant::now())),
+            None => self
                 .answers
                 .recv()
                 .map_err(|_| RecvTimeoutError::Disconnected),
         };
-        let done = format!("done {index}");
-        let unwritten = format!("error {index} ");
         let reason = match answer {
-            Ok(line) if line == done => return Ok(true),
-            Ok(line) if line == format!("{done} last") => return Ok(false),
-            Ok(line) if line.starts_with(&unwritten) => {
-                return Err((line[unwritten.len()..].to_string(), true));
-            }
             Ok(line) => {
-                let _ = self.child.kill();
-                format!("its worker process answered \"{line}\" instead of \"{done}\"")
+                match parse_answer(&line, index) {
+                    Some(answer) => return Ok(answer),
+                    None => {
+                        let _ = self.child.kill();
+                        format!("its worker process answered \"{line}\" instead of \"done {index} ...\"")
+                    }
+                }
             }
             Err(RecvTimeoutError::Timeout) => {
                 let _ = self.child.kill();
-                format!(
-                    "timed out after {} s (--timeout); its worker process was killed",
-                    timeout.map_or(0.0, |t| t.as_secs_f64())
-                )
+                let _ = self.child.wait();
+                return Err(NoAnswer::TimedOut);
             }
             Err(RecvTimeoutError::Disconnected) => String::new(),
         };
@@ -147,13 +166,11 @@ impl Worker {
             .child
             .wait()
             .map_or_else(|e| e.to_string(), process::describe);
-        let reason = if reason.is_empty() {
+        Err(NoAnswer::Failed(if reason.is_empty() {
             format!("its worker process died: {ended}")
         } else {
             reason
-        };
-        let log = process::last_lines(&self.stderr.since(mark));
-        Err((format!("{reason}{log}"), false))
+        }))
     }
 
     /// Ends the worker: the end of its input tells it to stop.
@@ -172,179 +189,231 @@ impl Worker {
     }
 }
 
-/// Why the record a worker wrote for point `index` is not the one this run asked
-/// for: most likely the script or a module changed after this run compiled it (a
-/// worker compiles the files as they are when it starts).
-fn not_its_record(dir: &Path, index: usize, script_hash: &str) -> String {
-    let path = records::record_path(dir, index);
-    let theirs = records::read_file(dir, index)
-        .ok()
-        .flatten()
-        .map(|r| r.script_hash);
-    match theirs {
-        Some(h) if h != script_hash => format!(
-            "point {index}: its worker ran another version of the script (its record {} is of script {h}, this run is of {script_hash}): the script or a module it imports changed while the sweep ran; run it again",
-            path.display()
-        ),
-        _ => format!(
-            "point {index}: its worker said it was done, but {} is not its record",
-            path.display()
-        ),
-    }
+/// Why a worker gave no answer about its point.
+enum NoAnswer {
+    /// It took longer than `--timeout` and was killed.
+    TimedOut,
+    /// It died, or answered something else (and was killed).
+    Failed(String),
 }
+
+/// The outcome and the "last" mark of a worker's answer about point `index`
+/// (`done INDEX OUTCOME` or `last INDEX OUTCOME`); `None` for anything else.
+fn parse_answer(line: &str, index: usize) -> Option<(Outcome, bool)> {
+    let (kind, rest) = line.split_once(' ')?;
+    let (i, json) = rest.split_once(' ')?;
+    let last = match kind {
+        "done" => false,
+        "last" => true,
+        _ => return None,
+    };
+    if i.parse::<usize>().ok()? != index {
+        return None;
+    }
+    Some((serde_json::from_str(json).ok()?, last))
+}
+
+/// The most points a worker is sent ahead of its answers.
+pub const MAX_WINDOW: usize = 64;
+
+/// Points that take less than this are sent ahead of the answers.
+const FAST: Duration = Duration::from_millis(1);
 
 /// The points of a sweep that a pool of workers computes.
 pub struct Job<'a> {
     /// The sweep's name.
     pub name: &'a str,
-    /// All its points (as JSON), which every worker makes again.
-    pub points: &'a [Value],
+    /// How many points it has.
+    pub points: usize,
+    /// Their [`crate::records::points_hash`], which every worker checks.
+    pub points_hash: &'a str,
     /// The indices of the points to compute (the sweep's plan: [`crate::shard::plan`]).
     pub indices: &'a [usize],
-    /// The sweep's folder of point records.
-    pub dir: &'a Path,
-    /// The script hash the records carry ([`crate::shard::script_hash`]).
-    pub script_hash: &'a str,
 }
 
-/// Computes the points `job.indices` of a sweep in worker processes; returns their
-/// records (written into `job.dir`), in the order of `job.indices`. An error only
-/// when no worker could be started (the sweep cannot run) or a record is missing.
-/// No worker starts when there is no point to compute.
+/// Computes the points `job.indices` of a sweep in worker processes, handing each
+/// outcome to `finished` (from the pool's threads, as it comes). An error only when
+/// no worker could be started (the sweep cannot run). No worker starts when there
+/// is no point to compute.
 pub fn run_pool(
     ctx: &Context,
     runner: &Runner,
     job: &Job,
-    done: &(dyn Fn() + Sync),
-) -> Result<Vec<PointRecord>, String> {
-    let Job {
-        name,
-        points,
-        indices,
-        dir,
-        script_hash,
-    } = *job;
-    let hash = records::points_hash(points);
+    finished: &(dyn Fn(usize, Outcome) + Sync),
+) -> Result<(), String> {
     let workers = ctx
         .options
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .clamp(1, indices.len().max(1));
+        .clamp(1, job.indices.len().max(1));
     // The next position in `indices` to hand out.
     let next = AtomicUsize::new(0);
-    // Records the supervisor made itself (failed points), by index.
-    let made: Mutex<Vec<Option<PointRecord>>> = Mutex::new(vec![None; points.len()]);
+    let take = || {
+        job.indices
+            .get(next.fetch_add(1, Ordering::SeqCst))
+            .copied()
+    };
     let stopped: Mutex<Option<String>> = Mutex::new(None);
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| {
-                let mut worker: Option<Worker> = None;
-                loop {
-                    if stopped.lock().map_or(true, |s| s.is_some()) {
-                        break;
+                if let Err(e) = lane(ctx, runner, job, &take, &stopped, finished) {
+                    if let Ok(mut s) = stopped.lock() {
+                        s.get_or_insert(e);
                     }
-                    let Some(&index) = indices.get(next.fetch_add(1, Ordering::SeqCst)) else {
-                        break;
-                    };
-                    let point = &points[index];
-                    let mut current = match worker.take() {
-                        Some(w) => w,
-                        None => match Worker::start(ctx, runner, name, &hash) {
-                            Ok(w) => w,
-                            Err(e) => {
-                                if let Ok(mut s) = stopped.lock() {
-                                    s.get_or_insert(e);
-                                }
-                                break;
-                            }
-                        },
-                    };
-                    let started = Instant::now();
-                    match current.compute(index, runner.timeout) {
-                        Ok(true) => worker = Some(current),
-                        Ok(false) => current.finish(),
-                        Err((reason, alive)) => {
-                            let record = PointRecord::new(
-                                (name, script_hash),
-                                index,
-                                point,
-                                Err(reason),
-                                started.elapsed().as_secs_f64(),
-                            );
-                            // Kept in memory if even this cannot be written.
-                            let _ = records::write(dir, &record);
-                            if let Ok(mut made) = made.lock() {
-                                made[index] = Some(record);
-                            }
-                            if alive {
-                                worker = Some(current);
-                            } else {
-                                current.finish();
-                            }
-                        }
-                    }
-                    done();
-                }
-                if let Some(w) = worker {
-                    w.finish();
                 }
             });
         }
     });
-    if let Some(e) = stopped.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        return Err(e);
+    match stopped.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        Some(e) => Err(e),
+        None => Ok(()),
     }
-    let mut made = made.into_inner().unwrap_or_else(|e| e.into_inner());
-    indices
-        .iter()
-        .map(|&index| match made[index].take() {
-            Some(record) => Ok(record),
-            None => records::read(dir, name, index, &points[index], script_hash)?
-                .ok_or_else(|| not_its_record(dir, index, script_hash)),
-        })
-        .collect()
 }
 
-/// In a worker process, at its sweep: checks the points against the supervisor's,
-/// then computes the points whose indices come on standard input (`compute` writes
-/// the record; its error is a record that could not be written), answering each,
-/// until the end of the input. The caller then ends the script
-/// ([`Context::stop`] with [`crate::context::Early::Served`]).
+/// One thread of the pool: a worker at a time, fed points from `take` until there
+/// are none, or until another thread could not start one (`stopped`).
+fn lane(
+    ctx: &Context,
+    runner: &Runner,
+    job: &Job,
+    take: &dyn Fn() -> Option<usize>,
+    stopped: &Mutex<Option<String>>,
+    finished: &(dyn Fn(usize, Outcome) + Sync),
+) -> Result<(), String> {
+    let mut worker: Option<Worker> = None;
+    // Points taken, in the order sent; the first `sent` were sent to `worker`.
+    let mut queue: VecDeque<usize> = VecDeque::new();
+    let mut sent = 0;
+    let mut window: usize = 1;
+    // When the worker began the first point of `queue`, and its log's mark there.
+    let mut began = Instant::now();
+    let mut mark = 0;
+    let result = loop {
+        if stopped.lock().map_or(true, |s| s.is_some()) {
+            break Ok(());
+        }
+        if queue.len() < window.div_ceil(2) {
+            while queue.len() < window {
+                let Some(index) = take() else { break };
+                queue.push_back(index);
+            }
+        }
+        let Some(&index) = queue.front() else {
+            break Ok(());
+        };
+        if worker.is_none() {
+            match Worker::start(ctx, runner, job.name, job.points_hash) {
+                Ok(w) => worker = Some(w),
+                Err(e) => break Err(e),
+            }
+            sent = 0;
+        }
+        let Some(w) = worker.as_mut() else {
+            break Ok(());
+        };
+        if sent < queue.len() {
+            if sent == 0 {
+                began = Instant::now();
+                mark = w.stderr.mark();
+            }
+            w.send(queue.range(sent..).copied());
+            sent = queue.len();
+        }
+        let deadline = runner.timeout.map(|t| began + t);
+        let answer = w.answer(index, deadline);
+        queue.pop_front();
+        sent -= 1;
+        let now = Instant::now();
+        let took = now - began;
+        match answer {
+            Ok((outcome, last)) => {
+                finished(index, outcome);
+                window = if took < FAST {
+                    (window * 2).min(MAX_WINDOW)
+                } else {
+                    1
+                };
+                if last {
+                    if let Some(w) = worker.take() {
+                        w.finish();
+                    }
+                    sent = 0;
+                }
+            }
+            Err(no) => {
+                let reason = match no {
+                    NoAnswer::TimedOut => format!(
+                        "timed out after {} s (--timeout); its worker process was killed",
+                        runner.timeout.map_or(0.0, |t| t.as_secs_f64())
+                    ),
+                    NoAnswer::Failed(reason) => reason,
+                };
+                let log = process::last_lines(&w.stderr.since(mark));
+                finished(
+                    index,
+                    Outcome::new(Err(format!("{reason}{log}")), took.as_secs_f64()),
+                );
+                worker = None;
+                sent = 0;
+                window = 1;
+            }
+        }
+        began = now;
+        if let Some(w) = &worker {
+            mark = w.stderr.mark();
+        }
+    };
+    if let Some(w) = worker {
+        w.finish();
+    }
+    result
+}
+
+/// In a worker process, at its sweep: checks the points' hash `points_hash` (of
+/// `count` points) against the supervisor's, then computes the points whose indices
+/// come on standard input, answering each with its outcome, until the end of the
+/// input. The caller then ends the script ([`Context::stop`] with
+/// [`crate::context::Early::Served`]).
 pub fn serve(
     ctx: &Context,
     serve: &Serve,
-    points: &[Value],
-    mut compute: impl FnMut(usize) -> Result<(), String>,
+    points_hash: &str,
+    count: usize,
+    mut compute: impl FnMut(usize) -> Outcome,
 ) -> Rr<()> {
-    let hash = records::points_hash(points);
-    if hash != serve.points_hash {
+    if points_hash != serve.points_hash {
         return Err(fail(format!(
-            "sweep {}: the worker process made other points than the supervisor (hash {hash}, not {}): a script must make the same points every time it runs (no clock, no random numbers in them)",
+            "sweep {}: the worker process made other points than the supervisor (hash {points_hash}, not {}): a script must make the same points every time it runs (no clock, no random numbers in them)",
             serve.sweep, serve.points_hash
         )));
     }
-    let answer = |line: &str| -> Rr<()> {
+    // One write per answer: the supervisor reads whole lines.
+    let answer = |line: String| -> Rr<()> {
         let mut out = serve.answers.lock().unwrap_or_else(|e| e.into_inner());
-        writeln!(out, "{line}")
+        out.write_all(line.as_bytes())
             .and_then(|()| out.flush())
             .map_err(|e| fail(format!("cannot answer the supervisor: {e}")))
     };
-    answer("ready")?;
+    answer("ready\n".to_string())?;
     for line in std::io::stdin().lock().lines() {
         let line = line.map_err(|e| fail(format!("cannot read from the supervisor: {e}")))?;
         let index = line
             .trim()
             .parse::<usize>()
             .ok()
-            .filter(|&i| i < points.len())
+            .filter(|&i| i < count)
             .ok_or_else(|| fail(format!("the supervisor asked for point \"{line}\"")))?;
-        match compute(index) {
-            Ok(()) if ctx.fmu_fatal() => {
-                answer(&format!("done {index} last"))?;
-                break;
-            }
-            Ok(()) => answer(&format!("done {index}"))?,
-            Err(e) => answer(&format!("error {index} {}", e.replace('\n', " ")))?,
+        let outcome = compute(index);
+        let json = serde_json::to_string(&outcome)
+            .map_err(|e| fail(format!("point {index}: cannot encode its outcome: {e}")))?;
+        let last = ctx.fmu_fatal();
+        answer(format!(
+            "{} {index} {json}\n",
+            if last { "last" } else { "done" }
+        ))?;
+        if last {
+            break;
         }
     }
     Ok(())
@@ -365,16 +434,18 @@ mod tests {
             lib_dir: None,
             results: tmp.path().to_path_buf(),
         };
-        let ctx = Context::new(Path::new("s.rhai"), sandbox, Default::default()).unwrap();
+        let ctx =
+            Context::new(std::path::Path::new("s.rhai"), sandbox, Default::default()).unwrap();
         let answers = tmp.path().join("answers");
         let points = [serde_json::json!({"n": 1}), serde_json::json!({"n": 2})];
+        let hash = |n: usize| crate::records::points_hash(&points[..n]);
         let serve = Serve {
             sweep: "s".into(),
-            points_hash: records::points_hash(&points[..1]),
+            points_hash: hash(1),
             results: tmp.path().to_path_buf(),
             answers: Mutex::new(std::fs::File::create(&answers).unwrap()),
         };
-        let e = super::serve(&ctx, &serve, &points, |_| panic!("computed a point"))
+        let e = super::serve(&ctx, &serve, &hash(2), 2, |_| panic!("computed a point"))
             .unwrap_err()
             .to_string();
         assert!(

@@ -8,9 +8,9 @@
 //! - first step: the warm one-step run less the process start (script, instantiate,
 //!   initialize, one step of each FMU);
 //! - a sweep point: the Fig. 17 sweep on one thread, its wall time over its 80 points;
-//! - the merge of 100 000 points in 1 000 shards: synthetic shard folders (records as
-//!   a shard writes them, of a script whose function doubles its parameter), merged
-//!   by `runner merge`; wall time and peak RSS from /usr/bin/time.
+//! - the merge of 1 000 000 points in 1 000 shards: synthetic shard folders (journals
+//!   as a shard writes them, of a script whose function doubles its parameter),
+//!   merged by `runner merge`; wall time and peak RSS from /usr/bin/time.
 //!
 //! Each time is the median of `SHARD_COST_REPS` runs (default 11).
 
@@ -145,7 +145,7 @@ fn main() {
 
     // 10 000 points also run whole on one machine: what the merge holds against it.
     merge_bench(&exe, tmp.path(), &warm_cache, 10_000, 100, true);
-    merge_bench(&exe, tmp.path(), &warm_cache, 100_000, 1_000, false);
+    merge_bench(&exe, tmp.path(), &warm_cache, 1_000_000, 1_000, false);
 }
 
 /// `/usr/bin/time` of `runner ARGS`: its last line of stderr (wall time, peak RSS)
@@ -199,9 +199,12 @@ fn merge_bench(exe: &Path, tmp: &Path, cache: &Path, points: usize, shards: usiz
     timed(&mut cmd);
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(shard0.join("manifest.json")).unwrap()).unwrap();
-    let sample: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(shard0.join("sweeps/big/0.json")).unwrap()).unwrap();
-    let hash = sample["script_hash"].as_str().unwrap().to_string();
+    let mut hash = String::new();
+    dsl::journal::read(&shard0.join("sweeps/big"), |h, _| {
+        hash.clone_from(&h.script_hash)
+    })
+    .unwrap();
+    let header = dsl::journal::Header::new("big", &hash, POINTS);
     // The points as linspace makes them (the last exactly 1).
     let step = 1.0 / (POINTS - 1) as f64;
     let generated = Instant::now();
@@ -217,21 +220,26 @@ fn merge_bench(exe: &Path, tmp: &Path, cache: &Path, points: usize, shards: usiz
             serde_json::to_vec_pretty(&m).unwrap(),
         )
         .unwrap();
-        for i in (k..POINTS).step_by(SHARDS) {
-            let x = if i == POINTS - 1 {
-                1.0
-            } else {
-                i as f64 * step
-            };
-            let point = serde_json::json!({ "x": x });
-            let y = serde_json::json!({ "y": 2.0 * x });
-            let record = dsl::PointRecord::new(("big", &hash), i, &point, Ok(y), 0.0);
-            std::fs::write(
-                records.join(format!("{i}.json")),
-                serde_json::to_vec_pretty(&record).unwrap(),
-            )
-            .unwrap();
-        }
+        let lines: Vec<Vec<u8>> = (k..POINTS)
+            .step_by(SHARDS)
+            .map(|i| {
+                let x = if i == POINTS - 1 {
+                    1.0
+                } else {
+                    i as f64 * step
+                };
+                let point = serde_json::json!({ "x": x });
+                let y = serde_json::json!({ "y": 2.0 * x });
+                let outcome = dsl::records::Outcome::new(Ok(y), 0.0);
+                serde_json::to_vec(&dsl::PointRecord::new(i, point, outcome)).unwrap()
+            })
+            .collect();
+        dsl::journal::write_whole(
+            &records.join("000001.journal"),
+            &header,
+            lines.iter().map(Vec::as_slice),
+        )
+        .unwrap();
     }
     let generated = generated.elapsed().as_secs_f64();
     let (merge, _) = measured(

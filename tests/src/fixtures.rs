@@ -1433,7 +1433,8 @@ pub fn fmpy_error(fmu: &Path) -> String {
         .output()
         .expect("cannot start the venv's python");
     assert!(!out.status.success(), "FMPy accepted {}", fmu.display());
-    String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout)
+    String::from_utf8_lossy(&out.stderr).into_owned()
+        + String::from_utf8_lossy(&out.stdout).as_ref()
 }
 
 /// `fmpy.validate_fmu(fmu)`: the list of problems (empty = "No problems found").

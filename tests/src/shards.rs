@@ -1,8 +1,11 @@
 //! Sharded runs through the `runner` binary: the Fig. 17 sweep whole, in shards, and
 //! merged, and the comparison of two results folders file by file.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+use serde_json::Value;
 
 use crate::fixtures::runner_cmd;
 use crate::scenario::{output_within, LIMIT};
@@ -62,12 +65,32 @@ pub fn files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// The records of sweep `sweep` in the results folder `results`, as its journals
+/// hold them (whole lines only; the later of two records of a point): by index, each
+/// with the script hash of its journal and the record as JSON.
+pub fn records(results: &Path, sweep: &str) -> BTreeMap<usize, (String, Value)> {
+    let mut out = BTreeMap::new();
+    dsl::journal::read(
+        &dsl::records::sweep_dir(results, sweep),
+        |header, record| {
+            assert_eq!(header.sweep, sweep);
+            let json = serde_json::to_value(&record).unwrap();
+            out.insert(record.index, (header.script_hash.clone(), json));
+        },
+    )
+    .unwrap();
+    out
+}
+
 /// Asserts that two results folders hold the same files with the same bytes, except
 /// what says how and when each was made: `manifest.json` (which shard), `timing.json`
-/// (wall times), and the wall time `seconds` of each point record, which is compared
-/// with the rest of the record removed of it. Returns the number of files compared.
+/// (wall times); and the same point records in their sweeps' journals, whichever
+/// journal and line each is in, but for its wall time `seconds`. Returns the number
+/// of files and records compared.
 pub fn assert_same_results(a: &Path, b: &Path) -> usize {
-    let made = |p: &PathBuf| p != Path::new("manifest.json") && p != Path::new("timing.json");
+    let made = |p: &PathBuf| {
+        p != Path::new("manifest.json") && p != Path::new("timing.json") && !p.starts_with("sweeps")
+    };
     let fa: Vec<PathBuf> = files(a).into_iter().filter(made).collect();
     let fb: Vec<PathBuf> = files(b).into_iter().filter(made).collect();
     assert_eq!(
@@ -82,24 +105,42 @@ pub fn assert_same_results(a: &Path, b: &Path) -> usize {
             std::fs::read(a.join(f)).unwrap(),
             std::fs::read(b.join(f)).unwrap(),
         );
-        if f.starts_with("sweeps") {
-            let strip = |bytes: &[u8]| {
-                let mut v: serde_json::Value = serde_json::from_slice(bytes).unwrap();
-                assert!(v["seconds"].as_f64().unwrap() >= 0.0);
-                v.as_object_mut().unwrap().remove("seconds");
-                serde_json::to_string(&v).unwrap()
-            };
-            assert_eq!(strip(&x), strip(&y), "{} differs", f.display());
-        } else {
-            assert!(
-                x == y,
-                "{} differs between {} and {}",
-                f.display(),
-                a.display(),
-                b.display()
-            );
-        }
+        assert!(
+            x == y,
+            "{} differs between {} and {}",
+            f.display(),
+            a.display(),
+            b.display()
+        );
     }
     assert!(fa.iter().any(|f| f.ends_with("summary.json")));
-    fa.len()
+    let sweeps = |dir: &Path| -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir.join("sweeps"))
+            .map(|d| {
+                d.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        names.sort();
+        names
+    };
+    assert_eq!(sweeps(a), sweeps(b), "the sweeps with records");
+    let mut compared = fa.len();
+    for sweep in sweeps(a) {
+        let strip = |dir: &Path| -> Vec<(usize, String, Value)> {
+            records(dir, &sweep)
+                .into_iter()
+                .map(|(i, (hash, mut r))| {
+                    assert!(r["seconds"].as_f64().unwrap() >= 0.0);
+                    r.as_object_mut().unwrap().remove("seconds");
+                    (i, hash, r)
+                })
+                .collect()
+        };
+        let (ra, rb) = (strip(a), strip(b));
+        assert_eq!(ra, rb, "the records of sweep {sweep} differ");
+        compared += ra.len();
+    }
+    compared
 }

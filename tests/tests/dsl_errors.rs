@@ -270,11 +270,10 @@ for r in rows.filter(|r| r.ok) {
         .unwrap()
         .iter()
         .all(|c| c["passed"] == true));
+    let records = e2e::shards::records(&ran.results, "lag");
+    assert_eq!(records.len(), 4);
     for index in 0..4 {
-        let record: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(ran.results.join(format!("sweeps/lag/{index}.json"))).unwrap(),
-        )
-        .unwrap();
+        let record = &records[&index].1;
         assert_eq!(record["ok"], index != 2, "{record}");
         assert_eq!(record["index"], index);
         assert_eq!(record["id"].as_str().unwrap().len(), 12);

@@ -52,10 +52,8 @@ fn fig17_thresholds_agree_with_the_boundary_search() {
     );
     assert_eq!((w, h), (1000, 650));
     // 80 sweep points, each with its record.
-    let records = std::fs::read_dir(fig17.results.join("sweeps/fig17_power"))
-        .unwrap()
-        .count();
-    assert_eq!(records, 80);
+    let records = e2e::shards::records(&fig17.results, "fig17_power");
+    assert_eq!(records.len(), 80);
 }
 
 /// The Engine's torque is K_th T_full(n), and T_full is proportional to P_emax (for

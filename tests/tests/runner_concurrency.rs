@@ -2,7 +2,8 @@
 //! the same FMU into an empty cache at the same moment all succeed with the same
 //! result (the archive is unpacked into a staging folder and renamed into place), and
 //! a sweep killed in the middle leaves only whole files in its results folder (every
-//! record and summary is written to a temporary file and renamed).
+//! summary is written to a temporary file and renamed; the records' journal is read
+//! back line by line, a torn line dropped).
 
 use std::os::unix::process::CommandExt;
 use std::path::Path;
@@ -124,13 +125,9 @@ let rows = sweep("s", grid(#{ P_emax: linspace(40e3, 80e3, 400) }), |p| {
         let records = results.join("sweeps/s");
         let start = Instant::now();
         let finished = || {
-            std::fs::read_dir(&records).map_or(0, |d| {
-                d.filter(|e| {
-                    e.as_ref()
-                        .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "json"))
-                })
-                .count()
-            })
+            let mut n = 0;
+            dsl::journal::read(&records, |_, _| n += 1).unwrap();
+            n
         };
         while finished() < 20 {
             assert!(start.elapsed() < Duration::from_secs(60), "no records");
@@ -141,8 +138,10 @@ let rows = sweep("s", grid(#{ P_emax: linspace(40e3, 80e3, 400) }), |p| {
         // SAFETY: kill(2) on the process group of our own child, which is running.
         unsafe { libc::kill(-pgid, libc::SIGKILL) };
         child.wait().unwrap();
-        let whole = assert_whole(&results);
-        assert!(whole >= 20, "{whole} files");
+        assert_whole(&results);
+        // The journal's whole lines are the records; a line the kill cut is dropped.
+        let whole = finished();
+        assert!(whole >= 20, "{whole} records");
         assert!(finished() < 400, "killed before the end");
         assert!(
             !results.join("summary.json").exists(),

@@ -11,15 +11,9 @@ use std::time::{Duration, Instant};
 use e2e::run_python_file;
 use e2e::shards::{assert_same_results, fig17, merge, run, runner, FIG17};
 
-/// The records of sweep fig17_power in `dir` (whole ones: temporaries start with a dot).
+/// The points of sweep fig17_power with a whole record in `dir`.
 fn records(dir: &std::path::Path) -> usize {
-    std::fs::read_dir(dir.join("sweeps/fig17_power"))
-        .map(|d| {
-            d.flatten()
-                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
-                .count()
-        })
-        .unwrap_or(0)
+    e2e::shards::records(dir, "fig17_power").len()
 }
 
 #[test]
@@ -85,7 +79,7 @@ fn fig17_in_three_shards_merges_to_the_whole_run() {
     // summary.json, the CSV, the SVG and PNG plots, the results folder's marker and
     // the 80 records.
     let n = assert_same_results(&whole, &merged);
-    assert_eq!(n, 5 + 80, "files compared");
+    assert_eq!(n, 5 + 80, "files and records compared");
     // A missing shard, a shard given twice: refused, naming it.
     let (code, text) = merge(&shards[..2], &tmp.path().join("m2"));
     assert_eq!(code, Some(2));
@@ -437,7 +431,15 @@ fn two_stage_scripts_merge_stage_by_stage() {
     }
     std::fs::write(&script, text_now).unwrap();
     // A record lost from a shard: the merge names the point and stops with an error.
-    std::fs::remove_file(path("t1").join("sweeps/b/1.json")).unwrap();
+    let journals = dsl::journal::journals(&path("t1").join("sweeps/b")).unwrap();
+    for journal in journals {
+        let text = std::fs::read_to_string(&journal).unwrap();
+        let kept: String = text
+            .split_inclusive('\n')
+            .filter(|l| !l.starts_with("{\"index\":1,"))
+            .collect();
+        std::fs::write(&journal, kept).unwrap();
+    }
     let (code, text) = merge(&[path("t0"), path("t1")], &path("m3"));
     assert_eq!(code, Some(2), "{text}");
     assert!(

@@ -58,8 +58,7 @@ fn failed_points(ran: &Ran) -> Vec<(u64, String)> {
 }
 
 fn record(ran: &Ran, index: usize) -> Value {
-    let path = ran.results.join(format!("sweeps/m/{index}.json"));
-    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+    e2e::shards::records(&ran.results, "m")[&index].1.clone()
 }
 
 /// y(1) of the lag from y0 = 0 with u = k = 1, T = 1: 1 - e^-1. The FMU's exact
@@ -143,12 +142,15 @@ fn every_misbehaviour_fails_its_point_alone() {
         stdout.contains("point 5 {\"how\":5}: its worker process died: SIGABRT"),
         "{stdout}"
     );
-    // Nothing half-written is left in the records' folder.
+    // One journal of the run, with a whole record of each point and nothing else.
     let names: Vec<String> = std::fs::read_dir(ran.results.join("sweeps/m"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names.len(), 8, "{names:?}");
+    assert_eq!(names, ["000001.journal"]);
+    let mut found = 0;
+    let read = dsl::journal::read(&ran.results.join("sweeps/m"), |_, _| found += 1).unwrap();
+    assert_eq!((found, read.dropped), (classes.len(), 0));
 }
 
 /// Without crashes, worker processes and threads give the same rows, byte for byte.

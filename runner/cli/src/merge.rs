@@ -1,6 +1,6 @@
 //! `runner merge DIR...`: the results folders of the shards of one `runner run` (or
 //! `runner test`) made into what one machine would have written. For a script: every
-//! shard's point records gathered into one folder, and the script run there with no
+//! shard's point records gathered into one journal per sweep, and the script run there with no
 //! point recomputed, so its figures, checks, CSV, plots and `summary.json` come from
 //! the same code as on one machine. For a suite: the union of the scenarios' results,
 //! with the summary table, JUnit XML and exit code of one machine.
@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use dsl::shard::{check_shards, gather_records, merge_tests, Shard};
+use dsl::shard::{check_shards, merge_tests, Shard};
 use dsl::{Options, Outcome};
 
 use crate::scenario::{exit, report_suite, Outputs};
@@ -89,14 +89,14 @@ fn try_merge(
         ));
     }
     dsl::scenario::prepare_results(&out, Some(&first.script))?;
-    let mut records = 0;
-    for (dir, m) in &shards {
-        let own = m.shard.clone().unwrap_or(Shard { index: 0, count: 1 });
-        records += gather_records(dir, &out, Some(&own))?;
-    }
-    for (dir, _) in &shards {
-        records += gather_records(dir, &out, None)?;
-    }
+    let owners: Vec<(PathBuf, Shard)> = shards
+        .iter()
+        .map(|(dir, m)| {
+            let own = m.shard.clone().unwrap_or(Shard { index: 0, count: 1 });
+            (dir.clone(), own)
+        })
+        .collect();
+    let records = dsl::journal::gather(&owners, &out)?;
     println!(
         "merge: {} shards of {}, {records} point records",
         shards.len(),
