@@ -1,17 +1,22 @@
 //! Seeded sampling and failure probabilities (`dsl::sampling`, `probability`):
 //! moments and quantiles against closed forms, the intervals against closed forms and
 //! a published table, and the same points and figures, byte for byte, whether a sweep
-//! runs in worker processes, in threads, on 1 or 2 threads, or in 3 shards merged.
+//! runs in worker processes, in threads, on 1 or 2 threads, or in 3 shards (each in
+//! another of those modes) merged; and a run killed mid-sweep (SIGKILL) and resumed
+//! from its journal ends with the summary of one that was not.
 //!
 //! Statistical tolerances: every sample has a fixed seed, so nothing can flake; the
 //! bounds are 5 standard errors, which a correct sampler misses with a probability of
 //! some 6e-7 per comparison, and a sampler off by a tenth of a standard deviation
 //! (at n = 100 000, 30 standard errors) cannot pass.
 
+use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
+use std::process::Stdio;
+use std::time::{Duration, Instant};
 
 use dsl::sampling::{unit_points, Design, Dist};
-use e2e::shards::{assert_same_results, merge, run, runner};
+use e2e::shards::{assert_same_results, merge, records, run, runner};
 
 const N: usize = 100_000;
 
@@ -225,23 +230,34 @@ fn points_and_figures_are_the_same_in_every_mode_and_shard() {
     };
     let whole = tmp.path().join("workers");
     go(&whole, &[]);
-    for (name, args) in [
+    let modes = [
         ("one_thread", &["--threads", "1"][..]),
         ("two_threads", &["--threads", "2"][..]),
         ("in_process", &["--in-process"][..]),
-    ] {
+        (
+            "in_process_one_thread",
+            &["--in-process", "--threads", "1"][..],
+        ),
+    ];
+    for (name, args) in modes {
         let dir = tmp.path().join(name);
         go(&dir, args);
-        assert!(assert_same_results(&whole, &dir) >= 100, "{name}");
+        // The files (summary, CSV) and the 106 points' records.
+        assert!(assert_same_results(&whole, &dir) >= 106, "{name}");
     }
+    // Three shards, each in another mode: worker processes on 1 thread, threads, the
+    // default.
     let shards: Vec<PathBuf> = (0..3).map(|k| tmp.path().join(format!("s{k}"))).collect();
     for (k, dir) in shards.iter().enumerate() {
-        go(dir, &["--shard", &format!("{k}/3")]);
+        let shard = format!("{k}/3");
+        let mut args = vec!["--shard", shard.as_str()];
+        args.extend(modes[k].1);
+        go(dir, &args);
     }
     let merged = tmp.path().join("merged");
     let (code, text) = merge(&shards, &merged);
     assert_eq!(code, Some(0), "{text}");
-    assert_same_results(&whole, &merged);
+    assert!(assert_same_results(&whole, &merged) >= 106);
     // The figure is there, and is k / n of the rows.
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(merged.join("summary.json")).unwrap()).unwrap();
@@ -257,4 +273,86 @@ fn points_and_figures_are_the_same_in_every_mode_and_shard() {
     };
     assert_eq!(figure("p_event_n"), 106.0);
     assert_eq!(figure("p_event"), figure("p_event_k") / 106.0);
+}
+
+/// A Monte Carlo sweep of the Engine (a run of 2 s per point, some milliseconds), slow
+/// enough in all to be killed in the middle.
+const ENGINE_MC: &str = r#"
+let sys = system();
+sys.add("e", "Engine");
+sys.stop_time = 2.0;
+let pts = sample(#{ P_emax: truncated(normal(60e3, 8e3), 40e3, 80e3), e_n: uniform(0.1, 0.75) }, 300, 2024);
+let rows = sweep("s", pts, |p| #{ n: sys.run(#{ P_emax: p.P_emax, e_n: p.e_n }).final("n") });
+let n = column(rows, "n");
+let mean = n.reduce(|s, x| s + x, 0.0) / n.len();
+report("mean_n", mean);
+probability("p_above_mean", n.map(|x| x > mean));
+check("every point ran", rows.all(|r| r.ok));
+"#;
+
+/// A run killed (SIGKILL to its process group, workers and all) once its journal
+/// holds some records, and its journal's end then torn as a kill in the middle of a
+/// write leaves it, resumes with --resume: it reuses exactly the whole records, drops
+/// the torn line, computes the rest, and ends with the uninterrupted run's summary,
+/// CSV and records. In worker processes and in threads.
+#[test]
+fn a_run_killed_mid_sweep_resumes_to_the_same_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let script = tmp.path().join("mc.rhai");
+    std::fs::write(&script, ENGINE_MC).unwrap();
+    let script = script.to_str().unwrap().to_string();
+    let whole = tmp.path().join("whole");
+    let mut cmd = runner(&["run", &script, "--results"]);
+    cmd.arg(&whole);
+    let (code, text) = run(cmd);
+    assert_eq!(code, Some(0), "{text}");
+    for mode in [&[][..], &["--in-process"][..]] {
+        let dir = tmp.path().join(format!("killed{}", mode.len()));
+        let mut cmd = runner(&["run", &script, "--threads", "1", "--results"]);
+        cmd.arg(&dir)
+            .args(mode)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0);
+        let mut child = cmd.spawn().unwrap();
+        let start = Instant::now();
+        while records(&dir, "s").len() < 30 {
+            assert!(start.elapsed() < Duration::from_secs(60), "no records");
+            assert!(child.try_wait().unwrap().is_none(), "it ended by itself");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        // SAFETY: kill(2) on the process group of our own child, which is running.
+        unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
+        child.wait().unwrap();
+        assert!(!dir.join("summary.json").exists(), "killed before the end");
+        let kept = records(&dir, "s").len();
+        assert!(
+            (30..300).contains(&kept),
+            "{mode:?}: {kept} records when killed"
+        );
+        let journals = dsl::journal::journals(&dir.join("sweeps/s")).unwrap();
+        assert_eq!(journals.len(), 1);
+        let mut torn = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&journals[0])
+            .unwrap();
+        std::io::Write::write_all(&mut torn, b"{\"index\":299,\"id\":\"12").unwrap();
+        let mut cmd = runner(&["run", &script, "--resume", "--results"]);
+        cmd.arg(&dir).args(mode);
+        let (code, text) = run(cmd);
+        assert_eq!(code, Some(0), "{mode:?}: {text}");
+        assert!(
+            text.contains(&format!(
+                "sweep s: {kept} of 300 points from earlier records, {} computed, 1 torn or damaged journal lines dropped",
+                300 - kept
+            )),
+            "{mode:?}: {text}"
+        );
+        assert_eq!(
+            dsl::journal::journals(&dir.join("sweeps/s")).unwrap().len(),
+            2
+        );
+        // summary.json (its figures and check), the CSV and all 300 records.
+        assert!(assert_same_results(&whole, &dir) >= 300, "{mode:?}");
+    }
 }

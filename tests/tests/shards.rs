@@ -447,3 +447,82 @@ fn two_stage_scripts_merge_stage_by_stage() {
         "{text}"
     );
 }
+
+/// A script of two sweeps that do not depend on each other, in 2 shards (the
+/// reported "merge keeps only the first sweep"): each shard stops after its part of
+/// the first sweep, since a shard cannot know whether the rest of the script needs
+/// that sweep's rows, and the merge completes the first sweep and stops at the
+/// second, saying so with exit 0 and no summary. The second stage (shards of the
+/// merged folder with --resume, merged) equals the whole run, byte for byte. `--shard
+/// 2/2` is refused: K counts from 0.
+#[test]
+fn two_independent_sweeps_merge_in_two_stages() {
+    let tmp = tempfile::tempdir().unwrap();
+    let script = tmp.path().join("two.rhai");
+    std::fs::write(
+        &script,
+        "let a = sweep(\"a\", grid(#{ k: [1, 2, 3, 4, 5] }), |p| #{ y: p.k * p.k });\n\
+         let b = sweep(\"b\", grid(#{ j: [1, 2, 3] }), |p| #{ z: p.j + 10 });\n\
+         report(\"sum_a\", column(a, \"y\").reduce(|s, y| s + y, 0), \"1\");\n\
+         report(\"sum_b\", column(b, \"z\").reduce(|s, z| s + z, 0), \"1\");\n\
+         check(\"both sweeps\", a.len() == 5 && b.len() == 3);\n",
+    )
+    .unwrap();
+    let s = script.to_str().unwrap();
+    let go = |args: &[&str]| run(runner(&[&["run", s][..], args].concat()));
+    let path = |n: &str| tmp.path().join(n);
+    let p = |n: &str| path(n).to_str().unwrap().to_string();
+    let (code, text) = go(&["--results", &p("whole")]);
+    assert_eq!(code, Some(0), "{text}");
+    let (code, text) = go(&["--shard", "2/2", "--results", &p("s2")]);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(
+        text.contains("the shard index 2 is not below the count 2"),
+        "{text}"
+    );
+    for k in 0..2 {
+        let (code, text) = go(&[
+            "--shard",
+            &format!("{k}/2"),
+            "--results",
+            &p(&format!("s{k}")),
+        ]);
+        assert_eq!(code, Some(0), "{text}");
+        assert!(
+            text.contains(&format!("shard {k}/2: sweep a: {} of 5 points", [3, 2][k])),
+            "{text}"
+        );
+    }
+    let (code, text) = merge(&[path("s0"), path("s1")], &path("m1"));
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains("merge: sweep b: 0 of 3 points; no shard has computed it yet"),
+        "{text}"
+    );
+    assert!(!path("m1").join("summary.json").exists());
+    assert_eq!(e2e::shards::records(&path("m1"), "a").len(), 5);
+    for k in 0..2 {
+        let stage2 = p(&format!("t{k}"));
+        assert!(Command::new("cp")
+            .args(["-a", &p("m1"), &stage2])
+            .status()
+            .unwrap()
+            .success());
+        let (code, text) = go(&[
+            "--shard",
+            &format!("{k}/2"),
+            "--resume",
+            "--results",
+            &stage2,
+        ]);
+        assert_eq!(code, Some(0), "{text}");
+        assert!(
+            text.contains(&format!("shard {k}/2: sweep b: {} of 3 points", [2, 1][k])),
+            "{text}"
+        );
+    }
+    let (code, text) = merge(&[path("t0"), path("t1")], &path("m2"));
+    assert_eq!(code, Some(0), "{text}");
+    // summary.json, a.csv, b.csv, the marker, and the 5 + 3 records.
+    assert_eq!(assert_same_results(&path("whole"), &path("m2")), 4 + 8);
+}
