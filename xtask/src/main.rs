@@ -21,8 +21,11 @@
 //!   Fig. 17 system, called directly and through the runner), `step_overhead`
 //!   (time per communication step of the Engine called directly, through the runner
 //!   and through FMPy), `events_overhead` (what condition events cost per step) and
-//!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores), and
-//!   `csv_rows` (what writing every row to CSV costs against formatting alone).
+//!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores),
+//!   `csv_rows` (what writing every row to CSV costs against formatting alone),
+//!   `shard_cost` (a shard's fixed cost, a merge of many), `sweep_cost` (a sweep's
+//!   bookkeeping per point at 10^4 to 10^6 points) and `sweep_scale` (isolation's
+//!   cost, memory per point).
 
 mod pack;
 mod test;
@@ -236,6 +239,7 @@ fn bench() -> Result<()> {
         ("runner", "csv_rows"),
         ("dsl", "fig17_sweep"),
         ("e2e", "shard_cost"),
+        ("e2e", "sweep_cost"),
         ("runner-cli", "sweep_scale"),
     ] {
         run(cargo()
