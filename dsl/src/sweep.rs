@@ -358,7 +358,8 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
                 n,
             )
         })
-        .register_fn("column", |rows: Array, key: &str| -> Rr<Array> {
+        // The rows by reference: a million rows are not copied to read one field.
+        .register_fn("column", |rows: &mut Array, key: &str| -> Rr<Array> {
             rows.iter()
                 .enumerate()
                 .map(|(i, r)| {
