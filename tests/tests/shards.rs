@@ -11,15 +11,9 @@ use std::time::{Duration, Instant};
 use e2e::run_python_file;
 use e2e::shards::{assert_same_results, fig17, merge, run, runner, FIG17};
 
-/// The records of sweep fig17_power in `dir` (whole ones: temporaries start with a dot).
+/// The points of sweep fig17_power with a whole record in `dir`.
 fn records(dir: &std::path::Path) -> usize {
-    std::fs::read_dir(dir.join("sweeps/fig17_power"))
-        .map(|d| {
-            d.flatten()
-                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
-                .count()
-        })
-        .unwrap_or(0)
+    e2e::shards::records(dir, "fig17_power").len()
 }
 
 #[test]
@@ -85,7 +79,7 @@ fn fig17_in_three_shards_merges_to_the_whole_run() {
     // summary.json, the CSV, the SVG and PNG plots, the results folder's marker and
     // the 80 records.
     let n = assert_same_results(&whole, &merged);
-    assert_eq!(n, 5 + 80, "files compared");
+    assert_eq!(n, 5 + 80, "files and records compared");
     // A missing shard, a shard given twice: refused, naming it.
     let (code, text) = merge(&shards[..2], &tmp.path().join("m2"));
     assert_eq!(code, Some(2));
@@ -437,11 +431,98 @@ fn two_stage_scripts_merge_stage_by_stage() {
     }
     std::fs::write(&script, text_now).unwrap();
     // A record lost from a shard: the merge names the point and stops with an error.
-    std::fs::remove_file(path("t1").join("sweeps/b/1.json")).unwrap();
+    let journals = dsl::journal::journals(&path("t1").join("sweeps/b")).unwrap();
+    for journal in journals {
+        let text = std::fs::read_to_string(&journal).unwrap();
+        let kept: String = text
+            .split_inclusive('\n')
+            .filter(|l| !l.starts_with("{\"index\":1,"))
+            .collect();
+        std::fs::write(&journal, kept).unwrap();
+    }
     let (code, text) = merge(&[path("t0"), path("t1")], &path("m3"));
     assert_eq!(code, Some(2), "{text}");
     assert!(
         text.contains("merge: sweep b: the shards' results have records of 2 of 3 points; missing (or made by another script): point 1"),
         "{text}"
     );
+}
+
+/// A script of two sweeps that do not depend on each other, in 2 shards (the
+/// reported "merge keeps only the first sweep"): each shard stops after its part of
+/// the first sweep, since a shard cannot know whether the rest of the script needs
+/// that sweep's rows, and the merge completes the first sweep and stops at the
+/// second, saying so with exit 0 and no summary. The second stage (shards of the
+/// merged folder with --resume, merged) equals the whole run, byte for byte. `--shard
+/// 2/2` is refused: K counts from 0.
+#[test]
+fn two_independent_sweeps_merge_in_two_stages() {
+    let tmp = tempfile::tempdir().unwrap();
+    let script = tmp.path().join("two.rhai");
+    std::fs::write(
+        &script,
+        "let a = sweep(\"a\", grid(#{ k: [1, 2, 3, 4, 5] }), |p| #{ y: p.k * p.k });\n\
+         let b = sweep(\"b\", grid(#{ j: [1, 2, 3] }), |p| #{ z: p.j + 10 });\n\
+         report(\"sum_a\", column(a, \"y\").reduce(|s, y| s + y, 0), \"1\");\n\
+         report(\"sum_b\", column(b, \"z\").reduce(|s, z| s + z, 0), \"1\");\n\
+         check(\"both sweeps\", a.len() == 5 && b.len() == 3);\n",
+    )
+    .unwrap();
+    let s = script.to_str().unwrap();
+    let go = |args: &[&str]| run(runner(&[&["run", s][..], args].concat()));
+    let path = |n: &str| tmp.path().join(n);
+    let p = |n: &str| path(n).to_str().unwrap().to_string();
+    let (code, text) = go(&["--results", &p("whole")]);
+    assert_eq!(code, Some(0), "{text}");
+    let (code, text) = go(&["--shard", "2/2", "--results", &p("s2")]);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(
+        text.contains("the shard index 2 is not below the count 2"),
+        "{text}"
+    );
+    for k in 0..2 {
+        let (code, text) = go(&[
+            "--shard",
+            &format!("{k}/2"),
+            "--results",
+            &p(&format!("s{k}")),
+        ]);
+        assert_eq!(code, Some(0), "{text}");
+        assert!(
+            text.contains(&format!("shard {k}/2: sweep a: {} of 5 points", [3, 2][k])),
+            "{text}"
+        );
+    }
+    let (code, text) = merge(&[path("s0"), path("s1")], &path("m1"));
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains("merge: sweep b: 0 of 3 points; no shard has computed it yet"),
+        "{text}"
+    );
+    assert!(!path("m1").join("summary.json").exists());
+    assert_eq!(e2e::shards::records(&path("m1"), "a").len(), 5);
+    for k in 0..2 {
+        let stage2 = p(&format!("t{k}"));
+        assert!(Command::new("cp")
+            .args(["-a", &p("m1"), &stage2])
+            .status()
+            .unwrap()
+            .success());
+        let (code, text) = go(&[
+            "--shard",
+            &format!("{k}/2"),
+            "--resume",
+            "--results",
+            &stage2,
+        ]);
+        assert_eq!(code, Some(0), "{text}");
+        assert!(
+            text.contains(&format!("shard {k}/2: sweep b: {} of 3 points", [2, 1][k])),
+            "{text}"
+        );
+    }
+    let (code, text) = merge(&[path("t0"), path("t1")], &path("m2"));
+    assert_eq!(code, Some(0), "{text}");
+    // summary.json, a.csv, b.csv, the marker, and the 5 + 3 records.
+    assert_eq!(assert_same_results(&path("whole"), &path("m2")), 4 + 8);
 }
