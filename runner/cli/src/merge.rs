@@ -9,30 +9,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use dsl::shard::{check_shards, merge_tests, Shard};
-use dsl::{Options, Outcome};
+use dsl::Options;
 
-use crate::scenario::{exit, report_suite, Outputs};
-
-/// Prints what a script run found and exits with its verdict; a shard that stopped
-/// at an incomplete sweep says so and exits 0 (its part is done).
-pub fn finish(outcome: &Outcome, shard: Option<&Shard>) -> ExitCode {
-    let Some(stop) = &outcome.stopped else {
-        print!("{}", outcome.report.text(&outcome.results));
-        return exit(outcome.report.verdict());
-    };
-    let who = shard.map_or("merge".to_string(), |s| format!("shard {s}"));
-    let next = if shard.is_some() {
-        "the rest of the script runs at `runner merge`"
-    } else {
-        "no shard has computed it yet: run the shards of this stage with --resume on copies of this folder, then merge them"
-    };
-    println!(
-        "{who}: sweep {}: {} of {} points; {next}",
-        stop.sweep, stop.points, stop.of
-    );
-    println!("results in {}", outcome.results.display());
-    ExitCode::SUCCESS
-}
+use crate::scenario::{finish, report_suite, Outputs};
 
 pub fn merge(dirs: &[PathBuf], results: Option<PathBuf>, outputs: Outputs) -> ExitCode {
     match try_merge(dirs, results, outputs) {

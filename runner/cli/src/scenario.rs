@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
-use dsl::{Isolation, Options, Runner, Verdict};
+use dsl::shard::Shard;
+use dsl::{Isolation, Options, Outcome, Runner, Verdict};
 
 use crate::shard::ShardArgs;
 
@@ -113,6 +114,27 @@ pub fn exit(verdict: Verdict) -> ExitCode {
 
 /// `results/<script name>`, unless it holds the results of another script of the same
 /// name (which a run would replace).
+/// Prints what a script run found and exits with its verdict; a shard that stopped
+/// at an incomplete sweep says so and exits 0 (its part is done).
+pub fn finish(outcome: &Outcome, shard: Option<&Shard>) -> ExitCode {
+    let Some(stop) = &outcome.stopped else {
+        print!("{}", outcome.report.text(&outcome.results));
+        return exit(outcome.report.verdict());
+    };
+    let who = shard.map_or("merge".to_string(), |s| format!("shard {s}"));
+    let next = if shard.is_some() {
+        "the rest of the script runs at `runner merge`"
+    } else {
+        "no shard has computed it yet: run the shards of this stage with --resume on copies of this folder, then merge them"
+    };
+    println!(
+        "{who}: sweep {}: {} of {} points; {next}",
+        stop.sweep, stop.points, stop.of
+    );
+    println!("results in {}", outcome.results.display());
+    ExitCode::SUCCESS
+}
+
 fn default_results(script: &Path) -> Result<PathBuf, String> {
     let stem = script.file_stem().unwrap_or_default();
     let dir = Path::new("results").join(stem);
@@ -176,7 +198,7 @@ pub fn run(
         Err(e) => return error(e),
     };
     let outcome = dsl::run_script(script, &results, &settings);
-    crate::merge::finish(&outcome, settings.shard.as_ref().map(|a| &a.shard))
+    finish(&outcome, settings.shard.as_ref().map(|a| &a.shard))
 }
 
 /// What `runner test` compares each scenario's results with (see dsl/README.md,
