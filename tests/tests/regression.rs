@@ -22,8 +22,8 @@ fn eta_089() -> PathBuf {
         "Driveline",
         &[(
             "florida.rs",
-            "pub const ETA: Value = v(\n    0.90,",
-            "pub const ETA: Value = v(\n    0.89,",
+            "pub const ETA: Sourced = v(\n    0.90,",
+            "pub const ETA: Sourced = v(\n    0.89,",
         )],
     )
 }

@@ -98,8 +98,8 @@ fn a_sweep_killed_midway_leaves_only_whole_files() {
         &script,
         r#"let sys = system();
 sys.add("e", "Engine");
-sys.stop_time = 2.0;
-let rows = sweep("s", grid(#{ P_emax: linspace(40e3, 80e3, 400) }), |p| {
+sys.stop_time = 20.0;
+let rows = sweep("s", grid(#{ P_emax: linspace(40e3, 80e3, 2000) }), |p| {
     #{ n: sys.run(#{ P_emax: p.P_emax }).final("n") }
 });
 "#,
@@ -121,7 +121,7 @@ let rows = sweep("s", grid(#{ P_emax: linspace(40e3, 80e3, 400) }), |p| {
             cmd.arg("--in-process");
         }
         let mut child = cmd.spawn().unwrap();
-        // Kill it once some records are there, well before the 400th.
+        // Kill it once some records are there, well before the 2000th.
         let records = results.join("sweeps/s");
         let start = Instant::now();
         let finished = || {
@@ -142,7 +142,7 @@ let rows = sweep("s", grid(#{ P_emax: linspace(40e3, 80e3, 400) }), |p| {
         // The journal's whole lines are the records; a line the kill cut is dropped.
         let whole = finished();
         assert!(whole >= 20, "{whole} records");
-        assert!(finished() < 400, "killed before the end");
+        assert!(finished() < 2000, "killed before the end");
         assert!(
             !results.join("summary.json").exists(),
             "it was killed before the end"

@@ -280,8 +280,8 @@ fn points_and_figures_are_the_same_in_every_mode_and_shard() {
 const ENGINE_MC: &str = r#"
 let sys = system();
 sys.add("e", "Engine");
-sys.stop_time = 2.0;
-let pts = sample(#{ P_emax: truncated(normal(60e3, 8e3), 40e3, 80e3), e_n: uniform(0.1, 0.75) }, 300, 2024);
+sys.stop_time = 20.0;
+let pts = sample(#{ P_emax: truncated(normal(60e3, 8e3), 40e3, 80e3), e_n: uniform(0.1, 0.75) }, 1000, 2024);
 let rows = sweep("s", pts, |p| #{ n: sys.run(#{ P_emax: p.P_emax, e_n: p.e_n }).final("n") });
 let n = column(rows, "n");
 let mean = n.reduce(|s, x| s + x, 0.0) / n.len();
@@ -327,7 +327,7 @@ fn a_run_killed_mid_sweep_resumes_to_the_same_summary() {
         assert!(!dir.join("summary.json").exists(), "killed before the end");
         let kept = records(&dir, "s").len();
         assert!(
-            (30..300).contains(&kept),
+            (30..1000).contains(&kept),
             "{mode:?}: {kept} records when killed"
         );
         let journals = dsl::journal::journals(&dir.join("sweeps/s")).unwrap();
@@ -343,8 +343,8 @@ fn a_run_killed_mid_sweep_resumes_to_the_same_summary() {
         assert_eq!(code, Some(0), "{mode:?}: {text}");
         assert!(
             text.contains(&format!(
-                "sweep s: {kept} of 300 points from earlier records, {} computed, 1 torn or damaged journal lines dropped",
-                300 - kept
+                "sweep s: {kept} of 1000 points from earlier records, {} computed, 1 torn or damaged journal lines dropped",
+                1000 - kept
             )),
             "{mode:?}: {text}"
         );
@@ -352,7 +352,7 @@ fn a_run_killed_mid_sweep_resumes_to_the_same_summary() {
             dsl::journal::journals(&dir.join("sweeps/s")).unwrap().len(),
             2
         );
-        // summary.json (its figures and check), the CSV and all 300 records.
-        assert!(assert_same_results(&whole, &dir) >= 300, "{mode:?}");
+        // summary.json (its figures and check), the CSV and all 1000 records.
+        assert!(assert_same_results(&whole, &dir) >= 1000, "{mode:?}");
     }
 }
