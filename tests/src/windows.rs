@@ -271,3 +271,16 @@ pub fn run_linux(args: &[&str]) -> Output {
 pub fn wine_path(path: &Path) -> String {
     format!("Z:{}", path.display()).replace('/', "\\")
 }
+
+/// The DLLs a PE binary imports, lower-cased, sorted, each once.
+pub fn imported_dlls(file: &object::File<'_>) -> Vec<String> {
+    use object::read::Object;
+    let mut dlls: Vec<String> = file
+        .imports()
+        .unwrap()
+        .map(|i| String::from_utf8_lossy(i.unwrap().library()).to_lowercase())
+        .collect();
+    dlls.sort();
+    dlls.dedup();
+    dlls
+}

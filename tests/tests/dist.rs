@@ -226,13 +226,7 @@ fn check_binary(target: &str, path: &Path) {
         "x86_64-pc-windows-gnu" => {
             assert_eq!(file.format(), object::BinaryFormat::Pe);
             assert_eq!(file.architecture(), object::Architecture::X86_64);
-            let mut dlls: Vec<String> = file
-                .imports()
-                .unwrap()
-                .map(|i| String::from_utf8_lossy(i.unwrap().library()).to_lowercase())
-                .collect();
-            dlls.sort();
-            dlls.dedup();
+            let dlls = e2e::windows::imported_dlls(&file);
             // Besides the FMUs' DLLs: the Known Folders API (%LOCALAPPDATA%).
             let known_folders = ["shell32.dll", "ole32.dll", "combase.dll"];
             for dll in &dlls {

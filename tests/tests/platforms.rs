@@ -128,13 +128,7 @@ fn the_windows_binary_exports_every_function_and_imports_only_windows() {
             "{}",
             fmu.display()
         );
-        let mut dlls: Vec<String> = file
-            .imports()
-            .unwrap()
-            .map(|i| String::from_utf8_lossy(i.unwrap().library()).to_lowercase())
-            .collect();
-        dlls.sort();
-        dlls.dedup();
+        let dlls = e2e::windows::imported_dlls(&file);
         for dll in &dlls {
             assert!(
                 system.contains(&dll.as_str()) || dll.starts_with("api-ms-win-"),
