@@ -319,9 +319,7 @@ impl Writer {
             return Err(e);
         }
         // The new file's name is durable once its folder is synced.
-        File::open(dir)
-            .and_then(|d| d.sync_all())
-            .map_err(|e| format!("{}: cannot sync the folder: {e}", dir.display()))?;
+        sync_folder(dir).map_err(|e| format!("{}: cannot sync the folder: {e}", dir.display()))?;
         let shared = Arc::new(Shared {
             state: Mutex::new(state),
             wake: Condvar::new(),
@@ -527,6 +525,19 @@ pub fn gather(shards: &[(PathBuf, Shard)], out: &Path) -> Result<usize, String> 
         write_whole(&path, &Header::new(&sweep, &hash, points), records)?;
     }
     Ok(written)
+}
+
+/// Makes the names of new files in `dir` durable.
+#[cfg(unix)]
+fn sync_folder(dir: &Path) -> std::io::Result<()> {
+    File::open(dir)?.sync_all()
+}
+
+/// Windows cannot open a folder for writing, so it cannot flush one: NTFS journals
+/// the names in a folder itself.
+#[cfg(not(unix))]
+fn sync_folder(_dir: &Path) -> std::io::Result<()> {
+    Ok(())
 }
 
 #[cfg(test)]

@@ -500,11 +500,9 @@ report("failed", rows.filter(|r| !r.ok).len());
     assert!(failed[1].1.contains("timed out after 2 s"), "{failed:?}");
     // The others finished: y(1) of the lag, 1 - e^-1 (tests/sweep_isolation.rs).
     let y = lag::closed_form(1.0, 1.0, lag::K, lag::T, lag::Y0);
+    let records = e2e::shards::records(&results, "m");
     for index in [0, 3] {
-        let record: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(results.join(format!("sweeps/m/{index}.json"))).unwrap(),
-        )
-        .unwrap();
+        let record = &records[&index].1;
         let got = record["result"]["y"].as_f64().unwrap_or(f64::NAN);
         assert!((got - y).abs() < 1e-12, "point {index}: {record}");
     }

@@ -92,24 +92,44 @@ fn fig17_in_three_shards_merges_to_the_whole_run() {
     assert!(text.contains("shard 0/3 is given twice"), "{text}");
 }
 
+/// A sweep whose points last: the whole Fig. 17 shard finishes within the journal's
+/// first write, before it could be killed in its middle.
+const ENGINE_SWEEP: &str = r#"
+let sys = system();
+sys.add("e", "Engine");
+sys.stop_time = 20.0;
+let pts = sample(#{ P_emax: uniform(40e3, 80e3), e_n: uniform(0.1, 0.75) }, 3000, 7);
+let rows = sweep("engine", pts, |p| #{ n: sys.run(#{ P_emax: p.P_emax, e_n: p.e_n }).final("n") });
+report("mean_n", column(rows, "n").reduce(|s, x| s + x, 0.0) / rows.len());
+"#;
+
 /// Shard 1/3 killed (SIGKILL to its process group) while its sweep runs, then started
 /// again with --resume: it computes only the points without a record, and the merge
 /// equals the whole run.
 #[test]
 fn a_killed_shard_resumes_to_the_same_result() {
     let tmp = tempfile::tempdir().unwrap();
+    let script = tmp.path().join("engine.rhai");
+    std::fs::write(&script, ENGINE_SWEEP).unwrap();
+    let script = script.to_str().unwrap();
+    let sweep = |results: &std::path::Path, args: &[&str]| {
+        let mut cmd = runner(&["run", script, "--results"]);
+        cmd.arg(results).args(args);
+        run(cmd)
+    };
+    let records = |dir: &std::path::Path| e2e::shards::records(dir, "engine").len();
     let whole = tmp.path().join("whole");
-    let (code, text) = fig17(&whole, &[]);
+    let (code, text) = sweep(&whole, &[]);
     assert_eq!(code, Some(0), "{text}");
     let shards: Vec<PathBuf> = (0..3).map(|k| tmp.path().join(format!("s{k}"))).collect();
     for k in [0, 2] {
-        let (code, text) = fig17(&shards[k], &["--shard", &format!("{k}/3")]);
+        let (code, text) = sweep(&shards[k], &["--shard", &format!("{k}/3")]);
         assert_eq!(code, Some(0), "{text}");
     }
-    // One thread, so that the 27 points take long enough to stop it in the middle.
+    // One thread, so that the shard's 1000 points take long enough to stop it in the middle.
     let mut cmd = runner(&[
         "run",
-        FIG17,
+        script,
         "--shard",
         "1/3",
         "--threads",
@@ -146,13 +166,13 @@ fn a_killed_shard_resumes_to_the_same_result() {
         Some(9)
     );
     let kept = records(&shards[1]);
-    assert!((5..27).contains(&kept), "{kept} records when killed");
-    let (code, text) = fig17(&shards[1], &["--shard", "1/3", "--resume"]);
+    assert!((5..1000).contains(&kept), "{kept} records when killed");
+    let (code, text) = sweep(&shards[1], &["--shard", "1/3", "--resume"]);
     assert_eq!(code, Some(0), "{text}");
     assert!(
         text.contains(&format!(
-            "sweep fig17_power: {kept} of 80 points from earlier records, {} computed",
-            27 - kept
+            "sweep engine: {kept} of 3000 points from earlier records, {} computed",
+            1000 - kept
         )),
         "{text}"
     );
