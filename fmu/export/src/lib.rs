@@ -37,6 +37,7 @@
 mod description;
 mod direct;
 mod error;
+mod export;
 #[doc(hidden)]
 pub mod ffi;
 mod instance;

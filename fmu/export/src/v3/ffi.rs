@@ -23,7 +23,7 @@
 //! checked and refused.
 
 use crate::error::Error;
-use crate::ffi::{c_str, call, ok, out, per_model, slice, slice_mut};
+use crate::ffi::{c_str, call, ok, out, per_model, slice, slice_mut, token};
 use crate::instance::{allowed, Instance, Sink, CAT_ERROR, CAT_EVENTS};
 use crate::v3::description::{time_reference, TIME_NAME};
 use crate::{Env, Kind, Model};
@@ -54,11 +54,6 @@ unsafe fn call3<M: Model>(
 ) -> Status {
     // SAFETY: the module's contract; `call` checks the pointer's tag.
     status(unsafe { call::<M>(c, function, mask, f) })
-}
-
-/// The instantiation token of `M`'s FMI 3.0 description, computed once.
-pub(crate) fn token<M: Model>() -> Option<&'static CStr> {
-    per_model::<M>(2, || crate::v3::instantiation_token::<M>().ok())
 }
 
 /// # Safety
