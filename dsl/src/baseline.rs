@@ -28,6 +28,38 @@ use serde_json::{Map, Value};
 use crate::report::Report;
 pub use crate::report::{Tolerance, ABS, REL};
 
+/// Where a suite keeps its references unless told otherwise: `DIR/baseline`.
+pub const BASELINE_DIR: &str = "baseline";
+
+/// What `runner test` does with reference results (kept in a test shard's manifest,
+/// so that a merge does as the shards did).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BaselineUse {
+    /// Compare with the references under this folder.
+    Compare(PathBuf),
+    /// Write each passing scenario's results as its reference under this folder.
+    Bless(PathBuf),
+    /// Neither.
+    Off,
+}
+
+impl BaselineUse {
+    /// From `runner test`'s options: `--baseline BASE`, `--bless`, `--no-baseline`;
+    /// by default the suite's own `DIR/baseline` where it exists.
+    pub fn of(dir: &Path, base: Option<PathBuf>, bless: bool, off: bool) -> BaselineUse {
+        let given = base.is_some();
+        let base = base.unwrap_or_else(|| dir.join(BASELINE_DIR));
+        if bless {
+            BaselineUse::Bless(base)
+        } else if off || !(given || base.is_dir()) {
+            BaselineUse::Off
+        } else {
+            BaselineUse::Compare(base)
+        }
+    }
+}
+
 /// The file of a scenario's figures in its baseline folder.
 pub const FIGURES: &str = "figures.json";
 /// How many deviations a changed scenario lists.

@@ -7,11 +7,12 @@ use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, FnPtr, Map, NativeCallContext};
 
-use crate::context::{describe_type, fail, number, outside_points, Context, Isolated, Rr};
+use crate::call::{describe_type, fail, number, outside_points, Isolated, RhaiResultOf};
+use crate::context::Context;
 use crate::report::BoundarySummary;
 
 /// What the function said at `x`: a bool, or a number whose sign decides (≥ 0 holds).
-fn holds(ncc: &NativeCallContext, f: &FnPtr, x: f64) -> Rr<bool> {
+fn holds(ncc: &NativeCallContext, f: &FnPtr, x: f64) -> RhaiResultOf<bool> {
     let _isolated = Isolated::enter("a boundary search");
     let value: Dynamic = f.call_within_context(ncc, (Dynamic::from_float(x),))?;
     if let Ok(b) = value.as_bool() {
@@ -39,7 +40,7 @@ fn search(
     high: f64,
     tolerance: f64,
     f: &FnPtr,
-) -> Rr<BoundarySummary> {
+) -> RhaiResultOf<BoundarySummary> {
     if !(low < high && low.is_finite() && high.is_finite()) {
         return Err(fail(format!(
             "boundary {name}: the interval [{low}, {high}] must have low < high"
@@ -51,7 +52,7 @@ fn search(
         )));
     }
     let mut evaluations = Vec::new();
-    let mut eval = |x: f64| -> Rr<bool> {
+    let mut eval = |x: f64| -> RhaiResultOf<bool> {
         let h = holds(ncc, f, x)?;
         evaluations.push((x, h));
         Ok(h)
@@ -108,7 +109,7 @@ pub fn crossing(xs: &[Option<f64>], ys: &[Option<f64>], level: f64) -> Option<f6
     None
 }
 
-fn optional_numbers(list: &Array, what: &str) -> Rr<Vec<Option<f64>>> {
+fn optional_numbers(list: &Array, what: &str) -> RhaiResultOf<Vec<Option<f64>>> {
     list.iter()
         .map(|v| {
             if v.is_unit() {
@@ -140,7 +141,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
               high: Dynamic,
               tolerance: Dynamic,
               f: FnPtr|
-              -> Rr<Map> {
+              -> RhaiResultOf<Map> {
             outside_points("boundary")?;
             c.claim("boundary search", name)?;
             let b = search(
@@ -158,7 +159,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     );
     engine.register_fn(
         "crossing",
-        |xs: Array, ys: Array, level: Dynamic| -> Rr<Dynamic> {
+        |xs: Array, ys: Array, level: Dynamic| -> RhaiResultOf<Dynamic> {
             if xs.len() != ys.len() {
                 return Err(fail(format!(
                     "crossing: {} xs and {} ys; give as many of each",

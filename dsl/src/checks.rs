@@ -8,20 +8,16 @@ use std::sync::Arc;
 use rhai::{Dynamic, Engine, Map};
 use serde_json::Value;
 
-use crate::context::{describe_type, fail, number, outside_points, Context, Rr};
+use crate::call::{fail, number, outside_points, to_json, RhaiResultOf};
+use crate::context::Context;
 use crate::report::{Check, Figure, Tolerance};
 
-/// A Rhai value as JSON (numbers, strings, bools, arrays and maps of them).
-pub fn to_json(value: &Dynamic) -> Rr<Value> {
-    rhai::serde::from_dynamic::<Value>(value).map_err(|_| {
-        fail(format!(
-            "{} cannot be recorded: use numbers, strings, bools, and arrays or maps of them",
-            describe_type(value)
-        ))
-    })
-}
-
-fn record(ctx: &Context, name: &str, passed: bool, values: Vec<(&str, Value)>) -> Rr<bool> {
+fn record(
+    ctx: &Context,
+    name: &str,
+    passed: bool,
+    values: Vec<(&str, Value)>,
+) -> RhaiResultOf<bool> {
     outside_points("check")?;
     let mut report = ctx.report();
     if report.checks.iter().any(|c| c.name == name) {
@@ -43,7 +39,7 @@ fn record(ctx: &Context, name: &str, passed: bool, values: Vec<(&str, Value)>) -
 /// Whether the numbers of `values` rise (`rising`) or fall strictly, skipping `()`
 /// (failed sweep points); the index of the first value that breaks the order, and
 /// the values as recorded (`()` as null).
-fn monotone(values: &rhai::Array, rising: bool) -> Rr<(bool, Option<usize>, Vec<Value>)> {
+fn monotone(values: &rhai::Array, rising: bool) -> RhaiResultOf<(bool, Option<usize>, Vec<Value>)> {
     let mut last: Option<f64> = None;
     let mut first_break = None;
     let mut recorded = Vec::with_capacity(values.len());
@@ -83,11 +79,11 @@ fn num(v: f64) -> Value {
 
 /// `regress(name, #{ rel, abs, time, columns, skip })`: how a file or figure is
 /// compared with its reference; every key is optional.
-fn regress(ctx: &Context, name: &str, options: &Map) -> Rr<()> {
+fn regress(ctx: &Context, name: &str, options: &Map) -> RhaiResultOf<()> {
     outside_points("regress")?;
     let mut t = Tolerance::default_for(name);
     for (key, value) in options {
-        let positive = |what: &str| -> Rr<f64> {
+        let positive = |what: &str| -> RhaiResultOf<f64> {
             let x = number(value, what)?;
             if x.is_finite() && x >= 0.0 {
                 Ok(x)
@@ -128,7 +124,12 @@ fn regress(ctx: &Context, name: &str, options: &Map) -> Rr<()> {
 }
 
 /// Records a figure (as `report` does): not inside sweep points, each name once.
-pub fn push_figure(ctx: &Context, name: &str, value: Value, unit: Option<&str>) -> Rr<()> {
+pub fn push_figure(
+    ctx: &Context,
+    name: &str,
+    value: Value,
+    unit: Option<&str>,
+) -> RhaiResultOf<()> {
     outside_points("report")?;
     let mut report = ctx.report();
     if report.figures.iter().any(|f| f.name == name) {
@@ -144,28 +145,36 @@ pub fn push_figure(ctx: &Context, name: &str, value: Value, unit: Option<&str>) 
 
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let c = ctx.clone();
-    engine.register_fn("regress", move |name: &str, options: Map| -> Rr<()> {
-        regress(&c, name, &options)
-    });
-    let c = ctx.clone();
-    engine.register_fn("check", move |name: &str, passed: bool| -> Rr<bool> {
-        record(&c, name, passed, Vec::new())
-    });
+    engine.register_fn(
+        "regress",
+        move |name: &str, options: Map| -> RhaiResultOf<()> { regress(&c, name, &options) },
+    );
     let c = ctx.clone();
     engine.register_fn(
         "check",
-        move |name: &str, passed: bool, values: Map| -> Rr<bool> {
+        move |name: &str, passed: bool| -> RhaiResultOf<bool> {
+            record(&c, name, passed, Vec::new())
+        },
+    );
+    let c = ctx.clone();
+    engine.register_fn(
+        "check",
+        move |name: &str, passed: bool, values: Map| -> RhaiResultOf<bool> {
             let values = values
                 .iter()
                 .map(|(k, v)| Ok((k.as_str(), to_json(v)?)))
-                .collect::<Rr<Vec<_>>>()?;
+                .collect::<RhaiResultOf<Vec<_>>>()?;
             record(&c, name, passed, values)
         },
     );
     let c = ctx.clone();
     engine.register_fn(
         "check_near",
-        move |name: &str, actual: Dynamic, expected: Dynamic, tolerance: Dynamic| -> Rr<bool> {
+        move |name: &str,
+              actual: Dynamic,
+              expected: Dynamic,
+              tolerance: Dynamic|
+              -> RhaiResultOf<bool> {
             let a = number(&actual, "the actual value")?;
             let e = number(&expected, "the expected value")?;
             let tol = number(&tolerance, "the tolerance")?;
@@ -189,7 +198,11 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let c = ctx.clone();
     engine.register_fn(
         "check_rel",
-        move |name: &str, actual: Dynamic, expected: Dynamic, relative: Dynamic| -> Rr<bool> {
+        move |name: &str,
+              actual: Dynamic,
+              expected: Dynamic,
+              relative: Dynamic|
+              -> RhaiResultOf<bool> {
             let a = number(&actual, "the actual value")?;
             let e = number(&expected, "the expected value")?;
             let rel = number(&relative, "the relative tolerance")?;
@@ -219,7 +232,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let c = ctx.clone();
     engine.register_fn(
         "check_between",
-        move |name: &str, value: Dynamic, low: Dynamic, high: Dynamic| -> Rr<bool> {
+        move |name: &str, value: Dynamic, low: Dynamic, high: Dynamic| -> RhaiResultOf<bool> {
             let v = number(&value, "the value")?;
             let lo = number(&low, "the lower bound")?;
             let hi = number(&high, "the upper bound")?;
@@ -240,7 +253,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         let c = ctx.clone();
         engine.register_fn(
             symbol,
-            move |name: &str, value: Dynamic, bound: Dynamic| -> Rr<bool> {
+            move |name: &str, value: Dynamic, bound: Dynamic| -> RhaiResultOf<bool> {
                 let v = number(&value, "the value")?;
                 let b = number(&bound, "the bound")?;
                 record(
@@ -254,32 +267,37 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     }
     for (symbol, rising) in [("check_increasing", true), ("check_decreasing", false)] {
         let c = ctx.clone();
-        engine.register_fn(symbol, move |name: &str, values: rhai::Array| -> Rr<bool> {
-            let (passed, first_break, recorded) = monotone(&values, rising)?;
-            let mut v = vec![("values", Value::Array(recorded))];
-            if let Some(i) = first_break {
-                v.push(("first_break_at", Value::from(i)));
-            }
-            record(&c, name, passed, v)
-        });
+        engine.register_fn(
+            symbol,
+            move |name: &str, values: rhai::Array| -> RhaiResultOf<bool> {
+                let (passed, first_break, recorded) = monotone(&values, rising)?;
+                let mut v = vec![("values", Value::Array(recorded))];
+                if let Some(i) = first_break {
+                    v.push(("first_break_at", Value::from(i)));
+                }
+                record(&c, name, passed, v)
+            },
+        );
     }
 
-    let figure = |ctx: &Context, name: &str, value: &Dynamic, unit: Option<&str>| -> Rr<()> {
-        let value = if value.is_unit() {
-            Value::Null
-        } else {
-            to_json(value)?
+    let figure =
+        |ctx: &Context, name: &str, value: &Dynamic, unit: Option<&str>| -> RhaiResultOf<()> {
+            let value = if value.is_unit() {
+                Value::Null
+            } else {
+                to_json(value)?
+            };
+            push_figure(ctx, name, value, unit)
         };
-        push_figure(ctx, name, value, unit)
-    };
-    let c = ctx.clone();
-    engine.register_fn("report", move |name: &str, value: Dynamic| -> Rr<()> {
-        figure(&c, name, &value, None)
-    });
     let c = ctx.clone();
     engine.register_fn(
         "report",
-        move |name: &str, value: Dynamic, unit: &str| -> Rr<()> {
+        move |name: &str, value: Dynamic| -> RhaiResultOf<()> { figure(&c, name, &value, None) },
+    );
+    let c = ctx.clone();
+    engine.register_fn(
+        "report",
+        move |name: &str, value: Dynamic, unit: &str| -> RhaiResultOf<()> {
             figure(&c, name, &value, Some(unit))
         },
     );

@@ -3,57 +3,19 @@
 //! script function uses (errors, numbers, the rule that sweep points have no side
 //! effects).
 
-use std::cell::Cell;
 use std::collections::{HashMap, HashSet};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
-use rhai::{Dynamic, EvalAltResult};
+use rhai::EvalAltResult;
 use runner::Fmu;
 
+use crate::call::{fail, RhaiResultOf};
+use crate::limits::MAX_OPERATIONS;
 use crate::report::Report;
 use crate::sandbox::{Imports, Sandbox};
-
-/// What script functions return on failure.
-pub type Rr<T> = Result<T, Box<EvalAltResult>>;
-
-/// A script error with `message`; Rhai adds the position of the call.
-pub fn fail(message: impl Into<String>) -> Box<EvalAltResult> {
-    Box::new(EvalAltResult::ErrorRuntime(
-        message.into().into(),
-        rhai::Position::NONE,
-    ))
-}
-
-/// A number given as a Rhai integer or float.
-pub fn number(value: &Dynamic, what: &str) -> Rr<f64> {
-    if let Ok(v) = value.as_float() {
-        return Ok(v);
-    }
-    if let Ok(v) = value.as_int() {
-        return Ok(v as f64);
-    }
-    Err(fail(format!(
-        "{what} must be a number, not {}",
-        describe_type(value)
-    )))
-}
-
-/// The type of a value as a script writer knows it.
-pub fn describe_type(value: &Dynamic) -> String {
-    match value.type_name() {
-        "()" => "() (nothing)".into(),
-        "i64" => "an integer".into(),
-        "f64" => "a float".into(),
-        "string" | "ImmutableString" => format!("the string \"{value}\""),
-        "bool" => "a bool".into(),
-        "array" => "an array".into(),
-        "map" => "a map".into(),
-        other => format!("a {}", other.rsplit("::").next().unwrap_or(other)),
-    }
-}
 
 /// Options of a script run.
 #[derive(Debug, Clone)]
@@ -92,7 +54,7 @@ pub enum Isolation {
     /// a point that crashes ends the run.
     #[default]
     InProcess,
-    /// In worker processes (see [`crate::worker`]), so that a point whose FMU
+    /// In worker processes (see `worker`), so that a point whose FMU
     /// crashes or hangs fails alone.
     Workers(Runner),
 }
@@ -113,7 +75,7 @@ pub struct Runner {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Early {
     /// A worker process has served its sweep (the rest of the script is its
-    /// supervisor's; [`crate::worker`]).
+    /// supervisor's; `worker`).
     Served,
     /// A shard has computed its part of an incomplete sweep (the rest of the script
     /// runs at `runner merge`; [`crate::shard`]).
@@ -135,11 +97,6 @@ pub struct Serve {
     /// away from everything else: [`runner::process::take_stdout`]).
     pub answers: Mutex<std::fs::File>,
 }
-
-/// Default [`Options::max_operations`]: some seconds of Rhai at its usual 10-50 million
-/// operations per second, far above what a scenario's own logic takes (the simulations
-/// run in Rust and count as one operation), so only a runaway loop reaches it.
-pub const MAX_OPERATIONS: u64 = 50_000_000;
 
 impl Default for Options {
     fn default() -> Self {
@@ -260,15 +217,15 @@ impl Context {
     }
 
     /// The hash of the script as it was compiled (not as the file may be by now) and
-    /// of the modules it imported so far ([`crate::shard::script_hash`]).
+    /// of the modules it imported so far ([`crate::hash::script_hash`]).
     pub fn script_hash(&self) -> String {
         let text = self.text.lock().unwrap_or_else(|e| e.into_inner());
-        crate::shard::script_hash(text.as_bytes(), &self.imports.loaded())
+        crate::hash::script_hash(text.as_bytes(), &self.imports.loaded())
     }
 
     /// Claims `name` for an output of kind `what` (a sweep, a file): each may be made
     /// once per run, so that no result overwrites another.
-    pub fn claim(&self, what: &str, name: &str) -> Rr<()> {
+    pub fn claim(&self, what: &str, name: &str) -> RhaiResultOf<()> {
         let key = format!("{what}:{name}");
         let mut names = self.names.lock().unwrap_or_else(|e| e.into_inner());
         if !names.insert(key) {
@@ -295,7 +252,7 @@ impl Context {
     /// The FMU named `spec`: a path (ending in `.fmu`, or with a `/`) in the script's
     /// folder, or the model identifier of one we ship ([`shipped_dirs`]). Each file is
     /// loaded (unpacked into the runner's cache) once per run.
-    pub fn fmu(&self, spec: &str) -> Rr<Arc<Fmu>> {
+    pub fn fmu(&self, spec: &str) -> RhaiResultOf<Arc<Fmu>> {
         let path = if spec.ends_with(".fmu") || spec.contains('/') {
             self.sandbox.readable(spec).map_err(fail)?
         } else {
@@ -379,36 +336,4 @@ fn shipped(name: &str) -> Result<PathBuf, String> {
             known.join(", ")
         }
     ))
-}
-
-thread_local! {
-    /// Set while this thread runs a sweep point or a boundary evaluation.
-    static ISOLATED: Cell<Option<&'static str>> = const { Cell::new(None) };
-}
-
-/// Marks the current thread as running `what` (a sweep point) until dropped.
-pub struct Isolated(Option<&'static str>);
-
-impl Isolated {
-    pub fn enter(what: &'static str) -> Isolated {
-        Isolated(ISOLATED.with(|c| c.replace(Some(what))))
-    }
-}
-
-impl Drop for Isolated {
-    fn drop(&mut self) {
-        ISOLATED.with(|c| c.set(self.0));
-    }
-}
-
-/// Refuses `function` inside a sweep point or boundary evaluation: those run in
-/// parallel (or are repeated), so a check, figure or file made there would depend on
-/// the order of the threads.
-pub fn outside_points(function: &str) -> Rr<()> {
-    match ISOLATED.with(Cell::get) {
-        None => Ok(()),
-        Some(what) => Err(fail(format!(
-            "{function}() cannot be called inside {what}: its points run in parallel; return the values from the function and call {function}() after it"
-        ))),
-    }
 }

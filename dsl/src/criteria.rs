@@ -8,14 +8,14 @@
 
 use rhai::{Array, Dynamic, Engine, Map};
 
-use crate::context::{fail, number, Rr};
+use crate::call::{fail, number, RhaiResultOf};
 use crash::criteria;
 
 /// Standard gravity \[m/s²\], the Crash FMU's default `g` (3rd CGPM, 1901).
 pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// The numbers of a series, or an error naming the function, the series and the item.
-fn series(function: &str, what: &str, values: &Array) -> Rr<Vec<f64>> {
+fn series(function: &str, what: &str, values: &Array) -> RhaiResultOf<Vec<f64>> {
     values
         .iter()
         .enumerate()
@@ -41,7 +41,7 @@ fn floats(values: &[f64]) -> Dynamic {
 }
 
 /// `pulse_criteria(t, a, g)`: every acceleration criterion of a(t) \[m/s²\].
-fn pulse_criteria(t: &Array, a: &Array, g: f64) -> Rr<Map> {
+fn pulse_criteria(t: &Array, a: &Array, g: f64) -> RhaiResultOf<Map> {
     const F: &str = "pulse_criteria";
     let c = criteria::pulse(&series(F, "t", t)?, &series(F, "a", a)?, g).map_err(refused(F))?;
     let f = Dynamic::from_float;
@@ -62,7 +62,7 @@ fn pulse_criteria(t: &Array, a: &Array, g: f64) -> Rr<Map> {
 }
 
 /// `deformation_criteria(t, x, v)`.
-fn deformation_criteria(t: &Array, x: &Array, v: &Array) -> Rr<Map> {
+fn deformation_criteria(t: &Array, x: &Array, v: &Array) -> RhaiResultOf<Map> {
     const F: &str = "deformation_criteria";
     let c = criteria::deformation(
         &series(F, "t", t)?,
@@ -99,15 +99,19 @@ pub fn register(engine: &mut Engine) {
         .register_fn("deformation_criteria", |t: Array, x: Array, v: Array| {
             deformation_criteria(&t, &x, &v)
         })
-        .register_fn("forward_differences", |t: Array, x: Array| -> Rr<Map> {
-            const F: &str = "forward_differences";
-            let d = crash::pulse::forward_differences(&series(F, "t", &t)?, &series(F, "x", &x)?)
-                .map_err(refused(F))?;
-            Ok(derivatives(&d))
-        })
+        .register_fn(
+            "forward_differences",
+            |t: Array, x: Array| -> RhaiResultOf<Map> {
+                const F: &str = "forward_differences";
+                let d =
+                    crash::pulse::forward_differences(&series(F, "t", &t)?, &series(F, "x", &x)?)
+                        .map_err(refused(F))?;
+                Ok(derivatives(&d))
+            },
+        )
         .register_fn(
             "cfc_differences",
-            |t: Array, x: Array, cfc: Dynamic| -> Rr<Map> {
+            |t: Array, x: Array, cfc: Dynamic| -> RhaiResultOf<Map> {
                 const F: &str = "cfc_differences";
                 let d = crash::pulse::filtered_differences(
                     &series(F, "t", &t)?,

@@ -6,24 +6,8 @@ use std::sync::Arc;
 use rhai::Engine;
 
 use crate::context::Context;
-use crate::errors::Limits;
+use crate::limits::{MAX_ARRAY, MAX_CALL_LEVELS, MAX_MAP, MAX_STRING};
 use crate::sandbox::Resolver;
-
-/// Function calls may nest this deep (a runaway recursion stops here).
-pub const MAX_CALL_LEVELS: usize = 64;
-/// The largest string a script may build, in bytes.
-pub const MAX_STRING: usize = 1 << 20;
-/// The largest array: a run's series of a million rows still fits.
-pub const MAX_ARRAY: usize = 1 << 22;
-/// The most map fields in one value. Rhai counts the fields of every map inside a
-/// value together, so this bounds a sweep's rows (one map per point) too: as many as
-/// array items, so that 10 000 points of some dozen fields each fit (with 1 << 14, a
-/// sweep of 10 000 points of 3 fields failed after computing every point).
-pub const MAX_MAP: usize = MAX_ARRAY;
-/// The most numbers one run may keep in memory (rows × (recorded variables + time)):
-/// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more
-/// is refused before it starts.
-pub const MAX_RUN_VALUES: usize = 1 << 25;
 
 /// The engine for the script of `ctx`.
 pub fn build(ctx: &Arc<Context>) -> Engine {
@@ -70,14 +54,6 @@ pub fn build(ctx: &Arc<Context>) -> Engine {
     crate::sampling::register(&mut engine);
     crate::probability::register(&mut engine, ctx);
     engine
-}
-
-/// The limits `ctx`'s engine enforces, for messages.
-pub fn limits(ctx: &Context) -> Limits {
-    Limits {
-        max_operations: ctx.options.max_operations,
-        max_call_levels: MAX_CALL_LEVELS,
-    }
 }
 
 /// The names of the script functions and properties (not operators, nor the text

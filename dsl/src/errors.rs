@@ -9,12 +9,7 @@ use std::path::{Path, PathBuf};
 use rhai::{Engine, EvalAltResult, ParseError, ParseErrorType, Position};
 use runner::suggest::nearest;
 
-/// What the limits were, for the messages that say a script reached one.
-#[derive(Debug, Clone, Copy)]
-pub struct Limits {
-    pub max_operations: u64,
-    pub max_call_levels: usize,
-}
+use crate::limits::Limits;
 
 /// Describes errors of the script `main` (as the user named it).
 pub struct Describer<'a> {
@@ -165,9 +160,9 @@ impl Describer<'_> {
             ),
             EvalAltResult::ErrorDataTooLarge(what, _) => format!(
                 "{what} is larger than a script may make (strings up to {} bytes, arrays up to {} items, maps up to {} fields)",
-                crate::engine::MAX_STRING,
-                crate::engine::MAX_ARRAY,
-                crate::engine::MAX_MAP
+                crate::limits::MAX_STRING,
+                crate::limits::MAX_ARRAY,
+                crate::limits::MAX_MAP
             ),
             EvalAltResult::ErrorModuleNotFound(path, _) => format!("no module \"{path}\""),
             other => {

@@ -13,7 +13,7 @@ use rhai::{Dynamic, Engine};
 use runner::sim::condition::{MAX_COMPARISONS, MAX_DEPTH, MAX_NODES};
 use runner::sim::{Cmp, Expr, Op};
 
-use crate::context::{fail, number, Rr};
+use crate::call::{fail, number, RhaiResultOf};
 
 /// An expression with its size (the script's `Signal`).
 #[derive(Debug, Clone)]
@@ -43,11 +43,11 @@ impl Signal {
         }
     }
 
-    fn constant(v: &Dynamic, what: &str) -> Rr<Signal> {
+    fn constant(v: &Dynamic, what: &str) -> RhaiResultOf<Signal> {
         Ok(Signal::leaf(Expr::Const(number(v, what)?)))
     }
 
-    fn checked(expr: Expr, nodes: usize, depth: usize) -> Rr<Signal> {
+    fn checked(expr: Expr, nodes: usize, depth: usize) -> RhaiResultOf<Signal> {
         if depth > MAX_DEPTH {
             return Err(fail(format!(
                 "the signal would nest more than {MAX_DEPTH} levels deep: build conditions from a few operations on signals"
@@ -61,11 +61,11 @@ impl Signal {
         Ok(Signal { expr, nodes, depth })
     }
 
-    fn unary(self, make: fn(Expr) -> Expr) -> Rr<Signal> {
+    fn unary(self, make: fn(Expr) -> Expr) -> RhaiResultOf<Signal> {
         Signal::checked(make(self.expr), self.nodes + 1, self.depth + 1)
     }
 
-    fn binary(op: Op, a: Signal, b: Signal) -> Rr<Signal> {
+    fn binary(op: Op, a: Signal, b: Signal) -> RhaiResultOf<Signal> {
         Signal::checked(
             Expr::binary(op, a.expr, b.expr),
             a.nodes + b.nodes + 1,
@@ -85,7 +85,7 @@ impl Signal {
 impl Condition {
     /// `a & b` (`all`) or `a | b`: flattened as [`runner::sim::Condition`] does, so a
     /// chain of one kind stays one level.
-    fn combine(a: Condition, b: Condition, all: bool) -> Rr<Condition> {
+    fn combine(a: Condition, b: Condition, all: bool) -> RhaiResultOf<Condition> {
         use runner::sim::Condition as C;
         let inner = |c: &Condition| match (&c.condition, all) {
             (C::All(_), true) | (C::Any(_), false) => c.depth - 1,
@@ -118,22 +118,34 @@ impl Condition {
 
 fn arith(engine: &mut Engine, symbol: &str, op: Op) {
     engine.register_fn(symbol, move |a: Signal, b: Signal| Signal::binary(op, a, b));
-    engine.register_fn(symbol, move |a: Signal, b: Dynamic| -> Rr<Signal> {
-        Signal::binary(op, a, Signal::constant(&b, "the other operand")?)
-    });
-    engine.register_fn(symbol, move |a: Dynamic, b: Signal| -> Rr<Signal> {
-        Signal::binary(op, Signal::constant(&a, "the other operand")?, b)
-    });
+    engine.register_fn(
+        symbol,
+        move |a: Signal, b: Dynamic| -> RhaiResultOf<Signal> {
+            Signal::binary(op, a, Signal::constant(&b, "the other operand")?)
+        },
+    );
+    engine.register_fn(
+        symbol,
+        move |a: Dynamic, b: Signal| -> RhaiResultOf<Signal> {
+            Signal::binary(op, Signal::constant(&a, "the other operand")?, b)
+        },
+    );
 }
 
 fn compare(engine: &mut Engine, symbol: &str, cmp: Cmp) {
     engine.register_fn(symbol, move |a: Signal, b: Signal| a.compare(cmp, b));
-    engine.register_fn(symbol, move |a: Signal, b: Dynamic| -> Rr<Condition> {
-        Ok(a.compare(cmp, Signal::constant(&b, "the value compared")?))
-    });
-    engine.register_fn(symbol, move |a: Dynamic, b: Signal| -> Rr<Condition> {
-        Ok(Signal::constant(&a, "the value compared")?.compare(cmp, b))
-    });
+    engine.register_fn(
+        symbol,
+        move |a: Signal, b: Dynamic| -> RhaiResultOf<Condition> {
+            Ok(a.compare(cmp, Signal::constant(&b, "the value compared")?))
+        },
+    );
+    engine.register_fn(
+        symbol,
+        move |a: Dynamic, b: Signal| -> RhaiResultOf<Condition> {
+            Ok(Signal::constant(&a, "the value compared")?.compare(cmp, b))
+        },
+    );
 }
 
 /// Registers `signal`, `time`, the arithmetic and comparison operators on signals,

@@ -48,7 +48,7 @@ pub struct Header {
     pub version: u32,
     pub sweep: String,
     /// The hash of the script and its modules that made the records
-    /// ([`crate::shard::script_hash`]): a run reuses only records of the same script.
+    /// ([`crate::hash::script_hash`]): a run reuses only records of the same script.
     pub script_hash: String,
     /// The number of points of the sweep.
     pub points: usize,

@@ -9,28 +9,41 @@
 //! regression suite with JUnit XML. The script functions are documented,
 //! each with a runnable example, in `dsl/README.md`.
 //!
-//! One idea per module: `engine` (the Rhai engine and its limits), `sandbox` (the
-//! folders a script may touch, module imports), `context` (the state script functions
-//! share), `errors` (`file:line:col: message` with suggestions), `expr` (signals and
-//! conditions), `system` (building systems), `run` (running them, querying results),
-//! `checks`, `sweep` (its points' `records`, kept on disk by `journal` and in memory by
-//! `rows`, its `worker` processes), `shard` (shards,
-//! resume, merge), `boundary`, `sampling` (seeded distributions and designs), `probability`
-//! (estimates with intervals), `table` (terminal tables and CSV), `plot` (SVG and
-//! PNG), `criteria` (the crash library's criteria on any series), `report` (the
-//! verdict and `summary.json`), `scenario` (one script run), `suite` (`runner test`)
-//! with `baseline` (its reference results) and `html` (its report page).
+//! One idea per module, each importing only those listed before it:
+//!
+//! - At the bottom: `limits` (what a script may take), `hash` (script and module
+//!   hashes), `shard` (K of N), `records` (a sweep point's record), `report` (the
+//!   verdict and `summary.json`), `baseline` (reference results), `errors`
+//!   (`file:line:col: message` with suggestions), `sandbox` (the folders a script may
+//!   touch, module imports), `call` (what every script function uses), `journal`
+//!   (records on disk).
+//! - `context`: the state the script functions share.
+//! - The script functions: `expr` (signals and conditions), `system` (building
+//!   systems), `run` (running them, querying results), `checks`, `criteria` (the crash
+//!   library's criteria on any series), `sampling` (seeded distributions and designs),
+//!   `probability` (estimates with intervals), `boundary`, `table` (terminal tables and
+//!   CSV), `plot` (SVG and PNG), then `rows` (a sweep's outcomes in memory), `plan`
+//!   (which points a sweep computes), `worker` (its worker processes) and `sweep`.
+//! - `engine` (the Rhai engine with every function), `manifest` (what made a results
+//!   folder), `scenario` (one script run), `suite` (`runner test`), `html` (its report
+//!   page), `merge` (test shards joined).
 
 pub mod baseline;
 mod boundary;
+mod call;
 mod checks;
 pub mod context;
 mod criteria;
 mod engine;
 pub mod errors;
 mod expr;
+pub mod hash;
 pub mod html;
 pub mod journal;
+pub mod limits;
+pub mod manifest;
+pub mod merge;
+pub mod plan;
 mod plot;
 pub mod probability;
 pub mod records;

@@ -10,9 +10,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rhai::{Array, Dynamic, Engine};
 
-use crate::context::{fail, number, outside_points, Context, Rr};
+use crate::call::{check_name, fail, number, outside_points, RhaiResultOf};
+use crate::context::Context;
 use crate::report::relative;
-use crate::sweep::check_name;
 
 const SIZE: (u32, u32) = (1000, 650);
 const FONT: &str = "sans-serif";
@@ -64,7 +64,7 @@ pub struct PlotSpec {
     layers: Vec<Layer>,
 }
 
-fn values(list: &Array, what: &str) -> Rr<Vec<Option<f64>>> {
+fn values(list: &Array, what: &str) -> RhaiResultOf<Vec<Option<f64>>> {
     list.iter()
         .map(|v| {
             if v.is_unit() {
@@ -76,7 +76,7 @@ fn values(list: &Array, what: &str) -> Rr<Vec<Option<f64>>> {
         .collect()
 }
 
-fn finite(v: f64, what: &str) -> Rr<f64> {
+fn finite(v: f64, what: &str) -> RhaiResultOf<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -85,7 +85,7 @@ fn finite(v: f64, what: &str) -> Rr<f64> {
 }
 
 /// Pairs of numbers; pairs with a missing value (a failed sweep point) are left out.
-fn pairs(xs: &Array, ys: &Array) -> Rr<Vec<(f64, f64)>> {
+fn pairs(xs: &Array, ys: &Array) -> RhaiResultOf<Vec<(f64, f64)>> {
     if xs.len() != ys.len() {
         return Err(fail(format!(
             "{} xs and {} ys; give as many of each",
@@ -442,7 +442,7 @@ pub(crate) fn tube_svg(
     Ok(svg)
 }
 
-fn save(ctx: &Context, p: &PlotSpec) -> Rr<Array> {
+fn save(ctx: &Context, p: &PlotSpec) -> RhaiResultOf<Array> {
     outside_points("save")?;
     if p.layers.is_empty() {
         return Err(fail(format!(
@@ -480,23 +480,26 @@ fn save(ctx: &Context, p: &PlotSpec) -> Rr<Array> {
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     engine
         .register_type_with_name::<PlotSpec>("Plot")
-        .register_fn("plot", |name: &str, title: &str| -> Rr<PlotSpec> {
-            check_name("plot", name)?;
-            Ok(PlotSpec {
-                name: name.to_string(),
-                title: title.to_string(),
-                x_label: String::new(),
-                y_label: String::new(),
-                layers: Vec::new(),
-            })
-        })
+        .register_fn(
+            "plot",
+            |name: &str, title: &str| -> RhaiResultOf<PlotSpec> {
+                check_name("plot", name)?;
+                Ok(PlotSpec {
+                    name: name.to_string(),
+                    title: title.to_string(),
+                    x_label: String::new(),
+                    y_label: String::new(),
+                    layers: Vec::new(),
+                })
+            },
+        )
         .register_fn("axes", |p: &mut PlotSpec, x: &str, y: &str| {
             p.x_label = x.to_string();
             p.y_label = y.to_string();
         })
         .register_fn(
             "line",
-            |p: &mut PlotSpec, label: &str, xs: Array, ys: Array| -> Rr<()> {
+            |p: &mut PlotSpec, label: &str, xs: Array, ys: Array| -> RhaiResultOf<()> {
                 let points = pairs(&xs, &ys)?;
                 p.layers.push(Layer::Line {
                     label: label.to_string(),
@@ -507,7 +510,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         )
         .register_fn(
             "points",
-            |p: &mut PlotSpec, label: &str, xs: Array, ys: Array| -> Rr<()> {
+            |p: &mut PlotSpec, label: &str, xs: Array, ys: Array| -> RhaiResultOf<()> {
                 let points = pairs(&xs, &ys)?;
                 p.layers.push(Layer::Points {
                     label: label.to_string(),
@@ -518,7 +521,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         )
         .register_fn(
             "hline",
-            |p: &mut PlotSpec, label: &str, y: Dynamic| -> Rr<()> {
+            |p: &mut PlotSpec, label: &str, y: Dynamic| -> RhaiResultOf<()> {
                 let y = finite(number(&y, "the line's y")?, "the line's y")?;
                 p.layers.push(Layer::HLine {
                     label: label.to_string(),
@@ -529,7 +532,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         )
         .register_fn(
             "vline",
-            |p: &mut PlotSpec, label: &str, x: Dynamic| -> Rr<()> {
+            |p: &mut PlotSpec, label: &str, x: Dynamic| -> RhaiResultOf<()> {
                 let x = finite(number(&x, "the line's x")?, "the line's x")?;
                 p.layers.push(Layer::VLine {
                     label: label.to_string(),
@@ -540,8 +543,8 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         )
         .register_fn(
             "cells",
-            |p: &mut PlotSpec, label: &str, xs: Array, ys: Array, z: Array| -> Rr<()> {
-                let full = |v: Vec<Option<f64>>, what: &str| -> Rr<Vec<f64>> {
+            |p: &mut PlotSpec, label: &str, xs: Array, ys: Array, z: Array| -> RhaiResultOf<()> {
+                let full = |v: Vec<Option<f64>>, what: &str| -> RhaiResultOf<Vec<f64>> {
                     v.into_iter()
                         .map(|x| {
                             x.ok_or_else(|| fail(format!("cells: every {what} must be a number")))
@@ -580,7 +583,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
                             }
                             values(&row, "a z value")
                         })
-                        .collect::<Rr<Vec<_>>>()?;
+                        .collect::<RhaiResultOf<Vec<_>>>()?;
                 p.layers.push(Layer::Cells {
                     label: label.to_string(),
                     xs,

@@ -8,7 +8,8 @@ use rhai::{Array, Dynamic, Engine, Map};
 use serde_json::Value;
 use statrs::function::beta::inv_beta_reg;
 
-use crate::context::{describe_type, fail, number, Context, Rr};
+use crate::call::{describe_type, fail, number, RhaiResultOf};
+use crate::context::Context;
 use crate::sampling::phi_inv;
 
 /// The confidence level when none is given.
@@ -66,7 +67,7 @@ fn interval(low: f64, high: f64) -> Map {
     m
 }
 
-fn level_of(options: &Map, what: &str) -> Rr<f64> {
+fn level_of(options: &Map, what: &str) -> RhaiResultOf<f64> {
     for k in options.keys() {
         if k.as_str() != "level" {
             return Err(fail(format!(
@@ -81,7 +82,7 @@ fn level_of(options: &Map, what: &str) -> Rr<f64> {
 }
 
 /// The count of `true` in an array of bools.
-fn count(what: &str, events: &Array) -> Rr<(i64, i64)> {
+fn count(what: &str, events: &Array) -> RhaiResultOf<(i64, i64)> {
     let mut k = 0;
     for (i, e) in events.iter().enumerate() {
         match e.as_bool() {
@@ -106,7 +107,7 @@ fn count(what: &str, events: &Array) -> Rr<(i64, i64)> {
 /// `probability(name, events, level)`: the estimate and both intervals, reported as
 /// the figures `name`, `name_cp_low`, `name_cp_high`, `name_wilson_low`,
 /// `name_wilson_high`, `name_k`, `name_n`.
-fn probability(ctx: &Context, name: &str, events: &Array, options: &Map) -> Rr<Map> {
+fn probability(ctx: &Context, name: &str, events: &Array, options: &Map) -> RhaiResultOf<Map> {
     const F: &str = "probability";
     let level = level_of(options, F)?;
     let (k, n) = count(F, events)?;
@@ -142,15 +143,18 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         ("clopper_pearson", clopper_pearson as Interval),
         ("wilson", wilson as Interval),
     ] {
-        engine.register_fn(symbol, move |k: i64, n: i64| -> Rr<Map> {
+        engine.register_fn(symbol, move |k: i64, n: i64| -> RhaiResultOf<Map> {
             let (low, high) = f(k, n, DEFAULT_LEVEL).map_err(fail)?;
             Ok(interval(low, high))
         });
-        engine.register_fn(symbol, move |k: i64, n: i64, level: Dynamic| -> Rr<Map> {
-            let level = number(&level, &format!("{symbol}: level"))?;
-            let (low, high) = f(k, n, level).map_err(fail)?;
-            Ok(interval(low, high))
-        });
+        engine.register_fn(
+            symbol,
+            move |k: i64, n: i64, level: Dynamic| -> RhaiResultOf<Map> {
+                let level = number(&level, &format!("{symbol}: level"))?;
+                let (low, high) = f(k, n, level).map_err(fail)?;
+                Ok(interval(low, high))
+            },
+        );
     }
     let c = ctx.clone();
     engine.register_fn("probability", move |name: &str, events: Array| {

@@ -1,6 +1,6 @@
 //! What a sweep keeps of each point: its [`PointRecord`] (index, id, values, outcome,
 //! wall time), and the hashes that tie records to points. Where records are kept on
-//! disk is [`crate::journal`]; how a sweep holds them in memory, [`crate::rows`].
+//! disk is `journal`; how a sweep holds them in memory, `rows`.
 
 use std::path::{Path, PathBuf};
 
@@ -79,7 +79,7 @@ impl PointRecord {
 
 /// The first 12 hex digits of the SHA-256 of `text`.
 fn short_hash(hash: Sha256) -> String {
-    crate::shard::hex(&hash.finalize()[..6])
+    crate::hash::hex(&hash.finalize()[..6])
 }
 
 /// The id of a point: the short SHA-256 of its JSON text (map keys sorted, so equal

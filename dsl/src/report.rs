@@ -91,7 +91,7 @@ impl Verdict {
 pub const REL: f64 = 1e-6;
 /// The absolute tolerance of a comparison where the script states none.
 pub const ABS: f64 = 1e-9;
-/// How one result is compared with its reference ([`crate::baseline`]): a script's
+/// How one result is compared with its reference (`baseline`): a script's
 /// `regress(name, #{ … })`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tolerance {
@@ -261,7 +261,7 @@ pub fn relative(path: &Path, base: &Path) -> PathBuf {
 pub fn show_value(v: &Value) -> String {
     match v {
         Value::Number(n) => match n.as_f64() {
-            Some(x) if n.is_f64() => crate::table::format_g(x),
+            Some(x) if n.is_f64() => format_g(x),
             _ => n.to_string(),
         },
         Value::String(s) => s.clone(),
@@ -367,10 +367,10 @@ impl Report {
             line(format!(
                 "boundary {}: {} (the check holds {} it; final interval [{}, {}], {} evaluations)",
                 b.name,
-                crate::table::format_g(b.value),
+                format_g(b.value),
                 if b.holds_above { "above" } else { "below" },
-                crate::table::format_g(b.low),
-                crate::table::format_g(b.high),
+                format_g(b.low),
+                format_g(b.high),
                 b.evaluations.len()
             ));
         }
@@ -396,9 +396,43 @@ impl Report {
     }
 }
 
+/// Like C's `%g` with 6 digits.
+pub fn format_g(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let exp = x.abs().log10().floor() as i32;
+    if !(-4..6).contains(&exp) {
+        let text = format!("{x:.5e}");
+        return match text.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => text,
+        };
+    }
+    let decimals = (5 - exp).max(0) as usize;
+    let text = format!("{x:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn g_format() {
+        assert_eq!(format_g(61234.5678), "61234.6");
+        assert_eq!(format_g(0.000123456), "0.000123456");
+        assert_eq!(format_g(2.0), "2");
+        assert_eq!(format_g(-3.25), "-3.25");
+        assert_eq!(format_g(1.5e7), "1.5e7");
+        assert_eq!(format_g(1e-9), "1e-9");
+    }
 
     #[test]
     fn verdicts() {

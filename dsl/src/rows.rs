@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, HashMap};
 use rhai::{Array, Dynamic, Map};
 use serde_json::Value;
 
-use crate::context::{fail, Rr};
+use crate::call::{fail, RhaiResultOf};
 use crate::records::Outcome;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,7 +44,7 @@ impl Cell {
         }
     }
 
-    fn to_dynamic(&self) -> Rr<Dynamic> {
+    fn to_dynamic(&self) -> RhaiResultOf<Dynamic> {
         Ok(match self {
             Cell::Unit => Dynamic::UNIT,
             Cell::Int(i) => Dynamic::from_int(*i),
@@ -173,7 +173,7 @@ impl Table {
     /// outcome): a point's values, then what it returned (a map's fields, else
     /// `value`), then `ok` and, for a failed point, `error`. A point's values are as
     /// its record holds them: a value JSON does not keep (NaN, a char) as read back.
-    pub fn into_rows(mut self, points: Array) -> Rr<Array> {
+    pub fn into_rows(mut self, points: Array) -> RhaiResultOf<Array> {
         let mut rows = Array::with_capacity(points.len());
         for (i, point) in points.into_iter().enumerate() {
             let mut row = point
@@ -181,7 +181,7 @@ impl Table {
                 .ok_or_else(|| fail(format!("point {i} is not a map")))?;
             for v in row.values_mut() {
                 if !kept_by_json(v) {
-                    *v = rhai::serde::to_dynamic(crate::checks::to_json(v)?)?;
+                    *v = rhai::serde::to_dynamic(crate::call::to_json(v)?)?;
                 }
             }
             let (start, count) = self.spans[i];
@@ -242,7 +242,7 @@ mod tests {
         ];
         // The rows as the records' JSON makes them through rhai::serde, field by field.
         let via_json = |p: &Dynamic, outcome: Value, ok: bool, error: Option<&str>| {
-            let mut row: Map = rhai::serde::to_dynamic(crate::checks::to_json(p).unwrap())
+            let mut row: Map = rhai::serde::to_dynamic(crate::call::to_json(p).unwrap())
                 .unwrap()
                 .cast();
             match outcome {

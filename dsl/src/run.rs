@@ -10,9 +10,10 @@ use runner::results::{CsvWriter, Recorder, Table};
 use runner::sim::condition::State;
 use runner::sim::{Fired, Leaf};
 
-use crate::context::{fail, number, outside_points, Context, Rr};
-use crate::engine::MAX_RUN_VALUES;
+use crate::call::{fail, number, outside_points, RhaiResultOf};
+use crate::context::Context;
 use crate::expr::Condition;
+use crate::limits::MAX_RUN_VALUES;
 use crate::report::relative;
 use crate::system::SystemSpec;
 
@@ -32,7 +33,11 @@ struct RunData {
 pub struct RunResult(Arc<RunData>);
 
 /// Runs `spec` with the extra start values to its stop time (or a stop event).
-pub fn run(ctx: &Context, spec: &SystemSpec, extra: &[(String, String)]) -> Rr<RunResult> {
+pub fn run(
+    ctx: &Context,
+    spec: &SystemSpec,
+    extra: &[(String, String)],
+) -> RhaiResultOf<RunResult> {
     let (mut system, experiment) = spec.build(extra)?;
     if ctx.options.fmu_log {
         system.options(runner::InstanceOptions {
@@ -123,7 +128,7 @@ impl RunData {
     }
 
     /// The column of `name`; in a system of one, `instance.variable` works too.
-    fn column(&self, name: &str) -> Rr<usize> {
+    fn column(&self, name: &str) -> RhaiResultOf<usize> {
         let columns = &self.table.names;
         if let Some(i) = columns.iter().position(|c| c == name) {
             return Ok(i);
@@ -146,7 +151,7 @@ impl RunData {
 
     /// The value of column `c` at time `t`: linear between rows, held for discrete
     /// variables (as the runner reads an input table).
-    fn at(&self, c: usize, t: f64) -> Rr<f64> {
+    fn at(&self, c: usize, t: f64) -> RhaiResultOf<f64> {
         let times = self.times();
         let (first, last) = (times[0], times[self.last()]);
         // Rounding of the grid: a billionth of the run's length.
@@ -161,7 +166,7 @@ impl RunData {
 
     /// The first time `condition` holds, the crossing interpolated between rows (for a
     /// condition on held variables only, the row where it holds).
-    fn first(&self, condition: &Condition) -> Rr<Option<f64>> {
+    fn first(&self, condition: &Condition) -> RhaiResultOf<Option<f64>> {
         let test = condition.condition.compile(&mut |name: &str| {
             let at = self
                 .column(name)
@@ -189,7 +194,7 @@ impl RunData {
 
 impl RunResult {
     /// The value of `name` at time `t`.
-    pub fn at(&self, name: &str, t: f64) -> Rr<f64> {
+    pub fn at(&self, name: &str, t: f64) -> RhaiResultOf<f64> {
         let c = self.0.column(name)?;
         self.0.at(c, t)
     }
@@ -205,37 +210,69 @@ fn fired_map(f: &Fired) -> Map {
 }
 
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
+    // `sys.run()`, a method of the system that returns a run.
+    let c = ctx.clone();
+    engine.register_fn(
+        "run",
+        move |s: &mut SystemSpec| -> RhaiResultOf<RunResult> { run(&c, s, &[]) },
+    );
+    let c = ctx.clone();
+    engine.register_fn(
+        "run",
+        move |s: &mut SystemSpec, starts: Map| -> RhaiResultOf<RunResult> {
+            let starts = crate::system::assignments(&starts)?;
+            for (name, text) in &starts {
+                s.settable(name, text)?;
+            }
+            run(&c, s, &starts)
+        },
+    );
     engine
         .register_type_with_name::<RunResult>("Run")
         .register_fn(
             "at",
-            |r: &mut RunResult, name: &str, t: Dynamic| -> Rr<f64> {
+            |r: &mut RunResult, name: &str, t: Dynamic| -> RhaiResultOf<f64> {
                 r.at(name, number(&t, "the time")?)
             },
         )
-        .register_fn("first", |r: &mut RunResult, c: Condition| -> Rr<Dynamic> {
-            Ok(r.0.first(&c)?.map_or(Dynamic::UNIT, Dynamic::from_float))
-        })
-        .register_fn("min", |r: &mut RunResult, name: &str| -> Rr<f64> {
-            let c = r.0.column(name)?;
-            Ok(r.0.table.column_values(c).fold(f64::INFINITY, f64::min))
-        })
-        .register_fn("max", |r: &mut RunResult, name: &str| -> Rr<f64> {
-            let c = r.0.column(name)?;
-            Ok(r.0.table.column_values(c).fold(f64::NEG_INFINITY, f64::max))
-        })
-        .register_fn("final", |r: &mut RunResult, name: &str| -> Rr<f64> {
-            let c = r.0.column(name)?;
-            Ok(r.0.table.value(r.0.last(), c))
-        })
-        .register_fn("series", |r: &mut RunResult, name: &str| -> Rr<Array> {
-            let c = r.0.column(name)?;
-            Ok(r.0
-                .table
-                .column_values(c)
-                .map(Dynamic::from_float)
-                .collect())
-        })
+        .register_fn(
+            "first",
+            |r: &mut RunResult, c: Condition| -> RhaiResultOf<Dynamic> {
+                Ok(r.0.first(&c)?.map_or(Dynamic::UNIT, Dynamic::from_float))
+            },
+        )
+        .register_fn(
+            "min",
+            |r: &mut RunResult, name: &str| -> RhaiResultOf<f64> {
+                let c = r.0.column(name)?;
+                Ok(r.0.table.column_values(c).fold(f64::INFINITY, f64::min))
+            },
+        )
+        .register_fn(
+            "max",
+            |r: &mut RunResult, name: &str| -> RhaiResultOf<f64> {
+                let c = r.0.column(name)?;
+                Ok(r.0.table.column_values(c).fold(f64::NEG_INFINITY, f64::max))
+            },
+        )
+        .register_fn(
+            "final",
+            |r: &mut RunResult, name: &str| -> RhaiResultOf<f64> {
+                let c = r.0.column(name)?;
+                Ok(r.0.table.value(r.0.last(), c))
+            },
+        )
+        .register_fn(
+            "series",
+            |r: &mut RunResult, name: &str| -> RhaiResultOf<Array> {
+                let c = r.0.column(name)?;
+                Ok(r.0
+                    .table
+                    .column_values(c)
+                    .map(Dynamic::from_float)
+                    .collect())
+            },
+        )
         .register_get("times", |r: &mut RunResult| -> Array {
             r.0.times()
                 .iter()
@@ -263,7 +300,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let c = ctx.clone();
     engine.register_fn(
         "write_csv",
-        move |r: &mut RunResult, file: &str| -> Rr<String> {
+        move |r: &mut RunResult, file: &str| -> RhaiResultOf<String> {
             outside_points("write_csv")?;
             c.claim("file", file)?;
             let path = c.sandbox.writable(file).map_err(fail)?;

@@ -20,7 +20,7 @@ use sobol::params::JoeKuoD6;
 use sobol::Sobol;
 use statrs::function::erf::erfc_inv;
 
-use crate::context::{describe_type, fail, number, Rr};
+use crate::call::{describe_type, fail, number, RhaiResultOf};
 
 /// A truncation must keep at least this much of its distribution's probability: the
 /// inverse CDF works from F(lo) + u (F(hi) − F(lo)), and with less mass than this the
@@ -256,7 +256,13 @@ pub fn unit_points(
 
 /// The points of a design over a map of parameters: the distributions vary (in the
 /// map's key order, the dimensions), every other value is held.
-fn design_points(what: &str, design: Design, params: Map, n: i64, seed: i64) -> Rr<Array> {
+fn design_points(
+    what: &str,
+    design: Design,
+    params: Map,
+    n: i64,
+    seed: i64,
+) -> RhaiResultOf<Array> {
     if n < 1 {
         return Err(fail(format!("{what}: n must be at least 1, not {n}")));
     }
@@ -267,12 +273,12 @@ fn design_points(what: &str, design: Design, params: Map, n: i64, seed: i64) -> 
     }
     let n = n as usize;
     let fields = n.checked_mul(params.len().max(1));
-    if n > crate::engine::MAX_ARRAY || fields.is_none_or(|f| f > crate::engine::MAX_MAP) {
+    if n > crate::limits::MAX_ARRAY || fields.is_none_or(|f| f > crate::limits::MAX_MAP) {
         return Err(fail(format!(
             "{what}: {n} points of {} parameters are more than a script holds ({} points, {} map fields in all)",
             params.len(),
-            crate::engine::MAX_ARRAY,
-            crate::engine::MAX_MAP
+            crate::limits::MAX_ARRAY,
+            crate::limits::MAX_MAP
         )));
     }
     let mut varied: Vec<(String, Dist)> = Vec::new();
@@ -309,7 +315,7 @@ fn design_points(what: &str, design: Design, params: Map, n: i64, seed: i64) -> 
         .collect())
 }
 
-fn num(v: &Dynamic, function: &str, what: &str) -> Rr<f64> {
+fn num(v: &Dynamic, function: &str, what: &str) -> RhaiResultOf<f64> {
     number(v, &format!("{function}: {what}"))
 }
 
@@ -319,22 +325,29 @@ pub fn register(engine: &mut Engine) {
         .register_type_with_name::<Dist>("Distribution")
         .register_fn("to_string", |d: &mut Dist| d.describe())
         .register_fn("to_debug", |d: &mut Dist| d.describe())
-        .register_fn("uniform", |a: Dynamic, b: Dynamic| -> Rr<Dist> {
+        .register_fn("uniform", |a: Dynamic, b: Dynamic| -> RhaiResultOf<Dist> {
             Dist::uniform(num(&a, "uniform", "a")?, num(&b, "uniform", "b")?).map_err(fail)
         })
-        .register_fn("normal", |mu: Dynamic, sigma: Dynamic| -> Rr<Dist> {
-            Dist::normal(num(&mu, "normal", "mu")?, num(&sigma, "normal", "sigma")?).map_err(fail)
-        })
-        .register_fn("lognormal", |mu: Dynamic, sigma: Dynamic| -> Rr<Dist> {
-            Dist::lognormal(
-                num(&mu, "lognormal", "mu")?,
-                num(&sigma, "lognormal", "sigma")?,
-            )
-            .map_err(fail)
-        })
+        .register_fn(
+            "normal",
+            |mu: Dynamic, sigma: Dynamic| -> RhaiResultOf<Dist> {
+                Dist::normal(num(&mu, "normal", "mu")?, num(&sigma, "normal", "sigma")?)
+                    .map_err(fail)
+            },
+        )
+        .register_fn(
+            "lognormal",
+            |mu: Dynamic, sigma: Dynamic| -> RhaiResultOf<Dist> {
+                Dist::lognormal(
+                    num(&mu, "lognormal", "mu")?,
+                    num(&sigma, "lognormal", "sigma")?,
+                )
+                .map_err(fail)
+            },
+        )
         .register_fn(
             "truncated",
-            |d: Dist, lo: Dynamic, hi: Dynamic| -> Rr<Dist> {
+            |d: Dist, lo: Dynamic, hi: Dynamic| -> RhaiResultOf<Dist> {
                 Dist::truncated(
                     d,
                     num(&lo, "truncated", "lo")?,
@@ -343,7 +356,7 @@ pub fn register(engine: &mut Engine) {
                 .map_err(fail)
             },
         )
-        .register_fn("quantile", |d: Dist, u: Dynamic| -> Rr<f64> {
+        .register_fn("quantile", |d: Dist, u: Dynamic| -> RhaiResultOf<f64> {
             let u = num(&u, "quantile", "u")?;
             if !(u > 0.0 && u < 1.0) {
                 return Err(fail(format!(
@@ -353,7 +366,7 @@ pub fn register(engine: &mut Engine) {
             }
             Ok(d.quantile(u))
         })
-        .register_fn("cdf", |d: Dist, x: Dynamic| -> Rr<f64> {
+        .register_fn("cdf", |d: Dist, x: Dynamic| -> RhaiResultOf<f64> {
             Ok(d.cdf(num(&x, "cdf", "x")?))
         })
         .register_fn("sample", |params: Map, n: i64, seed: i64| {

@@ -172,7 +172,7 @@ impl Sandbox {
 
 /// The modules a script run imported: each compiled and evaluated once per run, and
 /// the digest of each one's text, for the script hash. Run state: cleared when a
-/// [`crate::scenario::Session`] runs its script again.
+/// `scenario::Session` runs its script again.
 #[derive(Default)]
 pub struct Imports {
     cache: Mutex<HashMap<PathBuf, Shared<Module>>>,
@@ -313,7 +313,7 @@ impl rhai::ModuleResolver for Resolver {
             .unwrap_or_else(|e| e.into_inner())
             .insert(
                 self.hashed_name(&file),
-                crate::shard::digest(text.as_bytes()),
+                crate::hash::digest(text.as_bytes()),
             );
         let mut ast = engine
             .compile(text)

@@ -10,9 +10,10 @@ use rhai::Engine;
 
 use crate::context::{Context, Early, Options};
 use crate::errors::{shown, Describer};
+use crate::manifest::{result_options, Manifest};
 use crate::report::{write_atomic, Report};
 use crate::sandbox::Sandbox;
-use crate::shard::{result_options, Manifest, Stop};
+use crate::shard::Stop;
 
 /// The file in a results folder that marks it as the runner's: such a folder is
 /// emptied before a run; a non-empty folder without it is refused.
@@ -98,7 +99,7 @@ fn execute(ctx: &Context, engine: &Engine, script: &Path) -> Result<Option<Strin
     let describer = Describer {
         engine,
         main: script,
-        limits: crate::engine::limits(ctx),
+        limits: crate::limits::Limits::new(ctx.options.max_operations),
     };
     let text = std::fs::read_to_string(script)
         .map_err(|e| format!("{}: cannot read the script: {e}", script.display()))?;

@@ -16,8 +16,9 @@ use std::process::{Command, Stdio};
 
 use runner::process::{self, Tail};
 
-use crate::baseline::{self, Compared, Status};
+use crate::baseline::{self, BaselineUse, Compared, Status, BASELINE_DIR};
 use crate::context::{Isolation, Options, Runner};
+use crate::manifest::{result_options, Manifest};
 use crate::report::{write_atomic, Report, Verdict};
 use crate::scenario::{prepare_results, prepare_results_keeping, run_script, Outcome};
 
@@ -58,9 +59,6 @@ pub(crate) struct Line<'a> {
     pub baseline: &'static str,
     pub seconds: f64,
 }
-
-/// Where a suite keeps its references unless told otherwise: `DIR/baseline`.
-pub const BASELINE_DIR: &str = "baseline";
 
 /// The `.rhai` files under `dir`, sorted, leaving out `lib/` and `baseline/` folders. A folder
 /// reached twice (through a symbolic link back up, or two links to one folder) is
@@ -274,7 +272,7 @@ pub fn run_suite(
     };
     prepare_results_keeping(results, None, &kept)?;
     // With --shard: this shard's files, each run whole.
-    let (scripts, mut each) = crate::shard::files_of(scripts, options);
+    let (scripts, mut each) = files_of(scripts, options);
     let jobs = match each.isolation {
         Isolation::Workers(_) => jobs.clamp(1, scripts.len().max(1)),
         Isolation::InProcess => 1,
@@ -308,7 +306,7 @@ pub fn run_suite(
         baseline: None,
     };
     suite.apply_baseline(baseline)?;
-    crate::shard::test_manifest(&suite, results, options, baseline)?;
+    test_manifest(&suite, results, options, baseline)?;
     Ok(suite)
 }
 
@@ -331,33 +329,43 @@ fn in_parallel<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R +
     done.into_iter().map(|(_, r)| r).collect()
 }
 
-/// What `runner test` does with reference results (kept in a test shard's manifest,
-/// so that a merge does as the shards did).
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BaselineUse {
-    /// Compare with the references under this folder.
-    Compare(PathBuf),
-    /// Write each passing scenario's results as its reference under this folder.
-    Bless(PathBuf),
-    /// Neither.
-    Off,
+/// The scenario files of a `runner test` shard (file i of the sorted list is shard
+/// i mod N's), and the options each runs with: whole, not sharded again.
+pub fn files_of(scripts: Vec<PathBuf>, options: &Options) -> (Vec<PathBuf>, Options) {
+    let mut each = options.clone();
+    each.shard = None;
+    let scripts = match &options.shard {
+        None => scripts,
+        Some(a) => scripts
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| a.shard.owns(*i))
+            .map(|(_, p)| p)
+            .collect(),
+    };
+    (scripts, each)
 }
 
-impl BaselineUse {
-    /// From `runner test`'s options: `--baseline BASE`, `--bless`, `--no-baseline`;
-    /// by default the suite's own `DIR/baseline` where it exists.
-    pub fn of(dir: &Path, base: Option<PathBuf>, bless: bool, off: bool) -> BaselineUse {
-        let given = base.is_some();
-        let base = base.unwrap_or_else(|| dir.join(BASELINE_DIR));
-        if bless {
-            BaselineUse::Bless(base)
-        } else if off || !(given || base.is_dir()) {
-            BaselineUse::Off
-        } else {
-            BaselineUse::Compare(base)
-        }
+/// Writes the manifest of a `runner test` results root.
+pub fn test_manifest(
+    suite: &Suite,
+    results: &Path,
+    options: &Options,
+    baseline: &BaselineUse,
+) -> Result<(), String> {
+    std::fs::create_dir_all(results).map_err(|e| format!("{}: {e}", results.display()))?;
+    Manifest {
+        kind: "test".into(),
+        script: suite.dir.clone(),
+        script_hash: String::new(),
+        shard: options.shard.as_ref().map(|a| a.shard.clone()),
+        shard_source: options.shard.as_ref().map(|a| a.source.clone()),
+        options: result_options(options),
+        stopped: None,
+        scenarios: suite.scenarios.iter().map(|(n, _)| n.clone()).collect(),
+        baseline: Some(baseline.clone()),
     }
+    .write(results)
 }
 
 /// Text that XML 1.0 can hold: escaped, without the control characters it forbids.

@@ -11,7 +11,7 @@
 //! returned), the sweep's CSV table and its part of `summary.json` are all built from
 //! those outcomes, in point order. With
 //! `--shard`, `--resume` or in a merge, some points come from records already there
-//! and others are left to other shards: the sweep's plan ([`crate::shard::plan`])
+//! and others are left to other shards: the sweep's plan ([`crate::plan::plan`])
 //! says which points this run computes, wherever they run.
 //!
 //! Where the points run is the run's [`Isolation`]: in worker processes
@@ -30,31 +30,19 @@ use rayon::prelude::*;
 use rhai::{Array, Dynamic, Engine, FnPtr, Map, NativeCallContext};
 use serde_json::Value;
 
-use crate::checks::to_json;
-use crate::context::{
-    describe_type, fail, number, outside_points, Context, Early, Isolated, Isolation, Rr,
+use crate::call::{
+    check_name, describe_type, fail, number, outside_points, to_json, Isolated, RhaiResultOf,
 };
+use crate::context::{Context, Early, Isolation};
 use crate::errors::Describer;
 use crate::journal::{Header, Writer};
 use crate::records::{self, Outcome, PointRecord, PointsHash};
 use crate::report::{FailedPoint, SweepSummary};
 use crate::table::{write_rows_csv, Columns};
 
-/// A sweep's or file's name: letters, digits, `_`, `-` and `.`, so it makes a file
-/// name everywhere.
-pub fn check_name(what: &str, name: &str) -> Rr<()> {
-    if crate::records::valid_name(name) {
-        Ok(())
-    } else {
-        Err(fail(format!(
-            "the {what} name \"{name}\" must be letters, digits, '_', '-' and '.' (it names files)"
-        )))
-    }
-}
-
 /// `grid(#{a: [..], b: [..]})`: every combination, as maps; keys in sorted order,
 /// the last key varying fastest. A value that is not an array is held constant.
-fn grid(axes: Map) -> Rr<Array> {
+fn grid(axes: Map) -> RhaiResultOf<Array> {
     let axes: Vec<(String, Array)> = axes
         .into_iter()
         .map(|(k, v)| {
@@ -68,7 +56,7 @@ fn grid(axes: Map) -> Rr<Array> {
     let total = axes
         .iter()
         .try_fold(1_usize, |n, (_, v)| n.checked_mul(v.len()))
-        .filter(|&n| n <= crate::engine::MAX_ARRAY)
+        .filter(|&n| n <= crate::limits::MAX_ARRAY)
         .ok_or_else(|| {
             let sizes: Vec<String> = axes
                 .iter()
@@ -77,7 +65,7 @@ fn grid(axes: Map) -> Rr<Array> {
             fail(format!(
                 "grid: the axes ({}) make more than {} points",
                 sizes.join(", "),
-                crate::engine::MAX_ARRAY
+                crate::limits::MAX_ARRAY
             ))
         })?;
     let mut points = Array::with_capacity(total);
@@ -94,11 +82,11 @@ fn grid(axes: Map) -> Rr<Array> {
 }
 
 /// `linspace(a, b, n)`: n evenly spaced numbers from a to b.
-fn linspace(a: f64, b: f64, n: i64) -> Rr<Array> {
+fn linspace(a: f64, b: f64, n: i64) -> RhaiResultOf<Array> {
     if n < 2 {
         return Err(fail(format!("linspace needs at least 2 points, not {n}")));
     }
-    if n as usize > crate::engine::MAX_ARRAY {
+    if n as usize > crate::limits::MAX_ARRAY {
         return Err(fail(format!("linspace: {n} points are too many")));
     }
     let step = (b - a) / (n - 1) as f64;
@@ -162,7 +150,7 @@ fn call_point(
         Describer {
             engine: ncc.engine(),
             main: &ctx.script,
-            limits: crate::engine::limits(ctx),
+            limits: crate::limits::Limits::new(ctx.options.max_operations),
         }
         .runtime(e)
     };
@@ -212,7 +200,13 @@ fn point_json(points: &Array, index: usize) -> Value {
     to_json(&points[index]).unwrap_or(Value::Null)
 }
 
-fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: FnPtr) -> Rr<Array> {
+fn sweep(
+    ncc: &NativeCallContext,
+    ctx: &Context,
+    name: &str,
+    points: Array,
+    f: FnPtr,
+) -> RhaiResultOf<Array> {
     outside_points("sweep")?;
     check_name("sweep", name)?;
     ctx.claim("sweep", name)?;
@@ -258,7 +252,7 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
         (Some(_), _) => {
             // A sweep before the worker's own: its supervisor finished it.
             let plan =
-                crate::shard::plan(&dir, name, n, &id, &hash, true, None, false).map_err(fail)?;
+                crate::plan::plan(&dir, name, n, &id, &hash, true, None, false).map_err(fail)?;
             if let Some(index) = (0..n).find(|&i| !plan.table.has(i)) {
                 return Err(fail(format!(
                     "sweep {name}: point {index} has no record of this script in {}: a worker reads the sweeps before its own from their records",
@@ -269,7 +263,7 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
         }
         (None, isolation) => {
             // Which points have a record already, which this run computes.
-            let plan = crate::shard::plan_for(ctx, &dir, name, n, &id, &hash).map_err(fail)?;
+            let plan = crate::plan::plan_for(ctx, &dir, name, n, &id, &hash).map_err(fail)?;
             let (reused, fresh) = (plan.table.done(), plan.compute.len());
             let bar = progress(ctx, name, fresh);
             let journal = match fresh {
@@ -310,7 +304,7 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
             bar.finish_and_clear();
             unwritten = journal.and_then(|j| j.finish().err());
             let table = table.into_inner().unwrap_or_else(|e| e.into_inner());
-            crate::shard::complete(ctx, name, table, (reused, fresh), plan.ignored)?
+            crate::plan::complete(ctx, name, table, (reused, fresh), plan.ignored)?
         }
     };
     let seconds = clock.elapsed().as_secs_f64();
@@ -351,48 +345,54 @@ fn sweep(ncc: &NativeCallContext, ctx: &Context, name: &str, points: Array, f: F
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     engine
         .register_fn("grid", grid)
-        .register_fn("linspace", |a: Dynamic, b: Dynamic, n: i64| -> Rr<Array> {
-            linspace(
-                number(&a, "the first value")?,
-                number(&b, "the last value")?,
-                n,
-            )
-        })
+        .register_fn(
+            "linspace",
+            |a: Dynamic, b: Dynamic, n: i64| -> RhaiResultOf<Array> {
+                linspace(
+                    number(&a, "the first value")?,
+                    number(&b, "the last value")?,
+                    n,
+                )
+            },
+        )
         // The rows by reference: a million rows are not copied to read one field.
-        .register_fn("column", |rows: &mut Array, key: &str| -> Rr<Array> {
-            rows.iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let Some(map) = r.read_lock::<Map>() else {
-                        return Err(fail(format!(
-                            "column: row {i} is {}, not a map",
-                            describe_type(r)
-                        )));
-                    };
-                    match map.get(key) {
-                        Some(v) => Ok(v.clone()),
-                        // A failed sweep point keeps its place, without a value.
-                        None if map.get("ok").and_then(|o| o.as_bool().ok()) == Some(false) => {
-                            Ok(Dynamic::UNIT)
+        .register_fn(
+            "column",
+            |rows: &mut Array, key: &str| -> RhaiResultOf<Array> {
+                rows.iter()
+                    .enumerate()
+                    .map(|(i, r)| {
+                        let Some(map) = r.read_lock::<Map>() else {
+                            return Err(fail(format!(
+                                "column: row {i} is {}, not a map",
+                                describe_type(r)
+                            )));
+                        };
+                        match map.get(key) {
+                            Some(v) => Ok(v.clone()),
+                            // A failed sweep point keeps its place, without a value.
+                            None if map.get("ok").and_then(|o| o.as_bool().ok()) == Some(false) => {
+                                Ok(Dynamic::UNIT)
+                            }
+                            None => {
+                                let keys: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
+                                let hint = runner::suggest::nearest(key, keys.iter().copied())
+                                    .map(|s| format!("; did you mean \"{s}\"?"))
+                                    .unwrap_or_default();
+                                Err(fail(format!(
+                                    "column: row {i} has no field \"{key}\"{hint} (it has: {})",
+                                    keys.join(", ")
+                                )))
+                            }
                         }
-                        None => {
-                            let keys: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
-                            let hint = runner::suggest::nearest(key, keys.iter().copied())
-                                .map(|s| format!("; did you mean \"{s}\"?"))
-                                .unwrap_or_default();
-                            Err(fail(format!(
-                                "column: row {i} has no field \"{key}\"{hint} (it has: {})",
-                                keys.join(", ")
-                            )))
-                        }
-                    }
-                })
-                .collect()
-        });
+                    })
+                    .collect()
+            },
+        );
     let c = ctx.clone();
     engine.register_fn(
         "sweep",
-        move |ncc: NativeCallContext, name: &str, points: Array, f: FnPtr| -> Rr<Array> {
+        move |ncc: NativeCallContext, name: &str, points: Array, f: FnPtr| -> RhaiResultOf<Array> {
             sweep(&ncc, &c, name, points, f)
         },
     );

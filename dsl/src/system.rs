@@ -1,6 +1,6 @@
 //! `system()`: FMU instances, start values, connections, inputs, events and the time
 //! grid, as a script builds them; `sys.run()` turns the description into a
-//! [`runner::sim::System`] and runs it in Rust ([`crate::run`]).
+//! [`runner::sim::System`] and runs it in Rust (`run`).
 //!
 //! A `System` is a value: `let b = a;` copies it, and `sys.run(#{...})` runs a copy
 //! with extra start values, leaving `sys` as it was — the way sweep functions vary
@@ -20,9 +20,9 @@ use runner::model::{VarType, Variable};
 use runner::sim::{Action, Algorithm, Event, Experiment, Record, Trigger};
 use runner::Fmu;
 
-use crate::context::{describe_type, fail, number, Context, Rr};
+use crate::call::{describe_type, fail, number, RhaiResultOf};
+use crate::context::Context;
 use crate::expr::Condition;
-use crate::run::{self, RunResult};
 
 /// A system under construction (the script's `System`).
 #[derive(Clone, Default)]
@@ -49,16 +49,19 @@ impl SystemSpec {
     }
 
     /// Refuses a name that is no variable of the instances added so far.
-    fn known(&self, name: &str) -> Rr<()> {
+    fn known(&self, name: &str) -> RhaiResultOf<()> {
         self.check(|members| runner::sim::find_variable(members, name).map(|_| ()))
     }
 
     /// Refuses a start value the runner would refuse (name, type, when it may be set).
-    fn settable(&self, name: &str, text: &str) -> Rr<()> {
+    pub(crate) fn settable(&self, name: &str, text: &str) -> RhaiResultOf<()> {
         self.check(|members| runner::sim::check_start(members, name, text))
     }
 
-    fn check(&self, test: impl FnOnce(&[(String, Arc<Fmu>)]) -> runner::Result<()>) -> Rr<()> {
+    fn check(
+        &self,
+        test: impl FnOnce(&[(String, Arc<Fmu>)]) -> runner::Result<()>,
+    ) -> RhaiResultOf<()> {
         if self.members.is_empty() {
             return Err(fail(
                 "the system has no instances yet: add them first, with sys.add(\"name\", \"Engine\")",
@@ -87,7 +90,7 @@ impl SystemSpec {
     pub(crate) fn build(
         &self,
         extra: &[(String, String)],
-    ) -> Rr<(runner::sim::System, Experiment)> {
+    ) -> RhaiResultOf<(runner::sim::System, Experiment)> {
         let Some((_, first)) = self.members.first() else {
             return Err(fail(
                 "the system has no instances: add one with sys.add(\"name\", \"Engine\")",
@@ -134,7 +137,12 @@ impl SystemSpec {
         self.algorithm
     }
 
-    fn event(&mut self, name: Option<&str>, trigger: Trigger, actions: &Dynamic) -> Rr<()> {
+    fn event(
+        &mut self,
+        name: Option<&str>,
+        trigger: Trigger,
+        actions: &Dynamic,
+    ) -> RhaiResultOf<()> {
         let actions = actions_of(actions)?;
         for action in &actions {
             if let Action::Set { name, .. } = action {
@@ -176,7 +184,7 @@ fn start_value(var: &Variable) -> Option<Dynamic> {
 }
 
 /// A start value as the runner parses it: the text of a number, bool or string.
-pub(crate) fn value_text(value: &Dynamic, name: &str) -> Rr<String> {
+pub(crate) fn value_text(value: &Dynamic, name: &str) -> RhaiResultOf<String> {
     if let Ok(v) = value.as_float() {
         if !v.is_finite() {
             return Err(fail(format!("the value of {name} must be finite, not {v}")));
@@ -201,13 +209,13 @@ pub(crate) fn value_text(value: &Dynamic, name: &str) -> Rr<String> {
 }
 
 /// The start values of a map `#{ "engine.P_emax": 50e3, ... }`.
-pub(crate) fn assignments(map: &Map) -> Rr<Vec<(String, String)>> {
+pub(crate) fn assignments(map: &Map) -> RhaiResultOf<Vec<(String, String)>> {
     map.iter()
         .map(|(k, v)| Ok((k.to_string(), value_text(v, k)?)))
         .collect()
 }
 
-fn actions_of(value: &Dynamic) -> Rr<Vec<Action>> {
+fn actions_of(value: &Dynamic) -> RhaiResultOf<Vec<Action>> {
     if let Some(a) = value.clone().try_cast::<Action>() {
         return Ok(vec![a]);
     }
@@ -230,11 +238,11 @@ fn actions_of(value: &Dynamic) -> Rr<Vec<Action>> {
     )))
 }
 
-fn numbers(list: &Array, what: &str) -> Rr<Vec<f64>> {
+fn numbers(list: &Array, what: &str) -> RhaiResultOf<Vec<f64>> {
     list.iter().map(|v| number(v, what)).collect()
 }
 
-fn opt_number(v: &Dynamic, what: &str) -> Rr<Option<f64>> {
+fn opt_number(v: &Dynamic, what: &str) -> RhaiResultOf<Option<f64>> {
     if v.is_unit() {
         Ok(None)
     } else {
@@ -251,15 +259,18 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         .register_type_with_name::<SystemSpec>("System")
         .register_type_with_name::<Action>("Action")
         .register_fn("system", SystemSpec::default)
-        .register_fn("set", |name: &str, value: Dynamic| -> Rr<Action> {
-            Ok(Action::Set {
-                name: name.to_string(),
-                value: match value.as_bool() {
-                    Ok(b) => f64::from(u8::from(b)),
-                    Err(_) => number(&value, "the value an event sets")?,
-                },
-            })
-        })
+        .register_fn(
+            "set",
+            |name: &str, value: Dynamic| -> RhaiResultOf<Action> {
+                Ok(Action::Set {
+                    name: name.to_string(),
+                    value: match value.as_bool() {
+                        Ok(b) => f64::from(u8::from(b)),
+                        Err(_) => number(&value, "the value an event sets")?,
+                    },
+                })
+            },
+        )
         .register_fn("stop", || Action::Stop)
         .register_fn("to_string", |a: &mut Action| match a {
             Action::Set { name, value } => format!("set({name}, {value})"),
@@ -267,21 +278,24 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         });
 
     let c = ctx.clone();
-    engine.register_fn("fmu_default", move |fmu: &str, name: &str| -> Rr<Dynamic> {
-        let fmu = c.fmu(fmu)?;
-        let var = fmu.variable(name).map_err(|e| fail(e.to_string()))?;
-        start_value(var).ok_or_else(|| {
-            fail(format!(
-                "{name} of {} has no start value in its model description",
-                fmu.path().display()
-            ))
-        })
-    });
+    engine.register_fn(
+        "fmu_default",
+        move |fmu: &str, name: &str| -> RhaiResultOf<Dynamic> {
+            let fmu = c.fmu(fmu)?;
+            let var = fmu.variable(name).map_err(|e| fail(e.to_string()))?;
+            start_value(var).ok_or_else(|| {
+                fail(format!(
+                    "{name} of {} has no start value in its model description",
+                    fmu.path().display()
+                ))
+            })
+        },
+    );
 
     let c = ctx.clone();
     engine.register_fn(
         "add",
-        move |s: &mut SystemSpec, name: &str, fmu: &str| -> Rr<()> {
+        move |s: &mut SystemSpec, name: &str, fmu: &str| -> RhaiResultOf<()> {
             let fmu = c.fmu(fmu)?;
             s.members.push((name.to_string(), fmu));
             Ok(())
@@ -290,7 +304,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     engine
         .register_fn(
             "set",
-            |s: &mut SystemSpec, name: &str, value: Dynamic| -> Rr<()> {
+            |s: &mut SystemSpec, name: &str, value: Dynamic| -> RhaiResultOf<()> {
                 let text = value_text(&value, name)?;
                 s.settable(name, &text)?;
                 s.starts.push((name.to_string(), text));
@@ -299,31 +313,34 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         )
         .register_fn(
             "connect",
-            |s: &mut SystemSpec, from: &str, to: &str| -> Rr<()> {
+            |s: &mut SystemSpec, from: &str, to: &str| -> RhaiResultOf<()> {
                 s.known(from)?;
                 s.known(to)?;
                 s.connections.push((from.to_string(), to.to_string()));
                 Ok(())
             },
         )
-        .register_fn("record", |s: &mut SystemSpec, names: Array| -> Rr<()> {
-            let names = names
-                .into_iter()
-                .map(|n| {
-                    n.into_immutable_string()
-                        .map(|n| n.to_string())
-                        .map_err(|t| fail(format!("record() takes variable names, not {t}")))
-                })
-                .collect::<Rr<Vec<_>>>()?;
-            for n in &names {
-                s.known(n)?;
-            }
-            s.record = Some(names);
-            Ok(())
-        })
+        .register_fn(
+            "record",
+            |s: &mut SystemSpec, names: Array| -> RhaiResultOf<()> {
+                let names = names
+                    .into_iter()
+                    .map(|n| {
+                        n.into_immutable_string()
+                            .map(|n| n.to_string())
+                            .map_err(|t| fail(format!("record() takes variable names, not {t}")))
+                    })
+                    .collect::<RhaiResultOf<Vec<_>>>()?;
+                for n in &names {
+                    s.known(n)?;
+                }
+                s.record = Some(names);
+                Ok(())
+            },
+        )
         .register_fn(
             "input",
-            |s: &mut SystemSpec, name: &str, times: Array, values: Array| -> Rr<()> {
+            |s: &mut SystemSpec, name: &str, times: Array, values: Array| -> RhaiResultOf<()> {
                 let times = numbers(&times, "an input time")?;
                 let values = numbers(&values, "an input value")?;
                 if times.is_empty() || times.len() != values.len() {
@@ -344,7 +361,7 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let c = ctx.clone();
     engine.register_fn(
         "input_csv",
-        move |s: &mut SystemSpec, file: &str| -> Rr<()> {
+        move |s: &mut SystemSpec, file: &str| -> RhaiResultOf<()> {
             let path = c.sandbox.readable(file).map_err(fail)?;
             let table = CsvInput::read(&path).map_err(|e| fail(e.to_string()))?;
             for name in &table.names {
@@ -361,10 +378,13 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         ($name:literal, $field:ident) => {
             engine
                 .register_get($name, |s: &mut SystemSpec| show(s.$field))
-                .register_set($name, |s: &mut SystemSpec, v: Dynamic| -> Rr<()> {
-                    s.$field = opt_number(&v, $name)?;
-                    Ok(())
-                });
+                .register_set(
+                    $name,
+                    |s: &mut SystemSpec, v: Dynamic| -> RhaiResultOf<()> {
+                        s.$field = opt_number(&v, $name)?;
+                        Ok(())
+                    },
+                );
         };
     }
     grid_property!("start_time", start_time);
@@ -376,10 +396,13 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
             Algorithm::GaussSeidel => "gauss-seidel".to_string(),
             Algorithm::Jacobi => "jacobi".to_string(),
         })
-        .register_set("algorithm", |s: &mut SystemSpec, v: &str| -> Rr<()> {
-            s.algorithm = v.parse().map_err(|e: runner::Error| fail(e.to_string()))?;
-            Ok(())
-        })
+        .register_set(
+            "algorithm",
+            |s: &mut SystemSpec, v: &str| -> RhaiResultOf<()> {
+                s.algorithm = v.parse().map_err(|e: runner::Error| fail(e.to_string()))?;
+                Ok(())
+            },
+        )
         .register_get("instances", |s: &mut SystemSpec| -> Array {
             s.members.iter().map(|(n, _)| n.clone().into()).collect()
         });
@@ -388,45 +411,28 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     engine
         .register_fn(
             "at",
-            |s: &mut SystemSpec, t: Dynamic, actions: Dynamic| -> Rr<()> {
+            |s: &mut SystemSpec, t: Dynamic, actions: Dynamic| -> RhaiResultOf<()> {
                 let t = number(&t, "the event time")?;
                 s.event(None, Trigger::At(t), &actions)
             },
         )
         .register_fn(
             "at",
-            |s: &mut SystemSpec, name: &str, t: Dynamic, actions: Dynamic| -> Rr<()> {
+            |s: &mut SystemSpec, name: &str, t: Dynamic, actions: Dynamic| -> RhaiResultOf<()> {
                 let t = number(&t, "the event time")?;
                 s.event(Some(name), Trigger::At(t), &actions)
             },
         )
         .register_fn(
             "when",
-            |s: &mut SystemSpec, c: Condition, actions: Dynamic| -> Rr<()> {
+            |s: &mut SystemSpec, c: Condition, actions: Dynamic| -> RhaiResultOf<()> {
                 s.event(None, Trigger::When(c.condition), &actions)
             },
         )
         .register_fn(
             "when",
-            |s: &mut SystemSpec, name: &str, c: Condition, actions: Dynamic| -> Rr<()> {
+            |s: &mut SystemSpec, name: &str, c: Condition, actions: Dynamic| -> RhaiResultOf<()> {
                 s.event(Some(name), Trigger::When(c.condition), &actions)
             },
         );
-
-    // Running.
-    let c = ctx.clone();
-    engine.register_fn("run", move |s: &mut SystemSpec| -> Rr<RunResult> {
-        run::run(&c, s, &[])
-    });
-    let c = ctx.clone();
-    engine.register_fn(
-        "run",
-        move |s: &mut SystemSpec, starts: Map| -> Rr<RunResult> {
-            let starts = assignments(&starts)?;
-            for (name, text) in &starts {
-                s.settable(name, text)?;
-            }
-            run::run(&c, s, &starts)
-        },
-    );
 }

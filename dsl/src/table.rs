@@ -6,8 +6,9 @@ use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, Map};
 
-use crate::context::{describe_type, fail, outside_points, Context, Rr};
-use crate::report::relative;
+use crate::call::{describe_type, fail, outside_points, RhaiResultOf};
+use crate::context::Context;
+use crate::report::{format_g, relative};
 
 /// Which columns a table has.
 pub enum Columns {
@@ -18,7 +19,7 @@ pub enum Columns {
 }
 
 impl Columns {
-    fn of(list: Option<Array>) -> Rr<Columns> {
+    fn of(list: Option<Array>) -> RhaiResultOf<Columns> {
         let Some(list) = list else {
             return Ok(Columns::Auto);
         };
@@ -29,7 +30,7 @@ impl Columns {
                     .map(|s| s.to_string())
                     .map_err(|t| fail(format!("column names are strings, not {t}")))
             })
-            .collect::<Rr<Vec<_>>>()?;
+            .collect::<RhaiResultOf<Vec<_>>>()?;
         Ok(Columns::Given(names))
     }
 
@@ -56,7 +57,7 @@ impl Columns {
 }
 
 /// The rows' maps, borrowed (a sweep of a million rows is not copied to be written).
-fn maps(rows: &Array) -> Rr<Vec<impl std::ops::Deref<Target = Map> + '_>> {
+fn maps(rows: &Array) -> RhaiResultOf<Vec<impl std::ops::Deref<Target = Map> + '_>> {
     rows.iter()
         .enumerate()
         .map(|(i, r)| {
@@ -89,32 +90,8 @@ fn short(v: Option<&Dynamic>) -> String {
     }
 }
 
-/// Like C's `%g` with 6 digits.
-pub fn format_g(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let exp = x.abs().log10().floor() as i32;
-    if !(-4..6).contains(&exp) {
-        let text = format!("{x:.5e}");
-        return match text.split_once('e') {
-            Some((m, e)) if m.contains('.') => {
-                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
-            }
-            _ => text,
-        };
-    }
-    let decimals = (5 - exp).max(0) as usize;
-    let text = format!("{x:.decimals$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
-    }
-}
-
 /// Writes rows as CSV (header first).
-pub fn write_rows_csv(path: &Path, rows: &Array, columns: &Columns) -> Rr<()> {
+pub fn write_rows_csv(path: &Path, rows: &Array, columns: &Columns) -> RhaiResultOf<()> {
     let rows = maps(rows)?;
     let names = columns.resolve(&rows);
     let err = |e: csv::Error| fail(format!("{}: {e}", path.display()));
@@ -129,7 +106,7 @@ pub fn write_rows_csv(path: &Path, rows: &Array, columns: &Columns) -> Rr<()> {
 }
 
 /// The rows as an aligned text table.
-pub fn render(rows: &Array, columns: &Columns) -> Rr<String> {
+pub fn render(rows: &Array, columns: &Columns) -> RhaiResultOf<String> {
     let rows = maps(rows)?;
     let names = columns.resolve(&rows);
     let cells: Vec<Vec<String>> = rows
@@ -166,7 +143,7 @@ pub fn render(rows: &Array, columns: &Columns) -> Rr<String> {
     Ok(out)
 }
 
-fn read_csv(ctx: &Context, file: &str) -> Rr<Array> {
+fn read_csv(ctx: &Context, file: &str) -> RhaiResultOf<Array> {
     let path = ctx.sandbox.readable(file).map_err(fail)?;
     let err = |e: csv::Error| fail(format!("{file}: {e}"));
     let mut r = csv::ReaderBuilder::new()
@@ -197,7 +174,7 @@ fn read_csv(ctx: &Context, file: &str) -> Rr<Array> {
 
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let echo = ctx.options.echo;
-    let print = move |rows: Array, columns: Option<Array>| -> Rr<()> {
+    let print = move |rows: Array, columns: Option<Array>| -> RhaiResultOf<()> {
         let text = render(&rows, &Columns::of(columns)?)?;
         if echo {
             println!("{text}");
@@ -209,15 +186,16 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
         .register_fn("table", move |rows: Array, columns: Array| {
             print(rows, Some(columns))
         });
-    let write = |ctx: &Context, file: &str, rows: Array, columns: Option<Array>| -> Rr<String> {
-        outside_points("write_csv")?;
-        ctx.claim("file", file)?;
-        let path = ctx.sandbox.writable(file).map_err(fail)?;
-        write_rows_csv(&path, &rows, &Columns::of(columns)?)?;
-        let rel = relative(&path, &ctx.sandbox.results).display().to_string();
-        ctx.report().files.push(rel.clone());
-        Ok(rel)
-    };
+    let write =
+        |ctx: &Context, file: &str, rows: Array, columns: Option<Array>| -> RhaiResultOf<String> {
+            outside_points("write_csv")?;
+            ctx.claim("file", file)?;
+            let path = ctx.sandbox.writable(file).map_err(fail)?;
+            write_rows_csv(&path, &rows, &Columns::of(columns)?)?;
+            let rel = relative(&path, &ctx.sandbox.results).display().to_string();
+            ctx.report().files.push(rel.clone());
+            Ok(rel)
+        };
     let c = ctx.clone();
     engine.register_fn("write_csv", move |file: &str, rows: Array| {
         write(&c, file, rows, None)
@@ -234,16 +212,6 @@ pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn g_format() {
-        assert_eq!(format_g(61234.5678), "61234.6");
-        assert_eq!(format_g(0.000123456), "0.000123456");
-        assert_eq!(format_g(2.0), "2");
-        assert_eq!(format_g(-3.25), "-3.25");
-        assert_eq!(format_g(1.5e7), "1.5e7");
-        assert_eq!(format_g(1e-9), "1e-9");
-    }
 
     #[test]
     fn tables_align_and_order_columns() {

@@ -3,7 +3,7 @@
 //!
 //! The supervisor (`runner run SCRIPT`) starts a pool of workers at a sweep: the
 //! `runner` again, `run SCRIPT --results DIR ... --serve-sweep NAME --points-hash H`.
-//! A worker runs the same script from the top ([`crate::scenario::serve_sweep`]):
+//! A worker runs the same script from the top (`scenario::serve_sweep`):
 //! quietly, its files going to a scratch folder; the sweeps before NAME it does not
 //! compute but reads from their journals, which the supervisor finished. At NAME it
 //! checks that it made the same points (scripts must be deterministic), says `ready`,
@@ -38,7 +38,8 @@ use std::time::{Duration, Instant};
 
 use runner::process::{self, Tail};
 
-use crate::context::{fail, Context, Rr, Runner, Serve};
+use crate::call::{fail, RhaiResultOf};
+use crate::context::{Context, Runner, Serve};
 use crate::records::Outcome;
 
 /// The hidden flags of a worker process.
@@ -227,7 +228,7 @@ pub struct Job<'a> {
     pub points: usize,
     /// Their [`crate::records::points_hash`], which every worker checks.
     pub points_hash: &'a str,
-    /// The indices of the points to compute (the sweep's plan: [`crate::shard::plan`]).
+    /// The indices of the points to compute (the sweep's plan: [`crate::plan::plan`]).
     pub indices: &'a [usize],
 }
 
@@ -381,7 +382,7 @@ pub fn serve(
     points_hash: &str,
     count: usize,
     mut compute: impl FnMut(usize) -> Outcome,
-) -> Rr<()> {
+) -> RhaiResultOf<()> {
     if points_hash != serve.points_hash {
         return Err(fail(format!(
             "sweep {}: the worker process made other points than the supervisor (hash {points_hash}, not {}): a script must make the same points every time it runs (no clock, no random numbers in them)",
@@ -389,7 +390,7 @@ pub fn serve(
         )));
     }
     // One write per answer: the supervisor reads whole lines.
-    let answer = |line: String| -> Rr<()> {
+    let answer = |line: String| -> RhaiResultOf<()> {
         let mut out = serve.answers.lock().unwrap_or_else(|e| e.into_inner());
         out.write_all(line.as_bytes())
             .and_then(|()| out.flush())

@@ -30,7 +30,7 @@ fn isolation(workers: bool) -> Isolation {
             program: PathBuf::from(env!("CARGO_BIN_EXE_runner")),
             args: vec![
                 "--max-operations".into(),
-                dsl::context::MAX_OPERATIONS.to_string().into(),
+                dsl::limits::MAX_OPERATIONS.to_string().into(),
             ],
             timeout: None,
         })

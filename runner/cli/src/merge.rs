@@ -8,7 +8,9 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use dsl::shard::{check_shards, merge_tests, Shard};
+use dsl::manifest::check_shards;
+use dsl::merge::merge_tests;
+use dsl::shard::Shard;
 use dsl::Options;
 
 use crate::scenario::{finish, report_suite, Outputs};

@@ -19,7 +19,7 @@ pub struct ScriptOptions {
     threads: Option<usize>,
     /// Rhai operations a script (and each sweep point) may take before it is stopped
     /// as a runaway.
-    #[arg(long, default_value_t = dsl::context::MAX_OPERATIONS)]
+    #[arg(long, default_value_t = dsl::limits::MAX_OPERATIONS)]
     max_operations: u64,
     /// Wall time, in seconds, that a sweep point (`runner run`) or a scenario
     /// (`runner test`) may take; one that takes longer is killed and fails with
@@ -248,7 +248,7 @@ pub fn test(
         },
         Err(e) => return error(e),
     };
-    let how = dsl::suite::BaselineUse::of(
+    let how = dsl::baseline::BaselineUse::of(
         dir,
         baseline.baseline.clone(),
         baseline.bless,

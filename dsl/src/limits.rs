@@ -1,0 +1,40 @@
+//! The limits a script runs within: those its Rhai engine enforces and those of
+//! what a run may keep in memory.
+
+/// Default `Options::max_operations`: some seconds of Rhai at its usual 10-50 million
+/// operations per second, far above what a scenario's own logic takes (the simulations
+/// run in Rust and count as one operation), so only a runaway loop reaches it.
+pub const MAX_OPERATIONS: u64 = 50_000_000;
+
+/// Function calls may nest this deep (a runaway recursion stops here).
+pub const MAX_CALL_LEVELS: usize = 64;
+/// The largest string a script may build, in bytes.
+pub const MAX_STRING: usize = 1 << 20;
+/// The largest array: a run's series of a million rows still fits.
+pub const MAX_ARRAY: usize = 1 << 22;
+/// The most map fields in one value. Rhai counts the fields of every map inside a
+/// value together, so this bounds a sweep's rows (one map per point) too: as many as
+/// array items, so that 10 000 points of some dozen fields each fit (with 1 << 14, a
+/// sweep of 10 000 points of 3 fields failed after computing every point).
+pub const MAX_MAP: usize = MAX_ARRAY;
+/// The most numbers one run may keep in memory (rows × (recorded variables + time)):
+/// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more
+/// is refused before it starts.
+pub const MAX_RUN_VALUES: usize = 1 << 25;
+
+/// What the limits were, for the messages that say a script reached one.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    pub max_operations: u64,
+    pub max_call_levels: usize,
+}
+
+impl Limits {
+    /// The limits of an engine that may take `max_operations`.
+    pub fn new(max_operations: u64) -> Limits {
+        Limits {
+            max_operations,
+            max_call_levels: MAX_CALL_LEVELS,
+        }
+    }
+}
