@@ -1,7 +1,7 @@
-//! The Fig. 17 sweep (`scenarios/overtaking/fig17_power.rhai`: 2 gears x 40 powers,
-//! Engine + Driveline for 10 s at 1 ms each, 80 x 10 000 steps) run by the scenario
-//! language on 1 thread and on all cores, interleaved: the sweep's wall time (from
-//! its `summary.json` entry), the whole script's, and the parallel speed-up. Goal:
+//! The Fig. 17 sweep (`scenarios/overtaking/fig17_power.rhai`) run by the scenario
+//! language on 1 thread and on all cores, interleaved. It is 2 gears x 40 powers, each
+//! Engine + Driveline for 10 s at 1 ms: 80 x 10 000 steps. Printed: the sweep's wall
+//! time (from `summary.json`), the whole script's, and the parallel speed-up. Goal:
 //! under 1 s on 2 cores, speed-up >= 1.8.
 //!
 //! `cargo xtask bench` runs it (after packing the FMUs); `FIG17_SWEEP_REPS` overrides

@@ -12,10 +12,10 @@
 //!   does not;
 //! - a CSV file whose first column is `time`, a series: a tube after csv-compare's.
 //!   Each of today's values must lie within the reference's range over
-//!   `[t − δt, t + δt]` widened by `δy = abs + rel·size`, the size being the
-//!   reference column's range or its largest magnitude, whichever is larger,
-//!   with `δt` the reference's largest time step: an event a step earlier or later
-//!   passes where the curve is otherwise the same;
+//!   `[t − δt, t + δt]`, widened by `δy = abs + rel·size`. The size is the larger of
+//!   the reference column's range and its largest magnitude; `δt` is the reference's
+//!   largest time step. So an event a step earlier or later passes where the curve is
+//!   otherwise the same;
 //! - a file gone or new, a column added or removed, rows missing, NaN against a
 //!   number: each is named, never ignored.
 //!

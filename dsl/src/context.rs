@@ -1,7 +1,5 @@
 //! The state of one script run that the script functions share: its folders, its
-//! report, the FMUs it loaded, the thread pool of its sweeps; and the helpers every
-//! script function uses (errors, numbers, the rule that sweep points have no side
-//! effects).
+//! report, the FMUs it loaded, the thread pool of its sweeps.
 
 use std::collections::{HashMap, HashSet};
 use std::ffi::OsString;
@@ -160,11 +158,10 @@ impl Context {
         })
     }
 
-    /// Forgets what the last run of the script left here (its report, the names it
-    /// claimed, its text, the modules and FMUs it loaded, why it stopped early), so
-    /// that the script runs again as if for the first time: a module or an FMU
-    /// rebuilt since is read afresh, and an FMU that returned fmi2Fatal is not called
-    /// again.
+    /// Forgets what the last run of the script left here: its report, the names it
+    /// claimed, its text, the modules and FMUs it loaded, why it stopped early. The
+    /// script then runs again as if for the first time. A module or an FMU rebuilt
+    /// since is read afresh, and an FMU that returned fmi2Fatal is not called again.
     pub fn reset(&self) {
         *self.report() = Report::default();
         self.fmus.lock().unwrap_or_else(|e| e.into_inner()).clear();
@@ -187,10 +184,10 @@ impl Context {
         self.report.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Stops the script run here, as planned, for the reason `why`: the error that
-    /// Rhai passes up to the end of the run (`ErrorTerminated`, which no `try`/`catch`
-    /// of the script can catch), after which [`Context::early`] says why it is no
-    /// failure.
+    /// Stops the script run here, as planned, for the reason `why`. It returns the
+    /// error that Rhai passes up to the end of the run: `ErrorTerminated`, which no
+    /// `try`/`catch` of the script can catch. [`Context::early`] then says why it is
+    /// no failure.
     pub fn stop(&self, why: Early) -> Box<EvalAltResult> {
         let message = match &why {
             Early::Served => format!(

@@ -1,10 +1,10 @@
-//! The crash library's criteria on any series a script has — a run's column
-//! (`r.series("a")` with `r.times`), a record read with `read_csv`, arrays it built —
-//! under the names of the Crash FMU's outputs, so that a scenario can check
-//! `HIC15 < limit` on a simulated pulse; and the library's two routes from a
-//! displacement record to speed and acceleration (paper 3's forward differences, the
-//! SAE J211 CFC filter). Every number comes from the `crash` crate, the code behind the
-//! FMU's outputs: this module only converts arrays and names the fields.
+//! The crash library's criteria on any series a script has: a run's column
+//! (`r.series("a")` with `r.times`), a record read with `read_csv`, arrays it built.
+//! They carry the names of the Crash FMU's outputs, so that a scenario can check
+//! `HIC15 < limit` on a simulated pulse. Also the library's two routes from a
+//! displacement record to speed and acceleration: paper 3's forward differences and
+//! the SAE J211 CFC filter. Every number comes from the `crash` crate, the code behind
+//! the FMU's outputs: this module only converts arrays and names the fields.
 
 use rhai::{Array, Dynamic, Engine, Map};
 

@@ -4,9 +4,9 @@
 //! step (events) or that a run's results are searched with (`run.first(...)`); the
 //! script only builds them.
 //!
-//! Each operator refuses to build a signal or condition beyond the bounds the master
-//! compiles ([`MAX_DEPTH`], [`MAX_NODES`], [`MAX_COMPARISONS`]), where it is built: no
-//! loop in a script can grow one without bound, and what it builds is cheap to copy
+//! Each operator refuses, where it is built, a signal or condition beyond the bounds
+//! the master compiles ([`MAX_DEPTH`], [`MAX_NODES`], [`MAX_COMPARISONS`]). So no loop
+//! in a script can grow one without bound. What it builds is cheap to copy
 //! (subexpressions are shared), so the operation limit sees the work.
 
 use rhai::{Dynamic, Engine};

@@ -4,8 +4,8 @@ use std::collections::BTreeMap;
 
 use sha2::{Digest, Sha256};
 
-/// The hash of a script: its text and each module it imported (by path relative to
-/// the script's or the library folder, and text), so that a record made by another
+/// The hash of a script: its text and each module it imported (its path relative to
+/// the script's or the library folder, and its text). A record made by another
 /// version of either is not reused. 16 hex digits of SHA-256.
 pub fn script_hash(script_text: &[u8], modules: &BTreeMap<String, String>) -> String {
     let mut h = Sha256::new();

@@ -1,7 +1,7 @@
 //! `runner test --report FILE`: the suite as one static HTML page a person reads
-//! in any browser, offline (no script, no font or style from elsewhere): the summary
-//! table, then each failed scenario with why, and for each series that moved, a plot
-//! of the reference and this run with the tube drawn and the points outside marked.
+//! in any browser, offline (no script, no font or style from elsewhere). It shows the
+//! summary table, then each failed scenario with why. Each series that moved gets a
+//! plot of the reference and this run, the tube drawn and the points outside marked.
 
 use crate::baseline::{self, Status};
 use crate::report::Verdict;

@@ -3,15 +3,15 @@
 //! supervisor (its worker processes answer it with their points' outcomes).
 //!
 //! A journal is lines of JSON, each followed by a tab and the CRC-32 of the JSON text
-//! in 8 hex digits: first a [`Header`] (the sweep, the script hash, the number of
-//! points), then one [`PointRecord`] per finished point, in the order the points
-//! finished. Lines are buffered, handed to the file within [`WRITE_EVERY`] (a killed
-//! run loses at most those not yet written), and committed, `fdatasync`ed, once per
-//! [`BATCH`] records or [`COMMIT_EVERY`], whichever comes first, and at the end of the
-//! sweep (a machine that goes down loses at most those not yet synced: one sync per
-//! batch, not per point). A reader keeps only whole lines whose checksum
-//! holds, so a line torn by a kill, or garbage after a crash, is dropped and that
-//! point computed again. A run never appends to an existing journal: a resumed run
+//! in 8 hex digits. First comes a [`Header`] (the sweep, the script hash, the number
+//! of points), then one [`PointRecord`] per finished point, in the order they finished.
+//!
+//! Lines are buffered and handed to the file within [`WRITE_EVERY`]: a killed run
+//! loses at most those not yet written. They are committed (`fdatasync`) once per
+//! [`BATCH`] records or [`COMMIT_EVERY`], whichever comes first, and at the sweep's end.
+//! A machine that goes down loses at most those not yet synced: one sync per batch,
+//! not per point. A reader keeps only whole lines whose checksum holds. A line torn
+//! by a kill, or garbage after a crash, is dropped and that point computed again. A run never appends to an existing journal: a resumed run
 //! starts the next number, and where two records of one point exist the later wins.
 //!
 //! `runner merge` gathers the shards' journals into one per sweep ([`gather`]).
@@ -445,11 +445,11 @@ struct Best {
     json: Box<[u8]>,
 }
 
-/// Gathers the journals of the shards `shards` (results folders and the shard each
-/// is) into one journal per sweep and script hash under `out/sweeps/`, in point
-/// order: for each point, its record from the shard that owns it if there is one
-/// (the latest there), else the latest from the others (a copy of a merged folder
-/// that a later stage started from). Returns the number of records written.
+/// Gathers the journals of `shards` (results folders and the shard each is) into one
+/// journal per sweep and script hash under `out/sweeps/`, in point order. Each point
+/// gets the latest record from the shard that owns it, if there is one. Otherwise it
+/// gets the latest from the others (a copy of a merged folder that a later stage
+/// started from). Returns the number of records written.
 pub fn gather(shards: &[(PathBuf, Shard)], out: &Path) -> Result<usize, String> {
     type Key = (String, String);
     let mut groups: BTreeMap<Key, (usize, Vec<Option<Best>>)> = BTreeMap::new();

@@ -11,19 +11,19 @@
 //!
 //! One idea per module, each importing only those listed before it:
 //!
-//! - At the bottom: `limits` (what a script may take), `hash` (script and module
-//!   hashes), `shard` (K of N), `records` (a sweep point's record), `report` (the
-//!   verdict and `summary.json`), `baseline` (reference results), `errors`
-//!   (`file:line:col: message` with suggestions), `sandbox` (the folders a script may
-//!   touch, module imports), `call` (what every script function uses), `journal`
+//! - At the bottom: `limits` (what a script may take); `hash` (script and module
+//!   hashes); `shard` (K of N); `records` (a sweep point's record); `report` (the
+//!   verdict and `summary.json`); `baseline` (reference results); `errors`
+//!   (`file:line:col: message` with suggestions); `sandbox` (the folders a script may
+//!   touch, module imports); `call` (what every script function uses); `journal`
 //!   (records on disk).
 //! - `context`: the state the script functions share.
-//! - The script functions: `expr` (signals and conditions), `system` (building
-//!   systems), `run` (running them, querying results), `checks`, `criteria` (the crash
-//!   library's criteria on any series), `sampling` (seeded distributions and designs),
-//!   `probability` (estimates with intervals), `boundary`, `table` (terminal tables and
-//!   CSV), `plot` (SVG and PNG), then `rows` (a sweep's outcomes in memory), `plan`
-//!   (which points a sweep computes), `worker` (its worker processes) and `sweep`.
+//! - The script functions: `expr` (signals and conditions); `system` (building
+//!   systems); `run` (running them, querying results); `checks`; `criteria` (the crash
+//!   library's criteria on any series); `sampling` (seeded distributions and designs);
+//!   `probability` (estimates with intervals); `boundary`; `table` (terminal tables and
+//!   CSV); `plot` (SVG and PNG). Then `rows` (a sweep's outcomes in memory); `plan`
+//!   (which points a sweep computes); `worker` (its worker processes); `sweep`.
 //! - `engine` (the Rhai engine with every function), `manifest` (what made a results
 //!   folder), `scenario` (one script run), `suite` (`runner test`), `html` (its report
 //!   page), `merge` (test shards joined).

@@ -13,9 +13,8 @@ pub const MAX_STRING: usize = 1 << 20;
 /// The largest array: a run's series of a million rows still fits.
 pub const MAX_ARRAY: usize = 1 << 22;
 /// The most map fields in one value. Rhai counts the fields of every map inside a
-/// value together, so this bounds a sweep's rows (one map per point) too: as many as
-/// array items, so that 10 000 points of some dozen fields each fit (with 1 << 14, a
-/// sweep of 10 000 points of 3 fields failed after computing every point).
+/// value together, so this bounds a sweep's rows (one map per point) too. It is as
+/// many as array items, so that 10 000 points of some dozen fields each fit.
 pub const MAX_MAP: usize = MAX_ARRAY;
 /// The most numbers one run may keep in memory (rows × (recorded variables + time)):
 /// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more

@@ -42,9 +42,9 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), String> {
 /// into `out`: the union of their scenarios, as the suite one machine would have run.
 pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, String> {
     let first = &shards[0].1;
-    // Each scenario in one shard, and, where the suite's folder is here, every
-    // scenario of it in some shard: shards of another version of the folder (a file
-    // added or removed between them) would drop a scenario or count it twice.
+    // Each scenario in one shard and, where the suite's folder is here, each of its
+    // scenarios in some shard. Shards of another version of the folder (a file added
+    // or removed between them) would drop a scenario or count it twice.
     let mut names: Vec<&String> = shards.iter().flat_map(|(_, m)| &m.scenarios).collect();
     // The order of `runner test`: the files sorted by path.
     let file = |name: &str| PathBuf::from(format!("{name}.rhai"));

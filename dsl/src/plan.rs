@@ -1,6 +1,6 @@
 //! The plan of a sweep at its start: which points have a record of this script
-//! (resumed, or gathered by a merge) and which this run computes; and, once its
-//! points are computed, whether the sweep is complete or the run stops there.
+//! (resumed, or gathered by a merge) and which this run computes. Once its points are
+//! computed: whether the sweep is complete or the run stops there.
 
 use std::path::Path;
 

@@ -1,6 +1,6 @@
 //! What a script run found: its checks (each with its values), the figures it
 //! reported, its sweeps (with every failed point) and boundary searches, the files it
-//! wrote, and the error that ended it early, if any; the verdict follows from them.
+//! wrote, and the error that ended it early, if any. The verdict follows from them.
 //! [`Report::summary`] is `summary.json`.
 
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! A sweep's outcomes in memory while it runs: for each point whether it ran and why
-//! not, and the fields it returned as cells of one flat list (field number and value;
-//! a number in 16 bytes), not a map per point. When the sweep ends they become the rows
-//! the script gets: each point's own map, moved, with its fields added.
+//! not, and the fields it returned. The fields are cells of one flat list (field
+//! number and value; a number in 16 bytes), not a map per point. When the sweep ends
+//! they become the rows the script gets: each point's own map, moved, with its fields.
 
 use std::collections::{BTreeMap, HashMap};
 

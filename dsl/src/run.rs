@@ -1,6 +1,6 @@
 //! `sys.run()` and its result: the recorded series in memory, the events that fired,
-//! and the questions a script asks of them — a value at a time (interpolated), the
-//! first time a condition holds, min/max/final, whole series — and its CSV file.
+//! and its CSV file. A script asks it for a value at a time (interpolated), the first
+//! time a condition holds, min/max/final, or whole series.
 
 use std::sync::Arc;
 

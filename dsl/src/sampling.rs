@@ -3,13 +3,14 @@
 //! `sobol`), as the arrays of maps a sweep takes.
 //!
 //! Every design makes a point in the unit cube and maps each coordinate through its
-//! distribution's inverse CDF, so that a truncated distribution needs no rejection
-//! loop and every design works with every distribution. A point is a function of the
-//! seed and its index alone: its uniforms come from ChaCha8 keyed by the seed, on the
-//! stream numbered by the point's index, so a worker, a thread or a shard that makes
-//! the points makes the same bits whatever else it makes. The Latin hypercube's
-//! permutations (one per dimension) come from the same key on streams counted down
-//! from the top, which no point index reaches.
+//! distribution's inverse CDF. So a truncated distribution needs no rejection loop,
+//! and every design works with every distribution.
+//!
+//! A point is a function of the seed and its index alone. Its uniforms come from
+//! ChaCha8 keyed by the seed, on the stream numbered by the point's index. A worker,
+//! a thread or a shard thus makes the same bits whatever else it makes. The Latin
+//! hypercube's permutations (one per dimension) come from the same key on streams
+//! counted down from the top, which no point index reaches.
 
 use rand::distr::Open01;
 use rand::seq::SliceRandom;
@@ -22,9 +23,9 @@ use statrs::function::erf::erfc_inv;
 
 use crate::call::{describe_type, fail, number, RhaiResultOf};
 
-/// A truncation must keep at least this much of its distribution's probability: the
-/// inverse CDF works from F(lo) + u (F(hi) − F(lo)), and with less mass than this the
-/// rounding of F near 0 or 1 would be a visible part of the difference.
+/// A truncation must keep at least this much of its distribution's probability. The
+/// inverse CDF works from F(lo) + u (F(hi) − F(lo)); with less mass, the rounding of
+/// F near 0 or 1 would be a visible part of the difference.
 pub const MIN_TRUNCATED_MASS: f64 = 1e-6;
 
 /// The most dimensions a Sobol design takes (the direction numbers of Joe and Kuo's

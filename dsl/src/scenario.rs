@@ -120,10 +120,10 @@ fn execute(ctx: &Context, engine: &Engine, script: &Path) -> Result<Option<Strin
     })
 }
 
-/// A worker process of a sweep (see [`crate::worker`]): runs the script at `script`
-/// quietly, its files going to a scratch folder, up to the sweep `sweep`, where it
-/// computes the points its supervisor asks for (standard input) into `results` and
-/// answers on standard output. Its FMUs' log goes to standard error.
+/// A worker process of a sweep (see [`crate::worker`]). It runs the script at
+/// `script` quietly, its files going to a scratch folder, up to the sweep `sweep`.
+/// There it computes the points its supervisor asks for (standard input) into
+/// `results` and answers on standard output. Its FMUs' log goes to standard error.
 pub fn serve_sweep(
     script: &Path,
     results: &Path,
@@ -183,9 +183,9 @@ pub fn run_script(script: &Path, results: &Path, options: &Options) -> Outcome {
 /// the same options: what [`run_script`] builds for every run (the sandbox, the
 /// context, the engine with every script function registered) is built once. Each
 /// [`Session::run`] reads the script and its modules afresh, empties the results
-/// folder and starts from a clean context ([`Context::reset`]), so its outcome is
-/// [`run_script`]'s, but for the folders, which are found once: the library folder
-/// the script imports from and the results folder (by its canonical path). The
+/// folder and starts from a clean context ([`Context::reset`]). So its outcome is
+/// [`run_script`]'s. Only the folders are found once: the library folder the script
+/// imports from and the results folder (by its canonical path). The
 /// engine's set-up is most of what a short script costs (the script fuzz target runs
 /// its inputs this way).
 pub struct Session {
@@ -291,10 +291,10 @@ fn outcome(
     outcome
 }
 
-/// A shard resumed in its results folder is the shard that folder holds: a Slurm
+/// A shard resumed in its results folder is the shard that folder holds. A Slurm
 /// task submitted again on its own gets another array (`--array=3` has one task,
-/// shard 0/1), which would compute the whole sweep into one shard's folder and
-/// then fail the merge.
+/// shard 0/1). It would compute the whole sweep into one shard's folder and then fail
+/// the merge.
 fn check_resumed_shard(results: &Path, options: &Options) -> Result<(), String> {
     let Ok(before) = Manifest::read(results) else {
         return Ok(());

@@ -1,8 +1,8 @@
-//! Sweeps beyond one machine: a run can be one shard of N (`runner run --shard K/N`,
-//! or the index of a Slurm or Kubernetes array job), it can resume the point records
-//! an earlier run left, and a merge reruns the script over the records of every
-//! shard. All three meet in one question, asked at each sweep: which points already
-//! have a record that this script would have written, and which does this run compute?
+//! Sweeps beyond one machine. A run can be one shard of N (`runner run --shard K/N`,
+//! or the index of a Slurm or Kubernetes array job). It can resume the point records
+//! an earlier run left. A merge reruns the script over the records of every shard.
+//! All three meet in one question at each sweep. Which points already have a record
+//! that this script would have written? Which does this run compute?
 //!
 //! - Point index i of every sweep belongs to shard i mod N (a stable partition; shard
 //!   sizes differ by at most one point).

@@ -1,13 +1,14 @@
-//! `runner test DIR`: every scenario script under a folder (scripts in `lib/` folders
-//! are modules, not scenarios), run on all cores (`--jobs`), each into its own results
-//! folder, as a regression suite: a summary table, JUnit XML, one verdict, each
-//! scenario compared with its reference results ([`crate::baseline`]).
+//! `runner test DIR`: every scenario script under a folder, run as a regression
+//! suite. Scripts in `lib/` folders are modules, not scenarios. They run on all cores
+//! (`--jobs`), each into its own results folder. The suite gives a summary table,
+//! JUnit XML and one verdict, each scenario compared with its reference results
+//! ([`crate::baseline`]).
 //!
 //! With [`Isolation::Workers`] (`runner test`'s default) each scenario runs in a
-//! process of its own (`runner run FILE --results DIR --quiet`), so that one whose
-//! FMU crashes, or that hangs past `--timeout`, fails alone with its reason, and the
-//! suite's table and JUnit XML are built from each scenario's `summary.json`; one
-//! that left none (it crashed, hung or never started) gets its reason written as its
+//! process of its own (`runner run FILE --results DIR --quiet`). One whose FMU
+//! crashes, or that hangs past `--timeout`, fails alone with its reason. The suite's
+//! table and JUnit XML are built from each scenario's `summary.json`. One that left
+//! none (it crashed, hung or never started) gets its reason written as its
 //! `summary.json`, which is what a merge of test shards reads.
 
 use std::collections::HashSet;
@@ -184,9 +185,9 @@ fn run_isolated(runner: &Runner, options: &Options, script: &Path, results: &Pat
 }
 
 /// Writes a failed scenario's reason as its `summary.json` where its folder holds no
-/// readable one (its process crashed, hung, or never started; an in-process run
-/// failed before writing it): a merge of test shards reads each scenario's folder,
-/// and gives the reason as the whole run does.
+/// readable one: its process crashed, hung, or never started, or an in-process run
+/// failed before writing it. A merge of test shards reads each scenario's folder, and
+/// so gives the reason as the whole run does.
 fn keep_reason(outcome: &mut Outcome) {
     let summary = outcome.results.join("summary.json");
     if outcome.report.error.is_none() || Report::read_unnamed(&summary).is_ok() {

@@ -4,23 +4,23 @@
 //!
 //! A sweep's points have stable identities: their index in the list, and an id that
 //! is a hash of the point's values. Each point's outcome is appended, as soon as it is
-//! known, to the run's journal of the sweep, `sweeps/<name>/<NNNNNN>.journal` in the
-//! results folder ([`crate::journal`]), and kept in memory by column
-//! ([`crate::rows`]); a point that fails is recorded with its error and every other
-//! point still runs. The rows the script gets back (each point's map, with what it
-//! returned), the sweep's CSV table and its part of `summary.json` are all built from
-//! those outcomes, in point order. With
-//! `--shard`, `--resume` or in a merge, some points come from records already there
-//! and others are left to other shards: the sweep's plan ([`crate::plan::plan`])
-//! says which points this run computes, wherever they run.
+//! known, to the run's journal of the sweep ([`crate::journal`]). It is kept in
+//! memory by column too ([`crate::rows`]). A point that fails is recorded with its
+//! error, and every other point still runs. From those outcomes, in point order, come
+//! the rows the script gets back (each point's map, with what it returned), the
+//! sweep's CSV table and its part of `summary.json`.
+//!
+//! With `--shard`, `--resume` or in a merge, some points come from records already
+//! there and others are left to other shards. The sweep's plan
+//! ([`crate::plan::plan`]) says which points this run computes, wherever they run.
 //!
 //! Where the points run is the run's [`Isolation`]: in worker processes
 //! ([`crate::worker`]; `runner run`'s default), where a point whose FMU crashes or
 //! hangs fails alone, or in threads of this process (`--in-process`).
 //!
 //! Each point gets its own copy of the values the function captured (a closure's
-//! variables are shared between its calls otherwise): `count += 1` in a point changes
-//! nothing outside it, and the rows do not depend on the order in which points ran.
+//! variables are shared between its calls otherwise). So `count += 1` in a point
+//! changes nothing outside it, and the rows do not depend on the order points ran in.
 
 use std::io::IsTerminal;
 use std::sync::{Arc, Mutex};

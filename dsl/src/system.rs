@@ -6,10 +6,10 @@
 //! with extra start values, leaving `sys` as it was — the way sweep functions vary
 //! one system in parallel.
 //!
-//! Every variable name is checked where the script gives it (`set`, `connect`,
-//! `record`, `input`, `input_csv`, the actions and conditions of `at` and `when`, the
-//! start values of `run`), against the instances added so far, so a typo is reported
-//! at its own line; `run` checks the whole system again.
+//! Every variable name is checked against the instances added so far, where the
+//! script gives it: `set`, `connect`, `record`, `input`, `input_csv`, the actions and
+//! conditions of `at` and `when`, the start values of `run`. So a typo is reported at
+//! its own line. `run` checks the whole system again.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -120,9 +120,8 @@ impl SystemSpec {
             system.event(event.clone());
         }
         // The grid as `runner simulate` makes it (an output interval alone is the
-        // step), its defaults from the first instance as `runner simulate` takes them
-        // from its one FMU: the instance a script adds first is the one whose
-        // experiment it runs (the others' DefaultExperiments are not consulted).
+        // step). Its defaults come from the first instance, as `runner simulate` takes
+        // them from its one FMU: the others' DefaultExperiments are not consulted.
         let experiment = Experiment::from_options(
             first,
             self.start_time,

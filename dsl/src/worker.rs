@@ -3,29 +3,30 @@
 //!
 //! The supervisor (`runner run SCRIPT`) starts a pool of workers at a sweep: the
 //! `runner` again, `run SCRIPT --results DIR ... --serve-sweep NAME --points-hash H`.
-//! A worker runs the same script from the top (`scenario::serve_sweep`):
-//! quietly, its files going to a scratch folder; the sweeps before NAME it does not
-//! compute but reads from their journals, which the supervisor finished. At NAME it
-//! checks that it made the same points (scripts must be deterministic), says `ready`,
-//! and then computes the points whose indices it reads from its standard input, one
-//! per line, answering each on its standard output with `done INDEX OUTCOME`, the
-//! point's [`Outcome`] as one line of JSON. The supervisor writes the records: a
-//! worker writes nothing into the results folder. At the end of its input it stops,
-//! without running the rest of the script; and after a point in which an FMU
-//! returned fmi2Fatal, which forbids every further call of that FMU (FMI 2.0), it
-//! answers `last INDEX OUTCOME` and stops, so that the next point gets a fresh worker
-//! and a fresh FMU.
+//! A worker runs the same script from the top (`scenario::serve_sweep`), quietly, its
+//! files going to a scratch folder. The sweeps before NAME it does not compute: it
+//! reads them from their journals, which the supervisor finished. At NAME it checks
+//! that it made the same points (scripts must be deterministic) and says `ready`.
+//! Then it reads point indices from its standard input, one per line. It answers each
+//! on its standard output with `done INDEX OUTCOME`, the point's [`Outcome`] as one
+//! line of JSON. The supervisor writes the records: a worker writes nothing into the
+//! results folder.
+//!
+//! At the end of its input a worker stops, without running the rest of the script.
+//! After a point in which an FMU returned fmi2Fatal (FMI 2.0 forbids every further
+//! call of that FMU), it answers `last INDEX OUTCOME` and stops. The next point then
+//! gets a fresh worker and a fresh FMU.
 //!
 //! Points that take under a millisecond are sent a few at a time (up to
 //! [`MAX_WINDOW`] ahead of the answers), so that a worker does not wait for the pipe
-//! between them; slower ones one at a time, so that no worker holds points another
+//! between them. Slower ones go one at a time, so that no worker holds points another
 //! could take. A worker works through its points in order, so the point it is on is
 //! always the first unanswered one.
 //!
-//! A worker that dies (a signal) or takes longer than `--timeout` for a point (it is
-//! killed, SIGKILL) leaves that point an outcome with `ok = false` and the reason: the
-//! signal or the timeout, and the last lines of the worker's standard error (the FMU's
-//! log: workers echo it there). A new worker takes its place and the points sent
+//! A worker may die (a signal) or take longer than `--timeout` for a point (it is then
+//! killed, SIGKILL). That point's outcome has `ok = false` and the reason: the signal
+//! or the timeout, and the last lines of the worker's standard error (the FMU's log:
+//! workers echo it there). A new worker takes its place and the points sent
 //! after that one.
 
 use std::collections::VecDeque;
