@@ -42,7 +42,7 @@
 //! grid from the start time, whatever `h_max` ([`SAMPLE_INTERVAL`], mode 1); between
 //! samples they wait for the next. At the end of the run they are those of the whole
 //! record (in mode 1, up to the last grid sample). `a_g = a/g` with the named
-//! parameter `g` (standard gravity, 9.80665 m/s²; the paper's Table 1 divides by 10:
+//! parameter `g` (standard gravity [`fmu_export::G0`], 9.80665 m/s²; the paper's Table 1 divides by 10:
 //! set g = 10 to reproduce its g column).
 //!
 //! The export kit has no N/m or N·s/m unit, so stiffnesses are given as force points
@@ -73,7 +73,7 @@ variables! {
     MODE = Variable::integer("mode").parameter(0.0).range(0.0, 1.0)
         .describe("0: play back a displacement record (record_file); 1: simulate the lumped-mass barrier impact")
         .source("typical value: 0, the paper's measured record (paper 3, Table 1), which the default experiment plays back");
-    G = Variable::real("g", "m/s2").parameter(9.80665).range(9.7, 10.0)
+    G = Variable::real("g", "m/s2").parameter(fmu_export::G0).range(9.7, 10.0)
         .describe("Standard gravity g, for a_g = a/g and the criteria in g (paper 3's Table 1 uses 10)")
         .source("3rd CGPM (1901), standard acceleration of gravity 9.80665 m/s2; range from the lowest local gravity on Earth to the paper's rounded 10");
     RECORD_FILE = Variable::string("record_file").parameter_str("")

@@ -30,13 +30,11 @@
 
 use crate::barrier::{EngineBlock, Impact, LoadingCurve, Spring, ECE_R33_SPEED};
 use crate::{criteria, Error};
+use fmu_export::G0;
 
 /// The peak deceleration the vehicle sets are designed for \[g\]: paper 3, Fig. 4,
 /// "deceleration value about 30 g ... a satisfactory result" in the ECE R33 test.
 pub const TARGET_PEAK_G: f64 = 30.0;
-
-/// Standard gravity \[m/s²\] for the design rule's g.
-const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// The RK4 step \[s\] and duration \[s\] of the runs that measure a set's pulse: the
 /// FMU's default step, and long enough for every set here to leave the barrier.
@@ -95,7 +93,7 @@ impl Set {
     /// [`RUN_STEP`] over [`RUN_DURATION`].
     pub fn peak_g(&self) -> Result<f64, Error> {
         let run = self.impact()?.run(RUN_STEP, RUN_DURATION)?;
-        Ok(criteria::peak(&run.t, &run.a)?.0 / STANDARD_GRAVITY)
+        Ok(criteria::peak(&run.t, &run.a)?.0 / G0)
     }
 
     /// The set with every force of the body's loading curve multiplied by `factor`.
@@ -156,9 +154,8 @@ const fn line(k: f64) -> [(f64, f64); 3] {
 
 /// The linear stiffness \[N/m\] that stops 1000 kg from 13.42 m/s at 30 g:
 /// m (30 g/v₀)², 480.6 kN/m.
-const VEHICLE_STIFFNESS: f64 = 1000.0
-    * (TARGET_PEAK_G * STANDARD_GRAVITY / ECE_R33_SPEED)
-    * (TARGET_PEAK_G * STANDARD_GRAVITY / ECE_R33_SPEED);
+const VEHICLE_STIFFNESS: f64 =
+    1000.0 * (TARGET_PEAK_G * G0 / ECE_R33_SPEED) * (TARGET_PEAK_G * G0 / ECE_R33_SPEED);
 
 /// Unloading 100 times stiffer than loading: restitution √(1/100) = 0.1 on a linear
 /// structure, the coefficient of medium- and high-speed collisions ("approximately

@@ -456,7 +456,7 @@ mod kit_tests {
         let m = florida::M.value;
         let th = f64::atan(0.05);
         let drop =
-            m * physics::GRAVITY * (th.sin() - florida::F_0.value * (1.0 - th.cos())) / (m * delta);
+            m * fmu_export::G0 * (th.sin() - florida::F_0.value * (1.0 - th.cos())) / (m * delta);
         // The speed changes a little over the step (aero): 1e-3 m/s2 covers it.
         assert!(
             (a0 - d[A] - drop).abs() < 1e-3,

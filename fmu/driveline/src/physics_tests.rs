@@ -2,8 +2,9 @@
 //! gearbox, clutch start, traction limit, shift laws, energy balance, bad parameters.
 
 use super::*;
-use crate::physics::{y, Contact, Drive, State, Vehicle, GRAVITY, RPM};
+use crate::physics::{y, Contact, Drive, State, Vehicle, RPM};
 use fmu_export::Var;
+use fmu_export::G0;
 
 fn values(changes: &[(Var, f64)]) -> Values {
     let mut v = Values::start(VARIABLES);
@@ -81,7 +82,7 @@ fn locked_in_gear_follows_the_tractive_balance() {
     let g = 1.520 * 3.765;
     let m_delta = c.m + (4.0 * c.j_w + c.eta * c.j_e * g * g) / (c.r * c.r);
     let theta = f64::atan(grade);
-    let a0 = torque * g * c.eta / c.r - c.m * GRAVITY * (c.f_0 * theta.cos() + theta.sin());
+    let a0 = torque * g * c.eta / c.r - c.m * G0 * (c.f_0 * theta.cos() + theta.sin());
     let v_inf = (a0 / c.b).sqrt();
     let rate = (a0 * c.b).sqrt() / m_delta;
     let tau0 = (v0 / v_inf).atanh();
@@ -178,7 +179,7 @@ fn coast_down_matches_the_resistance_model() {
     let veh = vehicle(&[(V_0, v0)]);
     let u = input(&[(ENGINE_TORQUE, 0.0), (GEAR, 0.0)]);
     let mass = c.m + 4.0 * c.j_w / (c.r * c.r);
-    let a1 = c.f_0 * c.m * GRAVITY;
+    let a1 = c.f_0 * c.m * G0;
     let (k, rate) = ((c.b / a1).sqrt(), (a1 * c.b).sqrt() / mass);
     let t_stop = (v0 * k).atan() / rate;
     let h = 0.01;
@@ -202,7 +203,7 @@ fn coast_down_matches_the_resistance_model() {
     // gives a tan again.
     let f_v = 0.01;
     let veh = vehicle(&[(V_0, v0), (F_V, f_v)]);
-    let lin = f_v * c.m * GRAVITY / (160.0 / 3.6);
+    let lin = f_v * c.m * G0 / (160.0 / 3.6);
     let d = a1 - lin * lin / (4.0 * c.b);
     let w0 = v0 + lin / (2.0 * c.b);
     let (k, rate) = ((c.b / d).sqrt(), (d * c.b).sqrt() / mass);
@@ -286,7 +287,7 @@ fn a_clutch_start_dissipates_the_slip_phase_integral() {
     let u = input(&[(ENGINE_TORQUE, t_e), (GEAR, 1.0), (CLUTCH, t_c / 160.0)]);
     let g = 3.909 * 3.765;
     let omega_0 = n0 * RPM;
-    let a = (c.eta * g * t_c / c.r - c.f_0 * c.m * GRAVITY) / (c.m + 4.0 * c.j_w / (c.r * c.r));
+    let a = (c.eta * g * t_c / c.r - c.f_0 * c.m * G0) / (c.m + 4.0 * c.j_w / (c.r * c.r));
     let t_lock = omega_0 / (g * a / c.r - (t_e - t_c) / c.j_e);
     let energy = t_c * omega_0 * t_lock / 2.0;
     let h = 0.01;
@@ -334,7 +335,7 @@ fn too_much_torque_spins_the_wheels() {
         let veh = vehicle(&[(V_0, 5.0), (C_D, 0.0), (FRONT_DRIVE, front)]);
         let u = input(&[(ENGINE_TORQUE, 400.0), (GEAR, 1.0)]);
         let states = run(&veh, &u, 0.01, 100);
-        let n0 = (0.61 + c.f_0 * kappa) * c.m * GRAVITY;
+        let n0 = (0.61 + c.f_0 * kappa) * c.m * G0;
         for st in &states[1..] {
             assert!(matches!(st.tyre, Contact::Slipping { forward: true }));
             let s = veh.wheel_slip(st);
@@ -344,7 +345,7 @@ fn too_much_torque_spins_the_wheels() {
             close(st.traction, f, 1e-12, "tyre force in spin");
             close(
                 st.a,
-                (f - c.f_0 * c.m * GRAVITY) / body,
+                (f - c.f_0 * c.m * G0) / body,
                 1e-12,
                 "acceleration in spin",
             );
@@ -367,7 +368,7 @@ fn a_clutch_at_its_capacity_neither_chatters_nor_creeps() {
     let c = car();
     let torque = 70.0;
     let g = 1.156 * 3.765;
-    let v_inf = ((torque * g * c.eta / c.r - c.f_0 * c.m * GRAVITY) / c.b).sqrt();
+    let v_inf = ((torque * g * c.eta / c.r - c.f_0 * c.m * G0) / c.b).sqrt();
     // (7200 rpm: a constant torque, not an engine; n_e_max lifted.)
     let veh = vehicle(&[(V_0, v_inf), (N_E_MAX, 19000.0)]);
     let at = input(&[(ENGINE_TORQUE, torque), (CLUTCH, torque / 160.0)]);

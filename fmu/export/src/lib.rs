@@ -62,6 +62,10 @@ pub use v3::{instantiation_token, model_description3, model_description3_xml, TI
 
 use std::path::{Path, PathBuf};
 
+/// Standard acceleration of gravity g₀ (m/s²): 9.80665 exactly, by definition (3rd CGPM,
+/// 1901; ISO 80000-3). One definition for every model of the kit.
+pub const G0: f64 = 9.80665;
+
 /// What the model description says about the FMU besides its variables.
 #[derive(Debug, Clone, Copy)]
 pub struct ModelInfo {

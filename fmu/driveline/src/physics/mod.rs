@@ -57,11 +57,9 @@ pub use gearbox::ShiftLaw;
 
 use gearbox::Ratio;
 
+use fmu_export::G0;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
-
-/// Standard gravity (m/s²).
-pub const GRAVITY: f64 = 9.80665;
 
 /// rpm → rad/s.
 pub const RPM: f64 = PI / 30.0;
@@ -283,11 +281,11 @@ impl Vehicle {
             ));
         }
         let theta = p.grade.atan();
-        let normal = p.m * GRAVITY * theta.cos();
+        let normal = p.m * G0 * theta.cos();
         Ok(Vehicle {
             n_gears,
             normal,
-            climb: p.m * GRAVITY * theta.sin(),
+            climb: p.m * G0 * theta.sin(),
             m_body: p.m + 2.0 * p.j_w / (p.r_d * p.r_d),
             j_driven: 2.0 * p.j_w,
             n0: p.axle_load * normal,
