@@ -2,20 +2,20 @@
 //! the unprefixed C symbols of a model crate and forwards each to the function of the
 //! same name here.
 //!
-//! Every function checks its pointers, catches panics (a panic becomes fmi2Fatal with
-//! a log line, never an unwind across the C ABI) and checks the FMI state machine:
-//! a call in a state where it is not allowed returns fmi2Error and logs "illegal call
-//! sequence", and leaves the instance as it was.
+//! Every function checks its pointers and catches panics: a panic becomes fmi2Fatal with a
+//! log line, never an unwind across the C ABI. It also checks the FMI state machine: a call
+//! not allowed in the current state returns fmi2Error, logs "illegal call sequence" and
+//! leaves the instance as it was.
 //!
 //! # Safety
 //!
-//! Every function here is `unsafe` for one contract, the importer's side of FMI 2.0:
-//! a component is one that `fmi2Instantiate` of this binary returned and that was not
-//! freed; arrays are valid for the lengths passed with them; strings are
-//! NUL-terminated. What can be checked is checked: NULL pointers (fmi2Error), a
-//! NULL array with a non-zero length (fmi2Error), and the instance's tag, so that a
-//! pointer to another model's instance, or to a freed instance whose memory was not
-//! reused, gets fmi2Error instead of undefined behaviour.
+//! Every function here is `unsafe` for one contract, the importer's side of FMI 2.0. A
+//! component is one that `fmi2Instantiate` of this binary returned and that was not freed;
+//! arrays are valid for the lengths passed with them; strings are NUL-terminated. What can
+//! be checked is checked: NULL pointers and NULL arrays with a non-zero length get
+//! fmi2Error. So does a foreign instance tag: a pointer to another model's instance, or to
+//! a freed instance whose memory was not reused, gets fmi2Error instead of undefined
+//! behaviour.
 
 use crate::error::Error;
 use crate::instance::{allowed, tag, Instance, Sink, CAT_CALLS, CAT_ERROR, CAT_FATAL, FREED};
@@ -33,10 +33,10 @@ pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic payload".into())
 }
 
-/// The tag an instance made for the FMI version of `function` carries: FMI 2.0 and
-/// FMI 3.0 instances of one model differ, so that an FMI 2.0 instance passed to an
-/// fmi3 function (or the reverse) is refused like any foreign pointer. The version
-/// of a function is its name's prefix (a constant, folded where `call` is inlined).
+/// The tag an instance made for the FMI version of `function` carries. FMI 2.0 and FMI 3.0
+/// instances of one model differ, so an instance passed to the other version's function is
+/// refused like any foreign pointer. The version of a function is its name's prefix (a
+/// constant, folded where `call` is inlined).
 #[inline(always)]
 pub(crate) fn expected_tag<M: Model>(function: &str) -> u64 {
     if function.as_bytes().starts_with(b"fmi3") {
@@ -71,9 +71,9 @@ unsafe fn instance<'a, M: Model>(c: Component, expected: u64) -> Option<&'a mut 
 
 /// Runs `f` on the instance behind `c` if `function` is allowed in its state.
 ///
-/// The common case, an allowed call that succeeds and logs nothing, is kept small,
-/// as it runs several times per communication step: refusals, logging, errors and
-/// panics are handled out of line, each as if the whole call had been guarded.
+/// The common case, an allowed call that succeeds and logs nothing, is kept small: it runs
+/// several times per communication step. Refusals, logging, errors and panics are handled
+/// out of line, each as if the whole call had been guarded.
 ///
 /// # Safety
 ///
@@ -1018,12 +1018,12 @@ pub unsafe fn get_real_output_derivatives<M: Model>(
 
 // --- status ----------------------------------------------------------------------------
 //
-// FMI 2.0 section 4.2.3 defines fmi2DoStepStatus and fmi2PendingStatus (fmi2GetStatus,
-// and fmi2GetStringStatus for the latter) for a step in progress, fmi2LastSuccessfulTime
-// (fmi2GetRealStatus) and fmi2Terminated (fmi2GetBooleanStatus); "fmi2Discard is
-// returned also if the slave is not able to return the required status information"
-// (section 2.1.3). This kit's steps are synchronous, so there is never a step in
-// progress: the pending kinds, and every kind asked of the wrong function, are
+// FMI 2.0 section 4.2.3 defines status kinds for a step in progress: fmi2DoStepStatus and
+// fmi2PendingStatus (fmi2GetStatus, fmi2GetStringStatus for the latter). It also defines
+// fmi2LastSuccessfulTime (fmi2GetRealStatus) and fmi2Terminated (fmi2GetBooleanStatus).
+// "fmi2Discard is returned also if the slave is not able to return the required status
+// information" (section 2.1.3). This kit's steps are synchronous, so no step is ever in
+// progress. The pending kinds, and every kind asked of the wrong function, are therefore
 // fmi2Discard. A value that is no fmi2StatusKind at all is an error.
 
 fn status_kind(kind: StatusKind) -> Result<&'static str, Error> {
@@ -1136,11 +1136,11 @@ pub unsafe fn get_string_status<M: Model>(
 }
 
 /// Defines the 34 unprefixed `fmi2*` functions of FMI 2.0 Co-Simulation for a
-/// [`Model`](crate::Model), plus `fmuExportModelDescription`, which returns the
-/// model description XML so that the packer takes it from the very binary it packs;
-/// and the 75 `fmi3*` functions of FMI 3.0 ([`crate::v3::ffi`]) with
-/// `fmuExportModelDescription3`, the FMI 3.0 description.
-/// Use it once, at the root of a `cdylib` crate: `fmu_export::export_fmu!(Engine);`
+/// [`Model`](crate::Model), plus `fmuExportModelDescription`. That function returns the
+/// model description XML, so the packer takes it from the very binary it packs. Beside them
+/// come the 75 `fmi3*` functions of FMI 3.0 ([`crate::v3::ffi`]) and
+/// `fmuExportModelDescription3`, the FMI 3.0 description. Use it once, at the root of a
+/// `cdylib` crate: `fmu_export::export_fmu!(Engine);`
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {

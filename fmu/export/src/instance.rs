@@ -176,9 +176,9 @@ impl<M: Model> Instance<M> {
                 let to_c = |s: &str| CString::new(s.replace('\0', "\\0")).unwrap_or_default();
                 let (category, message) = (to_c(category_name), to_c(message));
                 // SAFETY: the logger was checked non-null at instantiation and is the
-                // importer's, valid while the instance lives (FMI 2.0 section 2.1.5);
-                // every string is a valid NUL-terminated C string that outlives the
-                // call, and the format "%s" takes exactly the one string passed.
+                // importer's, valid while the instance lives (FMI 2.0 section 2.1.5). Every
+                // string is a valid NUL-terminated C string that outlives the call, and the
+                // format "%s" takes exactly the one string passed.
                 unsafe {
                     logger(
                         *env,
@@ -541,8 +541,8 @@ impl<M: Model> Instance<M> {
             )));
         }
         // Masters accumulate time in different ways (t += h, t = t0 + i·h), so the
-        // communication point is compared with a relative tolerance of 1e-9, far above
-        // rounding (1e-16 per step) and far below any step a master would take.
+        // communication point is compared with a relative tolerance of 1e-9. That is far
+        // above rounding (1e-16 per step) and far below any step a master would take.
         let tol = 1e-9 * self.live.time.abs().max(h).max(1.0);
         if (t - self.live.time).abs() > tol {
             return Err(Error::Argument(format!(

@@ -3,10 +3,9 @@
 
 use crate::ModelError;
 
-/// The most substeps one communication step may take. At the models' 50–500 ns per
-/// substep that is 0.5–5 s of computing: more is a misconfiguration (a long
-/// communication step with a tiny internal step), refused with a message rather than
-/// left to look like a hang.
+/// The most substeps one communication step may take: seconds of computing for any model
+/// here. More is a misconfiguration (a long communication step with a tiny internal step),
+/// refused with a message rather than left to look like a hang.
 pub const MAX_SUBSTEPS: usize = 10_000_000;
 
 /// The number of equal substeps of at most `h_max` that make a step of `h`.

@@ -1,33 +1,32 @@
 //! Write FMI 2.0 and FMI 3.0 Co-Simulation FMUs in plain Rust.
 //!
-//! A model is a type that implements [`Model`]: a variable table (names, units,
-//! ranges, sources, dependencies), construction from parameters, initialisation,
-//! outputs and a step. [`export_fmu!`] then generates all 34 `fmi2*` C functions for
-//! it, with the FMI 2.0 state machine, range checks, logging, FMU state get/set and
-//! serialisation, and panics caught at the boundary; and beside them, in the same
-//! binary, the 75 `fmi3*` functions of FMI 3.0 over the same instance code, with the
-//! FMI 3.0 description from the same table ([`model_description3`]). The `modelDescription.xml` comes
-//! from the same table ([`model_description`]), and its GUID is a hash of it, so a
-//! stale description cannot be paired with a new binary. A bad table is a build
-//! error ([`assert_table`]).
+//! A model is a type that implements [`Model`]: a variable table (names, units, ranges,
+//! sources, dependencies), construction from parameters, initialisation, outputs and a
+//! step. [`export_fmu!`] then generates all 34 `fmi2*` C functions for it. They bring the
+//! FMI 2.0 state machine, range checks, logging, FMU state get/set and serialisation, and
+//! catch panics at the boundary. Beside them, in the same binary, come the 75 `fmi3*`
+//! functions of FMI 3.0 over the same instance code. Both model descriptions come from the
+//! same table ([`model_description`], [`model_description3`]). The GUID is a hash of the
+//! description, so a stale description cannot be paired with a new binary. A bad table is a
+//! build error ([`assert_table`]).
 //!
 //! # All model state is FMU state
 //!
-//! An instance's dynamic state is its [`Values`] (one value per variable) and the
-//! model's [`Model::State`], which the kit owns: `step` gets the model as `&self`, so
-//! the model struct holds only what it derives from parameters (and must be `Sync`,
-//! which rules out `Cell` and `RefCell`). An FMU state (`fmi2GetFMUstate`) is then
-//! the values, the `State`, the times and the FMI state, nothing else; restoring one
-//! rebuilds nothing unless it was deserialised, and then [`Model::new`] rebuilds the
-//! model from the restored parameters. The capability flags `canGetAndSetFMUstate`
-//! and `canSerializeFMUstate` are true by construction.
+//! An instance's dynamic state is its [`Values`] (one value per variable) and the model's
+//! [`Model::State`], which the kit owns. `step` gets the model as `&self`, so the model
+//! struct holds only what it derives from parameters. It must be `Sync`, which rules out
+//! `Cell` and `RefCell`. An FMU state (`fmi2GetFMUstate`) is then the values, the `State`,
+//! the times and the FMI state, nothing else. Restoring one rebuilds nothing unless it was
+//! deserialised; then [`Model::new`] rebuilds the model from the restored parameters. The
+//! capability flags `canGetAndSetFMUstate` and `canSerializeFMUstate` are true by
+//! construction.
 //!
 //! # Tunable parameters
 //!
-//! A parameter declared with [`Variable::tunable`] may be set between steps; the kit
-//! then rebuilds the model with [`Model::new`] from the new values (refusing the set,
-//! with `new`'s message, if `new` refuses them), keeps the `State`, and the next
-//! `fmi2DoStep` runs with the new model.
+//! A parameter declared with [`Variable::tunable`] may be set between steps. The kit then
+//! rebuilds the model with [`Model::new`] from the new values and keeps the `State`; the
+//! next `fmi2DoStep` runs with the new model. If `new` refuses the values, the set is
+//! refused with `new`'s message.
 //!
 //! # Driving a model from Rust
 //!

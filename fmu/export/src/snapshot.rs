@@ -1,11 +1,14 @@
 //! FMU states (`fmi2GetFMUstate`) and their serialized form.
 //!
-//! Layout, little-endian: magic `FMUEXST2`, GUID length (u16) and bytes, FMI state
-//! (u8), time, start time (f64), stop-time flag (u8) and stop time (f64), number of
-//! values (u32) and the values (f64 each), number of strings (u32) and each as length
-//! (u32) and UTF-8 bytes, a flag (u8) for the model state and its postcard encoding
-//! (length u32, bytes), then an FNV-1a 64 checksum of all before it. Deserialisation
-//! checks every part, so a corrupt or foreign state is an error.
+//! Layout, little-endian:
+//! - magic `FMUEXST2`, GUID length (u16) and bytes;
+//! - FMI state (u8), time and start time (f64), stop-time flag (u8) and stop time (f64);
+//! - number of values (u32) and the values (f64 each);
+//! - number of strings (u32), each as length (u32) and UTF-8 bytes;
+//! - a flag (u8) for the model state and its postcard encoding (length u32, bytes);
+//! - an FNV-1a 64 checksum of all before it.
+//!
+//! Deserialisation checks every part, so a corrupt or foreign state is an error.
 
 use crate::error::SnapshotError;
 use crate::{Model, Values};

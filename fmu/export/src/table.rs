@@ -472,10 +472,11 @@ const fn bad(variable: &'static str, problem: Problem) -> Option<TableError> {
     Some(TableError { variable, problem })
 }
 
-/// The first problem of a table, if any: unique names, a description for every row, a
-/// legal FMI 2.0 combination, known units on Reals only, start values where required
-/// (and in range) and nowhere else, a source for every parameter, dependencies that
-/// name inputs (and, at initialisation, inputs or exact variables), on outputs only.
+/// The first problem of a table, if any. It checks unique names, a description for every
+/// row, a legal FMI 2.0 combination, and known units on Reals only. It checks start values
+/// where required (and in range) and nowhere else, and a source for every parameter.
+/// Dependencies must be on outputs only and name inputs (at initialisation, inputs or exact
+/// variables).
 pub const fn table_problem(vars: &[Variable]) -> Option<TableError> {
     let mut i = 0;
     while i < vars.len() {

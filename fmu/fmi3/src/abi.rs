@@ -6,12 +6,14 @@
 //! functions with exactly these signatures (checked at compile time) and an importer
 //! calls through them.
 //!
-//! Differences from FMI 2.0 that matter at this level: `fmi3Boolean` is a C `bool`
-//! (one byte), not an `int`; the logger is `(env, status, category, message)`, not
-//! variadic, so an importer written in Rust can define it without a C shim; there is
-//! no callback struct (the instantiate functions take the callbacks one by one); the
-//! resource location is a native path with a trailing separator, not a URI; every
-//! get/set function takes `nValues` besides `nValueReferences` (they differ for arrays).
+//! Differences from FMI 2.0 that matter at this level:
+//! - `fmi3Boolean` is a C `bool` (one byte), not an `int`;
+//! - the logger is `(env, status, category, message)`, not variadic, so an importer written
+//!   in Rust can define it without a C shim;
+//! - there is no callback struct (the instantiate functions take the callbacks one by one);
+//! - the resource location is a native path with a trailing separator, not a URI;
+//! - every get/set function takes `nValues` besides `nValueReferences` (they differ for
+//!   arrays).
 
 use std::ffi::{c_char, c_void};
 

@@ -1,13 +1,15 @@
 //! The FMI 3.0 `modelDescription.xml` of a model, from the same table as the FMI 2.0
 //! one, and its instantiation token (the same hash scheme as the GUID).
 //!
-//! What differs from FMI 2.0: each variable is an element of its type (Real →
-//! `Float64`, Integer → `Int32`, Boolean, String with a `<Start>` child); the value
-//! references stay the table rows, as in the FMI 2.0 description, and are unique
-//! across all variables as FMI 3.0 requires; a variable `time` (causality
-//! independent) follows them, with the value reference after the last row;
-//! `<ModelStructure>` names variables by value reference; inputs have `initial`
-//! exact by default.
+//! What differs from FMI 2.0:
+//! - each variable is an element of its type (Real → `Float64`, Integer → `Int32`, Boolean,
+//!   String with a `<Start>` child);
+//! - the value references stay the table rows, as in the FMI 2.0 description, and are
+//!   unique across all variables as FMI 3.0 requires;
+//! - a variable `time` (causality independent) follows them, with the value reference after
+//!   the last row;
+//! - `<ModelStructure>` names variables by value reference;
+//! - inputs have `initial` exact by default.
 
 use crate::error::DescriptionError;
 use crate::{Kind, Model, LOG_CATEGORIES};

@@ -8,19 +8,18 @@
 //! *Step Mode* is the kit's `StepComplete`; where a model ended within a step it waits
 //! for `fmi3Terminate` in `StepFailed`, as for FMI 2.0.
 //!
-//! What the kit does not offer (event mode, clocks, configuration mode, intermediate
-//! update, derivatives, per-element dependencies, Model Exchange, Scheduled Execution)
-//! is refused: fmi3Error and a log line naming the function, or NULL and a log line
-//! from the instantiate functions of the interfaces it does not offer.
+//! What the kit does not offer is refused: event mode, clocks, configuration mode,
+//! intermediate update, derivatives, per-element dependencies, Model Exchange, Scheduled
+//! Execution. The function returns fmi3Error and logs its name; the instantiate functions
+//! of interfaces it does not offer return NULL and log a line.
 //!
 //! # Safety
 //!
 //! Every function here is `unsafe` for the importer's side of FMI 3.0, as in
-//! [`crate::ffi`]: an instance is one that `fmi3InstantiateCoSimulation` of this
-//! binary returned and that was not freed; arrays are valid for the lengths passed
-//! with them; strings are NUL-terminated. NULL pointers, NULL arrays with non-zero
-//! lengths and foreign instances (another model's, an FMI 2.0 one, a freed one) are
-//! checked and refused.
+//! [`crate::ffi`]. An instance is one that `fmi3InstantiateCoSimulation` of this binary
+//! returned and that was not freed; arrays are valid for the lengths passed with them;
+//! strings are NUL-terminated. NULL pointers, NULL arrays with non-zero lengths and foreign
+//! instances (another model's, an FMI 2.0 one, a freed one) are checked and refused.
 
 use crate::error::Error;
 use crate::ffi::{c_str, call, ok, out, per_model, slice, slice_mut};
@@ -633,13 +632,12 @@ pub unsafe fn other_type<M: Model>(
 
 // --- stepping ---------------------------------------------------------------------------
 
-/// One communication step. Where the model ends within it
-/// ([`crate::ModelError::ended`]), the step returns fmi3OK with `terminateSimulation`
-/// true and `lastSuccessfulTime` the end (as the Reference FMUs end a simulation;
-/// FMPy stops there and calls fmi3Terminate), the reason logged whatever the log
-/// categories; `earlyReturn` is true if the importer allowed early return and the
-/// end is before the step's. The instance then waits for fmi3Terminate: outputs can
-/// be read, another step is an illegal call.
+/// One communication step. Where the model ends within it ([`crate::ModelError::ended`]),
+/// the step returns fmi3OK with `terminateSimulation` true and `lastSuccessfulTime` the
+/// end. That is how the Reference FMUs end a simulation; FMPy stops there and calls
+/// fmi3Terminate. The reason is logged whatever the log categories. `earlyReturn` is true
+/// if the importer allowed early return and the end is before the step's. The instance then
+/// waits for fmi3Terminate: outputs can be read, another step is an illegal call.
 ///
 /// # Safety
 ///
