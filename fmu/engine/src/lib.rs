@@ -18,24 +18,23 @@
 //!   turns the ramp off (the pure polynomial, as in the paper's Fig. 9). So a stopped
 //!   engine stays stopped on the bench (it would need a starter).
 //! - **Cut-off at n_max**: no torque at and above n_max (MODELS.md's suggestion). The
-//!   governor cuts the fuel over the `n_droop` below n_max: the torque falls linearly
-//!   to zero there, so a bench whose brake cannot hold the engine below n_max still
-//!   has a steady state (in the droop) instead of a rev-limiter saw-tooth. n_max may
-//!   not lie beyond the speed where T_full itself reaches zero.
+//!   governor cuts the fuel over the `n_droop` below n_max, where the torque falls linearly
+//!   to zero. So a bench whose brake cannot hold the engine below n_max still has a steady
+//!   state (in the droop), not a rev-limiter saw-tooth. n_max may not lie beyond the speed
+//!   where T_full itself reaches zero.
 //!
 //! Two ways to run, chosen by the Boolean parameter `bench`:
 //! - driven (`bench = false`): the crank speed is the input `speed`, e.g. from a
 //!   driveline; the outputs follow it directly (feedthrough). The engine's inertia is
 //!   then the driveline's to integrate (the Driveline FMU's `J_e`); this FMU's `J_e`
 //!   is the bench's and has no effect.
-//! - test bench (`bench = true`, paper Figs. 10–11): crank inertia J_e with the
-//!   hydraulic brake load `T_load = k_brake ω²`, `J_e dω/dt = K_th T_full(ω) − k ω²`,
-//!   integrated by RK4 with steps of at most `h_max` (the kit's `integrate::substeps`: to one part in 10⁹, so that a
-//!   communication step of `h_max` is one RK4 step whatever its rounding). The bench
-//!   starts in its steady state for the initial throttle and runs a programmed
-//!   throttle step:
-//!   demand = throttle + bench_step_height from bench_step_time on (20 → 60 % by
-//!   default, the paper's experiment).
+//! - test bench (`bench = true`, paper Figs. 10–11): crank inertia J_e with the hydraulic
+//!   brake load `T_load = k_brake ω²`, so `J_e dω/dt = K_th T_full(ω) − k ω²`. RK4
+//!   integrates it with steps of at most `h_max` (the kit's `integrate::substeps`). That
+//!   rounds to one part in 10⁹, so a communication step of `h_max` is one RK4 step whatever
+//!   its rounding. The bench starts in its steady state for the initial throttle and runs a
+//!   programmed throttle step: demand = throttle + bench_step_height from bench_step_time
+//!   on (20 → 60 % by default, the paper's experiment).
 
 use fmu_export::integrate::{rk4_step, substeps};
 use fmu_export::{variables, Env, Model, ModelError, ModelInfo, Values, Variable};
@@ -421,7 +420,7 @@ mod tests {
         // The defining conditions of eqs. 5-8, checked on the polynomial itself. In
         // real arithmetic each holds exactly; the bounds are rounding, argued from the
         // sizes of the terms (T_P = P_emax / ω_P; e_n ≤ 0.75 makes every coefficient at
-        // most a few T_P in the units below). Measured: all below 4e-16 of their scale.
+        // most a few T_P in the units below).
         for e_n in [0.1, 0.3, 0.5, 0.75] {
             let ch = Characteristic::new(60e3, 6000.0, e_n);
             let wp = ch.omega_p;
@@ -454,14 +453,14 @@ mod tests {
         let wi = 800.0 * RPM;
         assert_eq!(e.full_load(0.0), 0.0);
         // Halfway up the ramp: half the torque at idle, up to the roundings of
-        // T·ω/ω_i (~1e-14 N.m, measured exact); 1e-12 N.m.
+        // T·ω/ω_i (~1e-14 N.m); 1e-12 N.m.
         assert!((e.full_load(wi / 2.0) - e.ch.torque(wi) / 2.0).abs() < 1e-12);
         // The droop: linear from T(6400 rpm) to zero at 6500 rpm, zero beyond.
         let (wd, wm) = (6400.0 * RPM, 6500.0 * RPM);
         assert_eq!(e.full_load(wd), e.ch.torque(wd));
         // Halfway down: (wd + wm)/2 is rounded by up to half an ulp of 680 rad/s
         // (5.7e-14), which the droop's slope T(wd)/Δ = 8.5 N.m.s makes 4.8e-13 N.m,
-        // plus ulps of T: 1e-12 N.m bounds it (measured 4.8e-13).
+        // plus ulps of T: 1e-12 N.m bounds it.
         assert!((e.full_load((wd + wm) / 2.0) - e.ch.torque(wd) / 2.0).abs() < 1e-12);
         assert_eq!(e.full_load(wm), 0.0);
         assert_eq!(e.full_load(wm + 1.0), 0.0);
@@ -517,13 +516,13 @@ mod tests {
         Droop,
     }
 
-    /// The bench balance f(ω) = K T_full(ω) − k ω² = 0 for throttle `k_th`, found
-    /// without `steady_speed`'s algebra: by bisection of the residual over (0, ω_max].
-    /// f is concave there (each piece of T_full is concave or linear, the kinks bend
-    /// down, and −k ω² is concave) with f ≥ 0 near standstill and f(ω_max) = −k ω_max²
-    /// ≤ 0, so the running balance is the one edge of {f > 0}, which bisection finds
-    /// to the last bit. Also returns the region the boundary signs put it in: f is
-    /// positive below the root and negative above it.
+    /// The bench balance f(ω) = K T_full(ω) − k ω² = 0 for throttle `k_th`, found without
+    /// `steady_speed`'s algebra: by bisection of the residual over (0, ω_max]. f is concave
+    /// there: each piece of T_full is concave or linear, the kinks bend down, and −k ω² is
+    /// concave. With f ≥ 0 near standstill and f(ω_max) = −k ω_max² ≤ 0, the running
+    /// balance is the one edge of {f > 0}, which bisection finds to the last bit. Also
+    /// returns the region the boundary signs put it in: f is positive below the root and
+    /// negative above it.
     fn balance_by_bisection(e: &Engine, k_th: f64) -> (f64, Region) {
         let f = |w: f64| k_th * e.full_load(w) - e.k_brake * w * w;
         let (mut lo, mut hi) = (0.0_f64, e.omega_max);
@@ -551,12 +550,11 @@ mod tests {
     /// Asserts that `steady_speed(k_th)` is the balance: the bisection root, a zero
     /// of the residual, in the region the boundary signs give; returns it.
     ///
-    /// Against the bisection root, 1e-13 relative: `steady_speed`'s closed forms have
-    /// no cancellation (a few ulps); the bisection ends where the rounded residual
-    /// changes sign, within its rounding noise (a few ulps of K T_full ≤ 100 N.m, about
-    /// 5e-14 N.m) over the slope |f'| at the root (≥ 0.27 N.m.s in every case here),
-    /// i.e. 2e-13 rad/s, 1.4e-14 of the slowest balance (13.5 rad/s). Measured: at most
-    /// 2e-16.
+    /// Against the bisection root, 1e-13 relative. `steady_speed`'s closed forms have no
+    /// cancellation (a few ulps). The bisection ends where the rounded residual changes
+    /// sign, within its rounding noise: a few ulps of K T_full ≤ 100 N.m, about 5e-14 N.m.
+    /// Over the slope |f'| at the root (≥ 0.27 N.m.s in every case here) that is 2e-13
+    /// rad/s, 1.4e-14 of the slowest balance (13.5 rad/s).
     fn assert_balance(e: &Engine, k_th: f64, what: &str) -> (f64, Region) {
         let w = e.steady_speed(k_th);
         let (root, region) = balance_by_bisection(e, k_th);
@@ -566,7 +564,7 @@ mod tests {
         );
         // The residual, relative to T_P: |f'| (at most 5.1 N.m.s, in the droop) times an
         // ulp of ω (1.1e-13 rad/s at 680 rad/s) plus rounding of terms ≤ 100 N.m: below
-        // 7e-15 T_P; 1e-13 T_P leaves a margin of 15. Measured: at most 3.4e-15 T_P.
+        // 7e-15 T_P; 1e-13 T_P leaves a margin of 15.
         let residual = k_th * e.full_load(w) - e.k_brake * w * w;
         assert!(
             residual.abs() <= 1e-13 * e.ch.t_p,
@@ -586,15 +584,15 @@ mod tests {
 
     #[test]
     fn bench_settles_in_every_region_of_the_characteristic() {
-        // Brakes from "cannot hold it" (k = 0 and the tiny ones: the balance lies in
-        // the governor's droop) through the paper's k to "holds it below idle"
-        // (k = 2e-2: the balance at 60 % is at 300-470 rpm, on the ramp); e_n at both
-        // ends and the bare polynomial (n_idle = 0). The run starts steady at 20 %,
-        // steps to 60 % at 2 s, and must end at the balance for 60 %: 1e-12 relative
+        // Brakes from "cannot hold it" (k = 0 and the tiny ones: the balance lies in the
+        // governor's droop) through the paper's k to "holds it below idle". With k = 2e-2
+        // the balance at 60 % is at 300-470 rpm, on the ramp. Each brake runs with e_n at
+        // both ends and with the bare polynomial (n_idle = 0). The run starts steady at 20
+        // %, steps to 60 % at 2 s, and must end at the balance for 60 %: 1e-12 relative
         // after 40 s. Near the balance the slowest of these runs has tau = J_e / |f'| =
-        // 0.73 s (e_n = 0.75), so 38 s damp the step by e^-52; what is left is rounding (RK4's fixed
-        // point is the exact balance, each step rounds w by an ulp or so, and the
-        // contraction damps old errors): measured at most 7e-14, a margin of 15.
+        // 0.73 s (e_n = 0.75), so 38 s damp the step by e^-52. What is left is rounding:
+        // RK4's fixed point is the exact balance, each step rounds w by an ulp or so, and
+        // the contraction damps old errors.
         let mut regions = std::collections::HashSet::new();
         for k_brake in [0.0, 1e-20, 1e-12, 1e-6, 2.5e-4, 5e-3, 2e-2] {
             for (e_n, n_idle) in [(0.1, 800.0), (0.6, 800.0), (0.75, 0.0)] {
@@ -642,7 +640,7 @@ mod tests {
         let w = e.steady_speed(1.0);
         let f = |w: f64| (e.full_load(w) - e.k_brake * w * w) / e.j_e;
         // The balance residual, as in assert_balance: the droop's slope (8.5 N.m.s)
-        // times an ulp of ω plus rounding, ~1e-14 T_P (measured 2e-16); 1e-9 T_P rules
+        // times an ulp of ω plus rounding, ~1e-14 T_P; 1e-9 T_P rules
         // out a wrong root (which would leave a residual of order T_P).
         assert!(
             f(w).abs() < 1e-9 * e.ch.t_p / e.j_e,
@@ -658,9 +656,9 @@ mod tests {
         // stability limit on the negative real axis, h lambda = 2.785.
         let lambda = -(f(w + 1e-3) - f(w - 1e-3)) / 2e-3;
         let h_limit = 2.785 / lambda;
-        // Below the limit the run settles at the balance (1e-9 relative: 8 s is more
-        // than 10^4 time constants); above it the same run does not (the error grows
-        // by |R(h lambda)| > 1.07 per step until the speed leaves the droop).
+        // Below the limit the run settles at the balance (1e-9 relative: 8 s is more than
+        // 10^4 time constants). Above it the same run does not: the error grows by |R(h
+        // lambda)| > 1.07 per step until the speed leaves the droop.
         let settled =
             |h: f64| bench_with_step(&c, h, 10.0).is_some_and(|got| (got - w).abs() <= 1e-9 * w);
         assert!(settled(0.9 * h_limit), "0.9 of the limit must be stable");
