@@ -8,8 +8,8 @@
 //! against this module), and `runner info target/fmu/Driveline.fmu` prints every value
 //! with its source.
 //!
-//! Public figures used, each page read on 2026-12-15 in the stored copy of the
-//! project's search corpus (no revision ids: the copies carry none):
+//! Public figures used, each page read on 2026-12-15 in the stored copy of the project's
+//! search corpus. The copies carry no revision ids, so none are given.
 //! - de.wikipedia, "Zastava Yugo Florida", infobox: curb mass 910–950 kg, length
 //!   3932 mm, width 1658 mm, height 1410 mm, wheelbase 2500 mm;
 //! - fr.wikipedia, "Zastava Florida" (copy at legacy.frdic.com), infobox: 1372 cm³
@@ -199,10 +199,12 @@ pub mod engine {
 /// Published performance of the Florida 1.4 that the tests compare the model with.
 ///
 /// Issue 6 collects "about 14 s" from 0 to 100 km/h and "about 150-160 km/h". Road-test
-/// figures of the UK Yugo Sana 1.4 (the Florida with the Tipo's 1372 cc engine): 0-60 mph
-/// in 13.2 s and 97 mph (156 km/h), BBC Top Gear's test as quoted by PetrolBlog ("Old
-/// Gold Top Gear: Yugo Sana", 15 March 2012); 93 mph (150 km/h), dodgycars.co.uk ("Yugo
-/// Sana"). Both pages read on 2026-12-15 in the project's stored copies.
+/// figures of the UK Yugo Sana 1.4, the Florida with the Tipo's 1372 cc engine:
+/// - 0-60 mph in 13.2 s and 97 mph (156 km/h), BBC Top Gear's test as quoted by PetrolBlog
+///   ("Old Gold Top Gear: Yugo Sana", 15 March 2012);
+/// - 93 mph (150 km/h), dodgycars.co.uk ("Yugo Sana").
+///
+/// Both pages read on 2026-12-15 in the project's stored copies.
 pub mod published {
     /// 0-100 km/h in about 14 s (issue 6).
     pub const ZERO_TO_100: f64 = 14.0;

@@ -8,91 +8,89 @@
 //!
 //! # The model
 //!
-//! The tractive balance of the paper, a = (F_o − ΣR) / (m δ) with
-//! F_o = T_e i_m i_0 η / r_d, comes out of three bodies joined by friction contacts
-//! (details in [`physics`]): the engine (ω_e, inertia `J_e` — the driven Engine has
-//! none, so the Driveline integrates the engine speed), the driven wheels with the
-//! gearbox output (ω_w, 2 `J_w`) and the body (v, m plus the non-driven wheels'
-//! rotation). Locked in gear this is exactly the paper's equation with the rotating-mass
-//! coefficient from the inertias,
-//! δ = 1 + (4 J_w + η J_e (i_m i_0)²) / (m r_d²).
-//! It follows from the gearbox passing η of the power that enters it: with G = i_m i_0
-//! and a = r_d α_w, the clutch passes T_c = T_e − J_e G α_w (what the engine's inertia
-//! leaves), the gearbox delivers η G T_c to the driven wheels, which push the body with
-//! F = (η G T_c − 2 J_w α_w) / r_d, and the body with its two rolling wheels gives
-//! F − ΣR = (m + 2 J_w / r_d²) a; together (m + (4 J_w + η J_e G²) / r_d²) a =
-//! η G T_e / r_d − ΣR = F_o − ΣR. The same form, η on the engine's term, is the
-//! "equivalent mass of rotating parts" m_eq = I_w / r_w² + η_t I_e (i_f i_g / r_w)² of
-//! thecartech.com's car performance formulas (as quoted on physicsforums.com,
-//! "Equivalent mass of rotating parts", read 2026-12-15). Taking the loss on T_e
-//! alone, as forms without η on that term do, passes more than η of the clutch's power
-//! while the engine accelerates; it would make δ larger by (1 − η) J_e G² / (m r_d²),
-//! 0.035 in 1st. The Florida set gives 1.35 in 1st and 1.06 in 5th; Wong's empirical
-//! 1.04 + 0.0025 (i_m i_0)² (*Theory of Ground Vehicles*, 2nd ed., p. 211, as quoted
-//! by hpwizard.com) gives 1.58 and 1.07. A unit test measures δ from the simulated
-//! response of the acceleration to the torque in each gear. The output `delta`
-//! reports it for the engaged gear.
+//! The paper's tractive balance is a = (F_o − ΣR) / (m δ) with F_o = T_e i_m i_0 η / r_d.
+//! It comes out of three bodies joined by friction contacts (details in [`physics`]):
+//! - the engine (ω_e, inertia `J_e`): the driven Engine has none, so the Driveline
+//!   integrates the engine speed;
+//! - the driven wheels with the gearbox output (ω_w, 2 `J_w`);
+//! - the body (v, m plus the non-driven wheels' rotation).
 //!
-//! - **Resistances**: rolling f m g cosθ with f = `f_0` + `f_v` v / (160 km/h) (the
-//!   speed term is off by default, as the paper's constant f_o; Wong's car-tyre relation
-//!   f_r = 0.01 (1 + V / 160 km/h) has `f_v` = 0.01), aerodynamic ½ ρ C_d A v², grade m g sinθ
-//!   (θ = atan `grade`), brake `brake` φ m g cosθ at the road. The vehicle drives
-//!   forwards only: at standstill it is held against any backward push (think of the
-//!   handbrake), and against a forward one up to f_0 m g cosθ plus the brake force.
+//! Locked in gear this is exactly the paper's equation, with the rotating-mass coefficient
+//! from the inertias, δ = 1 + (4 J_w + η J_e (i_m i_0)²) / (m r_d²). It follows from the
+//! gearbox passing η of the power that enters it. With G = i_m i_0 and a = r_d α_w, the
+//! clutch passes what the engine's inertia leaves, T_c = T_e − J_e G α_w. The gearbox
+//! delivers η G T_c to the driven wheels, which push the body with F = (η G T_c − 2 J_w
+//! α_w) / r_d. The body with its two rolling wheels gives F − ΣR = (m + 2 J_w / r_d²) a.
+//! Together, (m + (4 J_w + η J_e G²) / r_d²) a = η G T_e / r_d − ΣR = F_o − ΣR.
+//!
+//! The same form, η on the engine's term, is the "equivalent mass of rotating parts" m_eq =
+//! I_w / r_w² + η_t I_e (i_f i_g / r_w)² of thecartech.com's car performance formulas. (As
+//! quoted on physicsforums.com, "Equivalent mass of rotating parts", read 2026-12-15.)
+//! Forms without η on that term take the loss on T_e alone. They pass more than η of the
+//! clutch's power while the engine accelerates, and would make δ larger by (1 − η) J_e G² /
+//! (m r_d²), 0.035 in 1st. The Florida set gives 1.35 in 1st and 1.06 in 5th. Wong's
+//! empirical 1.04 + 0.0025 (i_m i_0)² gives 1.58 and 1.07 (*Theory of Ground Vehicles*, 2nd
+//! ed., p. 211, as quoted by hpwizard.com). A unit test measures δ from the simulated
+//! response of the acceleration to the torque in each gear. The output `delta` reports it
+//! for the engaged gear.
+//!
+//! - **Resistances**: rolling f m g cosθ with f = `f_0` + `f_v` v / (160 km/h). The speed
+//!   term is off by default, as the paper's constant f_o; Wong's car-tyre relation f_r =
+//!   0.01 (1 + V / 160 km/h) has `f_v` = 0.01. Aerodynamic ½ ρ C_d A v², grade m g sinθ (θ
+//!   = atan `grade`), brake `brake` φ m g cosθ at the road. The vehicle drives forwards
+//!   only. At standstill it is held against any backward push (think of the handbrake), and
+//!   against a forward one up to f_0 m g cosθ plus the brake force.
 //! - **Tyres** (the paper's "model of pneumatic tyres"): the driven wheels roll without
-//!   slip while their force stays within φ N, with N = `axle_load` m g cosθ ∓
-//!   (`h_cg`/`wheelbase`)(F − F_g) the driven axle's load with Wong's load transfer
-//!   (− front drive; F the tyre force, F_g the rolling resistance and brake at the
-//!   ground, drag taken at the centre of gravity: on a level road F = φ N is Wong's
-//!   maximum tractive effort φ m g (ψ + f h/L) / (1 + φ h/L)); beyond it they spin,
-//!   with μ(s) = φ − (φ − φ_s)|s| falling linearly from `phi` at incipient slip to
-//!   `phi_s` at full spin, so too much torque spins the wheels instead of accelerating
-//!   the car (`wheel_slip` > 0). This curve is the model's own simplification, not a
-//!   measured one: measured μ–slip curves rise through some per cent of micro-slip to
-//!   their peak at about 10–20 % slip and fall from there to the sliding value at
-//!   100 %. It keeps their two numbers, the peak φ and the sliding φ_s, but puts the
-//!   peak at zero slip (rigid below it, `wheel_slip` = 0 while the tyres grip) and
-//!   joins them by a straight line. Whether a wheel spins is decided as with any curve
-//!   that peaks at φ (the drive force against φ N); a spinning wheel transmits a little
-//!   less than a real tyre near its peak would (μ loses (φ − φ_s) s), and it regrips
-//!   only when its slip speed returns to zero, i.e. when the drive force falls below
-//!   the grip. The Florida's drive force in 1st stays above φ N at φ = 0.75, so the
-//!   full-throttle launch spins through 1st (and again while the clutch grabs 2nd)
-//!   with any such curve; the flat curve
-//!   (`phi_s` = `phi`), the most any curve peaking at φ can give, bounds what the
-//!   falling branch costs (the florida e2e test prints it; `fmu/driveline/README.md`).
+//!   slip while their force stays within φ N. N = `axle_load` m g cosθ ∓
+//!   (`h_cg`/`wheelbase`)(F − F_g) is the driven axle's load with Wong's load transfer (−
+//!   front drive). F is the tyre force, F_g the rolling resistance and brake at the ground;
+//!   drag is taken at the centre of gravity. On a level road F = φ N is then Wong's maximum
+//!   tractive effort φ m g (ψ + f h/L) / (1 + φ h/L). Beyond the limit the wheels spin,
+//!   with μ(s) = φ − (φ − φ_s)|s| falling linearly from `phi` at incipient slip to `phi_s`
+//!   at full spin. So too much torque spins the wheels instead of accelerating the car
+//!   (`wheel_slip` > 0). This curve is the model's own simplification, not a measured one.
+//!   Measured μ–slip curves rise through some per cent of micro-slip to their peak at about
+//!   10–20 % slip, and fall from there to the sliding value at 100 %. It keeps their two
+//!   numbers, the peak φ and the sliding φ_s, but puts the peak at zero slip and joins them
+//!   by a straight line. Below the peak it is rigid: `wheel_slip` = 0 while the tyres grip.
+//!   Whether a wheel spins is decided as with any curve that peaks at φ (the drive force
+//!   against φ N). A spinning wheel transmits a little less than a real tyre near its peak
+//!   would (μ loses (φ − φ_s) s). It regrips only when its slip speed returns to zero, i.e.
+//!   when the drive force falls below the grip. The Florida's drive force in 1st stays
+//!   above φ N at φ = 0.75. So with any such curve the full-throttle launch spins through
+//!   1st, and again while the clutch grabs 2nd. The flat curve (`phi_s` = `phi`), the most
+//!   any curve peaking at φ can give, bounds what the falling branch costs (the florida e2e
+//!   test prints it; `fmu/driveline/README.md`).
 //! - **Clutch**: torque capacity `clutch` × `T_clutch` (static = sliding), locked or
-//!   slipping. It locks when the slip speed reaches zero and the locked torque is
-//!   within the capacity, and slips when the torque it must carry exceeds the capacity
-//!   by more than 1e-9 of it; the friction torque is continuous at both, so it cannot
-//!   chatter, and the energy it dissipates is the output `clutch_energy`. Every mode
-//!   change is located in time by root finding. With the clutch open (or in neutral)
-//!   the engine speed follows `J_e` under the engine torque.
-//! - **Gearbox**: ratios `i_1` … `i_5` (0 = absent, without gaps, decreasing), final
-//!   drive `i_0`, efficiency `eta` in the direction the power flows (η forward, 1/η on
-//!   the overrun), so the gearbox never creates energy. A step gear change takes
-//!   `t_shift`: the gearbox is in neutral meanwhile (no torque passes: `shifting`),
-//!   the engine, declutched, follows its inertia under the torque the Engine gives
-//!   (at full throttle it runs up to the Engine's governor, as a driver who keeps his
-//!   foot down), and the new gear engages through the clutch, which slips until the
-//!   speeds match. The CVT (`i_cvt_min` … `i_cvt_max`) changes its ratio continuously
-//!   and engages at once. It has the step gearbox's `eta` (the paper's balance has one
-//!   η), which favours laws (c) and (d): a push-belt CVT passes about 88 %, so about
-//!   0.86 with the final drive; set `eta` for it (the e2e test shows law (d) still
-//!   ahead of (a) at 0.86).
+//!   slipping. It locks when the slip speed reaches zero and the locked torque is within
+//!   the capacity. It slips when the torque it must carry exceeds the capacity by more than
+//!   1e-9 of it. The friction torque is continuous at both, so it cannot chatter; the
+//!   energy it dissipates is the output `clutch_energy`. Every mode change is located in
+//!   time by root finding. With the clutch open (or in neutral) the engine speed follows
+//!   `J_e` under the engine torque.
+//! - **Gearbox**: ratios `i_1` … `i_5` (0 = absent, without gaps, decreasing), final drive
+//!   `i_0`. The efficiency `eta` applies in the direction the power flows (η forward, 1/η
+//!   on the overrun), so the gearbox never creates energy. A step gear change takes
+//!   `t_shift`, with the gearbox in neutral meanwhile (no torque passes: `shifting`). The
+//!   engine, declutched, follows its inertia under the torque the Engine gives. At full
+//!   throttle it runs up to the Engine's governor, as a driver who keeps his foot down. The
+//!   new gear engages through the clutch, which slips until the speeds match. The CVT
+//!   (`i_cvt_min` … `i_cvt_max`) changes its ratio continuously and engages at once. It has
+//!   the step gearbox's `eta`, since the paper's balance has one η; that favours laws (c)
+//!   and (d). A push-belt CVT passes about 88 %, so about 0.86 with the final drive: set
+//!   `eta` for it. The e2e test shows law (d) still ahead of (a) at 0.86.
 //!
 //! # Shift laws (paper Fig. 14), `shift_law`
 //!
 //! 0. the `gear` input (0 neutral, 1–5);
-//! 1. (a) the maker's shift speeds: up from gear k at the vehicle speed `v_12`,
-//!    `v_23`, …, down below the speed at which the lower gear would turn the engine as
-//!    fast as the upshift into k left it (v_(k−1)k · i_k / i_(k−1): a hysteresis that
-//!    cannot hunt);
-//! 2. (b) the step gearbox shifting at P_emax or at T_emax. By default (`b_at_n_T`
-//!    false) it works between them: up when the engine (at the vehicle speed,
-//!    G v / r_d) reaches n_P, down when it falls below n_T (and below the same
-//!    hysteresis speed as in (a)); with `b_at_n_T` it shifts up when the engine
-//!    reaches n_T, and down at the hysteresis speed;
+//! 1. (a) the maker's shift speeds: up from gear k at the vehicle speed `v_12`, `v_23`, ….
+//!    Down below the speed at which the lower gear would turn the engine as fast as the
+//!    upshift into k left it (v_(k−1)k · i_k / i_(k−1): a hysteresis that cannot hunt);
+//! 2. (b) the step gearbox shifting at P_emax or at T_emax. By default (`b_at_n_T` false)
+//!    it works between them. It shifts up when the engine (at the vehicle speed, G v / r_d)
+//!    reaches n_P, and down when it falls below n_T and below the same hysteresis speed as
+//!    in (a). With `b_at_n_T` it shifts up when the engine reaches n_T, and down at the
+//!    hysteresis speed;
 //! 3. (c) the CVT holding the engine at n_T (T_emax);
 //! 4. (d) the CVT holding it at n_P (P_emax).
 //!
@@ -104,34 +102,37 @@
 //!
 //! # Co-simulation
 //!
-//! Every output is computed from the state at the end of the last step (`a`, the
-//! tyre and clutch forces, the ratio and δ with that step's inputs): no output
-//! depends directly on an input (`dependencies=""` in the model description). In
-//! particular `engine_speed` is a state: with the Engine's torque depending on its
-//! `speed` directly, the pair Engine + Driveline has no loop of direct feedthrough, the
-//! runner's Gauss–Seidel steps the Driveline first (with the torque of the last
-//! communication point, held over the step: first order in the communication step,
-//! as the e2e test `the_launch_is_first_order_in_the_communication_step` measures;
-//! the figure is in `fmu/driveline/README.md`) and the Engine
-//! after it with the new speed. `scenarios/florida.json` is that system; `runner system
+//! Every output is computed from the state at the end of the last step (`a`, the tyre and
+//! clutch forces, the ratio and δ with that step's inputs). No output depends directly on
+//! an input (`dependencies=""` in the model description). In particular `engine_speed` is a
+//! state, and the Engine's torque depends on its `speed` directly. So the pair Engine +
+//! Driveline has no loop of direct feedthrough: the runner's Gauss–Seidel steps the
+//! Driveline first, then the Engine with the new speed. The Driveline steps with the torque
+//! of the last communication point, held over the step. That is first order in the
+//! communication step, as the e2e test
+//! `the_launch_is_first_order_in_the_communication_step` measures (the figure is in
+//! `fmu/driveline/README.md`). `scenarios/florida.json` is that system; `runner system
 //! scenarios/florida.json` runs it.
 //!
-//! Inside a step the equations are integrated by RK4 in steps of at most `h_max`,
-//! split at every located mode change, shift trigger and CVT ratio limit, so the
-//! result does not depend on the communication step beyond the torque's hold.
+//! Inside a step the equations are integrated by RK4 in steps of at most `h_max`. The steps
+//! split at every located mode change, shift trigger and CVT ratio limit. So the result
+//! does not depend on the communication step beyond the torque's hold.
 //!
 //! # Parameters and limits
 //!
-//! The defaults are the Zastava Florida 1.4 l of [`florida`] (the one place where its
-//! values and their sources are kept); `runner info target/fmu/Driveline.fmu` lists
-//! them. Refused with a message naming the variable: a value outside its range (m,
-//! r_d, η ∈ (0, 1], φ > 0, …), gaps or a rising order in i_1 … i_5, a gear input that
-//! selects an absent gear or is negative, an empty CVT range, φ_s > φ,
-//! φ h_cg / L ≥ 1, law (a)'s shift speeds out of order, n_T ≥ n_P for law (b), an
-//! engine speed above `n_e_max` at the start (`n_e0`, or a flying start's
-//! i_m i_0 v_0 / r_d with the clutch locked), and a step that would take more RK4
-//! substeps of `h_max` than the kit allows. `grade`, `phi` and `phi_s` are tunable
-//! (road profile and surface may change during a run).
+//! The defaults are the Zastava Florida 1.4 l of [`florida`], the one place where its
+//! values and their sources are kept; `runner info target/fmu/Driveline.fmu` lists them.
+//! Refused with a message naming the variable:
+//! - a value outside its range (m, r_d, η ∈ (0, 1], φ > 0, …);
+//! - gaps or a rising order in i_1 … i_5, a gear input that selects an absent gear or is
+//!   negative, an empty CVT range;
+//! - φ_s > φ, φ h_cg / L ≥ 1, law (a)'s shift speeds out of order, n_T ≥ n_P for law (b);
+//! - an engine speed above `n_e_max` at the start (`n_e0`, or a flying start's i_m i_0 v_0
+//!   / r_d with the clutch locked);
+//! - a step that would take more RK4 substeps of `h_max` than the kit allows.
+//!
+//! `grade`, `phi` and `phi_s` are tunable (road profile and surface may change during a
+//! run).
 //!
 //! Not modelled: engine drag (the torque input is ≥ 0), reverse, shaft compliance,
 //! wheel lock in braking.

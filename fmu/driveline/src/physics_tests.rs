@@ -72,9 +72,9 @@ fn car() -> Car {
 
 #[test]
 fn locked_in_gear_follows_the_tractive_balance() {
-    // 3rd gear, clutch locked, constant torque, 2 % uphill, from 20 m/s:
-    // m delta dv/dt = F_o - m g (f_0 cos + sin) - B v^2, with F_o = T i_m i_0 eta / r_d
-    // and m delta = m + (4 J_w + eta J_e (i_m i_0)^2) / r_d^2: v(t) is a tanh.
+    // 3rd gear, clutch locked, constant torque, 2 % uphill, from 20 m/s. Then m delta dv/dt
+    // = F_o - m g (f_0 cos + sin) - B v^2, with F_o = T i_m i_0 eta / r_d and m delta = m +
+    // (4 J_w + eta J_e (i_m i_0)^2) / r_d^2: v(t) is a tanh.
     let c = car();
     let (torque, grade, v0) = (80.0, 0.02, 20.0);
     let veh = vehicle(&[(GRADE, grade), (V_0, v0)]);
@@ -132,13 +132,13 @@ fn locked_in_gear_follows_the_tractive_balance() {
 
 #[test]
 fn delta_measured_from_the_acceleration_is_the_power_balance() {
-    // In each gear, locked at about 3000 rpm, the same state with two torques: the
-    // resistances cancel in the difference, so m delta = F_o change / a change with
-    // F_o = eta G T / r_d, the paper's driving force: delta measured from the
-    // simulated response. The power balance of the crate docs says
-    // delta = 1 + (4 J_w + eta J_e G^2) / (m r_d^2); without eta on the engine's term
-    // it would be larger by (1 - eta) J_e G^2 / (m r_d^2), 0.035 in 1st, so the check
-    // tells the two apart. The `delta` output must report the same.
+    // In each gear, locked at about 3000 rpm, the same state with two torques. The
+    // resistances cancel in the difference, so m delta = F_o change / a change. F_o = eta G
+    // T / r_d is the paper's driving force, so this is delta measured from the simulated
+    // response. The power balance of the crate docs says delta = 1 + (4 J_w + eta J_e G^2)
+    // / (m r_d^2). Without eta on the engine's term it would be larger by (1 - eta) J_e G^2
+    // / (m r_d^2), 0.035 in 1st, so the check tells the two apart. The `delta` output must
+    // report the same.
     let c = car();
     let gears = [3.909, 2.238, 1.520, 1.156, 0.946];
     println!("gear, delta measured, Wong's empirical 1.04 + 0.0025 G^2");
@@ -198,9 +198,9 @@ fn coast_down_matches_the_resistance_model() {
         // The declutched engine keeps its idle speed (no torque, no load).
         assert_eq!(st.omega_e(), 800.0 * RPM);
     }
-    // With the speed term f = f_0 + f_v v / (160 km/h) (Wong's car tyres: f_v = 0.01)
-    // the force is f_0 m g + (f_v m g / 160 km/h) v + B v^2: completing the square
-    // gives a tan again.
+    // With the speed term f = f_0 + f_v v / (160 km/h) (Wong's car tyres: f_v = 0.01), the
+    // force is f_0 m g + (f_v m g / 160 km/h) v + B v^2. Completing the square gives a tan
+    // again.
     let f_v = 0.01;
     let veh = vehicle(&[(V_0, v0), (F_V, f_v)]);
     let lin = f_v * c.m * G0 / (160.0 / 3.6);
@@ -220,18 +220,18 @@ fn coast_down_matches_the_resistance_model() {
 
 #[test]
 fn the_gearbox_passes_eta_forward_and_takes_one_over_eta_on_the_overrun() {
-    // Locked in 3rd: accelerating with 80 N.m from 10 m/s (power flows to the wheels),
-    // and running away down a 10 % grade with no torque from 15 m/s (the wheels drive
-    // the engine up: the overrun). Each side of the gearbox from Newton's laws on what
+    // Locked in 3rd: accelerating with 80 N.m from 10 m/s (power flows to the wheels), and
+    // running away down a 10 % grade with no torque from 15 m/s (the wheels drive the
+    // engine up: the overrun). Each side of the gearbox follows from Newton's laws on what
     // the state reports (alpha_w = a / r_d, alpha_e = G alpha_w):
     //   input  P_in  = T_c omega_e with T_c = T_e - J_e alpha_e   (the engine),
     //   output P_out = T_w omega_w with T_w = r_d F_t + 2 J_w alpha_w (the wheels).
     // The gearbox passes eta of the power that enters it: P_out = eta P_in forward,
-    // P_in = eta P_out on the overrun. Its loss account then follows from the engine's
-    // energy alone: forward W_gear = (1 - eta)(W_engine - dKE_e); on the overrun, with
-    // no engine torque, the engine's kinetic energy all came through the gearbox, so
-    // W_gear = (1/eta - 1) dKE_e. Had eta been applied to T_e rather than to the
-    // torque the clutch passes (T_e less the engine's inertia torque), both fail.
+    // P_in = eta P_out on the overrun. Its loss account then follows from the engine's energy
+    // alone. Forward, W_gear = (1 - eta)(W_engine - dKE_e). On the overrun, with no engine
+    // torque, the engine's kinetic energy all came through the gearbox, so
+    // W_gear = (1/eta - 1) dKE_e. Had eta been applied to T_e rather than to the torque the
+    // clutch passes (T_e less the engine's inertia torque), both fail.
     let c = car();
     let g = 1.520 * 3.765;
     for (torque, grade, v0, overrun) in [(80.0, 0.0, 10.0, false), (0.0, -0.1, 15.0, true)] {
@@ -275,11 +275,11 @@ fn the_gearbox_passes_eta_forward_and_takes_one_over_eta_on_the_overrun() {
 
 #[test]
 fn a_clutch_start_dissipates_the_slip_phase_integral() {
-    // From standstill in 1st, engine at 3000 rpm, constant torque T_e = 50 N.m and
-    // clutch capacity T_c = 60 N.m, no aero drag (C_d = 0): while it slips,
+    // From standstill in 1st, engine at 3000 rpm, constant torque T_e = 50 N.m and clutch
+    // capacity T_c = 60 N.m, no aero drag (C_d = 0). While it slips:
     //   engine: omega_e = omega_0 + (T_e - T_c) / J_e t,
-    //   car:    (m + 4 J_w / r^2) a = eta i_1 i_0 T_c / r - f_0 m g,
-    // both linear in t, so the slip speed falls linearly to zero at t* and the clutch
+    //   car:    (m + 4 J_w / r^2) a = eta i_1 i_0 T_c / r - f_0 m g.
+    // Both are linear in t, so the slip speed falls linearly to zero at t*. The clutch then
     // dissipates E = T_c omega_0 t* / 2.
     let c = car();
     let (t_e, t_c, n0) = (50.0, 60.0, 3000.0);
@@ -322,9 +322,9 @@ fn a_clutch_start_dissipates_the_slip_phase_integral() {
 
 #[test]
 fn too_much_torque_spins_the_wheels() {
-    // 1st gear, 400 N.m from 5 m/s: the driveline would need far more than phi N, so
-    // the wheels spin and the body only gets mu(s) N with mu = phi - (phi - phi_s) s
-    // and Wong's front-drive axle load N = psi m g - (h/L)(F - f_0 m g): solved for F,
+    // 1st gear, 400 N.m from 5 m/s: the driveline would need far more than phi N, so the wheels
+    // spin. The body only gets mu(s) N, with mu = phi - (phi - phi_s) s and Wong's front-drive
+    // axle load N = psi m g - (h/L)(F - f_0 m g). Solved for F,
     // F = mu (psi + f_0 h/L) m g / (1 + mu h/L).
     // Driving the rear axle instead (same share psi on it), traction loads it:
     // N = psi m g + (h/L)(F - f_0 m g), F = mu (psi - f_0 h/L) m g / (1 - mu h/L).
@@ -458,13 +458,13 @@ fn energy_run(veh: &Vehicle, n: usize, u: impl Fn(f64, f64) -> Inputs) -> (State
 
 #[test]
 fn energy_is_conserved_through_every_mode() {
-    // Launches from standstill with every automatic law on a 3 % downhill: the clutch
-    // engaged over 1.5 s, a governed engine (closed loop per step as in co-simulation:
-    // 100 N.m falling to zero at 680 rad/s), the throttle closed and the brake on at
-    // 25 s until the car stops. They spin the wheels, shift with torque interruption
-    // and re-engage the clutch (laws 1, 2), or pass the CVT's ratio limits (laws 3, 4:
-    // leaving i_cvt_max at the start, coming back to it braking, and for law 3, which
-    // holds only 3000 rpm, reaching i_cvt_min at 86 km/h).
+    // Launches from standstill with every automatic law on a 3 % downhill. The clutch
+    // engages over 1.5 s. The engine is governed in closed loop per step, as in
+    // co-simulation: 100 N.m falling to zero at 680 rad/s. The throttle closes and the
+    // brake goes on at 25 s until the car stops. Laws 1 and 2 spin the wheels, shift with
+    // torque interruption and re-engage the clutch. Laws 3 and 4 pass the CVT's ratio
+    // limits: leaving i_cvt_max at the start and coming back to it braking. Law 3, which
+    // holds only 3000 rpm, also reaches i_cvt_min at 86 km/h.
     for law in 1..=4 {
         let veh = vehicle(&[
             (V_0, 0.0),
@@ -642,9 +642,9 @@ fn bad_parameters_are_refused_with_their_names() {
         .advance(&mut st, &input(&[(GEAR, 5.0)]), 0.01)
         .unwrap_err();
     assert!(e.contains("gear = 5 selects i_5 = 0"), "{e}");
-    // Engine speeds no engine of the set reaches: an idle above n_e_max, and a flying
-    // start at 90 km/h in 1st (12900 rpm) are refused; with the clutch open the same
-    // start is fine (the engine idles, the clutch slips once it engages).
+    // Engine speeds no engine of the set reaches are refused: an idle above n_e_max, and a
+    // flying start at 90 km/h in 1st (12900 rpm). With the clutch open the same start is
+    // fine: the engine idles, and the clutch slips once it engages.
     let e = new_error(&[(N_E0, 7000.0)]);
     assert!(
         e.contains("n_e0 = 7000 rpm is above n_e_max = 6500 rpm"),
@@ -719,9 +719,9 @@ fn the_state_carries_everything_and_the_step_size_does_not_matter() {
 
 #[test]
 fn a_manual_gear_change_with_the_clutch_and_the_open_clutch_follows_j_e() {
-    // Law 0 at 40 km/h in 1st: the driver opens the clutch (the engine, free, runs up
-    // at exactly T_e / J_e), selects 2nd (neutral for t_shift), then lets the clutch in
-    // over 0.5 s: it slips, dissipates, and locks with the engine at i_2 i_0 v / r_d.
+    // Law 0 at 40 km/h in 1st. The driver opens the clutch: the engine, free, runs up at
+    // exactly T_e / J_e. He selects 2nd (neutral for t_shift), then lets the clutch in over
+    // 0.5 s. It slips, dissipates, and locks with the engine at i_2 i_0 v / r_d.
     let c = car();
     let veh = vehicle(&[(V_0, 40.0 / 3.6), (C_D, 0.0)]);
     let torque = 30.0;
@@ -775,15 +775,15 @@ fn a_manual_gear_change_with_the_clutch_and_the_open_clutch_follows_j_e() {
 
 #[test]
 fn h_max_resolves_a_wheel_breaking_away_at_walking_pace() {
-    // The fastest rate of the model is a spinning tyre running away on its falling
-    // branch, lambda = r_d^2 N (phi - phi_s) v / (J (r_d omega_w)^2): unbounded as the
-    // wheel breaks away at low speed. On ice (phi = 0.1) a clutch start from 3000 rpm
-    // breaks the wheels away at 0.014 m/s, where lambda is about 340 1/s with the
-    // clutch slipping (J = 2 J_w). The default h_max = 1 ms (lambda h = 0.34 for the
-    // few ms until the slip has grown) against 10 us: the slip at the first sample
-    // after breakaway to 1e-4 (RK4's error per step (lambda h)^5 / 120 = 4e-5 of the
-    // slip's change, for a few steps) and the speed after 3 s to 1e-6 (afterwards
-    // lambda <= 30 1/s: (lambda h)^4 about 1e-6 per time constant, less averaged).
+    // The fastest rate of the model is a spinning tyre running away on its falling branch,
+    // lambda = r_d^2 N (phi - phi_s) v / (J (r_d omega_w)^2). It is unbounded as the wheel
+    // breaks away at low speed. On ice (phi = 0.1) a clutch start from 3000 rpm breaks the
+    // wheels away at 0.014 m/s. There lambda is about 340 1/s with the clutch slipping (J =
+    // 2 J_w). The default h_max = 1 ms is checked against 10 us; lambda h = 0.34 for the
+    // few ms until the slip has grown. The slip at the first sample after breakaway must
+    // agree to 1e-4: RK4's error per step, (lambda h)^5 / 120, is 4e-5 of the slip's
+    // change, for a few steps. The speed after 3 s must agree to 1e-6. Afterwards lambda <=
+    // 30 1/s, so (lambda h)^4 is about 1e-6 per time constant, less averaged.
     let launch = |h_max: f64| {
         let veh = vehicle(&[
             (V_0, 0.0),

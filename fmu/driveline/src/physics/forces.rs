@@ -27,12 +27,12 @@ pub(super) struct Forces {
     pub(super) f_g: f64,
 }
 
-/// The force balance of one mode with the inputs held, made by [`Vehicle::balance`]:
-/// what does not depend on the integrated quantities is formed once, by the
-/// operations [`Vehicle::forces`] would repeat at every evaluation and in their order,
-/// so every evaluation gives the bits of a balance solved from scratch. RK4's stages,
-/// the event watch and the root finding evaluate one mode many times. (The default,
-/// nothing engaged and no inputs, is a placeholder for one made for a state.)
+/// The force balance of one mode with the inputs held, made by [`Vehicle::balance`]. What
+/// does not depend on the integrated quantities is formed once, by the operations
+/// [`Vehicle::forces`] would repeat at every evaluation and in their order. So every
+/// evaluation gives the bits of a balance solved from scratch. RK4's stages, the event
+/// watch and the root finding evaluate one mode many times. (The default, nothing engaged
+/// and no inputs, is a placeholder for one made for a state.)
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(super) struct Balance {
     /// What is engaged.
@@ -64,10 +64,10 @@ struct At {
 }
 
 impl Balance {
-    /// Whether what the outputs report of the forces (the accelerations, the tyre
-    /// force, the clutch torque, and G and K of the ratio) depends on the wheel speed
-    /// and not only on the body's: with a slipping tyre, and with the CVT holding its
-    /// target. No force depends on the engine speed.
+    /// Whether what the outputs report of the forces depends on the wheel speed and not
+    /// only on the body's. That report is the accelerations, the tyre force, the clutch
+    /// torque, and G and K of the ratio. It does with a slipping tyre, and with the CVT
+    /// holding its target. No force depends on the engine speed.
     pub(super) fn reports_wheel_speed(&self) -> bool {
         self.tyre_slip.is_some() || matches!(self.gearing, Gearing::Holding(_))
     }
@@ -125,12 +125,12 @@ impl Vehicle {
     }
 
     /// The driven axle's load as N = base − transfer · F, F the tyre force on the body.
-    /// Wong's normal load: the forces at the ground (the tyre's F and the ground's F_g,
-    /// rolling resistance and brake while moving) balance the inertia, the drag and the
-    /// grade at the centre of gravity (drag at h_a = h_cg, as in Wong's maximum
-    /// tractive effort), so N = ψ m g cosθ − κ (F − F_g). Stopped, the body is held and
-    /// F − F_g = drag + climb, whatever F is. `f_move`: the moving ground's
-    /// resistance at `v` (unused when it is locked).
+    /// This is Wong's normal load. The forces at the ground are the tyre's F and the
+    /// ground's F_g (rolling resistance and brake while moving). They balance the inertia,
+    /// the drag and the grade at the centre of gravity (drag at h_a = h_cg, as in Wong's
+    /// maximum tractive effort). So N = ψ m g cosθ − κ (F − F_g). Stopped, the body is held
+    /// and F − F_g = drag + climb, whatever F is. `f_move`: the moving ground's resistance
+    /// at `v` (unused when it is locked).
     fn axle_load(&self, ground_locked: bool, f_move: f64, v: f64) -> (f64, f64) {
         if ground_locked {
             (self.n0 - self.kappa * (self.drag(v) + self.climb), 0.0)

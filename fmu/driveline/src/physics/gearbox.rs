@@ -163,10 +163,10 @@ impl Vehicle {
         }
     }
 
-    /// Vehicle speed below which the law goes from gear k down to k − 1: where the lower
-    /// gear would turn the engine as fast as an upshift into k leaves it (the
-    /// hysteresis that stops hunting), and for law (b) also below n_T in gear k (which
-    /// for the shifts at n_T is the hysteresis speed itself).
+    /// Vehicle speed below which the law goes from gear k down to k − 1. That is where the
+    /// lower gear would turn the engine as fast as an upshift into k leaves it: the
+    /// hysteresis that stops hunting. For law (b) the speed must also be below n_T in gear
+    /// k; for the shifts at n_T that is the hysteresis speed itself.
     pub(super) fn downshift_speed(&self, k: u8, u: &Inputs) -> f64 {
         let step = self.gear_g(k) / self.gear_g(k - 1);
         let back = self.upshift_speed(k - 1, u) * step;

@@ -17,32 +17,32 @@
 //!   torque ±T_clutch·clutch. The gearbox multiplies torque by its ratio G = ω_e/ω_w
 //!   (i_m i_0) and loses 1 − η of the power in the direction it flows (η forward, 1/η on
 //!   the overrun), so it never creates energy.
-//! - **tyre** (driven wheels ↔ road): gripping (rolling without slip) while the force
-//!   stays within the adhesion limit φ·N, else spinning (or skidding) with
-//!   μ(s) = φ − (φ − φ_s)|s| falling linearly from φ at incipient slip to φ_s at full
-//!   spin (slip s = (r ω_w − v)/max(r ω_w, v)): a rigid tyre below the limit and a
-//!   straight falling branch above it, the model's own simplification (see the crate
-//!   docs for how it compares with a measured curve). N is the driven axle's load with Wong's load
-//!   transfer of the forces at the ground, N = ψ m g cosθ ∓ (h/L)(F − F_g) (− front
-//!   drive, + rear drive; F_g the rolling resistance and brake), which with F = φ N is
-//!   Wong's maximum tractive effort φ m g (ψ + f h/L) / (1 + φ h/L) on a level road.
+//! - **tyre** (driven wheels ↔ road): gripping (rolling without slip) while the force stays
+//!   within the adhesion limit φ·N, else spinning (or skidding). Spinning, μ(s) = φ − (φ −
+//!   φ_s)|s| falls linearly from φ at incipient slip to φ_s at full spin, with slip s = (r
+//!   ω_w − v)/max(r ω_w, v). A rigid tyre below the limit and a straight falling branch
+//!   above it are the model's own simplification (the crate docs compare it with a measured
+//!   curve). N is the driven axle's load with Wong's load transfer of the forces at the
+//!   ground: N = ψ m g cosθ ∓ (h/L)(F − F_g), − front drive, + rear drive, F_g the rolling
+//!   resistance and brake. With F = φ N it is Wong's maximum tractive effort φ m g (ψ + f
+//!   h/L) / (1 + φ h/L) on a level road.
 //! - **ground** (body ↔ road, forward motion only): moving, with the rolling resistance
-//!   f(v) m g cosθ and the brake force, or stopped, holding the body while the forward
-//!   push stays within f_0 m g cosθ + brake force; a backward push is held too (the
-//!   model does not drive or roll backwards).
+//!   f(v) m g cosθ and the brake force. Or stopped, holding the body while the forward push
+//!   stays within f_0 m g cosθ + brake force. A backward push is held too: the model does
+//!   not drive or roll backwards.
 //!
-//! A locked contact carries the force the rigid cluster needs; it lets go when that
-//! force exceeds the capacity (by more than 1e-9 of it, so rounding cannot make it
-//! chatter), and a slipping contact locks when its slip speed crosses zero and the
-//! locked force would be within the capacity — otherwise it slips on the other way.
-//! Static and kinetic capacities are equal at the transition (clutch: the same torque;
-//! tyre: μ(0) = φ), so the force is continuous and nothing chatters. Every such change,
-//! a CVT ratio reaching its limit and every shift-law trigger is located in time by
-//! root finding on the RK4 solution: no result depends on the communication step.
+//! A locked contact carries the force the rigid cluster needs. It lets go when that force
+//! exceeds the capacity by more than 1e-9 of it, so rounding cannot make it chatter. A
+//! slipping contact locks when its slip speed crosses zero and the locked force would be
+//! within the capacity; otherwise it slips on the other way. Static and kinetic capacities
+//! are equal at the transition (clutch: the same torque; tyre: μ(0) = φ), so the force is
+//! continuous and nothing chatters. Every such change, a CVT ratio reaching its limit and
+//! every shift-law trigger is located in time by root finding on the RK4 solution. So no
+//! result depends on the communication step.
 //!
-//! Within a mode the equations are smooth; they are integrated by RK4 in steps of at
-//! most `h_max` together with the energy accounts (engine work, clutch, gearbox, tyre
-//! and road losses, climbing), so the energy balance can be checked to rounding.
+//! Within a mode the equations are smooth. RK4 integrates them in steps of at most `h_max`,
+//! together with the energy accounts (engine work, clutch, gearbox, tyre and road losses,
+//! climbing), so the energy balance can be checked to rounding.
 //!
 //! The inputs are held constant over a call to [`Vehicle::advance`] (the master's
 //! zero-order hold). The engine speed is a state: it does not depend on the torque

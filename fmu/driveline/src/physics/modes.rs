@@ -181,9 +181,9 @@ impl Vehicle {
     /// Advances the state from `time` over `h` with the inputs held.
     pub fn advance(&self, st: &mut State, u: &Inputs, h: f64) -> Result<(), String> {
         self.check_inputs(u)?;
-        // The RK4 grid: equal substeps of at most h_max, as many as the kit allows in
-        // one step (a step too long for h_max is refused before anything changes),
-        // split further at every located event and at the end of a shift.
+        // The RK4 grid: equal substeps of at most h_max, as many as the kit allows in one
+        // step. A step too long for h_max is refused before anything changes. The grid
+        // splits further at every located event and at the end of a shift.
         let h_sub = h / substeps(h, self.p.h_max).map_err(|e| e.message().to_string())? as f64;
         let mut events = 0;
         if let Some(drive) = self.requested(st, u)? {
@@ -227,10 +227,10 @@ impl Vehicle {
                 st.y = y1;
                 let moved = self.snap(st, b.gearing);
                 done += hs;
-                // Unless a shift ended (and settled the new mode), the mode is the
-                // same; snapping moves speeds by rounding, and the forces there are
-                // then solved again, unless this is the step's end and they moved
-                // nothing the report reads (then `f0` is that much of the forces).
+                // Unless a shift ended (and settled the new mode), the mode is the same.
+                // Snapping moves speeds by rounding, so the forces there are solved again.
+                // The exception is the step's end when they moved nothing the report reads;
+                // then `f0` is that much of the forces.
                 if !self.tick(st, u, hs, &mut events, &mut b, &mut f0)? {
                     let reported = last && !moved.v && !(moved.omega_w && b.reports_wheel_speed());
                     f0 = if !moved.any() || reported {
@@ -449,13 +449,13 @@ impl Vehicle {
         }
     }
 
-    /// Brings the mode in line with the forces. Every contact whose two sides run at
-    /// the same speed (locked, or slipping with zero slip after a release or a
-    /// re-engagement) is taken as locked; then the most overloaded of them (relative
-    /// to its capacity) is released, in the direction of its force, until none is
-    /// overloaded. Finally an automatic law whose trigger is already past shifts, and
-    /// the contacts are decided again for the new gear. Leaves the force balance of
-    /// the settled mode in `b` and its forces at the settled state in `f`.
+    /// Brings the mode in line with the forces. Every contact whose two sides run at the
+    /// same speed is taken as locked: locked, or slipping with zero slip after a release or
+    /// a re-engagement. Then the most overloaded of them, relative to its capacity, is
+    /// released in the direction of its force, until none is overloaded. Finally an
+    /// automatic law whose trigger is already past shifts, and the contacts are decided
+    /// again for the new gear. Leaves the force balance of the settled mode in `b` and its
+    /// forces at the settled state in `f`.
     pub(super) fn settle(
         &self,
         st: &mut State,
