@@ -1,11 +1,11 @@
 //! Run time and FMU state size of the Crash FMU's barrier impact (mode 1, the default
 //! parameters: 1000 kg at 13.42 m/s) against its largest RK4 step `h_max`.
 //!
-//! Each case builds the model through the export kit's instance code
-//! (`fmu_export::Direct`, the same state machine as the C ABI), steps it in
-//! communication steps of 1 ms for the case's duration, and prints the wall time of the
-//! stepping loop and the size of the serialised FMU state at the end. Nothing is
-//! asserted: speed is measured here, never in tests.
+//! Each case builds the model through the export kit's instance code (`fmu_export::Direct`,
+//! the same state machine as the C ABI). It steps it in communication steps of 1 ms for the
+//! case's duration. It prints the wall time of the stepping loop and the size of the
+//! serialised FMU state at the end. Nothing is asserted: speed is measured here, never in
+//! tests.
 //!
 //! `cargo bench -p crash --bench h_max` runs the default cases; `CRASH_BENCH_CASES`
 //! overrides them as a comma-separated list of `h_max:duration` in seconds, e.g.

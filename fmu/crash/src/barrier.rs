@@ -1,34 +1,34 @@
 //! Lumped-mass frontal impact into a rigid barrier (ECE R33: 13.42 m/s).
 //!
-//! The front structure is a spring with a piecewise-linear loading curve through the
-//! origin and three points (x₁, F₁), (x₂, F₂), (x₃, F₃), continued beyond x₃ with the
-//! last slope; a middle segment may fall (a structure that relaxes after an initially
-//! stiff phase). Unloading runs from the largest deformation reached, x_m, down a
-//! straight line of stiffness k_u to the permanent deformation (plastic set)
-//! `x_p = x_m − F(x_m)/k_u`, where the force is zero and the structure leaves the
-//! barrier. k_u is at least the steepest loading slope, so the unloading line never
-//! lies above the loading curve and the spring cannot give back more than it took.
+//! The front structure is a spring with a piecewise-linear loading curve through the origin
+//! and three points (x₁, F₁), (x₂, F₂), (x₃, F₃), continued beyond x₃ with the last slope. A
+//! middle segment may fall: a structure that relaxes after an initially stiff phase.
+//! Unloading runs from the largest deformation reached, x_m, down a straight line of
+//! stiffness k_u to the permanent deformation (plastic set) `x_p = x_m − F(x_m)/k_u`. There
+//! the force is zero and the structure leaves the barrier. k_u is at least the steepest
+//! loading slope, so the unloading line never lies above the loading curve and the spring
+//! cannot give back more than it took.
 //!
-//! Closed form of the undamped single mass m at v₀ ([`Impact::closed_form`]): the
-//! maximum deformation absorbs the kinetic energy, `∫₀^{x_m} F dx = m v₀²/2`, solved
-//! segment by segment; the spring gives back `F(x_m)²/(2 k_u)`, so the mass leaves at
-//! `v₀ e` with `e = √(F(x_m)² / (k_u m v₀²))`, the restitution coefficient; for a linear
-//! loading curve `k` this is `√(k/k_u)`, and `x_p = x_m (1 − k/k_u)`.
+//! Closed form of the undamped single mass m at v₀ ([`Impact::closed_form`]): the maximum
+//! deformation absorbs the kinetic energy, `∫₀^{x_m} F dx = m v₀²/2`, solved segment by
+//! segment. The spring gives back `F(x_m)²/(2 k_u)`, so the mass leaves at `v₀ e`. Here
+//! `e = √(F(x_m)² / (k_u m v₀²))` is the restitution coefficient. For a linear loading curve
+//! `k` this is `√(k/k_u)`, and `x_p = x_m (1 − k/k_u)`.
 //!
 //! Variants:
-//! - damped: a dashpot c in parallel with the spring while the structure is in contact
-//!   (the barrier can only push: the force is max(0, F + c v));
+//! - damped: a dashpot c in parallel with the spring while the structure is in contact (the
+//!   barrier can only push: the force is max(0, F + c v));
 //! - two masses: the engine block (m_e) on mounts (stiffness k_mt, damping c_mt) to the
-//!   body; a front engine strikes the barrier itself once the body's crush has closed
-//!   the gap in front of it, through its own loading/unloading spring; a rear engine
-//!   never does.
+//!   body. A front engine strikes the barrier itself, through its own loading/unloading
+//!   spring, once the body's crush has closed the gap in front of it. A rear engine never
+//!   does.
 //!
-//! Positions are displacements since first contact, positive towards the barrier; the
-//! body's acceleration a = −(barrier force − mount force)/m is a deceleration (< 0).
-//! The equations are integrated by RK4 (the kit's `rk4_step`) with a fixed step, split
-//! where a force has a kink (a loading corner, the largest deformation, the set) and at
-//! a crest: where the speed turns from + to −, located by cubic Hermite interpolation
-//! of the step, so that the unloading line starts there.
+//! Positions are displacements since first contact, positive towards the barrier. The body's
+//! acceleration a = −(barrier force − mount force)/m is a deceleration (< 0). RK4 (the kit's
+//! `rk4_step`) integrates the equations with a fixed step. The step is split where a force
+//! has a kink (a loading corner, the largest deformation, the set) and at a crest. A crest,
+//! where the speed turns from + to −, is located by cubic Hermite interpolation of the step,
+//! so that the unloading line starts there.
 
 use crate::Error;
 use fmu_export::integrate::{rk4_step, MAX_SUBSTEPS};
@@ -397,10 +397,9 @@ impl Impact {
         next
     }
 
-    /// The positions of a state where a force changes its slope: for the body the
-    /// loading curve's corners, the largest deformation (unloading and reloading turn
-    /// there) and the set (where contact ends); for a front engine the same about its
-    /// gap.
+    /// The positions of a state where a force changes its slope. For the body these are the
+    /// loading curve's corners, the largest deformation (unloading and reloading turn there) and
+    /// the set (where contact ends). For a front engine they are the same about its gap.
     fn kinks(&self, s: &State) -> ([f64; 5], [f64; 3]) {
         let [(x1, _), (x2, _), (x3, _)] = self.front.loading.points;
         let body = [x1, x2, x3, s.x_max, self.front.set(s.x_max)];
@@ -443,13 +442,12 @@ impl Impact {
         first
     }
 
-    /// Advances by h \[s\]: RK4, with the step split where it would cross a kink of
-    /// the forces or reach a crest (RK4 across a kink loses its order: at a loading
-    /// corner of slope change Δk the local energy error is of order Δk (v h)²; past a
-    /// crest inside a step the force would follow the loading curve instead of the
-    /// unloading line until the step ends). A kink or crest found within a millionth
-    /// of the step's ends is left inside it: its error is then of that millionth
-    /// squared.
+    /// Advances by h \[s\]: RK4, with the step split where it would cross a kink of the forces or
+    /// reach a crest. RK4 across a kink loses its order: at a loading corner of slope change Δk
+    /// the local energy error is of order Δk (v h)². Past a crest inside a step the force would
+    /// follow the loading curve instead of the unloading line until the step ends. A kink or
+    /// crest found within a millionth of the step's ends is left inside it: its error is then of
+    /// that millionth squared.
     pub fn step(&self, s: &mut State, h: f64) {
         let mut left = h;
         // Each split passes one kink or crest; there are at most 10 of them.

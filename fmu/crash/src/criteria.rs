@@ -38,9 +38,9 @@ pub const HIC36_WINDOW: f64 = 0.036;
 /// The cumulative duration of the 3 ms clip \[s\].
 pub const CLIP_DURATION: f64 = 0.003;
 
-/// A window counts as "at most W long" up to this relative slack: sample times are sums
-/// or products of decimal steps (0.015 s is 150 steps of 1e-4 s, which in binary comes
-/// out 1.7e-16 s long), and a window 1e-9 W too long is W for any measurement.
+/// A window counts as "at most W long" up to this relative slack. Sample times are sums or
+/// products of decimal steps: 0.015 s is 150 steps of 1e-4 s, which in binary comes out
+/// 1.7e-16 s long. A window 1e-9 W too long is W for any measurement.
 const WINDOW_SLACK: f64 = 1e-9;
 
 /// The largest HIC over windows up to a given length, and the window that gives it.
@@ -173,9 +173,9 @@ impl HicSearch {
     }
 }
 
-/// A change of the measure M(c) = measure{t : |a(t)| ≥ c} at level `at` as c rises
-/// past it: its slope −dM/dc grows by `slope` (a piece of |a| that starts there, or
-/// ends with a negative `slope`) and M drops by `drop` (a flat piece that ends there).
+/// A change of the measure M(c) = measure{t : |a(t)| ≥ c} at level `at` as c rises past it.
+/// Its slope −dM/dc grows by `slope`: a piece of |a| that starts there, or ends with a
+/// negative `slope`. M drops by `drop`: a flat piece that ends there.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Event {
     at: f64,
@@ -185,13 +185,13 @@ struct Event {
 
 /// The cumulative clip: the highest level c with M(c) = measure{t : |a(t)| ≥ c} ≥ D.
 ///
-/// M only grows as samples come in, so the level only rises, and a piece of |a| that
-/// lies at or below it never counts again. The search therefore keeps only what lies
-/// above the level: M just above it, its slope there, and the levels above at which
-/// the slope or M change (the ends of the pieces above), sorted. Raising the level
-/// walks up through those events, each passed once: O(log k + k) per sample for k
-/// events (the insertion), where k counts the pieces wholly above the level (their
-/// measure adds up to at most D: 30 pieces on a 0.1 ms grid) and those it cuts.
+/// M only grows as samples come in, so the level only rises, and a piece of |a| that lies at
+/// or below it never counts again. The search therefore keeps only what lies above the level.
+/// That is M just above it, its slope there, and the levels above at which the slope or M
+/// change (the ends of the pieces above), sorted. Raising the level walks up through those
+/// events, each passed once. The cost is O(log k + k) per sample for k events (the
+/// insertion). k counts the pieces the level cuts and those wholly above it; the latter's
+/// measure adds up to at most D: 30 pieces on a 0.1 ms grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct ClipSearch {
     duration: f64,

@@ -10,48 +10,47 @@
 //!
 //! # How a variant's record is made
 //!
-//! The measured point A is first driven (its speed rises to 4.36 m/s over 56-64 ms in
-//! Table 1), then stopped by the joint (112.6 mm at 80 ms) and springs back. A variant
-//! keeps the record up to the *arrival* ([`arrival`]): the sample from which the
-//! forward-difference speed is highest, 56 ms and 62.5 mm in Table 1, with the speed
-//! there by the central difference, (97.4 − 43.0) mm / 16 ms = 3.40 m/s (second order;
-//! the forward difference 4.36 m/s is the mean speed over the next 8 ms). From there
-//! the point moves on against the joint's characteristic per unit mass, a deceleration
-//! \[m/s²\] against its deformation \[m\] (as the paper's Figs. 11-12 plot acceleration
-//! against deformation), so no mass is needed: the barrier model
-//! ([`crate::barrier::Impact`]) with 1 kg, whose forces in N are then accelerations in
-//! m/s². After unloading to its set the joint stays there. The record's remaining
-//! samples are those of that motion.
+//! The measured point A is first driven: its speed rises to 4.36 m/s over 56-64 ms in
+//! Table 1. Then the joint stops it (112.6 mm at 80 ms) and it springs back. A variant keeps
+//! the record up to the *arrival* ([`arrival`]): the sample from which the forward-difference
+//! speed is highest, 56 ms and 62.5 mm in Table 1. The speed there is taken by the central
+//! difference, (97.4 − 43.0) mm / 16 ms = 3.40 m/s (second order). The forward difference
+//! 4.36 m/s is the mean speed over the next 8 ms. From there the point moves on against the
+//! joint's characteristic per unit mass: a deceleration \[m/s²\] against its deformation
+//! \[m\], as the paper's Figs. 11-12 plot acceleration against deformation. So no mass is
+//! needed: the barrier model ([`crate::barrier::Impact`]) with 1 kg, whose forces in N are
+//! then accelerations in m/s². After unloading to its set the joint stays there. The
+//! record's remaining samples are those of that motion.
 //!
 //! # The joints
 //!
 //! Every joint stops the same arrival; the levels follow from constraints, the shapes
 //! are the inputs (the paper gives none):
 //!
-//! - initial: linear, fitted to the record: it stops the arrival within the record's
-//!   stroke s = x_max − x_a (112.6 − 62.5 = 50.1 mm), so k = (v_a/s)² per kg, and
-//!   unloads to the record's last deformation (75.8 mm), so the unloading stiffness is
-//!   s/(s − 13.3 mm) = 1.36 times k. It predicts the crest at t_a + (π/2) s/v_a =
-//!   79.1 ms, against the record's 80 ms (a check, not an input);
-//! - stiffer: twice the initial's stiffness, loading and unloading: a shorter stroke
-//!   s/√2 and a higher peak √2 v_a²/s (closed form);
+//! - initial: linear, fitted to the record. It stops the arrival within the record's stroke
+//!   s = x_max − x_a (112.6 − 62.5 = 50.1 mm), so k = (v_a/s)² per kg. It unloads to the
+//!   record's last deformation (75.8 mm), so the unloading stiffness is s/(s − 13.3 mm) =
+//!   1.36 times k. It predicts the crest at t_a + (π/2) s/v_a = 79.1 ms, against the
+//!   record's 80 ms (a check, not an input);
+//! - stiffer: twice the initial's stiffness, loading and unloading: a shorter stroke s/√2
+//!   and a higher peak √2 v_a²/s (closed form);
 //! - initially stiff with big relaxation (elastic): rises to its peak within the first
-//!   tenth of the stroke, relaxes to half of it at mid-stroke (a shell that buckles, the
-//!   snap-through of the paper's Fig. 2) and recovers to three quarters at the end;
-//!   unloading as elastic as the curve allows;
-//! - congealed (fragile): fractures at a twentieth of the stroke, drops to 60 % within
-//!   the next twentieth, then crushes at a force that rises to 120 % of the fracture
-//!   force at the end of the stroke (the crushed material compacts); plastic unloading,
-//!   20 times its steepest slope (it springs back 1.2/400 of the stroke, 0.15 mm).
+//!   tenth of the stroke, relaxes to half of it at mid-stroke and recovers to three
+//!   quarters at the end. That is a shell that buckles, the snap-through of the paper's
+//!   Fig. 2. Unloading is as elastic as the curve allows;
+//! - congealed (fragile): fractures at a twentieth of the stroke and drops to 60 % within
+//!   the next twentieth. Then it crushes at a force that rises to 120 % of the fracture
+//!   force at the end of the stroke (the crushed material compacts). Plastic unloading, 20
+//!   times its steepest slope: it springs back 1.2/400 of the stroke, 0.15 mm.
 //!
-//! The relaxing and fragile joints use the same stroke as the initial one (a redesign
-//! that may not intrude further into the foot well): the same energy per kilogram,
-//! v_a²/2, over the same stroke, so the same mean deceleration v_a²/(2 s), and a peak of
-//! at least that, reached only by a constant force. Which joint peaks lowest therefore
-//! follows from how flat its curve is (the fragile one's peak is 1.37 times the mean,
-//! the relaxing one's 1.51 times, the linear one's 2), and when it peaks from where its
-//! curve is highest: the fragile curve's rise to 120 % at the end of its stroke, an
-//! input, makes its peak the latest; a flat plateau would put it at the fracture.
+//! The relaxing and fragile joints use the same stroke as the initial one: a redesign that
+//! may not intrude further into the foot well. Each has the same energy per kilogram, v_a²/2,
+//! over the same stroke, so the same mean deceleration v_a²/(2 s). A peak is at least that,
+//! reached only by a constant force. Which joint peaks lowest therefore follows from how flat
+//! its curve is. The fragile one's peak is 1.37 times the mean, the relaxing one's 1.51
+//! times, the linear one's 2. When it peaks follows from where its curve is highest. The
+//! fragile curve's rise to 120 % at the end of its stroke, an input, makes its peak the
+//! latest; a flat plateau would put it at the fracture.
 
 use crate::barrier::{Impact, LoadingCurve, Run, Spring, MAX_H_OMEGA};
 use crate::record::Record;
@@ -241,10 +240,9 @@ pub fn variant(r: &Record, joint: &Joint) -> Result<Variant, Error> {
     })
 }
 
-/// The criteria of a record's joint phase, the paper's way: the forward differences of
-/// the whole record, then the criteria of its samples from the arrival's (`from`) on
-/// (before it the record is the measured one, the same for every variant), g \[m/s²\]
-/// for those in g.
+/// The criteria of a record's joint phase, the paper's way: the forward differences of the
+/// whole record, then the criteria of its samples from the arrival's (`from`) on. Before it
+/// the record is the measured one, the same for every variant. g \[m/s²\] is for those in g.
 pub fn joint_phase(
     r: &Record,
     from: usize,

@@ -31,19 +31,19 @@
 //!   fmi2Discard and fmi2Terminated = true (FMI 2.0 section 4.2.3), so that FMPy and
 //!   the runner end the run at it.
 //! - 1, barrier impact: the lumped-mass model at `v0` (13.42 m/s, ECE R33) against the
-//!   loading curve (x_load1, F_load1) … (x_load3, F_load3), unloading `unload_ratio`
-//!   times stiffer than its steepest slope, damping ratio `zeta`, and with a positive
-//!   `m_engine` the engine block (front: it reaches the barrier after `gap_engine`).
-//!   RK4 in steps of at most `h_max`. x is the front structure's deformation, v and a
-//!   the body's speed and acceleration.
+//!   loading curve (x_load1, F_load1) … (x_load3, F_load3). It unloads `unload_ratio` times
+//!   stiffer than its steepest slope, with damping ratio `zeta`. A positive `m_engine` adds
+//!   the engine block (front: it reaches the barrier after `gap_engine`). RK4 in steps of
+//!   at most `h_max`. x is the front structure's deformation, v and a the body's speed and
+//!   acceleration.
 //!
-//! The criteria outputs are running values: those of the pulse from the start up to
-//! the current time, sampled at every record sample reached (mode 0) or on a 10 kHz
-//! grid from the start time, whatever `h_max` ([`SAMPLE_INTERVAL`], mode 1); between
-//! samples they wait for the next. At the end of the run they are those of the whole
-//! record (in mode 1, up to the last grid sample). `a_g = a/g` with the named
-//! parameter `g` (standard gravity [`fmu_export::G0`], 9.80665 m/s²; the paper's Table 1 divides by 10:
-//! set g = 10 to reproduce its g column).
+//! The criteria outputs are running values: those of the pulse from the start up to the
+//! current time. They are sampled at every record sample reached (mode 0), or on a 10 kHz
+//! grid from the start time whatever `h_max` ([`SAMPLE_INTERVAL`], mode 1). Between samples
+//! they wait for the next. At the end of the run they are those of the whole record (in
+//! mode 1, up to the last grid sample). `a_g = a/g` with the named parameter `g`: standard
+//! gravity [`fmu_export::G0`], 9.80665 m/s², by default. The paper's Table 1 divides by 10:
+//! set g = 10 to reproduce its g column.
 //!
 //! The export kit has no N/m or N·s/m unit, so stiffnesses are given as force points
 //! \[N\] at deformations \[m\], stiffness ratios, damping ratios and mount frequencies.
@@ -179,11 +179,11 @@ variables! {
 /// it still counts: masters accumulate communication points with rounding.
 const REACHED: f64 = 1e-6;
 
-/// Mode 1 feeds the criteria the simulated pulse every 0.1 ms (10 kHz) from the start
-/// time, whatever h_max: the lowest rate SAE J211-1 recommends for a CFC 1000 channel
-/// (head accelerations, the HIC) with simple reconstruction, ten times its F_H. So the
-/// criteria's cost and state do not grow as h_max shrinks: HIC36's history holds the
-/// 361 samples of the last 36 ms.
+/// Mode 1 feeds the criteria the simulated pulse every 0.1 ms (10 kHz) from the start time,
+/// whatever h_max. That is the lowest rate SAE J211-1 recommends for a CFC 1000 channel (head
+/// accelerations, the HIC) with simple reconstruction, ten times its F_H. So the criteria's
+/// cost and state do not grow as h_max shrinks: HIC36's history holds the 361 samples of the
+/// last 36 ms.
 pub const SAMPLE_INTERVAL: f64 = 1e-4;
 
 /// The analysed record of mode 0.
@@ -257,9 +257,9 @@ impl Running {
     }
 }
 
-/// What evolves: the running criteria, the index of the next sample they take (of the
-/// record in mode 0, of the 10 kHz grid from the start time in mode 1), the checksum
-/// of the record played back (mode 0) and the impact (mode 1).
+/// What evolves: the running criteria and the index of the next sample they take (of the
+/// record in mode 0, of the 10 kHz grid from the start time in mode 1). Also the checksum of
+/// the record played back (mode 0) and the impact (mode 1).
 ///
 /// A deserialised FMU state rebuilds the model from its parameters, which reads the
 /// record file again: a state whose record checksum differs from the file's now is

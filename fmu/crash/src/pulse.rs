@@ -25,24 +25,23 @@
 //! y_t = a0 x_t + a1 x_{t−1} + a2 x_{t−2} + b1 y_{t−1} + b2 y_{t−2}
 //! ```
 //!
-//! Each pass is −3 dB at the design frequency 2.0775 CFC; the pair of passes squares the
-//! gain, so the phaseless filter is −3 dB where one pass is −1.5 dB: at
-//! (√2 − 1)^¼ · 2.0775 CFC = 1.6667 CFC, J211's F_N (100, 300, 1000 and 1650 Hz for
-//! CFC 60, 180, 600 and 1000; the last is J211's rounding of 1667 Hz).
+//! Each pass is −3 dB at the design frequency 2.0775 CFC. The pair of passes squares the gain,
+//! so the phaseless filter is −3 dB where one pass is −1.5 dB. That is at
+//! (√2 − 1)^¼ · 2.0775 CFC = 1.6667 CFC, J211's F_N: 100, 300, 1000 and 1650 Hz for CFC 60,
+//! 180, 600 and 1000 (the last is J211's rounding of 1667 Hz).
 //!
-//! The ends, explicitly: each end is padded by point (odd) reflection, 2x₀ − x_k, over
-//! 10 ms of samples (SAE J211/1 recommends mirror padding of at least 10 ms of samples,
-//! as Altair's J211/1 MAR95 filter `saefilt95` documents; the odd reflection keeps the
-//! value and the slope continuous, which matters for a displacement), and each pass
-//! starts in its steady state for its first sample, as if the signal had stood there
-//! forever. This is what `scipy.signal.filtfilt(b, a, x, padtype="odd", padlen=n)` does,
-//! which the test suite uses as the independent reference. The reflection needs a record
-//! that lasts the padding: the J211 route ([`filtered_differences`]) refuses one shorter
-//! than 10 ms.
+//! The ends, explicitly: each end is padded by point (odd) reflection, 2x₀ − x_k, over 10 ms
+//! of samples. SAE J211/1 recommends mirror padding of at least 10 ms of samples, as Altair's
+//! J211/1 MAR95 filter `saefilt95` documents. The odd reflection keeps the value and the
+//! slope continuous, which matters for a displacement. Each pass starts in its steady state
+//! for its first sample, as if the signal had stood there forever. This is what
+//! `scipy.signal.filtfilt(b, a, x, padtype="odd", padlen=n)` does, which the test suite uses
+//! as the independent reference. The reflection needs a record that lasts the padding: the
+//! J211 route ([`filtered_differences`]) refuses one shorter than 10 ms.
 //!
-//! The record must be sampled uniformly and at least 10 CFC (6 F_N; FlexPro's
-//! implementation of ISO 6487 / J211 requires more than 6 times the −3 dB frequency; the
-//! design formula itself breaks down at 4.155 CFC, where ωd reaches the Nyquist rate).
+//! The record must be sampled uniformly and at least 10 CFC (6 F_N). FlexPro's
+//! implementation of ISO 6487 / J211 requires more than 6 times the −3 dB frequency. The
+//! design formula itself breaks down at 4.155 CFC, where ωd reaches the Nyquist rate.
 //!
 //! J211-1 defines four channel frequency classes, [`J211_CLASSES`]: 60, 180, 600 and
 //! 1000. Any other CFC runs the same design formula outside them, an extrapolation that

@@ -1,11 +1,14 @@
 //! Displacement records: CSV files with two columns, time \[s\] and displacement \[m\].
 //!
-//! Lines starting with `#` are comments and blank lines are skipped; the first
-//! remaining line is a header when none of its cells is a number (e.g.
-//! `time \[s\],displacement \[m\]`). Every other line is one sample. A record is refused,
-//! with the file, line and column named, when it cannot be read, a cell is empty or not
-//! a finite number, a line has other than two cells, the time does not increase, or it
-//! has fewer than 3 samples (the forward differences of acceleration need three).
+//! Lines starting with `#` are comments and blank lines are skipped. The first remaining
+//! line is a header when none of its cells is a number (e.g. `time \[s\],displacement \[m\]`).
+//! Every other line is one sample. A record is refused, with the file, line and column named,
+//! when:
+//! - it cannot be read;
+//! - a cell is empty or not a finite number;
+//! - a line has other than two cells;
+//! - the time does not increase;
+//! - it has fewer than 3 samples (the forward differences of acceleration need three).
 
 use crate::Error;
 use std::path::Path;

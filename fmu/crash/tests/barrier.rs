@@ -17,9 +17,9 @@ use std::path::Path;
 const H: f64 = 1e-4;
 
 /// The step of a closed-form or energy check: the FMU's, or shorter where the fastest
-/// frequency ω would make h ω above 0.02 (RK4's errors, of order (h ω)⁴ and beyond,
-/// then stay below 1e-9 of what they act on; the stiff pedal joints per unit mass
-/// unload at up to 1000 rad/s).
+/// frequency ω would make h ω above 0.02. RK4's errors, of order (h ω)⁴ and beyond, then stay
+/// below 1e-9 of what they act on. The stiff pedal joints per unit mass unload at up to
+/// 1000 rad/s.
 fn step_for(impact: &Impact) -> f64 {
     H.min(0.02 / impact.fastest_frequency())
 }
@@ -74,10 +74,9 @@ fn the_single_mass_matches_the_closed_form() {
         let h = step_for(&impact);
         let run = impact.run(h, DURATION).unwrap();
         let last = run.states.last().unwrap();
-        // Maximum and permanent deformation as the model locates them (the crest by
-        // Hermite interpolation inside its step): RK4 with the steps split at the
-        // curve's corners is exact to rounding here (seen: 2e-12); 1e-9 allows for
-        // the accumulation over 3000 steps.
+        // Maximum and permanent deformation as the model locates them (the crest by Hermite
+        // interpolation inside its step). RK4 with the steps split at the curve's corners is exact
+        // to rounding here; 1e-9 allows for the accumulation over 3000 steps.
         close(last.x_max, cf.x_max, 1e-9, &format!("{name}: x_max"));
         close(
             impact.deformation(last),
@@ -101,10 +100,10 @@ fn the_single_mass_matches_the_closed_form() {
             (h * w_u).powi(4) / 120.0 + 1e-12,
             &format!("{name}: restitution"),
         );
-        // The sampled peak: the peak lies between samples at most h/2 away. At a crest
-        // the pulse falls by (ω h/2)²/2 with ω that of the unloading side (the
-        // stiffer); at a corner of the loading curve before the crest linearly, by at
-        // most its steepest slope times v0 h over the peak force.
+        // The sampled peak: the peak lies between samples at most h/2 away. At a crest the pulse
+        // falls by (ω h/2)²/2, with ω that of the unloading side (the stiffer). At a corner of the
+        // loading curve before the crest it falls linearly, by at most its steepest slope times
+        // v0 h over the peak force.
         let p = criteria::pulse(&run.t, &run.a, G).unwrap();
         let curve = impact.front.loading;
         let at_corner = curve.max_force_up_to(cf.x_max) > curve.force(cf.x_max);
@@ -131,9 +130,9 @@ fn the_single_mass_matches_the_closed_form() {
 
 #[test]
 fn the_linear_spring_in_closed_form_by_hand() {
-    // sets::VEHICLE: 1000 kg, k = m (30 g / v0)², unloading 100 times stiffer:
+    // sets::VEHICLE: 1000 kg, k = m (30 g / v0)², unloading 100 times stiffer. So
     // x_max = v0 √(m/k), x_perm = x_max (1 - k/k_u), e = √(k/k_u),
-    // a_peak = v0 √(k/m) = 30 g at t = (π/2) √(m/k), contact ends (π/2) √(m/k_u) later.
+    // a_peak = v0 √(k/m) = 30 g at t = (π/2) √(m/k); contact ends (π/2) √(m/k_u) later.
     let (m, r, v0): (f64, f64, f64) = (1000.0, 100.0, 13.42);
     let k = m * (30.0 * G / v0).powi(2);
     close(sets::VEHICLE.points[0].1, 0.2 * k, 1e-15, "F_load1");
@@ -181,7 +180,7 @@ fn energy_is_conserved_up_to_what_the_structure_and_the_dampers_dissipate() {
         let e0 = impact.initial_energy();
         let run = impact.run(step_for(&impact), DURATION).unwrap();
         // kinetic + mount + work on the structures + dissipated = E0 at every step:
-        // rounding and RK4 (seen: 8e-11 at most); 1e-9.
+        // rounding and RK4; 1e-9.
         let worst = run
             .states
             .iter()
@@ -261,13 +260,12 @@ fn two_masses_in_step_move_as_one() {
 
 #[test]
 fn the_vehicle_sets_are_designed_for_30_g() {
-    // Paper 3, Fig. 4: "deceleration value about 30 g". Each designed set's force
-    // factor is bisected until the factor's bracket is 1e-12 wide; the sampled peak
-    // moves with the factor at most as fast as the factor itself (a linear structure: as
-    // its square root), so it is 30 g to 1e-12; 1e-10 allows for the rounding of the
-    // runs. sets::VEHICLE is the closed form, whose crest lies between samples: its
-    // sampled peak is low by at most (ω_u h/2)²/2 (6e-5), with ω_u that of the unloading
-    // side, the steeper (seen: 7e-7).
+    // Paper 3, Fig. 4: "deceleration value about 30 g". Each designed set's force factor is
+    // bisected until the factor's bracket is 1e-12 wide. The sampled peak moves with the factor
+    // at most as fast as the factor itself (a linear structure: as its square root). So it is
+    // 30 g to 1e-12; 1e-10 allows for the rounding of the runs. sets::VEHICLE is the closed
+    // form, whose crest lies between samples. Its sampled peak is low by at most
+    // (ω_u h/2)²/2 (6e-5), with ω_u that of the unloading side, the steeper.
     let w = (sets::VEHICLE.unload_ratio * sets::VEHICLE.points[0].1
         / sets::VEHICLE.points[0].0
         / sets::VEHICLE.mass)
@@ -304,7 +302,7 @@ fn the_vehicle_sets_are_designed_for_30_g() {
     // The linear single mass by its closed form: the design rule finds k = m (30 g/v0)².
     // It meets 30 g on the samples, the closed form at the crest: since the peak goes
     // as √k, k comes out high by twice the sampled peak's deficit, at most
-    // (ω_u h/2)² (1.2e-4; seen 1.3e-6).
+    // (ω_u h/2)² (1.2e-4).
     let designed = sets::VEHICLE.scaled(0.5).designed_for(30.0).unwrap();
     close(
         designed.points[0].1,
@@ -334,8 +332,8 @@ fn at_speed(set: &Set, speed: f64) -> Outcome {
 }
 
 /// A car of paper 3, Figs. 8-9, as the two-mass model: total mass m, a fifth of it the
-/// engine (the share of sets::FRONT_ENGINE), front or rear, with its body's structure
-/// designed for 30 g in the ECE R33 test at 13.42 m/s.
+/// engine (the share of sets::FRONT_ENGINE), front or rear. Its body's structure is designed
+/// for 30 g in the ECE R33 test at 13.42 m/s.
 fn paper_car(m: f64, front: bool) -> Set {
     let template = if front {
         sets::vehicle_front_engine()
@@ -361,11 +359,11 @@ fn paper_car(m: f64, front: bool) -> Set {
 #[test]
 fn designed_alike_the_front_engine_cars_crush_more() {
     // Paper 3, Figs. 8-9 (50 km/h): the front-engine cars deform most (640 kg above the
-    // rear-engine 690 and 723 kg; 1250 and 1215 kg above the rear-engine 1252 kg).
-    // Designed for the same 30 g, the model agrees: the front engine's late second load
-    // path forces a softer body structure, and a force that rises late absorbs less
-    // energy per metre of crush than a linear one of the same end force. Could come out
-    // either way: the engine's own impact and its mount dynamics change the pulse.
+    // rear-engine 690 and 723 kg; 1250 and 1215 kg above the rear-engine 1252 kg). Designed for
+    // the same 30 g, the model agrees. The front engine's late second load path forces a softer
+    // body structure. A force that rises late absorbs less energy per metre of crush than a
+    // linear one of the same end force. Could come out either way: the engine's own impact and
+    // its mount dynamics change the pulse.
     let v = 50.0 / 3.6;
     let (front, rear) = (
         sets::vehicle_front_engine().unwrap(),
@@ -402,10 +400,10 @@ fn designed_alike_the_front_engine_cars_crush_more() {
         }
     }
     // The paper's six cars: front above rear in each figure. Mass within a layout changes
-    // nothing here: body, engine, structures and mounts all scale with the car's mass,
-    // and so the accelerations do not (equal to 1e-9, the designs' bisection): the model
-    // cannot order 690 against 723 kg or 1250 against 1215 kg, which differ by what the
-    // paper does not give, their structures.
+    // nothing here. Body, engine, structures and mounts all scale with the car's mass, so the
+    // accelerations do not (equal to 1e-9, the designs' bisection). So the model cannot order
+    // 690 against 723 kg or 1250 against 1215 kg. They differ by what the paper does not give,
+    // their structures.
     let crush = |m: f64, front: bool| at_speed(&paper_car(m, front), v).deformation.x_max;
     let fig8 = [crush(640.0, true), crush(690.0, false), crush(723.0, false)];
     let fig9 = [
@@ -448,12 +446,12 @@ fn with_one_structure_a_front_engine_shortens_the_crush() {
 
 #[test]
 fn with_one_structure_the_crush_grows_as_the_root_of_the_mass() {
-    // Figs. 6-9's masses on sets::VEHICLE's structure at 50 km/h: x_max = v √(m/k), the
-    // closed form (the crest located inside its step; RK4 exact to rounding here, as in
-    // the single-mass test: 1e-9). This
-    // orders Fig. 9's 1250 above 1215 kg as the paper does, and Fig. 8's rear-engine
-    // 723 above 690 kg, the opposite of the paper: with one structure for all, mass
-    // alone cannot give the paper's order; its cars differ in structure too.
+    // Figs. 6-9's masses on sets::VEHICLE's structure at 50 km/h: x_max = v √(m/k), the closed
+    // form (the crest located inside its step; RK4 exact to rounding here, as in the
+    // single-mass test: 1e-9). This orders Fig. 9's 1250 above 1215 kg as the paper does. It
+    // orders Fig. 8's rear-engine 723 above 690 kg, the opposite of the paper. With one
+    // structure for all, mass alone cannot give the paper's order; its cars differ in
+    // structure too.
     let v = 50.0 / 3.6;
     let k = sets::VEHICLE.points[0].1 / sets::VEHICLE.points[0].0;
     for m in [640.0, 690.0, 723.0, 1215.0, 1250.0, 1252.0] {

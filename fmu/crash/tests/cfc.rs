@@ -24,11 +24,11 @@ const CLASSES: [(f64, f64); 4] = [
 const RATE: f64 = 10_000.0;
 
 /// The 2-pole analog Butterworth Ω²/(s² + √2 Ω s + Ω²) through the bilinear transform
-/// s = K (z − 1)/(z + 1), K = 2/T, with Ω prewarped so that the digital corner is the
-/// design frequency fd: Ω = K tan(π fd T). Multiplying out by (z + 1)² gives numerator
-/// Ω² (z + 1)² and denominator K² (z − 1)² + √2 Ω K (z² − 1) + Ω² (z + 1)², here as
-/// polynomial arithmetic in z⁻¹ (independent of the library's closed formulas).
-/// Returns (b, a) with a[0] = 1.
+/// s = K (z − 1)/(z + 1), K = 2/T. Ω is prewarped so that the digital corner is the design
+/// frequency fd: Ω = K tan(π fd T). Multiplying out by (z + 1)² gives numerator
+/// Ω² (z + 1)². The denominator is K² (z − 1)² + √2 Ω K (z² − 1) + Ω² (z + 1)². Both are
+/// formed here as polynomial arithmetic in z⁻¹, independent of the library's closed
+/// formulas. Returns (b, a) with a[0] = 1.
 fn bilinear_butterworth(fd: f64, dt: f64) -> ([f64; 3], [f64; 3]) {
     let k = 2.0 / dt;
     let w = k * (PI * fd * dt).tan();
@@ -104,9 +104,9 @@ fn coefficients_are_the_prewarped_bilinear_butterworth() {
 #[test]
 fn minus_3db_frequencies_are_j211s() {
     for (cfc, f_n) in CLASSES {
-        // Where the sample rate is far above (1 MHz) the bilinear warping vanishes, and
-        // the phaseless filter's -3 dB is (√2 - 1)^(1/4) 2.0775 CFC = 1.66667 CFC: J211's
-        // F_N, which J211 prints as 1650 Hz for CFC 1000 (1667): within 1.1 %.
+        // Where the sample rate is far above (1 MHz) the bilinear warping vanishes. The phaseless
+        // filter's -3 dB is then (√2 - 1)^(1/4) 2.0775 CFC = 1.66667 CFC, J211's F_N. J211 prints
+        // it as 1650 Hz for CFC 1000 (1667): within 1.1 %.
         let analog = minus_3db(&Cfc::new(cfc, 1e-6).unwrap());
         let exact = (SQRT_2 - 1.0).powf(0.25) * 2.0775 * cfc;
         assert!(
@@ -186,11 +186,11 @@ fn constants_pass_unchanged() {
 
 #[test]
 fn the_filtered_route_recovers_the_peak_of_a_noisy_record() {
-    // A 30 g, 90 ms half-sine deceleration that brings v0 = 2AT/π to rest; the
-    // displacement recorded at 10 kHz from 50 ms before to 60 ms after, with 50 µm of
-    // white measurement noise (the resolution of a good string potentiometer or film
-    // analysis). Raw second differences amplify it by √6/dt² (12 000 m/s² rms); CFC 60
-    // leaves about 0.5 g rms (noise variance through (2πf)⁴ |H|⁴ up to ~125 Hz).
+    // A 30 g, 90 ms half-sine deceleration that brings v0 = 2AT/π to rest. The displacement is
+    // recorded at 10 kHz from 50 ms before to 60 ms after, with 50 µm of white measurement
+    // noise (the resolution of a good string potentiometer or film analysis). Raw second
+    // differences amplify it by √6/dt² (12 000 m/s² rms). CFC 60 leaves about 0.5 g rms (noise
+    // variance through (2πf)⁴ |H|⁴ up to ~125 Hz).
     let (a_peak, dur, dt, sigma) = (30.0 * G, 0.090, 1e-4, 50e-6);
     let w = PI / dur;
     let v0 = 2.0 * a_peak / w;

@@ -24,10 +24,10 @@ fn half_sine(peak_g: f64, duration: f64, dt: f64) -> (Vec<f64>, Vec<f64>) {
     (t, a)
 }
 
-/// HIC of a half-sine of A [g] over T through windows up to w_max, in closed form: for
-/// a window of width w centred on the peak (the best of its width, the pulse being
-/// symmetric and unimodal) ∫|a| = (2AT/π) sin(πw/2T), so with u = πw/2T
-/// HIC(u) = (2T/π) A^2.5 sin(u)^2.5 u^-1.5, which rises while tan u > 5u/3: to the root
+/// HIC of a half-sine of A [g] over T through windows up to w_max, in closed form. The best
+/// window of width w is centred on the peak, the pulse being symmetric and unimodal. There
+/// ∫|a| = (2AT/π) sin(πw/2T), so with u = πw/2T
+/// HIC(u) = (2T/π) A^2.5 sin(u)^2.5 u^-1.5. It rises while tan u > 5u/3: to the root
 /// u* = 1.0518..., or to the longest window if that comes first.
 fn half_sine_hic(a: f64, t: f64, w_max: f64) -> (f64, f64) {
     // tan u - 5u/3 changes sign once on (0.5, 1.5): bisection, 200 halvings.
@@ -45,13 +45,12 @@ fn half_sine_hic(a: f64, t: f64, w_max: f64) -> (f64, f64) {
     (w * (a * (2.0 * t / (PI * w)) * u.sin()).powf(2.5), w)
 }
 
-/// The tolerance of a criterion of the half-sine sampled every dt over T: the
-/// trapezoid misses ∫ sin by (π dt/T)²/12 (8e-9 at T = 100 ms, 2e-7 at 20 ms, dt =
-/// 1e-5 s); GSI and HIC raise that integral to the power 2.5 and carry 2.5 times it, and
-/// HIC's windows move on the sample grid, which costs a second-order amount at an
-/// interior optimum (a window-limited one is centred on the grid here). Four times the
-/// trapezoid's error covers them all; the 3 ms clip happens to fall on samples and is
-/// exact.
+/// The tolerance of a criterion of the half-sine sampled every dt over T. The trapezoid
+/// misses ∫ sin by (π dt/T)²/12: 8e-9 at T = 100 ms, 2e-7 at 20 ms, with dt = 1e-5 s. GSI
+/// and HIC raise that integral to the power 2.5 and carry 2.5 times it. HIC's windows move on
+/// the sample grid, which costs a second-order amount at an interior optimum (a
+/// window-limited one is centred on the grid here). Four times the trapezoid's error covers
+/// them all; the 3 ms clip happens to fall on samples and is exact.
 fn sampled(dt: f64, duration: f64) -> f64 {
     4.0 * (PI * dt / duration).powi(2) / 12.0
 }
@@ -149,10 +148,9 @@ fn constant_pulse() {
 #[test]
 fn the_clip_is_cumulative() {
     // Two spikes [ms, g]: 50 g held for 2 ms with 1 ms ramps, and 40 g held for 2 ms.
-    // |a| ≥ 40 g for 2 + 2 * (10/50) = 2.4 ms in the first and 2 ms in the second:
-    // 4.4 ms at 40 g, only 2.4 ms above it, so the cumulative 3 ms clip is 40 g. (The
-    // highest level held for 3 ms in one piece would be 25 g, where the first spike
-    // alone lasts 3 ms.)
+    // |a| ≥ 40 g for 2 + 2 * (10/50) = 2.4 ms in the first and 2 ms in the second. That is
+    // 4.4 ms at 40 g, only 2.4 ms above it, so the cumulative 3 ms clip is 40 g. (The highest
+    // level held for 3 ms in one piece would be 25 g, where the first spike alone lasts 3 ms.)
     let pts = [
         (0.0, 0.0),
         (1.0, 50.0),
@@ -291,10 +289,10 @@ fn brute_force_clip(t: &[f64], a: &[f64]) -> f64 {
 
 #[test]
 fn the_running_clip_equals_brute_force_on_noisy_pulses() {
-    // Pulses that exercise every case of the level search: a 25 g half-sine of 60 ms
-    // with 8 g of noise (zero crossings, pieces that cut the level), runs of equal
-    // samples (flat pieces), exact zeros, and uneven sample intervals (50-150 µs).
-    // Checked after every 97th sample and at the end against bisection on the measure.
+    // Pulses that exercise every case of the level search: a 25 g half-sine of 60 ms with 8 g
+    // of noise (zero crossings, pieces that cut the level). Also runs of equal samples (flat
+    // pieces), exact zeros, and uneven sample intervals (50-150 µs). Checked after every 97th
+    // sample and at the end against bisection on the measure.
     for seed in 1..=5u64 {
         let mut noise = Noise(0x2545_F491 ^ seed);
         let (mut t, mut a) = (vec![0.0], vec![0.0]);
@@ -319,7 +317,7 @@ fn the_running_clip_equals_brute_force_on_noisy_pulses() {
                 let want = brute_force_clip(&t[..=i], &a[..=i]);
                 let got = pulse.criteria().clip3ms_g;
                 // The search accumulates the measure over some 800 pieces and divides
-                // by its slope: rounding only (seen: 2e-15 of the level); 1e-12, and
+                // by its slope: rounding only; 1e-12, and
                 // 1e-15 g absolute where the level is still 0.
                 assert!(
                     (got - want).abs() <= 1e-12 * want + 1e-15,

@@ -254,10 +254,10 @@ fn fragile_joint() -> sets::Set {
 
 #[test]
 fn mode_1_runs_the_library_model() {
-    // Every set, 0.3 s in communication steps of 1 ms, against the library's own run
-    // with the same internal step, 1e-4 s: the FMU steps from one 0.1 ms grid sample to
-    // the next by that interval itself (not by a difference of times) and feeds the
-    // criteria the same samples at the same times, so everything is equal to the bit.
+    // Every set, 0.3 s in communication steps of 1 ms, against the library's own run with the
+    // same internal step, 1e-4 s. The FMU steps from one 0.1 ms grid sample to the next by that
+    // interval itself, not by a difference of times. It feeds the criteria the same samples at
+    // the same times, so everything is equal to the bit.
     for set in [
         sets::VEHICLE,
         sets::vehicle_damped().unwrap(),
@@ -342,17 +342,16 @@ fn barrier_parameters_are_checked() {
 
 #[test]
 fn the_criteria_sample_a_fixed_grid_whatever_h_max() {
-    // The same impact at h_max = 1e-4 and 1e-6 s: the criteria take the pulse on the
-    // same 10 kHz grid, so they differ only by RK4's error at 1e-4 s. Over the
-    // unloading quarter wave of ω_u = √(100 · 480.6e3 / 1000) = 219 rad/s its phase
-    // error (h ω)⁴/120 per radian bounds it by 4e-8 and its amplitude error (h ω)⁵ π/288
-    // by 6e-11 (seen: 2e-10 for GSI and delta_v, whose samples straddle the fast
-    // unloading); 1e-9.
+    // The same impact at h_max = 1e-4 and 1e-6 s: the criteria take the pulse on the same
+    // 10 kHz grid, so they differ only by RK4's error at 1e-4 s. Take the unloading quarter
+    // wave of ω_u = √(100 · 480.6e3 / 1000) = 219 rad/s. Its phase error (h ω)⁴/120 per radian
+    // bounds that error by 4e-8, its amplitude error (h ω)⁵ π/288 by 6e-11. GSI and delta_v,
+    // whose samples straddle the fast unloading, err more; 1e-9.
     //
-    // The FMU state holds HIC36's history of the last 36 ms (362 samples of 16 bytes:
-    // 5.8 kB), a few clip events, the values and the kit's header (seen: 8.1 kB): under
-    // 10 kB, equal at both steps, and after ten times as long larger only by the sample
-    // index's varint (at most 10 bytes).
+    // The FMU state holds HIC36's history of the last 36 ms (362 samples of 16 bytes: 5.8 kB),
+    // a few clip events, the values and the kit's header. It must be under 10 kB and equal at
+    // both steps. After ten times as long it may be larger only by the sample index's varint
+    // (at most 10 bytes).
     let run = |h_max: f64, duration: f64| {
         let mut fmu = barrier(&sets::VEHICLE, h_max);
         for _ in 0..(duration / 1e-3).round() as usize {
@@ -391,11 +390,10 @@ fn the_criteria_sample_a_fixed_grid_whatever_h_max() {
 
 #[test]
 fn steps_off_the_grid_wait_for_the_next_sample() {
-    // Communication steps of 0.25 ms: every other one ends between grid samples. The
-    // state there is integrated to the step's end (x, v, a are the body's now), the
-    // criteria wait for the next 0.1 ms sample; after 0.3 s (a grid time) all agree
-    // with the 1 ms run to RK4's error across the split steps (bound 3e-10 as in the
-    // test above, seen 1e-12; 1e-9).
+    // Communication steps of 0.25 ms: every other one ends between grid samples. The state
+    // there is integrated to the step's end (x, v, a are the body's now); the criteria wait for
+    // the next 0.1 ms sample. After 0.3 s (a grid time) all agree with the 1 ms run to RK4's
+    // error across the split steps (bound 3e-10 as in the test above; 1e-9).
     let mut fmu = barrier(&sets::VEHICLE, 1e-4);
     let mut reference = barrier(&sets::VEHICLE, 1e-4);
     for _ in 0..1200 {

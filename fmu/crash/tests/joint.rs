@@ -17,10 +17,10 @@ fn table1() -> record::Record {
     record::read(std::path::Path::new(path)).unwrap()
 }
 
-/// Table 1's arrival by hand: the forward-difference speed is highest from row 8
-/// (56 ms, 62.5 mm: (97.4 - 62.5)/8 = 4.36 m/s); the central difference there is
-/// (97.4 - 43.0) mm / 16 ms = 3.4 m/s; the record's largest deformation after it is
-/// 112.6 mm and its last 75.8 mm.
+/// Table 1's arrival by hand: the forward-difference speed is highest from row 8 (56 ms,
+/// 62.5 mm: (97.4 - 62.5)/8 = 4.36 m/s). The central difference there is
+/// (97.4 - 43.0) mm / 16 ms = 3.4 m/s. The record's largest deformation after it is 112.6 mm
+/// and its last 75.8 mm.
 const T_A: f64 = 0.056;
 const X_A: f64 = 0.0625;
 const V_A: f64 = 3.4;
@@ -75,15 +75,15 @@ fn the_joints_match_their_closed_forms_by_hand() {
     // = 0.6625 λ s; unloading at its steepest slope λ/(0.1 s) from 0.75 λ leaves
     // s - 0.075 s. Peak λ at 0.1 s.
     let l_relax = e / (0.6625 * s);
-    // Fragile (0, 0) (0.05 s, λ) (0.1 s, 0.6 λ) (s, 1.2 λ): area λ s (0.025 + 0.04 + 0.81)
-    // = 0.875 λ s; unloading 20 times its steepest slope λ/(0.05 s) from 1.2 λ leaves
-    // s - 1.2 s/400. Peak 1.2 λ at the crest.
+    // Fragile (0, 0) (0.05 s, λ) (0.1 s, 0.6 λ) (s, 1.2 λ):
+    // area λ s (0.025 + 0.04 + 0.81) = 0.875 λ s. Unloading 20 times its steepest slope
+    // λ/(0.05 s) from 1.2 λ leaves s - 1.2 s/400. Peak 1.2 λ at the crest.
     let l_frag = e / (0.875 * s);
-    // The sampled peak (10 kHz, h = 0.1 ms) lies below the true one: at a crest, where
-    // the pulse turns down along the unloading line's ω_u, by (ω_u h/2)²/2 at most (the
-    // linear joints' ω_u = ω √1.36: 2e-7; the fragile joint's ω_u = √(400 λ/s) =
-    // 1030 rad/s: 1.3e-3); at the relaxing curve's corner, between its rising slope
-    // 10 λ/s and falling 1.25 λ/s, by 1.11 h v_a/s at most (7.5e-3).
+    // The sampled peak (10 kHz, h = 0.1 ms) lies below the true one. At a crest, where the pulse
+    // turns down along the unloading line's ω_u, it is lower by (ω_u h/2)²/2 at most. For the
+    // linear joints ω_u = ω √1.36 (2e-7); for the fragile joint ω_u = √(400 λ/s) = 1030 rad/s
+    // (1.3e-3). At the relaxing curve's corner, between its rising slope 10 λ/s and falling
+    // 1.25 λ/s, it is lower by 1.11 h v_a/s at most (7.5e-3).
     let h = 1e-4;
     let crest = |w_u: f64| (w_u * h / 2.0).powi(2) / 2.0;
     let hand = [
@@ -147,11 +147,11 @@ fn the_joints_match_their_closed_forms_by_hand() {
 
 #[test]
 fn the_fitted_initial_joint_predicts_the_records_crest() {
-    // Fitted to the arrival, the stroke and the last deformation only, the linear joint
-    // reaches its crest (π/2) s/v_a = 23.1 ms after the arrival: at 79.1 ms, against
-    // the record's 112.6 mm at 80 ms. Its samples at 64 and 72 ms, 88.4 and 106.8 mm,
-    // lie 9.0 and 2.3 mm below the record's: the measured joint stops harder at first
-    // (its peak, 37 g at 56 ms, against the fit's 23.5 g at the crest).
+    // Fitted to the arrival, the stroke and the last deformation only, the linear joint reaches
+    // its crest (π/2) s/v_a = 23.1 ms after the arrival. That is at 79.1 ms, against the
+    // record's 112.6 mm at 80 ms. Its samples at 64 and 72 ms, 88.4 and 106.8 mm, lie 9.0 and
+    // 2.3 mm below the record's. The measured joint stops harder at first: its peak is 37 g at
+    // 56 ms, against the fit's 23.5 g at the crest.
     let (v, c) = &variants()[0];
     let crest = T_A + FRAC_PI_2 * STROKE / V_A;
     println!(
@@ -188,18 +188,20 @@ fn line(name: &str, c: &Comparison) -> String {
 
 #[test]
 fn resolved_the_fragile_joint_peaks_lowest_and_latest() {
-    // Paper 3, section 2.3: the congealed (fragile) joint is the most convenient "both
-    // from the aspect of acceleration level and from the aspect of the moment when the
-    // maximum is reached". What is an input and what a finding here: every joint stops
-    // the same arrival; the relaxing and fragile joints within the same stroke, so at
-    // the same mean deceleration v²/2s, and then the lowest peak is the flattest curve's
-    // (a consequence of the constraint: peak/mean 1.37 fragile, 1.51 relaxing, 2
-    // linear), while the fragile peak's lateness follows from its curve rising to the
-    // end of its stroke (an input: its shape). The stiffer joint is worse than the
-    // initial one on both counts (closed form: √2 times the peak, 1/√2 times the time).
-    // By HIC15, GSI and the 3 ms clip, though, the relaxing joint scores below the
-    // fragile one: its peak is short, the fragile one's near-constant deceleration
-    // lasts (a finding the paper's two aspects, level and moment, do not weigh).
+    // Paper 3, section 2.3: the congealed (fragile) joint is the most convenient "both from the
+    // aspect of acceleration level and from the aspect of the moment when the maximum is
+    // reached". What is an input and what a finding here:
+    // - every joint stops the same arrival; the relaxing and fragile joints within the same
+    //   stroke, so at the same mean deceleration v²/2s;
+    // - then the lowest peak is the flattest curve's, a consequence of the constraint
+    //   (peak/mean 1.37 fragile, 1.51 relaxing, 2 linear);
+    // - the fragile peak's lateness follows from its curve rising to the end of its stroke
+    //   (an input: its shape);
+    // - the stiffer joint is worse than the initial one on both counts (closed form: √2
+    //   times the peak, 1/√2 times the time). By HIC15, GSI and the 3 ms clip, though, the
+    //   relaxing joint scores below the fragile one. Its peak is short, while the fragile
+    //   one's near-constant deceleration lasts. The paper's two aspects, level and moment,
+    //   do not weigh that finding.
     let all = variants();
     let measured = joint::joint_phase(&table1(), 7, G).unwrap().0;
     println!(
@@ -246,15 +248,15 @@ fn resolved_the_fragile_joint_peaks_lowest_and_latest() {
 
 #[test]
 fn on_the_papers_8_ms_grid_the_relaxing_joint_looks_lower() {
-    // The same records read as the paper reads Table 1: forward differences on 8 ms.
-    // The relaxing joint's peak lasts about a millisecond after the arrival and falls
-    // between samples, so on this grid its peak (12.9 g) comes out below the fragile
-    // joint's (14.5 g): the paper's own grid cannot resolve the order the 10 kHz pulse
-    // shows. Only the fragile joint keeps one sign here: it does not spring back, while
-    // the records of the others return and stop at their set, which their second
-    // differences show as an acceleration of the other sign (as the measured record's
-    // +1.3 to +3.1 g after 88 ms); paper 3's design criterion thus prefers it too.
-    // (At 10 kHz no joint can change sign: a joint only pushes.)
+    // The same records read as the paper reads Table 1: forward differences on 8 ms. The
+    // relaxing joint's peak lasts about a millisecond after the arrival and falls between
+    // samples. So on this grid its peak (12.9 g) comes out below the fragile joint's (14.5 g):
+    // the paper's own grid cannot resolve the order the 10 kHz pulse shows. Only the fragile
+    // joint keeps one sign here, since it does not spring back. The records of the others
+    // return and stop at their set. Their second differences show that as an acceleration of
+    // the other sign, as the measured record's +1.3 to +3.1 g after 88 ms. Paper 3's design
+    // criterion thus prefers the fragile joint too. (At 10 kHz no joint can change sign: a
+    // joint only pushes.)
     let all = variants();
     let (initial, stiffer, relaxing, fragile) = (all[0].1, all[1].1, all[2].1, all[3].1);
     assert!(relaxing.record.a_peak_g < fragile.record.a_peak_g);

@@ -111,10 +111,10 @@ fn worst_acceleration(g: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The printed a_i derive from the printed (2-decimal) speeds, which differ from the
-/// exact differences by up to 0.015 m/s (test above): a_i = (v_{i+1} - v_i)/8 ms can
-/// differ by up to (0.015 + 0.015)/0.008 = 3.75 m/s² = 0.375 g, plus 0.05 g for printing
-/// a to one decimal.
+/// The printed a_i derive from the printed (2-decimal) speeds, which differ from the exact
+/// differences by up to 0.015 m/s (test above). So a_i = (v_{i+1} - v_i)/8 ms can differ by
+/// up to (0.015 + 0.015)/0.008 = 3.75 m/s² = 0.375 g, plus 0.05 g for printing a to one
+/// decimal.
 const ACCEL_TOLERANCE_G: f64 = 0.375 + 0.05;
 
 #[test]
