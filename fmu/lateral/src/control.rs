@@ -8,24 +8,23 @@
 //! β_d(s) = −K_D (1 + T_L s) e^{−τ s} / ((1 + T_I s)(1 + T_N s)) · Δy(s)
 //! ```
 //!
-//! Eq. 8 as printed, `β̈ (τ + T_N) T_I + β̇ (τ + T_N + T_I) + β = −K T_L Δẏ − K Δy`, is
-//! this model with the delay folded into the neuromuscular lag,
-//! `e^{−τs}/(1 + T_N s) ≈ 1/(1 + (τ + T_N) s)`: the two agree to first order in s
-//! (the same gain and the same total lag τ + T_N) and differ by τ (T_N + τ/2) s² +
-//! O(s³). We keep the delay as a true transport delay on the perceived error
-//! `e = Δy + T_L Δẏ` (the delay line lives in the simulation state): eq. 8 is
-//! recovered as τ → 0, its responses differing by O(τ (T_N + τ/2))
-//! (`sim::tests::true_delay_tends_to_paper_eq8_as_the_delay_vanishes`), and the loss
-//! of stability at large τ is that of the real delay (0.596 s at 20 m/s), not of a
+//! Eq. 8 as printed, `β̈ (τ + T_N) T_I + β̇ (τ + T_N + T_I) + β = −K T_L Δẏ − K Δy`, is this
+//! model with the delay folded into the neuromuscular lag,
+//! `e^{−τs}/(1 + T_N s) ≈ 1/(1 + (τ + T_N) s)`. The two agree to first order in s (the same
+//! gain and the same total lag τ + T_N) and differ by τ (T_N + τ/2) s² + O(s³). We keep the
+//! delay as a true transport delay on the perceived error `e = Δy + T_L Δẏ`; the delay line
+//! lives in the simulation state. Eq. 8 is recovered as τ → 0, its responses differing by
+//! O(τ (T_N + τ/2)) (`sim::tests::true_delay_tends_to_paper_eq8_as_the_delay_vanishes`).
+//! The loss of stability at large τ is that of the real delay (0.596 s at 20 m/s), not of a
 //! lag (eq. 8 as printed loses it only at τ = 0.960 s).
 //!
 //! **Combined control** (controller 3): the driver's steering-wheel angle plus the
 //! optimal controller's correction `i_s δ_LQR`, `δ_LQR = −K (x − x_ref)`.
 //!
-//! **Critical delay**: [`critical_delay`] bisects on τ with the closed-loop eigenvalues
-//! of the loop with a Padé model of the delay; [`phase_margin_delay`] gives the same
-//! number exactly from the delay-free loop's crossovers (τ_c = min φ_m / ω_c), and the
-//! tests compare both with simulations of the true delay.
+//! **Critical delay**: [`critical_delay`] bisects on τ with the closed-loop eigenvalues of
+//! the loop with a Padé model of the delay. [`phase_margin_delay`] gives the same number
+//! exactly from the delay-free loop's crossovers (τ_c = min φ_m / ω_c). The tests compare
+//! both with simulations of the true delay.
 
 use crate::riccati::{eigenvalues, spectral_abscissa};
 use crate::vehicle::Vehicle;
@@ -64,13 +63,13 @@ impl Driver {
 pub const LOOP_STATES: usize = 6;
 
 /// The loop at one forward speed V with the driver's delayed input cut open:
-/// `ż = A z + b_w w + b_beta β + b_ref y_ref + b_rate ẏ_ref`, perceived error
-/// `e = c_e z − (y_ref + T_L ẏ_ref)` (Δy + T_L Δẏ), where `w(t) = e(t − τ)` is the
-/// delayed perceived error and β an external steering-wheel angle. Front-wheel angle
-/// `δ = (β + β_d)/i_s − K (x − x_ref)` with the path-error state x = T(V) z and the
-/// reference `x_ref = [y_ref, ẏ_ref, ẏ_ref / V, 0]`: the state that follows a straight
-/// slanted path exactly (heading along it, no side slip, no yaw rate), so a ramp of
-/// y_ref is tracked without a steady error and without feedforward steering.
+/// `ż = A z + b_w w + b_beta β + b_ref y_ref + b_rate ẏ_ref`, with the perceived error
+/// `e = c_e z − (y_ref + T_L ẏ_ref)` (Δy + T_L Δẏ). `w(t) = e(t − τ)` is the delayed
+/// perceived error and β an external steering-wheel angle. The front-wheel angle is
+/// `δ = (β + β_d)/i_s − K (x − x_ref)`, with the path-error state x = T(V) z. The reference
+/// `x_ref = [y_ref, ẏ_ref, ẏ_ref / V, 0]` is the state that follows a straight slanted path
+/// exactly (heading along it, no side slip, no yaw rate). So a ramp of y_ref is tracked
+/// without a steady error and without feedforward steering.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SteeringLoop {
     pub a: DMatrix<f64>,
@@ -421,9 +420,9 @@ pub fn crossovers(lp: &SteeringLoop, omega_lo: f64, omega_hi: f64) -> Vec<Crosso
     out
 }
 
-/// The critical delay from the crossovers: `min φ/ω` (valid when the delay-free loop
-/// is stable: the first root crossing the imaginary axis as τ grows does so at a
-/// crossover frequency, when the delay's phase lag ωτ uses up the margin).
+/// The critical delay from the crossovers: `min φ/ω`. It is valid when the delay-free loop is
+/// stable: the first root crossing the imaginary axis as τ grows does so at a crossover
+/// frequency, when the delay's phase lag ωτ uses up the margin.
 pub fn phase_margin_delay(lp: &SteeringLoop) -> Option<f64> {
     crossovers(lp, 1e-4, 1e4)
         .iter()
@@ -469,10 +468,10 @@ mod tests {
             let lp = SteeringLoop::new(&SEDAN, v, 16.0, None, Some(&DRIVER));
             let bis = critical_delay(&lp, 2.0, 1e-10).unwrap().unwrap();
             let pm = phase_margin_delay(&lp).unwrap();
-            // The Padé model's error at the crossover (ωτ about 0.6–0.75) is below 1e-14,
-            // the bisection stops at 1e-10 s, and the critical eigenvalue (simple,
-            // crossing the axis at d Re λ/dτ ≈ 0.2 1/s²) is computed to about 1e-12:
-            // 1e-8 relative covers all three.
+            // The Padé model's error at the crossover (ωτ about 0.6–0.75) is below 1e-14.
+            // The bisection stops at 1e-10 s. The critical eigenvalue (simple, crossing the
+            // axis at d Re λ/dτ ≈ 0.2 1/s²) is computed to about 1e-12. 1e-8 relative
+            // covers all three.
             assert!(
                 (bis - pm).abs() <= 1e-8 * pm,
                 "V = {v}: bisection {bis}, phase margin {pm}"

@@ -392,9 +392,9 @@ mod tests {
 
     #[test]
     fn fmu_state_carries_the_delay_line() {
-        // Driver + LQR, a y_ref step at 0.5 s that the driver perceives 0.2 s later:
-        // saved at 0.6 s (the step is still in the delay line), the continuation
-        // after a restore, and after a serialise / deserialise, is bit-identical.
+        // Driver + LQR, a y_ref step at 0.5 s that the driver perceives 0.2 s later. Saved at
+        // 0.6 s, while the step is still in the delay line. The continuation after a restore, and
+        // after a serialise / deserialise, is bit-identical.
         let mut d = Fmu::new(&[(CONTROLLER, 3.0), (Y_0, 0.0)]).unwrap();
         let h = 0.01;
         for i in 0..60 {
@@ -464,11 +464,11 @@ mod tests {
 
     #[test]
     fn a_launch_from_standstill_is_well_defined() {
-        // use_V_x_in with the car at rest, steered 1 rad at the wheel, then driven
-        // off at 2 m/s²: at rest nothing moves sideways (the slip angles' cutoff, see
-        // vehicle.rs), no value is divided by zero, and once rolling the steered car
-        // turns (heading grows with the distance travelled, ε ≈ s δ / L at low speed,
-        // the kinematic limit: 10 % for the understeer and the transient).
+        // use_V_x_in with the car at rest, steered 1 rad at the wheel, then driven off at 2 m/s².
+        // At rest nothing moves sideways (the slip angles' cutoff, see vehicle.rs), and no value is
+        // divided by zero. Once rolling the steered car turns: heading grows with the distance
+        // travelled, ε ≈ s δ / L at low speed. That is the kinematic limit, checked to 10 % for the
+        // understeer and the transient.
         let mut d = Fmu::new(&[(USE_V_X_IN, 1.0), (CONTROLLER, 0.0), (Y_0, 0.0)]).unwrap();
         d.set(V_X_IN, 0.0).unwrap();
         d.set(STEER, 16.0 * 0.05).unwrap();
@@ -493,12 +493,11 @@ mod tests {
 
     #[test]
     fn lateral_gain_is_the_square_root_of_the_weight_ratio() {
-        // A closed form of this model: A's first column is zero, so the (1,1) entry of
-        // the CARE is Q_1 − (PB)_1² / R = 0 and K_1 = (BᵀP)_1 / R = √(Q_1/R), whatever
-        // the vehicle, speed or other weights. And the pair is always stabilisable:
-        // the zero modes' left eigenvector w gives wᵀB ∝ C_f C_r (l_f + l_r) ≠ 0, so
-        // the solver must succeed across the parameter ranges. 1e-12: rounding of the
-        // Newton polish on gains of order 1.
+        // A closed form of this model: A's first column is zero, so the (1,1) entry of the CARE is
+        // Q_1 − (PB)_1² / R = 0. So K_1 = (BᵀP)_1 / R = √(Q_1/R), whatever the vehicle, speed or
+        // other weights. And the pair is always stabilisable: the zero modes' left eigenvector w
+        // gives wᵀB ∝ C_f C_r (l_f + l_r) ≠ 0. So the solver must succeed across the parameter
+        // ranges. 1e-12: rounding of the Newton polish on gains of order 1.
         for (v_x, q1, r, m, c_f) in [
             (1.0, 1.0, 100.0, 1573.0, 80000.0),
             (5.0, 4.0, 1.0, 800.0, 30000.0),
@@ -554,9 +553,9 @@ mod tests {
 
     #[test]
     fn finite_horizon_gain_tends_to_the_steady_one_as_t_f_grows() {
-        // K(t = 0) for horizons ending at t_f: the gap to the algebraic gain shrinks
-        // like exp(−2 |Re λ_slow| t_f) (λ_slow the slowest closed-loop eigenvalue,
-        // −2.03 1/s here: the Riccati difference evolves as e^{Acᵀσ} ΔP e^{Acσ}), and
+        // K(t = 0) for horizons ending at t_f. The gap to the algebraic gain shrinks like
+        // exp(−2 |Re λ_slow| t_f), λ_slow being the slowest closed-loop eigenvalue (−2.03
+        // 1/s here). That is because the Riccati difference evolves as e^{Acᵀσ} ΔP e^{Acσ}.
         // P_converged turns true once P(0) is within 1e-6 of the algebraic solution.
         let steady = Fmu::new(&[]).unwrap();
         let k: Vec<f64> = [K_1, K_2, K_3, K_4].iter().map(|v| steady[*v]).collect();

@@ -2,26 +2,26 @@
 //! `ẋ = A x + B u`, cost `½ x(t_f)ᵀ S x(t_f) + ½ ∫ xᵀ Q x + uᵀ R u dt`, `u = −K x`,
 //! `K = R⁻¹ Bᵀ P`.
 //!
-//! **Algebraic (steady gain)**, `Aᵀ P + P A − P G P + Q = 0` with `G = B R⁻¹ Bᵀ`: the
+//! **Algebraic (steady gain)**, `Aᵀ P + P A − P G P + Q = 0` with `G = B R⁻¹ Bᵀ`. The
 //! stabilising solution is the graph `[I; P]` of the stable invariant subspace of the
-//! Hamiltonian `H = [A −G; −Q −Aᵀ]`. The solver works in scaled coordinates (a power
-//! of 2 balancing ‖G‖ against ‖Q‖, and a diagonal state scaling that balances H with
-//! the reciprocal scaling of each state and its costate), gets that subspace from the
-//! **matrix sign function** of H (Roberts 1980; Newton iteration with Byers' 1987
-//! determinant scaling), then refines P by **Newton's method as defect correction**
-//! (Kleinman 1968; Benner & Byers 1998 with their exact line search): each step
-//! solves the Lyapunov equation `A_cᵀ Δ + Δ A_c = −Res(P)` by Bartels & Stewart
-//! (1972), with the residual `Res(P)` summed in double-double, so that P is as
-//! accurate as the data determine it rather than as the rounding of the residual's
-//! large terms allows. Why this combination:
+//! Hamiltonian `H = [A −G; −Q −Aᵀ]`. The solver works in scaled coordinates: a power of 2
+//! balancing ‖G‖ against ‖Q‖, and a diagonal state scaling that balances H with the
+//! reciprocal scaling of each state and its costate. It gets that subspace from the **matrix
+//! sign function** of H (Roberts 1980; Newton iteration with Byers' 1987 determinant
+//! scaling). Then it refines P by **Newton's method as defect correction** (Kleinman 1968;
+//! Benner & Byers 1998 with their exact line search). Each step solves the Lyapunov equation
+//! `A_cᵀ Δ + Δ A_c = −Res(P)` by Bartels & Stewart (1972), with the residual `Res(P)` summed
+//! in double-double. So P is as accurate as the data determine it, not as the rounding of
+//! the residual's large terms allows. Why this combination:
 //! - the ordered real Schur method (Laub 1979, what SciPy does with QZ) needs Schur
-//!   reordering, which nalgebra does not have; the sign iteration needs only LU
-//!   inverses, converges quadratically and globally whenever a stabilising solution
-//!   exists (H has no imaginary-axis eigenvalues), and stalls or hits a singular
-//!   iterate exactly when it does not — the failure we must report;
+//!   reordering, which nalgebra does not have;
+//! - the sign iteration needs only LU inverses. It converges quadratically and globally
+//!   whenever a stabilising solution exists (H has no imaginary-axis eigenvalues). It
+//!   stalls or hits a singular iterate exactly when it does not — the failure we must
+//!   report;
 //! - Newton's method converges from any stabilising start, which the sign solution
-//!   provides, but cannot start alone here (the vehicle's open loop has a double zero
-//!   eigenvalue, so K = 0 is not stabilising); it turns the sign solution's
+//!   provides, but cannot start alone here: the vehicle's open loop has a double zero
+//!   eigenvalue, so K = 0 is not stabilising. It turns the sign solution's
 //!   conditioning-limited accuracy into the data's own (tests/tests/lateral_scipy.rs
 //!   measures it against an exact-residual reference on 900 random problems).
 //!
@@ -194,10 +194,10 @@ pub fn care(
 }
 
 /// The scaling the solver works in: states `x = D x̃` (D diagonal, powers of 2) and
-/// `P = α D⁻¹ P̃ D⁻¹`, so that `Ã = D⁻¹ A D`, `G̃ = α D⁻¹ G D⁻¹`, `Q̃ = D Q D / α`.
-/// α balances ‖G̃‖ against ‖Q̃‖; D balances the Hamiltonian's rows and columns
-/// (Parlett–Reinsch, with the reciprocal scaling of a state and its costate that
-/// keeps the Hamiltonian structure). Powers of 2 make both exact.
+/// `P = α D⁻¹ P̃ D⁻¹`, so that `Ã = D⁻¹ A D`, `G̃ = α D⁻¹ G D⁻¹`, `Q̃ = D Q D / α`. α
+/// balances ‖G̃‖ against ‖Q̃‖. D balances the Hamiltonian's rows and columns by
+/// Parlett–Reinsch, with the reciprocal scaling of a state and its costate that keeps the
+/// Hamiltonian structure. Powers of 2 make both exact.
 #[derive(Debug, Clone)]
 struct Scaling {
     d: DVector<f64>,
@@ -372,13 +372,13 @@ fn matrix_sign(h: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize), String> {
     ))
 }
 
-/// Newton's method on the CARE as defect correction (Kleinman 1968 in the form of
-/// Mehrmann & Tan 1988): with the residual `Res(P) = Aᵀ P + P A − P G P + Q` and
-/// `A_c = A − G P`, solve `A_cᵀ Δ + Δ A_c = −Res(P)` and set `P ← P + Δ`. The same
-/// iterates as Kleinman's `A_cᵀ P⁺ + P⁺ A_c = −(Q + P G P)`, but the correction is
-/// computed from the residual, so P's accuracy is the residual's (rounding of its
-/// terms), not the Lyapunov solve's. Stops when Δ is at rounding level or no longer
-/// shrinks (the floor the problem's conditioning sets).
+/// Newton's method on the CARE as defect correction (Kleinman 1968 in the form of Mehrmann &
+/// Tan 1988). With the residual `Res(P) = Aᵀ P + P A − P G P + Q` and `A_c = A − G P`, solve
+/// `A_cᵀ Δ + Δ A_c = −Res(P)` and set `P ← P + Δ`. These are the same iterates as
+/// Kleinman's `A_cᵀ P⁺ + P⁺ A_c = −(Q + P G P)`. But the correction is computed from the
+/// residual, so P's accuracy is the residual's (rounding of its terms), not the Lyapunov
+/// solve's. Stops when Δ is at rounding level or no longer shrinks (the floor the problem's
+/// conditioning sets).
 fn defect_correction(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -424,8 +424,8 @@ fn defect_correction(
 }
 
 /// The step t in [0, 2] minimising `‖(1 − t) R − t² V‖_F²`
-/// `= (1 − t)² α − 2 (1 − t) t² β + t⁴ δ` (α = ‖R‖², β = ⟨R, V⟩, δ = ‖V‖²): a scan
-/// of the quartic, then golden-section refinement around the best point.
+/// `= (1 − t)² α − 2 (1 − t) t² β + t⁴ δ`, with α = ‖R‖², β = ⟨R, V⟩, δ = ‖V‖². A scan of
+/// the quartic, then golden-section refinement around the best point.
 fn line_search(r: &DMatrix<f64>, v: &DMatrix<f64>) -> f64 {
     let (alpha, beta, delta) = (r.dot(r), r.dot(v), v.dot(v));
     let f = |t: f64| (1.0 - t).powi(2) * alpha - 2.0 * (1.0 - t) * t * t * beta + t.powi(4) * delta;
@@ -457,12 +457,12 @@ fn line_search(r: &DMatrix<f64>, v: &DMatrix<f64>) -> f64 {
     }
 }
 
-/// `Aᵀ P + P A − P G P + Q`, each entry summed in double-double arithmetic (Dekker's
-/// exact product by fused multiply-add and Knuth's exact sum) and rounded once. In
-/// plain double precision the residual of an ill-conditioned problem is lost in the
-/// rounding of its large terms (‖P A‖ can be 1e10 times the residual that is left),
-/// and Newton's correction can be no better than the residual it is given: this is
-/// Wilkinson's iterative refinement with a residual in twice the working precision.
+/// `Aᵀ P + P A − P G P + Q`, each entry summed in double-double arithmetic (Dekker's exact
+/// product by fused multiply-add and Knuth's exact sum) and rounded once. In plain double
+/// precision the residual of an ill-conditioned problem is lost in the rounding of its large
+/// terms: ‖P A‖ can be 1e10 times the residual that is left. Newton's correction can be no
+/// better than the residual it is given. This is Wilkinson's iterative refinement with a
+/// residual in twice the working precision.
 fn riccati_residual(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -471,10 +471,9 @@ fn riccati_residual(
     p: &DMatrix<f64>,
 ) -> (DMatrix<f64>, DMatrix<f64>) {
     let (n, m) = (a.nrows(), b.ncols());
-    // V = Bᵀ P as double-doubles, K = R⁻¹ V, and P G P = Vᵀ K: G = B R⁻¹ Bᵀ is never
-    // formed, because rounding its entries gives it full rank, which for a nearly
-    // uncontrollable direction is a change of the problem far above the rounding
-    // of the data.
+    // V = Bᵀ P as double-doubles, K = R⁻¹ V, and P G P = Vᵀ K. G = B R⁻¹ Bᵀ is never formed:
+    // rounding its entries gives it full rank. For a nearly uncontrollable direction that is a
+    // change of the problem far above the rounding of the data.
     let v: Vec<Vec<Dd>> = (0..m)
         .map(|k| {
             (0..n)
@@ -574,11 +573,10 @@ fn verified(
         return Err("the solution is not positive semidefinite".into());
     }
     let residual = care_residual(a, b, r_inv, q, &p);
-    // After the defect correction the residual (in double-double) is at the rounding
-    // level of its largest term (1e-17 to 1e-13 on most random problems of the tests,
-    // 4e-10 on the most ill-conditioned);
-    // 1e-9 still refuses anything that did not converge (an unpolished sign solution
-    // leaves 1e-6 to 1e-3).
+    // After the defect correction the residual (in double-double) is at the rounding level of
+    // its largest term, below 1e-9 even on the most ill-conditioned problems of the tests.
+    // 1e-9 still refuses anything that did not converge: an unpolished sign solution is orders
+    // of magnitude above it.
     if residual.is_nan() || residual > 1e-9 {
         return Err(format!(
             "relative residual {residual:.3e} after the Newton steps"
@@ -593,10 +591,10 @@ fn verified(
     })
 }
 
-/// `‖Aᵀ P + P A − P G P + Q‖_F / (‖Q‖ + ‖Aᵀ P‖ + ‖P A‖ + ‖P G P‖)` with
-/// `G = B R⁻¹ Bᵀ`: the residual (summed in double-double) relative
-/// to the size of each term, so that no term can swamp it (‖G‖‖P‖² can be a million
-/// times the ‖P G P‖ that actually appears).
+/// `‖Aᵀ P + P A − P G P + Q‖_F / (‖Q‖ + ‖Aᵀ P‖ + ‖P A‖ + ‖P G P‖)` with `G = B R⁻¹ Bᵀ`.
+/// That is the residual (summed in double-double) relative to the size of each term, so
+/// that no term can swamp it. (‖G‖‖P‖² can be a million times the ‖P G P‖ that actually
+/// appears.)
 pub fn care_residual(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -610,10 +608,10 @@ pub fn care_residual(
     res.norm() / scale.max(f64::MIN_POSITIVE)
 }
 
-/// X of `Aᵀ X + X A = C` by Bartels & Stewart (1972): the real Schur form
-/// `A = U T Uᵀ` (T quasi-triangular), then `Tᵀ Y + Y T = Uᵀ C U` block by block
-/// (1×1 and 2×2 diagonal blocks, each a system of at most 4 unknowns), `X = U Y Uᵀ`.
-/// Backward stable, O(n³); singular exactly when two eigenvalues sum to zero.
+/// X of `Aᵀ X + X A = C` by Bartels & Stewart (1972). First the real Schur form `A = U T Uᵀ`
+/// (T quasi-triangular). Then `Tᵀ Y + Y T = Uᵀ C U` block by block: 1×1 and 2×2 diagonal
+/// blocks, each a system of at most 4 unknowns. Finally `X = U Y Uᵀ`. Backward stable,
+/// O(n³); singular exactly when two eigenvalues sum to zero.
 pub fn lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<DMatrix<f64>, String> {
     let n = a.nrows();
     if !a.iter().all(|x| x.is_finite()) {
@@ -685,12 +683,12 @@ pub fn spectral_abscissa(m: &DMatrix<f64>) -> Result<f64, String> {
         .fold(f64::NEG_INFINITY, f64::max))
 }
 
-/// After a failure (`solver` says why the solver stopped): the PBH test on each
-/// mode with Re λ ≥ 0 (up to rounding), in the solver's balanced coordinates so that
-/// the states' units do not decide. B and Q enter scaled to A's norm, so each rank
-/// test compares like with like; the threshold is √ε of that scale because a
-/// defective eigenvalue (a Jordan block, like the vehicle's double zero) is only
-/// computed to about √ε. It never decides success, only which message a failure gets.
+/// After a failure (`solver` says why the solver stopped): the PBH test on each mode with
+/// Re λ ≥ 0 (up to rounding). It works in the solver's balanced coordinates, so that the
+/// states' units do not decide. B and Q enter scaled to A's norm, so each rank test compares
+/// like with like. The threshold is √ε of that scale because a defective eigenvalue (a
+/// Jordan block, like the vehicle's double zero) is only computed to about √ε. It never
+/// decides success, only which message a failure gets.
 fn diagnose(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -841,10 +839,10 @@ impl DreFlow {
 }
 
 /// The finite-horizon solution in closed form: with `[X; Y] = exp(−H σ) [I; S]`,
-/// `P(σ) = Y X⁻¹` (the costate λ = P x of the maximum principle, eqs. 13–16).
-/// X's columns all grow, at rates spread over H's spectrum, so its condition number
-/// grows like exp(σ · spread): use it over short spans and chain them (the flow map
-/// of the Riccati equation is exact, `P(σ₁ + σ₂)` is this with `S = P(σ₁)` over σ₂).
+/// `P(σ) = Y X⁻¹` (the costate λ = P x of the maximum principle, eqs. 13–16). X's columns
+/// all grow, at rates spread over H's spectrum, so its condition number grows like
+/// exp(σ · spread). Use it over short spans and chain them. The flow map of the Riccati
+/// equation is exact: `P(σ₁ + σ₂)` is this with `S = P(σ₁)` over σ₂.
 pub fn dre_hamiltonian(
     a: &DMatrix<f64>,
     g: &DMatrix<f64>,
@@ -1030,8 +1028,8 @@ mod tests {
 
     #[test]
     fn scalar_dre_matches_its_closed_form() {
-        // dP/dσ = 2 a P − (b²/r) P² + q, P(0) = s: the Riccati ODE of a scalar system,
-        // solved by separation: with μ = √(a² + b² q / r), p± = r (a ± μ)/b²,
+        // dP/dσ = 2 a P − (b²/r) P² + q, P(0) = s: the Riccati ODE of a scalar system. Solved by
+        // separation, with μ = √(a² + b² q / r) and p± = r (a ± μ)/b²:
         // P(σ) = (p₊ (s − p₋) − p₋ (s − p₊) e^{−2μσ}) / ((s − p₋) − (s − p₊) e^{−2μσ}).
         let (a, b, q, r, s): (f64, f64, f64, f64, f64) = (0.5, 2.0, 3.0, 0.7, 4.0);
         let mu = (a * a + b * b * q / r).sqrt();

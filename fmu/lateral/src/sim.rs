@@ -8,57 +8,56 @@
 //! interval is split where something jumps: the steering pulse's edges, a change of
 //! `y_ref` arriving through the driver's delay, and the delay line's grid points.
 //!
-//! **The step's arithmetic.** ξ has 13 components and the step path works on
-//! fixed-size matrices (nalgebra's `SMatrix`): a step allocates nothing. At a
-//! constant speed `exp(M h)` depends only on the sub-step's length h: the map of a
-//! full grid cell is computed with the model, the others are kept in [`State`] with
-//! the generator and length they come from, [`MapCache`], which is no FMU state (a
-//! map is a pure function of them, computed again to the same bits after a
-//! restore). The maps come from the
-//! Padé `exp` on a dynamic matrix, whose products round as matrixmultiply's kernels
-//! do, and the fixed-size product with ξ sums in the dynamic one's order
-//! (`fixed_size_map_is_the_dynamic_one_to_the_bit`).
+//! **The step's arithmetic.** ξ has 13 components and the step path works on fixed-size
+//! matrices (nalgebra's `SMatrix`): a step allocates nothing. At a constant speed `exp(M h)`
+//! depends only on the sub-step's length h. The map of a full grid cell is computed with the
+//! model. The others are kept in [`State`] with the generator and length they come from,
+//! [`MapCache`]. That cache is no FMU state: a map is a pure function of them, computed again
+//! to the same bits after a restore. The maps come from the Padé `exp` on a dynamic matrix,
+//! whose products round as matrixmultiply's kernels do. The fixed-size product with ξ sums
+//! in the dynamic one's order (`fixed_size_map_is_the_dynamic_one_to_the_bit`).
 //!
-//! A speed that is an input changes M every step; there the step sums the Taylor
-//! series of `exp(M h) ξ` on the vector, [`taylor`]: one product with M per term
-//! instead of a new matrix exponential, truncated below the unit roundoff u. With
-//! θ = ‖M h‖∞ ≤ 1 it differs from the exact exp(M h) ξ by at most about
-//! 120 u ‖ξ‖∞: u of truncation; each term's product (13 long, then a division by k)
-//! off by γ₁₄ θ/k of the previous term, carried on by at most e^θ; the sum of at
-//! most 19 terms whose norms add to at most e^θ ‖ξ‖∞. Together
-//! u + γ₁₄ e (e − 1) + γ₁₉ e ≈ 120 u. The test
-//! `taylor_step_matches_the_pade_map_at_random_speeds` holds the difference from
-//! the Padé map to 128 u ‖ξ‖∞ over the speed range. Beyond θ = 1 (long steps at low
-//! speed) the step takes the map.
+//! A speed that is an input changes M every step. There the step sums the Taylor series of
+//! `exp(M h) ξ` on the vector, [`taylor`]: one product with M per term instead of a new
+//! matrix exponential, truncated below the unit roundoff u. With θ = ‖M h‖∞ ≤ 1 it differs
+//! from the exact exp(M h) ξ by at most about 120 u ‖ξ‖∞. The parts:
+//! - u of truncation;
+//! - each term's product (13 long, then a division by k) off by γ₁₄ θ/k of the previous
+//!   term, carried on by at most e^θ;
+//! - the sum of at most 19 terms whose norms add to at most e^θ ‖ξ‖∞.
 //!
-//! **The delay line.** The driver's perceived error `e = Δy + T_L Δẏ` is sampled on a
-//! grid `t₀ + k dt` with `dt = τ/N ≤ h_max`, so that the delayed argument of a grid
-//! cell is exactly an earlier cell; between samples it is interpolated linearly (a
-//! first-order hold), which is the one approximation here: the delayed signal is
-//! exact at the grid points and within `dt²/8 · max|ë|` between them. A `y_ref`
-//! change makes e jump; it is not smeared over a cell but kept exactly: the delayed
-//! reference is piecewise constant, from a short list of change times. Before the
-//! start the driver perceived no error (the disturbances act from t₀ on, as in the
-//! paper). All of it — samples, change list, grid index — is in [`State`], so it
-//! survives get/set FMU state.
+//! Together u + γ₁₄ e (e − 1) + γ₁₉ e ≈ 120 u. The test
+//! `taylor_step_matches_the_pade_map_at_random_speeds` holds the difference from the Padé
+//! map to 128 u ‖ξ‖∞ over the speed range. Beyond θ = 1 (long steps at low speed) the step
+//! takes the map.
+//!
+//! **The delay line.** The driver's perceived error `e = Δy + T_L Δẏ` is sampled on a grid
+//! `t₀ + k dt` with `dt = τ/N ≤ h_max`. So the delayed argument of a grid cell is exactly an
+//! earlier cell. Between samples it is interpolated linearly (a first-order hold), the one
+//! approximation here. The delayed signal is exact at the grid points and within
+//! `dt²/8 · max|ë|` between them. A `y_ref` change makes e jump. It is not smeared over a
+//! cell but kept exactly: the delayed reference is piecewise constant, from a short list of
+//! change times. Before the start the driver perceived no error (the disturbances act from
+//! t₀ on, as in the paper). All of it — samples, change list, grid index — is in [`State`],
+//! so it survives get/set FMU state.
 //!
 //! **A varying speed** (`speed_input`): the forward speed is an input, held over each
-//! communication step as FMI 2.0 co-simulation inputs are (the FMU cannot
-//! interpolate inputs). Within a step the loop is linear and time-invariant, so the
-//! stepping stays exact (to the series' rounding, above) for the staircase V(t) the
-//! master gives; the body-fixed state of [`crate::vehicle`] makes each step of V
-//! exact too (ẏ = v_y + V ε moves by ΔV ε, the integral of the V̇ ε term). Against a smooth V(t) the staircase is first
-//! order in the communication step (tests/python/lateral_fmpy.py, check `speed`,
-//! measures it against SciPy's solve_ivp). The LQR gain follows V from a table of
-//! algebraic Riccati solutions, [`GainTable`].
+//! communication step as FMI 2.0 co-simulation inputs are (the FMU cannot interpolate
+//! inputs). Within a step the loop is linear and time-invariant. So the stepping stays exact
+//! (to the series' rounding, above) for the staircase V(t) the master gives. The body-fixed
+//! state of [`crate::vehicle`] makes each step of V exact too: ẏ = v_y + V ε moves by ΔV ε,
+//! the integral of the V̇ ε term. Against a smooth V(t) the staircase is first order in the
+//! communication step (tests/python/lateral_fmpy.py, check `speed`, measures it against
+//! SciPy's solve_ivp). The LQR gain follows V from a table of algebraic Riccati solutions,
+//! [`GainTable`].
 //!
-//! **The finite-horizon gain** K(t) = R⁻¹ Bᵀ P(t) changes with time: it is held at
-//! its value at the middle of each sub-step, sub-steps being at most `h_max` long
-//! (a sampled-data controller updated every `h_max`; the error is second order in
-//! h_max). P(t) is the closed-form solution of the backward Riccati equation (paper
-//! eq. 17), [`DreFlow`], evaluated where it is needed: no integration, no step size
-//! and no stored schedule. For t > t_f the problem is not defined (with S = 0 the gain
-//! would go open), so steps past t_f are refused; the FMU ends there instead.
+//! **The finite-horizon gain** K(t) = R⁻¹ Bᵀ P(t) changes with time. It is held at its
+//! value at the middle of each sub-step, sub-steps being at most `h_max` long. That is a
+//! sampled-data controller updated every `h_max`; the error is second order in h_max. P(t) is
+//! the closed-form solution of the backward Riccati equation (paper eq. 17), [`DreFlow`],
+//! evaluated where it is needed: no integration, no step size and no stored schedule. For
+//! t > t_f the problem is not defined (with S = 0 the gain would go open). So steps past t_f
+//! are refused; the FMU ends there instead.
 
 use crate::control::{Driver, FixedLoop, LOOP_STATES};
 use crate::riccati::{self, care, gain_factors, DreFlow, RiccatiError};
@@ -130,12 +129,12 @@ pub struct Weights {
 }
 
 impl Weights {
-    /// Bryson's rule, Q_i = 1/x_i,max², R = 1/δ_max², no terminal weight: the FMU's
-    /// defaults. δ_max = 0.034 rad is the front-wheel angle of a 4 m/s² steady turn at
-    /// 20 m/s, δ = a_y (L + K_us V²)/V² for the sedan (L = 2.68 m,
-    /// K_us = 1.76e-3 rad s²/m): the lateral acceleration to which a linear tyre model
-    /// holds. The state limits: y_max = 1 m (the paper's disturbance),
-    /// ẏ_max = 2 m/s, ε_max = 0.2 rad, ε̇_max = 0.5 rad/s.
+    /// Bryson's rule, Q_i = 1/x_i,max², R = 1/δ_max², no terminal weight: the FMU's defaults.
+    /// δ_max = 0.034 rad is the front-wheel angle of a 4 m/s² steady turn at 20 m/s,
+    /// δ = a_y (L + K_us V²)/V² for the sedan (L = 2.68 m, K_us = 1.76e-3 rad s²/m). 4 m/s² is
+    /// the lateral acceleration to which a linear tyre model holds. The state limits:
+    /// y_max = 1 m (the paper's disturbance), ẏ_max = 2 m/s, ε_max = 0.2 rad,
+    /// ε̇_max = 0.5 rad/s.
     pub const BRYSON: Weights = Weights {
         q: [1.0, 0.25, 25.0, 4.0],
         r: 1.0 / (0.034 * 0.034),
@@ -237,18 +236,17 @@ fn hermite(
 /// The highest speed of the gain table (m/s): the top of `V_x_in`'s range.
 pub const V_MAX: f64 = 100.0;
 
-/// The LQR gain as a function of the forward speed, for a speed that is an input:
-/// the algebraic Riccati solution at knots equally spaced in ln V from
-/// [`V_CUTOFF`] to [`V_MAX`], with the exact derivative dK/d ln V at each (from the
-/// Riccati equation differentiated in V, a Lyapunov equation), interpolated by cubic
-/// Hermite polynomials; below the cutoff the gain stays at K(V_CUTOFF).
+/// The LQR gain as a function of the forward speed, for a speed that is an input. It holds
+/// the algebraic Riccati solution at knots equally spaced in ln V from [`V_CUTOFF`] to
+/// [`V_MAX`], with the exact derivative dK/d ln V at each. That derivative comes from the
+/// Riccati equation differentiated in V, a Lyapunov equation. Between knots cubic Hermite
+/// polynomials interpolate; below the cutoff the gain stays at K(V_CUTOFF).
 ///
-/// Why a table rather than solving the Riccati equation whenever V changes: the
-/// model is immutable during a step (all state is FMU state), a solve costs about
-/// 100 µs against the step's few µs, and the table's error is bounded and measured:
-/// the Hermite remainder is h⁴/384 max |d⁴K/ds⁴|, and with [`GAIN_KNOTS`] knots the
-/// largest relative error against the exact gain over 1–100 m/s is below 2e-10
-/// (`gain_table_matches_the_exact_gain_across_the_speed_range`), far below what any
+/// Why a table rather than solving the Riccati equation whenever V changes: the model is
+/// immutable during a step (all state is FMU state), and a solve costs far more than a step.
+/// The table's error is bounded: the Hermite remainder is h⁴/384 max |d⁴K/ds⁴|. With
+/// [`GAIN_KNOTS`] knots the relative error against the exact gain over 1–100 m/s is within
+/// 1e-9 (`gain_table_matches_the_exact_gain_across_the_speed_range`), far below what any
 /// speed signal resolves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GainTable {
@@ -284,9 +282,9 @@ impl GainTable {
     }
 }
 
-/// K(V) and dK/d ln V = V dK/dV: with A = A₀ + A₁/V (B does not depend on V in path-
-/// error coordinates), the Riccati equation differentiated in V is the Lyapunov
-/// equation `A_cᵀ P' + P' A_c = −(A'ᵀ P + P A')`, A' = −A₁/V², and K' = R⁻¹ Bᵀ P'.
+/// K(V) and dK/d ln V = V dK/dV. With A = A₀ + A₁/V (B does not depend on V in path-error
+/// coordinates), the Riccati equation differentiated in V is a Lyapunov equation:
+/// `A_cᵀ P' + P' A_c = −(A'ᵀ P + P A')`, A' = −A₁/V², and K' = R⁻¹ Bᵀ P'.
 pub fn steady_gain_and_slope(
     vehicle: &Vehicle,
     w: &Weights,
@@ -741,10 +739,10 @@ impl Dynamics {
         let varying = matches!(self.gain, Gain::Finite { .. }) && self.config.controller.lqr();
         let m = (!varying).then(|| self.generator(&self.steering_loop(t, v).0));
         if let Some(g) = &self.grid {
-            // The kit's limit on substeps, scaled to what a cell costs here: the kit's
-            // with a fixed generator, a twentieth where each cell needs its own
-            // exponential (the finite horizon's time-varying gain), which costs about
-            // twenty cells of the first kind.
+            // The kit's limit on substeps, scaled to what a cell costs here. With a fixed
+            // generator it is the kit's. Where each cell needs its own exponential (the
+            // finite horizon's time-varying gain) it is a twentieth, since such a cell
+            // costs about twenty of the first kind.
             let limit = if m.is_some() {
                 fmu_export::integrate::MAX_SUBSTEPS
             } else {
@@ -1026,7 +1024,7 @@ pub(crate) mod tests {
     }
 
     /// The closed loop of paper eq. 8 as printed, driver state [β, β̇]:
-    /// `(τ + T_N) T_I β̈ + (τ + T_N + T_I) β̇ + β = −K_D (T_L Δẏ + Δy)`, δ = β / i_s, on
+    /// `(τ + T_N) T_I β̈ + (τ + T_N + T_I) β̇ + β = −K_D (T_L Δẏ + Δy)`, δ = β / i_s. It runs on
     /// the body-fixed vehicle (Δy = y, Δẏ = v_y + V ε on a straight path).
     fn eq8_loop(c: &Config) -> DMatrix<f64> {
         let (a, b) = c.vehicle.body_dynamics(c.v_x);
@@ -1049,14 +1047,13 @@ pub(crate) mod tests {
 
     #[test]
     fn true_delay_tends_to_paper_eq8_as_the_delay_vanishes() {
-        // Review finding A7. Eq. 8 is the true-delay driver with e^{−τs}/(1 + T_N s)
-        // replaced by 1/(1 + (τ + T_N) s): the two agree to first order in s, and
-        // their difference is τ (T_N + τ/2) s² + O(s³). So as τ → 0 with T_N fixed the
-        // responses differ by O(τ), with the ratio of successive halvings
-        // 2 (T_N + τ/2) / (T_N + τ/4), which the test checks to 8 % (the next order
-        // in τ/T_N, 0.4 at the largest τ, makes 5 % there; the delay line's 1e-7 hold
-        // error is far below); at τ = 0 they are
-        // the same loop (1e-12: rounding of two exact propagations).
+        // Review finding A7. Eq. 8 is the true-delay driver with e^{−τs}/(1 + T_N s) replaced by
+        // 1/(1 + (τ + T_N) s). The two agree to first order in s, and their difference is
+        // τ (T_N + τ/2) s² + O(s³). So as τ → 0 with T_N fixed the responses differ by O(τ). The
+        // ratio of successive halvings is 2 (T_N + τ/2) / (T_N + τ/4), which the test checks to
+        // 8 %. The next order in τ/T_N, 0.4 at the largest τ, makes 5 % there; the delay line's
+        // 1e-7 hold error is far below. At τ = 0 they are the same loop (1e-12: rounding of two
+        // exact propagations).
         let mut c = config(Controller::Driver);
         let dist = |c: &Config| {
             let out = run(*c, 1.0, 0.0, |_| STILL, 10.0, 0.01);
@@ -1123,12 +1120,12 @@ pub(crate) mod tests {
 
     #[test]
     fn gain_table_matches_the_exact_gain_across_the_speed_range() {
-        // Issue 14: the scheduled gain against the algebraic Riccati solution solved
-        // at the speed itself, at 997 speeds from 1 to 100 m/s (geometric, so that
-        // they fall everywhere in the cells, mid-cells included), for the default
-        // weights and a heavy, stiff, fast-steering variant. Tolerance 1e-9 relative:
-        // the Hermite remainder h⁴/384 max|d⁴K/ds⁴| with h = ln(100)/255 is below it
-        // (measured below 2e-10), and the solver itself is good to 1e-12 here.
+        // Issue 14: the scheduled gain against the algebraic Riccati solution solved at the speed
+        // itself. It is checked at 997 speeds from 1 to 100 m/s, geometric so that they fall
+        // everywhere in the cells, mid-cells included. The weights are the default ones and a
+        // heavy, stiff, fast-steering variant. Tolerance 1e-9 relative: the Hermite remainder
+        // h⁴/384 max|d⁴K/ds⁴| with h = ln(100)/255 is below it, and the solver itself is good to
+        // 1e-12 here.
         for (vehicle, w) in [
             (SEDAN, Weights::BRYSON),
             (
@@ -1253,14 +1250,14 @@ pub(crate) mod tests {
 
     #[test]
     fn taylor_step_matches_the_pade_map_at_random_speeds() {
-        // The series on ξ, which a speed input steps with, against the Padé map,
-        // which a constant speed steps with, at 3200 random speeds over V_x_in's range
-        // (0 to 100 m/s, the cutoff below 1 m/s included), random ξ, every controller,
-        // the sine up to 20 Hz, a stiff driver, and step lengths up to the series'
-        // norm limit. The bound (module docs): u ‖ξ‖∞ of truncation plus the rounding
-        // of at most 19 products of length 13 whose terms sum to at most e^θ ‖ξ‖∞,
-        // about 120 u ‖ξ‖∞ at θ = 1; the Padé map's own rounding is in the difference
-        // too. Tolerance 128 u ‖ξ‖∞.
+        // The series on ξ, which a speed input steps with, against the Padé map, which a constant
+        // speed steps with. It runs at 3200 random speeds over V_x_in's range (0 to 100 m/s, the
+        // cutoff below 1 m/s included), with random ξ and every controller. It includes the sine up
+        // to 20 Hz, a stiff driver, and step lengths up to the series' norm limit. The bound
+        // (module docs) is u ‖ξ‖∞ of truncation plus the rounding of at most 19 products of length
+        // 13. Their terms sum to at most e^θ ‖ξ‖∞, so the bound is about 120 u ‖ξ‖∞ at θ =
+        //     1. The Padé map's own rounding is in the difference too. Tolerance 128 u
+        //     ‖ξ‖∞.
         let u = f64::EPSILON / 2.0;
         let mut seed = 12345;
         let mut worst: (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
@@ -1320,11 +1317,11 @@ pub(crate) mod tests {
 
     #[test]
     fn fixed_wheel_lateral_velocity_grows_without_bound() {
-        // Paper Figs. 4-7: steering wheel fixed, ẏ(0) = 5 m/s at V = 20 m/s. The
-        // body-fixed (v_y, r) system w' = A2 w is stable, so the heading error settles
-        // at ε∞ = [−A2⁻¹ w0]_r and y runs off along y ≈ V ε∞ t + c with
-        // c = [−A2⁻¹ w0]_vy − V [A2⁻² w0]_r (the integrals of e^{A2 t} and t e^{A2 t}),
-        // closed forms that do not use the matrix exponential.
+        // Paper Figs. 4-7: steering wheel fixed, ẏ(0) = 5 m/s at V = 20 m/s. The body-fixed
+        // (v_y, r) system w' = A2 w is stable, so the heading error settles at ε∞ = [−A2⁻¹ w0]_r.
+        // Then y runs off along y ≈ V ε∞ t + c with c = [−A2⁻¹ w0]_vy − V [A2⁻² w0]_r, the
+        // integrals of e^{A2 t} and t e^{A2 t}. These closed forms do not use the matrix
+        // exponential.
         let c = config(Controller::None);
         let v = c.v_x;
         let (a, _) = SEDAN.error_dynamics(v);
@@ -1396,10 +1393,10 @@ pub(crate) mod tests {
 
     #[test]
     fn realised_lqr_cost_equals_the_riccati_value() {
-        // For the stabilising solution, ½ x0ᵀ P x0 = ½ ∫ xᵀ Q x + R δ² dt along the
-        // closed loop (the optimal cost; both sides computed independently here: P by
-        // the Riccati solver, the integral from the simulated outputs by Simpson's
-        // rule on 1 ms, whose error ~ h⁴ max|f''''| is below 1e-9 relative here).
+        // For the stabilising solution, ½ x0ᵀ P x0 = ½ ∫ xᵀ Q x + R δ² dt along the closed loop
+        // (the optimal cost). Both sides are computed independently here: P by the Riccati solver,
+        // the integral from the simulated outputs by Simpson's rule on 1 ms. Simpson's error,
+        // ~ h⁴ max|f''''|, is below 1e-9 relative here.
         let c = config(Controller::Lqr);
         let q = c.weights.q;
         let h = 1e-3;
@@ -1482,10 +1479,10 @@ pub(crate) mod tests {
                 }
             }
             println!("finite horizon, S = 1e6 R, V = {v_x} m/s: closed form within {early:.1e} of the Hamiltonian flow over the first 0.5 s, {late:.1e} over 0.5-3 s");
-            // Both are exact formulas; what differs is rounding. In the first 0.5 s P
-            // falls from 1e9 by five decades, and the flow's X = Φ₁₁ + Φ₁₂ S is
-            // conditioned like ‖G‖ ‖S‖ d ≈ 1e8 over a 10 ms span: 1e-4 there (2e-5
-            // measured), shrinking with P; after it both agree to 1e-7 (3e-8 measured).
+            // Both are exact formulas; what differs is rounding. In the first 0.5 s P falls
+            // from 1e9 by five decades. The flow's X = Φ₁₁ + Φ₁₂ S is conditioned like ‖G‖
+            // ‖S‖ d ≈ 1e8 over a 10 ms span: 1e-4 there, shrinking with P. After it both
+            // agree to 1e-7.
             assert!(early <= 1e-4 && late <= 1e-7, "{early} {late}");
         }
         // h_max = 1e-5 with a 10 s horizon (beyond the old schedule's cap): runs.
@@ -1498,12 +1495,11 @@ pub(crate) mod tests {
 
     #[test]
     fn finite_horizon_loop_follows_the_exact_time_varying_gain() {
-        // Reference: ẋ = (A − B K(t)) x with K(t) = R⁻¹ Bᵀ P(t_f − t) from the exact
-        // Riccati flow (not the FMU's RK4 schedule), by RK4 at 0.5 ms (its error,
-        // ~h⁴ |λ|⁵ with |λ| ≲ 15 1/s, is below 1e-9). The FMU holds K at each 1 ms
-        // sub-step's middle; the held gain's error is third order per sub-step:
-        // h²/24 |K̈| |B| |x| over the ~0.3 s where K moves fast near t_f bounds it by
-        // about 1e-5; 6e-7 is what it is. Tolerance 5e-6.
+        // Reference: ẋ = (A − B K(t)) x with K(t) = R⁻¹ Bᵀ P(t_f − t) from the exact Riccati flow
+        // (not the FMU's RK4 schedule). It is integrated by RK4 at 0.5 ms, whose error
+        // ~h⁴ |λ|⁵ with |λ| ≲ 15 1/s is below 1e-9. The FMU holds K at each 1 ms sub-step's
+        // middle. The held gain's error is third order per sub-step. h²/24 |K̈| |B| |x| over the
+        // ~0.3 s where K moves fast near t_f bounds it by about 1e-5. Tolerance 5e-6.
         let mut c = config(Controller::Lqr);
         let t_f = 3.0;
         c.horizon_end = Some(t_f);

@@ -8,21 +8,20 @@
 //! angle δ. The tyre forces are linear in the slip angles, `F = 2 C α` per axle, C the
 //! cornering stiffness of one tyre (Rajamani's C_αf, C_αr).
 //!
-//! **A speed that varies.** The simulation keeps the body-fixed state
-//! `z = [y, v_y, ε, r]` (Rajamani eq. 2.31 with the path-frame position y and heading
-//! ε added: `ẏ = v_y + V ε`, `ε̇ = r`), whose equations hold for any V(t):
-//! `m (v̇_y + V r) = F_f + F_r`, `I_z ṙ = l_f F_f − l_r F_r`. In path-error
-//! coordinates `ÿ = v̇_y + V ε̇ + V̇ ε`: substituting a varying V into eq. 2.45 would
-//! drop the V̇ ε term, while the body-fixed state carries it by construction (a jump
-//! of V moves ẏ by ΔV ε and nothing else). The error coordinates stay what the LQR is
-//! designed and weighted in, [`Vehicle::error_dynamics`] at each speed.
+//! **A speed that varies.** The simulation keeps the body-fixed state `z = [y, v_y, ε, r]`:
+//! Rajamani eq. 2.31 with the path-frame position y and heading ε added (`ẏ = v_y + V ε`,
+//! `ε̇ = r`). Its equations hold for any V(t): `m (v̇_y + V r) = F_f + F_r`,
+//! `I_z ṙ = l_f F_f − l_r F_r`. In path-error coordinates `ÿ = v̇_y + V ε̇ + V̇ ε`.
+//! Substituting a varying V into eq. 2.45 would drop the V̇ ε term, while the body-fixed
+//! state carries it by construction (a jump of V moves ẏ by ΔV ε and nothing else). The LQR
+//! is still designed and weighted in the error coordinates, [`Vehicle::error_dynamics`] at
+//! each speed.
 //!
-//! **Low-speed cutoff.** The slip angle `α_f = δ − (v_y + l_f r)/V` divides by V; it
-//! is written `α_f = (V δ − v_y − l_f r) / max(V, V_CUTOFF)` (and the rear alike),
-//! identical to the textbook form at V ≥ [`V_CUTOFF`]. Below it the tyres still
-//! enforce rolling without side slip, `v_y + l_f r → V δ` within m V_CUTOFF / (4 C)
-//! (5 ms for the sedan), so at rest a steered wheel moves nothing, and nothing is
-//! divided by zero at a launch from standstill.
+//! **Low-speed cutoff.** The slip angle `α_f = δ − (v_y + l_f r)/V` divides by V. It is
+//! written `α_f = (V δ − v_y − l_f r) / max(V, V_CUTOFF)` (and the rear alike), identical to
+//! the textbook form at V ≥ [`V_CUTOFF`]. Below it the tyres still enforce rolling without
+//! side slip: `v_y + l_f r → V δ` within m V_CUTOFF / (4 C) (5 ms for the sedan). So at rest
+//! a steered wheel moves nothing, and nothing is divided by zero at a launch from standstill.
 
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 
@@ -140,8 +139,8 @@ mod tests {
 
     #[test]
     fn body_fixed_model_is_the_error_model_at_constant_speed() {
-        // x = T z with T = [1 0 0 0; 0 1 V 0; 0 0 1 0; 0 0 0 1]: T A_b T⁻¹ = A_e and
-        // T B_b = B_e at every V ≥ the cutoff (exact up to rounding).
+        // x = T z with T = [1 0 0 0; 0 1 V 0; 0 0 1 0; 0 0 0 1].
+        // Then T A_b T⁻¹ = A_e and T B_b = B_e at every V ≥ the cutoff (exact up to rounding).
         for v in [1.0, 5.0, 20.0, 60.0] {
             let (ab, bb) = SEDAN.body_dynamics(v);
             let (ae, be) = SEDAN.error_dynamics(v);
@@ -176,9 +175,9 @@ mod tests {
             let chain = &a * DVector::from_column_slice(&[0.0, v, 1.0, 0.0]);
             assert!((&chain - v * &e1).norm() <= 1e-12 * v, "V = {v}: {chain}");
             // The other two are the stable handling modes of the bicycle model: the
-            // eigenvalues of the body-fixed (v_y, r) system, whose characteristic
-            // polynomial is s² − (a22 + a44) s + (a22 a44 − a24' a42), where
-            // a24' = a24 − V is its v_y-to-r coupling (ÿ = v̇_y + V ε̇).
+            // eigenvalues of the body-fixed (v_y, r) system. Its characteristic polynomial
+            // is s² − (a22 + a44) s + (a22 a44 − a24' a42), where a24' = a24 − V is its
+            // v_y-to-r coupling (ÿ = v̇_y + V ε̇).
             let a22 = a[(1, 1)];
             let a44 = a[(3, 3)];
             let a24 = a[(1, 3)] - v;
