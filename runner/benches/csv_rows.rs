@@ -8,15 +8,16 @@
 //!
 //! Per row and width, five figures, each the median of interleaved repetitions:
 //!
-//! - **CSV**: the run into a `results::CsvWriter` (a file in `target/tmp/`, so the
-//!   figure includes handing the bytes to the kernel), up to and including `finish`;
+//! - **CSV**: the run into a `results::CsvWriter`, up to and including `finish`. It writes
+//!   a file in `target/tmp/`, so the figure includes handing the bytes to the kernel;
 //! - **no rows**: the same run into a recorder that drops the rows;
-//! - **limit**: the same rows, taken from a run into a `results::Table`, formatted
-//!   into one reused buffer with `results::write_number` (the bytes the CSV file
-//!   holds, checked once): formatting alone, no run and no I/O;
+//! - **limit**: the same rows, taken from a run into a `results::Table`, formatted into one
+//!   reused buffer with `results::write_number`. These are the bytes the CSV file holds
+//!   (checked once): formatting alone, no run and no I/O;
 //! - **ryu alone** and **std `{}`**: the same rows formatted by `ryu` without
-//!   `write_number`'s tie check, and by Rust's `{}` (`{:e}` outside 1e-5 to 1e16) as
-//!   the writer before ryu did: what the limit is made of, and the figure before.
+//!   `write_number`'s tie check, and by Rust's `{}` (`{:e}` outside 1e-5 to 1e16). The
+//!   latter is the writer before ryu. Together they show what the limit is made of, and the
+//!   figure before.
 //!
 //! The cost of writing a row is CSV − no rows, and the goal is at most 1.3 times the
 //! limit. `cargo xtask bench` runs this after `step_overhead`; `CSV_ROWS_REPS`

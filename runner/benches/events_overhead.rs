@@ -1,9 +1,10 @@
-//! What events cost the master: the Engine's default experiment at a 1 ms step (10 000
-//! steps, one RK4 substep each: the cheapest step we have, so the largest relative
-//! cost), and Engine + Driveline (the Fig. 17 system, 10 s at 1 ms), each run
+//! What events cost the master, in two systems. One is the Engine's default experiment at a
+//! 1 ms step: 10 000 steps, one RK4 substep each, the cheapest step we have, so the largest
+//! relative cost. The other is Engine + Driveline (the Fig. 17 system, 10 s at 1 ms). Each
+//! runs:
 //!
-//! - without events (the master's hot path tests one `Option`),
-//! - with a condition event tested at every step that never fires (`n >= 1e9`),
+//! - without events (the master's hot path tests one `Option`);
+//! - with a condition event tested at every step that never fires (`n >= 1e9`);
 //! - with a compound one (`n >= 1e9 && time >= 0 || torque < -1e9`: three comparisons).
 //!
 //! The figure is the median time per communication step over interleaved repetitions

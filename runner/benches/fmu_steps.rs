@@ -1,11 +1,11 @@
 //! The cost of a communication step of every FMU of the workspace and of the Fig. 17
 //! system (Engine + Driveline, `scenarios/overtaking/fig17_power.rhai`), two ways:
 //!
-//! - **direct**: the model run by `fmu_export::Direct` (the kit's instance without
-//!   the C ABI: the floor an FMU's step can reach), the outputs read after each step;
-//!   the system's two models connected by hand in the runner's Gauss–Seidel order;
-//! - **runner**: `target/fmu/NAME.fmu` stepped by `sim::Simulation`, every output
-//!   recorded into a recorder that does nothing with it.
+//! - **direct**: the model run by `fmu_export::Direct`, the outputs read after each step.
+//!   That is the kit's instance without the C ABI: the floor an FMU's step can reach. The
+//!   system's two models are connected by hand in the runner's Gauss–Seidel order;
+//! - **runner**: `target/fmu/NAME.fmu` stepped by `sim::Simulation`, every output recorded
+//!   into a recorder that does nothing with it.
 //!
 //! For each it prints the median ns per step over interleaved repetitions and, where
 //! `valgrind` is installed, the instructions per step (callgrind's Ir, counted in the

@@ -1,22 +1,22 @@
 //! Time per communication step of the Engine model, three ways, in one run:
 //!
-//! - **direct**: `engine::Engine` called in Rust through the `fmu_export::Model`
-//!   trait (`step` + `outputs`, then the outputs read) — the physical limit;
-//! - **runner**: `target/fmu/Engine.fmu` stepped by the runner, through
-//!   `sim::Simulation` (the master path: doStep, get the outputs, hand each row to a
-//!   recorder that does nothing with it) and through the thinner `runner::Instance`
+//! - **direct**: `engine::Engine` called in Rust through the `fmu_export::Model` trait
+//!   (`step` + `outputs`, then the outputs read) — the physical limit;
+//! - **runner**: `target/fmu/Engine.fmu` stepped by the runner, two ways. Through
+//!   `sim::Simulation`, the master path: doStep, get the outputs, hand each row to a
+//!   recorder that does nothing with it. And through the thinner `runner::Instance`
 //!   (`do_step` + `get_real`);
-//! - **FMPy**: the same FMU in `fmpy.fmi2.FMU2Slave`, a plain `doStep` + `getReal`
-//!   loop timed inside Python (`benches/fmpy_step.py`), with the python of
-//!   `$FMPY_PYTHON`, else `target/venv/bin/python`.
+//! - **FMPy**: the same FMU in `fmpy.fmi2.FMU2Slave`, a plain `doStep` + `getReal` loop
+//!   timed inside Python (`benches/fmpy_step.py`). It uses the python of `$FMPY_PYTHON`,
+//!   else `target/venv/bin/python`.
 //!
-//! All of them run the Engine's default experiment (0 to 10 s, default parameters:
-//! the bench run with its throttle step at 2 s) and read all its outputs after every
-//! step, at two communication steps: 0.01 s (the default stepSize, 10 RK4 substeps of
-//! h_max = 1 ms) and 0.001 s (one substep, where per-call overhead shows most). Only
-//! the stepping loops are timed; instantiation and initialisation are not. Each
-//! repetition runs every variant once, interleaved, so that a noisy machine slows
-//! all of them alike; the figure is the median over the repetitions, with the spread.
+//! All of them run the Engine's default experiment (0 to 10 s, default parameters: the bench
+//! run with its throttle step at 2 s). They read all its outputs after every step, at two
+//! communication steps. One is 0.01 s, the default stepSize, 10 RK4 substeps of
+//! h_max = 1 ms. The other is 0.001 s, one substep, where per-call overhead shows most. Only
+//! the stepping loops are timed; instantiation and initialisation are not. Each repetition
+//! runs every variant once, interleaved, so that a noisy machine slows all of them alike.
+//! The figure is the median over the repetitions, with the spread.
 //!
 //! Run it with `cargo xtask bench` (packs the FMU and makes the venv first), or
 //! `cargo bench -p runner --bench step_overhead` once both exist. Nothing here
@@ -43,8 +43,9 @@ use fmu_export::{Env, Model, Values, Var};
 use runner::sim::{Algorithm, Experiment, Record, System};
 use runner::{Fmu, Instance, InstanceOptions};
 
-/// Runs of the default experiment per repetition and variant: some 0.2 s of each
-/// Rust variant and 0.1-0.2 s of FMPy (some 5 µs per step) on a 2020s x86 core.
+/// Runs of the default experiment per repetition and variant, chosen so that a repetition of
+/// each variant, FMPy's too, lasts a fraction of a second: long enough to time, short
+/// enough to repeat.
 const CASES: &[Case] = &[
     Case {
         step: 0.01,

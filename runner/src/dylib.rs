@@ -20,9 +20,9 @@ pub(crate) fn open(path: &Path) -> Result<libloading::Library> {
 }
 
 /// `dlopen(path, RTLD_NOW | RTLD_LOCAL)`, as Python's ctypes (and so FMPy) opens FMU
-/// binaries: with libloading's default `RTLD_LAZY` a function that nothing provides
-/// would load fine and end the process ("symbol lookup error") when first called;
-/// `RTLD_LOCAL` keeps one FMU's symbols from serving another's.
+/// binaries. With libloading's default `RTLD_LAZY` a function that nothing provides would
+/// load fine, and end the process ("symbol lookup error") when first called. `RTLD_LOCAL`
+/// keeps one FMU's symbols from serving another's.
 #[cfg(unix)]
 fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
     use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
@@ -30,10 +30,10 @@ fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
     unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(Into::into)
 }
 
-/// `LoadLibraryExW` of the absolute path, its dependencies looked for in the DLL's own
-/// folder (`binaries/win64`, where an FMU ships them) and the system's, as Python's
-/// ctypes (and so FMPy) loads FMU binaries since Python 3.8: not on `PATH` nor in the
-/// current folder.
+/// `LoadLibraryExW` of the absolute path, its dependencies looked for in the DLL's own folder
+/// (`binaries/win64`, where an FMU ships them) and the system's. That is how Python's ctypes
+/// (and so FMPy) loads FMU binaries since Python 3.8: not on `PATH` nor in the current
+/// folder.
 #[cfg(windows)]
 fn dlopen(path: &Path) -> Result<libloading::Library, libloading::Error> {
     use libloading::os::windows::{

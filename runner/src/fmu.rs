@@ -33,9 +33,9 @@ pub struct UnpackLimits {
 }
 
 impl Default for UnpackLimits {
-    /// 100 000 entries, 2 GiB per entry, 4 GiB in all: some hundred times the largest
-    /// FMUs we know (a binary of tens of MiB, resource tables of some hundreds), and
-    /// the zip format's classic 65 535 entries with room to spare.
+    /// 100 000 entries, 2 GiB per entry, 4 GiB in all. That is some hundred times the largest
+    /// FMUs we know (a binary of tens of MiB, resource tables of some hundreds). It is also the
+    /// zip format's classic 65 535 entries with room to spare.
     fn default() -> Self {
         UnpackLimits {
             entries: 100_000,
@@ -358,9 +358,9 @@ pub fn unpack_with(fmu: &Path, limits: &UnpackLimits) -> Result<PathBuf> {
 
 /// [`unpack`] into the cache at `root`; the entry comes locked (see [`cache`]).
 fn unpack_into(fmu: &Path, root: &Path, limits: &UnpackLimits) -> Result<(PathBuf, EntryLock)> {
-    // An archive holds at most what it unpacks to (stored entries), so a file larger
-    // than that is refused before it is read into memory, and so is one that grows
-    // past it while it is read (the size and the bytes are of the one open file).
+    // An archive holds at most what it unpacks to (stored entries). So a file larger than that
+    // is refused before it is read into memory, and so is one that grows past it while it is
+    // read (the size and the bytes are of the one open file).
     let too_large = |what: String| limits.refuse(fmu, what);
     let mut file = File::open(fmu).map_err(Error::io(fmu, "read the FMU"))?;
     let size = file

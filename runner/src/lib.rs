@@ -1,20 +1,20 @@
 //! FMI 2.0 and FMI 3.0 Co-Simulation importer and master.
 //!
-//! - [`Fmu::load`] unpacks a `.fmu` into a content-addressed cache ([`fmu::unpack`]),
-//!   reads its `modelDescription.xml` into the version-neutral [`model`] and resolves
-//!   the functions of its binary. The
-//!   cache is the user's own ([`cache::cache_root`]: `$FMU_RUNNER_CACHE`, else
-//!   `$XDG_CACHE_HOME/fmu-runner`, else `~/.cache/fmu-runner`; on macOS
-//!   `~/Library/Caches/fmu-runner`, on Windows `%LOCALAPPDATA%\fmu-runner`), created with mode 0700;
-//!   a cache folder that is a symbolic link, another user's, or writable by others is
-//!   refused, since the runner executes the binaries it finds there. [`cache`] lists
-//!   and cleans it; an entry that a process has loaded is never removed.
+//! - [`Fmu::load`] unpacks a `.fmu` into a content-addressed cache ([`fmu::unpack`]). It
+//!   reads its `modelDescription.xml` into the version-neutral [`model`] and resolves the
+//!   functions of its binary. The cache is the user's own, created with mode 0700
+//!   ([`cache::cache_root`]: `$FMU_RUNNER_CACHE`, else `$XDG_CACHE_HOME/fmu-runner`, else
+//!   `~/.cache/fmu-runner`; on macOS `~/Library/Caches/fmu-runner`, on Windows
+//!   `%LOCALAPPDATA%\fmu-runner`). A cache folder that is a symbolic link, another user's,
+//!   or writable by others is refused, since the runner executes the binaries it finds
+//!   there. [`cache`] lists and cleans it; an entry that a process has loaded is never
+//!   removed.
 //! - [`python`]: an FMU exported by PythonFMU, whose binary needs the Python C API,
 //!   gets the libpython of the `python3` on `PATH`, loaded before its binary.
-//! - A version is a module: [`fmi2`] is the raw FMI 2.0 C ABI: [`fmi2::Library`]
-//!   (public function pointers) and [`fmi2::Callbacks`] (the C logger shim writing
-//!   into a per-instance log sink), for driving an FMU in ways the safe layer
-//!   forbids; its Co-Simulation instance at the C ABI; its description's conversion.
+//! - A version is a module. [`fmi2`] is the raw FMI 2.0 C ABI, for driving an FMU in ways
+//!   the safe layer forbids: [`fmi2::Library`] (public function pointers) and
+//!   [`fmi2::Callbacks`] (the C logger shim writing into a per-instance log sink). It also
+//!   holds its Co-Simulation instance at the C ABI and its description's conversion.
 //!   [`fmi3`] is the same for FMI 3.0 (its logger is not variadic: no C shim).
 //! - [`Instance`] is the safe instance of either version: its type follows the
 //!   Co-Simulation state machine.

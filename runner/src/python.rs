@@ -1,26 +1,25 @@
 //! The Python that an FMU exported by PythonFMU needs, found and loaded so that the
 //! FMU runs with no environment to set.
 //!
-//! PythonFMU's binary (`binaries/linux64/<id>.so`, its generic C++ wrapper) embeds a
-//! Python interpreter but does not link libpython: it leaves `Py_Initialize`,
-//! `_Py_NoneStruct`, … undefined and expects them in the process's global symbol
-//! scope. Inside a Python process (FMPy) they are; in the runner `dlopen` fails with
-//! `undefined symbol: _Py_NoneStruct`. When a binary fails so (an undefined `Py*`
-//! symbol, or any undefined symbol in an FMU with PythonFMU's layout,
-//! `resources/slavemodule.txt`), [`Fmu::load`](crate::Fmu::load) asks the `python3`
-//! on `PATH` where its shared libpython is (`sysconfig`'s `LIBDIR` and
-//! `INSTSONAME`/`LDLIBRARY`, else `<sys.base_prefix>/lib`), loads it with
-//! `RTLD_GLOBAL` (once per process, never unloaded) and loads the binary again. A
-//! free-threaded or debug build of Python is refused: its objects are laid out
-//! differently from those of the regular build that PythonFMU's binary is compiled for.
+//! PythonFMU's binary (`binaries/linux64/<id>.so`, its generic C++ wrapper) embeds a Python
+//! interpreter but does not link libpython. It leaves `Py_Initialize`, `_Py_NoneStruct`, …
+//! undefined and expects them in the process's global symbol scope. Inside a Python process
+//! (FMPy) they are; in the runner `dlopen` fails with `undefined symbol: _Py_NoneStruct`. A
+//! binary can fail so with an undefined `Py*` symbol, or with any undefined symbol in an FMU
+//! with PythonFMU's layout (`resources/slavemodule.txt`). Then [`Fmu::load`](crate::Fmu::load)
+//! asks the `python3` on `PATH` where its shared libpython is (`sysconfig`'s `LIBDIR` and
+//! `INSTSONAME`/`LDLIBRARY`, else `<sys.base_prefix>/lib`). It loads that with `RTLD_GLOBAL`
+//! (once per process, never unloaded) and loads the binary again. A free-threaded or debug
+//! build of Python is refused: its objects are laid out differently from those of the
+//! regular build that PythonFMU's binary is compiled for.
 //!
 //! The undefined symbol is read from the loader's message: glibc's ("undefined symbol:
-//! NAME") or macOS dyld's ("symbol not found in flat namespace '_NAME'"). Windows'
-//! loader names no missing DLL: a binary of PythonFMU's layout that fails to load for
-//! a missing module is taken to want the Python DLL, which is loaded first by its full
-//! path (`sys.dllhandle` of `python` on `PATH`), so that the binary's import of
-//! `pythonXY.dll` resolves to it. Only Linux is tested (tests/runner_python.rs);
-//! macOS and Windows have the unit tests of the messages below.
+//! NAME") or macOS dyld's ("symbol not found in flat namespace '_NAME'"). Windows' loader
+//! names no missing DLL. So a binary of PythonFMU's layout that fails to load for a missing
+//! module is taken to want the Python DLL. That DLL is loaded first by its full path
+//! (`sys.dllhandle` of `python` on `PATH`), so that the binary's import of `pythonXY.dll`
+//! resolves to it. Only Linux is tested (tests/runner_python.rs); macOS and Windows have the
+//! unit tests of the messages below.
 //!
 //! Why that Python: the embedded interpreter finds its standard library from the
 //! program name `python3` looked up on `PATH` (PythonFMU sets no home), so the first
@@ -301,12 +300,12 @@ fn candidates(report: &Report) -> Vec<PathBuf> {
 #[cfg(unix)]
 fn open_global(path: &Path) -> Result<(), String> {
     use libloading::os::unix::{Library, RTLD_GLOBAL, RTLD_NOW};
-    // SAFETY: loading libpython runs its initialisers, which only set up the library;
-    // the interpreter starts when an FMU calls Py_Initialize. Its symbols are global
-    // from now on, for the rest of the process: a binary loaded later that links
-    // another libpython itself (DT_NEEDED) has its Py* references bound to this one
-    // (the global scope is searched first), so two FMUs that need two different
-    // Pythons cannot run in one process; the first one's Python wins.
+    // SAFETY: loading libpython runs its initialisers, which only set up the library; the
+    // interpreter starts when an FMU calls Py_Initialize. Its symbols are global from now on,
+    // for the rest of the process. A binary loaded later that links another libpython itself
+    // (DT_NEEDED) has its Py* references bound to this one, since the global scope is searched
+    // first. So two FMUs that need two different Pythons cannot run in one process; the first
+    // one's Python wins.
     let library = unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| {
         match std::error::Error::source(&e) {
             Some(source) => format!("{e}: {source}"),

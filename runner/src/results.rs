@@ -1,15 +1,15 @@
 //! Results: rows of (time, values) handed to a [`Recorder`] as they are computed.
 //!
-//! [`CsvWriter`] writes the FMI cross-check convention: comma separated, names in
-//! double quotes, `"time"` first, Booleans as 0/1, numbers as [`write_number`] writes
-//! them. It writes `<out>.partial` row by row and renames it to `<out>` only when the
-//! run has ended well, so a result file with the final name is always complete, and a
-//! failed run leaves everything it had computed in `<out>.partial`. The rows are
-//! formatted straight into one buffer, which goes to the file when it holds
-//! [`BUFFER_SIZE`] bytes, at least every [`FLUSH_INTERVAL`], on error and on drop, so
-//! even a crash inside an FMU leaves all but the last moment's rows; with
-//! [`CsvWriter::keep_on_crash`] it leaves all of them (on Unix the rows still in the
-//! buffer are written by a signal handler; on Windows each row is written at once).
+//! [`CsvWriter`] writes the FMI cross-check convention: comma separated, names in double
+//! quotes, `"time"` first, Booleans as 0/1, numbers as [`write_number`] writes them. It
+//! writes `<out>.partial` row by row and renames it to `<out>` only when the run has ended
+//! well. So a result file with the final name is always complete, and a failed run leaves
+//! everything it had computed in `<out>.partial`. The rows are formatted straight into one
+//! buffer. It goes to the file when it holds [`BUFFER_SIZE`] bytes, at least every
+//! [`FLUSH_INTERVAL`], on error and on drop. So even a crash inside an FMU leaves all but the
+//! last moment's rows. With [`CsvWriter::keep_on_crash`] it leaves all of them: on Unix a
+//! signal handler writes the rows still in the buffer; on Windows each row is written at
+//! once.
 
 use std::fs::File;
 use std::io::Write;
@@ -172,13 +172,12 @@ impl CsvWriter {
         })
     }
 
-    /// Keeps every row written so far if this process is ended by a crash (SIGSEGV,
-    /// SIGBUS, SIGILL, SIGFPE, SIGABRT: an FMU that dereferences NULL or calls
-    /// `abort()`) or is told to end (SIGTERM, SIGINT, SIGHUP: a timeout, Ctrl-C): a
-    /// handler for those signals writes the rows still in the buffer to the file, then
-    /// the process ends by the same signal as it would have. One writer of the process
-    /// at a time (the last that called this); the handlers replace the standard
-    /// library's stack-overflow report.
+    /// Keeps every row written so far if this process is ended by a crash or told to end. The
+    /// crashes are SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT (an FMU that dereferences NULL or
+    /// calls `abort()`); the ends SIGTERM, SIGINT, SIGHUP (a timeout, Ctrl-C). A handler for
+    /// those signals writes the rows still in the buffer to the file. Then the process ends by
+    /// the same signal as it would have. One writer of the process at a time (the last that
+    /// called this); the handlers replace the standard library's stack-overflow report.
     ///
     /// On Windows, where a timeout terminates the process without a word and no
     /// handler runs as safely as a signal handler, each row is written to the file as
@@ -227,9 +226,9 @@ impl CsvWriter {
         written.map_err(|e| Error::io(&self.partial, "write")(e))
     }
 
-    /// Called after every row: one comparison, and a clock read that costs some
-    /// 10 ns (see [`coarse_clock`]) rather than the 40 of `Instant::now`. (Saturating:
-    /// a clock that went back, as a fallback clock may, only delays the flush.)
+    /// Called after every row: one comparison, and a clock read cheaper than `Instant::now` (see
+    /// [`coarse_clock`]). (Saturating: a clock that went back, as a fallback clock may, only
+    /// delays the flush.)
     #[inline]
     fn flush_if_due(&mut self) -> Result<()> {
         if self.buffer.len() >= BUFFER_SIZE
@@ -422,11 +421,10 @@ impl CsvWriter {
     }
 }
 
-/// A monotonic clock cheap enough to read at every row: on Linux
-/// `CLOCK_MONOTONIC_COARSE`, the time of the last timer tick (a few ms old, plenty
-/// for a 500 ms interval), some 10 ns a read where `Instant::now` took 40 on the
-/// reference machine (a virtual machine). Elsewhere, or should the call fail, the
-/// time since the first call of [`elapsed_clock`].
+/// A monotonic clock cheap enough to read at every row. On Linux it is
+/// `CLOCK_MONOTONIC_COARSE`, the time of the last timer tick: a few ms old, plenty for a
+/// 500 ms interval, and cheaper to read than `Instant::now`. Elsewhere, or should the call
+/// fail, it is the time since the first call of [`elapsed_clock`].
 #[cfg(target_os = "linux")]
 fn coarse_clock() -> Duration {
     let mut now = libc::timespec {
@@ -453,12 +451,12 @@ fn elapsed_clock() -> Duration {
     START.get_or_init(std::time::Instant::now).elapsed()
 }
 
-/// The shortest text that reads back as the same `f64`; exponent notation below 1e-5
-/// and from 1e16 on; integers and Booleans (as 0/1) without a fraction. This is the
-/// text of Rust's `{}` (`{:e}` outside that range), digit for digit, at a fraction of
-/// its cost: ryu writes it, but where the two could choose differently (a value
-/// exactly halfway between two shortest texts, which ryu rounds to even and Rust up)
-/// Rust's own formatting does.
+/// The shortest text that reads back as the same `f64`; exponent notation below 1e-5 and
+/// from 1e16 on; integers and Booleans (as 0/1) without a fraction. This is the text of
+/// Rust's `{}` (`{:e}` outside that range), digit for digit, at a fraction of its cost. ryu
+/// writes it, except where the two could choose differently: a value exactly halfway between
+/// two shortest texts, which ryu rounds to even and Rust up. There Rust's own formatting
+/// does.
 pub fn write_number(out: &mut impl Write, v: f64) -> std::io::Result<()> {
     if tie_possible(v) {
         let a = v.abs();

@@ -31,12 +31,12 @@ pub fn engine_fmu() -> PathBuf {
     path
 }
 
-/// Counts the rows and lets each one escape to the optimiser, as the other variants
-/// do with their outputs: a recorder that costs nothing, so that the figure is the
-/// master's. (Copying every row out with `copy_from_slice` instead added some 30 ns
-/// per step on the reference machine: a wide `memcpy` load of values the FMU has
-/// just stored waits for those stores to commit, a cost neither the direct nor the
-/// `Instance` variant pays. The last row is read from `Simulation::row` instead.)
+/// Counts the rows and lets each one escape to the optimiser, as the other variants do with
+/// their outputs. It is a recorder that costs nothing, so that the figure is the master's.
+/// (Copying every row out with `copy_from_slice` instead costs measurably per step. A wide
+/// `memcpy` load of values the FMU has just stored waits for those stores to commit, a cost
+/// neither the direct nor the `Instance` variant pays. The last row is read from
+/// `Simulation::row` instead.)
 pub struct CountRows {
     pub rows: u64,
 }

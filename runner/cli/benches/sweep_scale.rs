@@ -4,10 +4,10 @@
 //!
 //! - isolation: the Fig. 17 sweep's wall time both ways (2 gears x 40 powers, Engine +
 //!   Driveline for 10 s at 1 ms), median of the repetitions, interleaved;
-//! - memory per point: the peak resident memory (VmHWM) of the process running the
-//!   script after a sweep of 1 000 points (Engine alone for 0.1 s each), after nine
-//!   more (10 000 points computed), and after one of 10 000 points, and the largest
-//!   worker's; the file descriptors and the FMU binaries mapped before and after
+//! - memory per point: the peak resident memory (VmHWM) of the process running the script.
+//!   It is taken after a sweep of 1 000 points (Engine alone for 0.1 s each), after nine
+//!   more (10 000 points computed), and after one of 10 000 points. Also the largest
+//!   worker's peak, and the file descriptors and the FMU binaries mapped before and after
 //!   (every file and library handle closed).
 //!
 //! Each mode of the memory figures runs in a process of its own (this bench again),
@@ -94,9 +94,9 @@ fn memory(workers: bool) {
         if workers { "workers" } else { "in-process" },
         kib(rss_before)
     );
-    // A sweep of 1 000 points; nine more (10 000 points computed, 1 000 held at a
-    // time: a leak per point computed shows here); one of 10 000 (10 000 held: the
-    // rows, records and points a sweep keeps until the script is done with them).
+    // A sweep of 1 000 points, then nine more: 10 000 points computed, 1 000 held at a time, so
+    // a leak per point computed shows here. Then one of 10 000: 10 000 held, the rows, records
+    // and points a sweep keeps until the script is done with them.
     let stages = [
         (1_000, 1, "1 sweep of 1 000"),
         (1_000, 9, "9 more of 1 000"),

@@ -1,8 +1,8 @@
-//! `runner simulate` in a child process: the command runs itself again (with the
-//! hidden `--child`, which runs in that process) and waits, so that an FMU that crashes (SIGSEGV, `abort()`) or hangs
-//! ends with a message naming the signal (or the timeout) and the last good time, the
-//! rows before it kept in `<out>.partial`. A run that ends normally is the child's
-//! own, byte for byte: its output, its messages, its exit code.
+//! `runner simulate` in a child process: the command runs itself again (with the hidden
+//! `--child`, which runs in that process) and waits. So an FMU that crashes (SIGSEGV,
+//! `abort()`) or hangs ends with a message naming the signal (or the timeout) and the last
+//! good time. The rows before it are kept in `<out>.partial`. A run that ends normally is
+//! the child's own, byte for byte: its output, its messages, its exit code.
 
 use std::path::Path;
 use std::process::{Command, ExitCode};

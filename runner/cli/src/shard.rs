@@ -1,8 +1,8 @@
-//! Which shard a `runner run` or `runner test` is: `--shard K/N`, else the index a
-//! batch engine gives its array tasks — a Slurm job array (`SLURM_ARRAY_TASK_ID`,
+//! Which shard a `runner run` or `runner test` is: `--shard K/N`, else the index a batch
+//! engine gives its array tasks. That is a Slurm job array (`SLURM_ARRAY_TASK_ID`,
 //! `SLURM_ARRAY_TASK_COUNT`, less `SLURM_ARRAY_TASK_MIN`) or a Kubernetes Indexed Job
-//! (`JOB_COMPLETION_INDEX`, with the count from `--shard-count`). The runner brings
-//! no scheduler: it fits the engine that starts it.
+//! (`JOB_COMPLETION_INDEX`, with the count from `--shard-count`). The runner brings no
+//! scheduler: it fits the engine that starts it.
 
 use dsl::shard::{Assigned, Shard};
 

@@ -1,13 +1,13 @@
 //! The locks on the cache's folders, with each platform's own file locks (the `fs4`
 //! crate: `flock` on Unix, `LockFileEx` on Windows).
 //!
-//! On Unix a folder is locked itself, through its open descriptor, and a loader can
-//! tell that the folder it locked is still the one at the path (a cleaner moves an
-//! entry away under its lock). Windows cannot lock a folder: an entry is locked
-//! through the file `<entry>.lock` beside it, a lock on the name rather than on the
-//! folder; the file stays when the entry is removed (deleted while another process
-//! has it open, it would refuse that process's next open). Staging folders are not
-//! locked on Windows: their age protects them, as on a file system that cannot lock.
+//! On Unix a folder is locked itself, through its open descriptor. A loader can then tell
+//! that the folder it locked is still the one at the path (a cleaner moves an entry away
+//! under its lock). Windows cannot lock a folder, so an entry is locked through the file
+//! `<entry>.lock` beside it: a lock on the name rather than on the folder. The file stays
+//! when the entry is removed; deleted while another process has it open, it would refuse
+//! that process's next open. Staging folders are not locked on Windows: their age protects
+//! them, as on a file system that cannot lock.
 
 use std::fs::{self, File};
 use std::io;
@@ -142,10 +142,13 @@ fn open_lock_file(path: &Path) -> io::Result<File> {
         .open(name)
 }
 
-/// Whether `e` says that the file system cannot lock: ENOLCK (NFS without lockd),
-/// EBADF (NFS emulates `flock` with POSIX locks, and an exclusive one needs a file
-/// open for writing, which a folder is not), EINVAL or EOPNOTSUPP (file systems
-/// without `flock`, some FUSE ones). Windows locks on every file system it writes.
+/// Whether `e` says that the file system cannot lock:
+/// - ENOLCK (NFS without lockd);
+/// - EBADF (NFS emulates `flock` with POSIX locks, and an exclusive one needs a file open
+///   for writing, which a folder is not);
+/// - EINVAL or EOPNOTSUPP (file systems without `flock`, some FUSE ones).
+///
+/// Windows locks on every file system it writes.
 pub(super) fn cannot_lock(e: &io::Error) -> bool {
     #[cfg(unix)]
     {

@@ -2,16 +2,15 @@
 //! by its SHA-256, see [`crate::fmu::unpack`]), who may use it, and how it is kept
 //! from growing forever.
 //!
-//! An entry in use is never removed. A process that loads an FMU from the cache holds
-//! a shared advisory lock on the entry's folder (`flock`; on Windows `LockFileEx` on
-//! the file `<entry>.lock` beside it, see `cache/lock.rs`) for as long as the binary is
-//! loaded (the [`Fmu`](crate::Fmu) and each of its instances keep it); [`clean`]
-//! removes only the
-//! entries it can lock exclusively at that moment, and moves each out of the way in
-//! one rename before deleting it, so that a run never finds half an entry. A
-//! loader that was waiting for the lock checks that the folder it locked is still the
-//! entry and unpacks anew otherwise. Each load stamps the entry's modification time:
-//! that is its last use, for `clean`'s `older_than`.
+//! An entry in use is never removed. A process that loads an FMU from the cache holds a
+//! shared advisory lock on the entry's folder for as long as the binary is loaded (the
+//! [`Fmu`](crate::Fmu) and each of its instances keep it). The lock is `flock`; on Windows
+//! `LockFileEx` on the file `<entry>.lock` beside it (see `cache/lock.rs`). [`clean`] removes
+//! only the entries it can lock exclusively at that moment. It moves each out of the way in
+//! one rename before deleting it, so that a run never finds half an entry. A loader that was
+//! waiting for the lock checks that the folder it locked is still the entry, and unpacks
+//! anew otherwise. Each load stamps the entry's modification time: that is its last use, for
+//! `clean`'s `older_than`.
 //!
 //! Runners from before the lock do not take it: an entry one of them uses can be
 //! removed under it. Nor can a file system that does not lock (NFS without lock
@@ -36,12 +35,12 @@ pub const CACHE_ENV: &str = "FMU_RUNNER_CACHE";
 /// `$HOME/.cache`; macOS: `~/Library/Caches`; Windows: `%LOCALAPPDATA%`), else
 /// `<temp dir>/fmu-runner-<uid>`.
 ///
-/// Per user, because [`unpack`](crate::fmu::unpack) trusts what it finds there: an FMU already unpacked
-/// under its hash is loaded without being extracted again, so whoever can write into
-/// the cache can plant a binary that the next run executes. The runner creates the
-/// root with mode 0700 and refuses one that is a symbolic link, not owned by the
-/// current user, or writable by others (on Windows: one that is a symbolic link or
-/// junction; the folders of `%LOCALAPPDATA%` are the user's by their access lists).
+/// Per user, because [`unpack`](crate::fmu::unpack) trusts what it finds there. An FMU
+/// already unpacked under its hash is loaded without being extracted again, so whoever can
+/// write into the cache can plant a binary that the next run executes. The runner creates the
+/// root with mode 0700. It refuses one that is a symbolic link, not owned by the current
+/// user, or writable by others. On Windows it refuses one that is a symbolic link or
+/// junction; the folders of `%LOCALAPPDATA%` are the user's by their access lists.
 pub fn cache_root() -> PathBuf {
     cache_root_from(|name| std::env::var_os(name), current_uid())
 }
@@ -496,10 +495,10 @@ enum Probe {
     CannotLock,
 }
 
-/// Tries to lock `folder` (opened from `path`) exclusively. A lock that another
-/// `list` or `clean` holds for a moment to probe the entry (an exclusive one, unlike
-/// a loader's) is waited for, up to [`QUIET_WAIT`], so that the two do not report
-/// each other as a process using it.
+/// Tries to lock `folder` (opened from `path`) exclusively. Another `list` or `clean` may
+/// hold an exclusive lock for a moment to probe the entry, unlike a loader's shared one. That
+/// lock is waited for, up to [`QUIET_WAIT`], so that the two do not report each other as a
+/// process using it.
 fn try_lock_exclusive(folder: &FolderLock, path: &Path) -> Result<Probe> {
     let start = Instant::now();
     loop {

@@ -131,12 +131,15 @@ fn variable(mv: &ModelVariable) -> Variable {
     }
 }
 
-/// When FMI 3.0 lets an importer set a variable in a Co-Simulation instance (the
-/// table of `fmi3Set{VariableType}`): in Instantiated "variables with variability ≠
-/// constant that have initial = exact or approx"; in Initialization Mode those with
-/// initial = exact, and inputs; in Step Mode inputs and tunable parameters. A
-/// structural parameter otherwise changes only in Configuration Mode, which the
-/// runner does not enter.
+/// When FMI 3.0 lets an importer set a variable in a Co-Simulation instance (the table of
+/// `fmi3Set{VariableType}`):
+/// - in Instantiated, "variables with variability ≠ constant that have initial = exact or
+///   approx";
+/// - in Initialization Mode, those with initial = exact, and inputs;
+/// - in Step Mode, inputs and tunable parameters.
+///
+/// A structural parameter otherwise changes only in Configuration Mode, which the runner
+/// does not enter.
 fn settable(c: Causality, v: Variability, i: Option<Initial>) -> Settable {
     let not_constant = v != Variability::Constant;
     let structural = c == Causality::StructuralParameter;

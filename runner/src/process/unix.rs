@@ -71,9 +71,9 @@ pub fn die_with_parent() {
     }
 }
 
-/// Takes this process's standard output for a protocol: returns it as a file, and
-/// sends everything else written to file descriptor 1 from now on (a C FMU's
-/// `printf`) to standard error, so that nothing but the protocol reaches the reader.
+/// Takes this process's standard output for a protocol and returns it as a file. Everything
+/// else written to file descriptor 1 from now on (a C FMU's `printf`) goes to standard error,
+/// so that nothing but the protocol reaches the reader.
 pub fn take_stdout() -> io::Result<File> {
     use std::os::fd::FromRawFd;
     io::Write::flush(&mut io::stdout())?;

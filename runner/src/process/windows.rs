@@ -1,6 +1,6 @@
-//! How a process ends on Windows: a crash is an unhandled exception, whose code
-//! (an NTSTATUS such as 0xC0000005, an access violation) becomes the exit code; a
-//! child cannot be asked to end, only terminated; the standard output is a handle.
+//! How a process ends on Windows. A crash is an unhandled exception, whose code (an NTSTATUS
+//! such as 0xC0000005, an access violation) becomes the exit code. A child cannot be asked to
+//! end, only terminated. The standard output is a handle.
 
 use std::fs::File;
 use std::io;
@@ -68,10 +68,10 @@ pub(super) fn ask_to_end(_: &Child) -> io::Result<bool> {
 /// Not available on Windows: a worker still ends when its input closes.
 pub fn die_with_parent() {}
 
-/// Takes this process's standard output for a protocol: returns a duplicate of its
-/// handle as a file, and points both the standard output handle and the C runtime's
-/// descriptor 1 (a C FMU's `printf`) at standard error from now on, so that nothing
-/// but the protocol reaches the reader.
+/// Takes this process's standard output for a protocol: returns a duplicate of its handle as
+/// a file. From now on both the standard output handle and the C runtime's descriptor 1 (a C
+/// FMU's `printf`) point at standard error, so that nothing but the protocol reaches the
+/// reader.
 pub fn take_stdout() -> io::Result<File> {
     use std::os::windows::io::AsHandle;
     io::Write::flush(&mut io::stdout())?;
@@ -89,11 +89,11 @@ pub fn take_stdout() -> io::Result<File> {
     Ok(File::from(protocol))
 }
 
-/// Turns off the dialogs Windows shows when a process crashes or a DLL is missing,
-/// which would hold a crashed child until someone clicks them away (the error mode
-/// is inherited by the child processes started from now on), and has a crash end
-/// this process at once with the exception's code as its exit code, without starting
-/// a debugger (Windows Error Reporting; Wine's winedbg, which ignores the error mode).
+/// Turns off the dialogs Windows shows when a process crashes or a DLL is missing. They would
+/// hold a crashed child until someone clicks them away; the error mode is inherited by the
+/// child processes started from now on. A crash then ends this process at once, with the
+/// exception's code as its exit code, without starting a debugger (Windows Error Reporting;
+/// Wine's winedbg, which ignores the error mode).
 pub fn no_crash_dialogs() {
     // SAFETY: SetErrorMode changes only this process's error mode;
     // SetUnhandledExceptionFilter takes a function that is valid for the whole

@@ -2,22 +2,21 @@
 //! 12` — as the master tests them at every communication point ([`super::events`])
 //! and as results are searched afterwards.
 //!
-//! A [`Condition`] names its variables; [`Condition::compile`] resolves each name once
-//! (to a buffer slot in the master, to a column in a result table) and compiles each
-//! comparison into the shape it is tested in: a variable or the time against a
-//! constant (the usual condition) is a load and a compare; other expressions become
-//! short postfix programs. Testing a condition at a step is a few loads and
-//! arithmetic operations, with no allocation and no name lookup.
+//! A [`Condition`] names its variables. [`Condition::compile`] resolves each name once (to a
+//! buffer slot in the master, to a column in a result table). It compiles each comparison
+//! into the shape it is tested in. A variable or the time against a constant (the usual
+//! condition) is a load and a compare; other expressions become short postfix programs.
+//! Testing a condition at a step is a few loads and arithmetic operations, with no
+//! allocation and no name lookup.
 //!
 //! Besides whether it holds, a condition has a *margin*: a continuous number that is
 //! non-negative exactly where it holds (`a >= b`: `a − b`; `a <= b`: `b − a`; all of
-//! several: the least margin; any of several: the greatest). Where a condition starts
-//! to hold between two communication points, the crossing is located by linear
-//! interpolation of the margin ([`crossing_time`]): exact for signals linear over the
-//! step, and within O(h²) of the true crossing for smooth ones. A condition on held
-//! variables only (Integer, Boolean, discrete Real: [`Leaf::held`]) and not on time
-//! jumps rather than crosses; it is found at the communication point where it holds
-//! ([`Test::crossing`]).
+//! several: the least margin; any of several: the greatest). Where a condition starts to hold
+//! between two communication points, linear interpolation of the margin locates the crossing
+//! ([`crossing_time`]). That is exact for signals linear over the step, and within O(h²) of
+//! the true crossing for smooth ones. A condition on held variables only (Integer, Boolean,
+//! discrete Real: [`Leaf::held`]) and not on time jumps rather than crosses. It is found at
+//! the communication point where it holds ([`Test::crossing`]).
 //!
 //! Sizes are bounded ([`MAX_DEPTH`], [`MAX_NODES`], [`MAX_COMPARISONS`]): a larger
 //! condition is refused when compiled, and the scenario language refuses it while it
@@ -584,10 +583,10 @@ impl<L: Copy> Test<L> {
         }
     }
 
-    /// When the condition, which did not hold at `t0` (state `s0`) and holds at `t1`
-    /// (state `s1`), started to hold: [`crossing_time`], or `t1` for a condition that
-    /// jumps (its variables are all held, and it does not read time): between two
-    /// communication points such a condition has no value to interpolate.
+    /// When the condition, which did not hold at `t0` (state `s0`) and holds at `t1` (state
+    /// `s1`), started to hold: [`crossing_time`]. For a condition that jumps (its variables are
+    /// all held, and it does not read time) it is `t1`. Between two communication points such a
+    /// condition has no value to interpolate.
     pub fn crossing(&self, t0: f64, s0: State, t1: f64, s1: State) -> f64 {
         if self.jumps {
             t1
@@ -615,10 +614,10 @@ fn below(a: f64, b: f64, strict: bool) -> State {
     }
 }
 
-/// Where a condition that did not hold at `t0` (state `s0`) and holds at `t1` (state
-/// `s1`) started to hold: the zero of the margin interpolated linearly between the
-/// two points, or `t1` where the margins do not bracket a zero (a condition that jumps,
-/// or a NaN).
+/// Where a condition that did not hold at `t0` (state `s0`) and holds at `t1` (state `s1`)
+/// started to hold. That is the zero of the margin interpolated linearly between the two
+/// points, or `t1` where the margins do not bracket a zero (a condition that jumps, or a
+/// NaN).
 pub fn crossing_time(t0: f64, s0: State, t1: f64, s1: State) -> f64 {
     let (m0, m1) = (s0.margin, s1.margin);
     if m0 < 0.0 && m1 >= 0.0 && m0.is_finite() && m1.is_finite() {
@@ -881,10 +880,10 @@ mod tests {
         assert_eq!(timed.crossing(1.0, before, 2.0, after), 1.5);
     }
 
-    /// The shapes a comparison is evaluated in (a variable or the time against a
-    /// constant, either way round) give what the comparison written out gives: its
-    /// truth by the operator itself and its margin `a − b` or `b − a`, bit for bit,
-    /// at infinities, zeros of both signs and NaN too.
+    /// The shapes a comparison is evaluated in (a variable or the time against a constant,
+    /// either way round) give what the comparison written out gives. That is its truth by the
+    /// operator itself and its margin `a − b` or `b − a`, bit for bit, at infinities, zeros of
+    /// both signs and NaN too.
     #[test]
     fn comparison_shapes_are_the_comparisons_written_out() {
         let values = [

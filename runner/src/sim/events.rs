@@ -1,28 +1,27 @@
 //! Events: at a time, or when a [`Condition`] on the variables first holds, set inputs
 //! (or tunable parameters) or stop the run.
 //!
-//! The master calls `Events` once per communication step, after the outputs are
-//! read; a system without events has none, and its stepping loop tests only that (see
-//! `master`). A condition event tests its condition at every communication point; when
-//! it starts to hold between two of them, the crossing is located by interpolating the
-//! condition's margin ([`super::condition::crossing_time`]) and reported with that time, and
-//! its actions take effect at the communication point that detected it: a fixed-step
-//! co-simulation can change inputs only there. A condition on held variables only
-//! (Integers, Booleans, discrete Reals) jumps rather than crosses: it is reported at
-//! the communication point where it holds ([`super::condition::Test::crossing`]). A time event
-//! fires at the first communication point at or after its time. Each event fires
-//! once; a condition that holds at the start time fires there, before the first step.
+//! The master calls `Events` once per communication step, after the outputs are read. A
+//! system without events has none, and its stepping loop tests only that (see `master`). A
+//! condition event tests its condition at every communication point. When it starts to hold
+//! between two of them, the crossing is located by interpolating the condition's margin
+//! ([`super::condition::crossing_time`]) and reported with that time. Its actions take
+//! effect at the communication point that detected it: a fixed-step co-simulation can change
+//! inputs only there. A condition on held variables only (Integers, Booleans, discrete
+//! Reals) jumps rather than crosses. It is reported at the communication point where it
+//! holds ([`super::condition::Test::crossing`]). A time event fires at the first
+//! communication point at or after its time. Each event fires once; a condition that holds
+//! at the start time fires there, before the first step.
 //!
-//! After actions take effect, the outputs they change directly are read again and
-//! every condition still watched is tested once more at the same point: one that the
-//! actions made true fires there (its time is that point), its own actions follow, and
-//! so on until nothing more fires; the others start the next step from their margin
-//! after the actions.
+//! After actions take effect, the outputs they change directly are read again. Every
+//! condition still watched is tested once more at the same point. One that the actions made
+//! true fires there (its time is that point), its own actions follow, and so on until
+//! nothing more fires. The others start the next step from their margin after the actions.
 //!
-//! Everything is resolved in [`super::System::start`]: the variables of the
-//! conditions (read after every step), and the targets of the actions, which must be
-//! inputs or tunable parameters (set between steps, FMI 2.0's state stepComplete)
-//! that no connection or external input drives already.
+//! Everything is resolved in [`super::System::start`]: the variables of the conditions (read
+//! after every step) and the targets of the actions. Targets must be inputs or tunable
+//! parameters (set between steps, FMI 2.0's state stepComplete) that no connection or
+//! external input drives already.
 
 use std::collections::HashMap;
 

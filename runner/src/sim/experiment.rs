@@ -62,11 +62,11 @@ impl Experiment {
         }
     }
 
-    /// [`Experiment::from_default`] with an output interval, as FMPy's `simulate_fmu`
-    /// reads its options for a Co-Simulation FMU, where `output_interval` *is* the
-    /// communication step: with only an output interval given, the FMU is stepped at
-    /// that interval (rather than at the default step and sampled). With both, `step`
-    /// is the communication step and the output interval a multiple of it.
+    /// [`Experiment::from_default`] with an output interval, as FMPy's `simulate_fmu` reads its
+    /// options for a Co-Simulation FMU. There `output_interval` *is* the communication step.
+    /// With only an output interval given, the FMU is stepped at that interval (rather than at
+    /// the default step and sampled). With both, `step` is the communication step and the output
+    /// interval a multiple of it.
     pub fn from_options(
         fmu: &Fmu,
         start: Option<f64>,
@@ -100,9 +100,9 @@ pub(super) fn default_step(start: f64, stop: f64, step_size: Option<f64>) -> f64
     }
 }
 
-/// FMPy's `fmpy.util.auto_interval(t)`: "a nice interval that divides t into 500 -
-/// 1000 steps": `h = 10^(round(log10 t) − 3)`, then scaled by 5, 4, 2, 1/5, 1/4 or 1/2
-/// by the number of samples `t / h` (numpy rounds half to even).
+/// FMPy's `fmpy.util.auto_interval(t)`: "a nice interval that divides t into 500 - 1000
+/// steps". That is `h = 10^(round(log10 t) − 3)`, then scaled by 5, 4, 2, 1/5, 1/4 or 1/2 by
+/// the number of samples `t / h` (numpy rounds half to even).
 pub fn auto_interval(t: f64) -> f64 {
     let h = 10f64.powf(t.log10().round_ties_even() - 3.0);
     let n = t / h;

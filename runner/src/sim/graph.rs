@@ -51,10 +51,10 @@ pub fn topological_order(n: usize, edges: &[(usize, usize)]) -> (Vec<usize>, boo
     (order, cyclic)
 }
 
-/// The Gauss–Seidel order: the strongly connected components of the connection
-/// graph in topological order; inside a component (a loop of connections), the
-/// direct-feedthrough edges decide, so an instance whose outputs react at once to its
-/// inputs steps after the instances that feed it.
+/// The Gauss–Seidel order: the strongly connected components of the connection graph in
+/// topological order. Inside a component (a loop of connections) the direct-feedthrough
+/// edges decide. So an instance whose outputs react at once to its inputs steps after the
+/// instances that feed it.
 pub fn gauss_seidel_order(
     n: usize,
     edges: &[(usize, usize)],

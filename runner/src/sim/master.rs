@@ -443,11 +443,10 @@ impl Simulation {
         }));
     }
 
-    /// Whether instance `j`, which asked to end the run, did so after completing its
-    /// step to `next` (FMI 3.0's `terminateSimulation` with `lastSuccessfulTime` at the
-    /// step's end): then the step's results stand and make the run's last row, as FMPy
-    /// records them. A discarded step, or one that stopped short, ends the run with
-    /// the rows before it.
+    /// Whether instance `j`, which asked to end the run, did so after completing its step to
+    /// `next` (FMI 3.0's `terminateSimulation` with `lastSuccessfulTime` at the step's end).
+    /// Then the step's results stand and make the run's last row, as FMPy records them. A
+    /// discarded step, or one that stopped short, ends the run with the rows before it.
     #[cold]
     fn completed(&self, j: usize, next: f64, last_successful_time: Option<f64>) -> bool {
         !self.instances[j].step_discarded()

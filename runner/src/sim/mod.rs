@@ -24,22 +24,26 @@
 //! names. Everything is resolved and checked in [`System::start`], before the first
 //! FMU call, and a bad name gets the nearest real one as a suggestion.
 //!
-//! The calling sequence follows FMPy: instantiate, setupExperiment, start values that
-//! may be set in state instantiated, enterInitializationMode, the other start values,
-//! inputs (connections propagated in the order of the direct-feedthrough graph),
-//! exitInitializationMode; a row at the start time; then per communication step: set
-//! inputs, doStep, get outputs, and a row at each output interval. Gauss–Seidel steps
-//! the instances one after the other in the order of the connection graph, each using
-//! the newest outputs of the others; Jacobi steps all of them from the outputs of the
-//! previous communication point.
+//! The calling sequence follows FMPy: instantiate, setupExperiment, start values that may be
+//! set in state instantiated, enterInitializationMode. Then the other start values, inputs
+//! (connections propagated in the order of the direct-feedthrough graph), and
+//! exitInitializationMode; a row at the start time. Then per communication step: set inputs,
+//! doStep, get outputs, and a row at each output interval. Gauss–Seidel steps the instances
+//! one after the other in the order of the connection graph, each using the newest outputs
+//! of the others. Jacobi steps all of them from the outputs of the previous communication
+//! point.
 //!
-//! The modules, one idea each: [`experiment`] (the time grid and FMPy's step rules),
-//! `plan` (the system as given: names resolved, start values and connections
-//! checked, suggestions), `buffers` (the value buffers of each instance), [`graph`]
-//! (the connection graph and its orderings), `master` (the stepping loop),
-//! `recorder` (the row of recorded values), [`condition`] (conditions on variables
-//! and time, compiled for testing at every step) and [`events`] (at a time or when a
-//! condition first holds: set inputs or stop; the master's only hook).
+//! The modules, one idea each:
+//! - [`experiment`]: the time grid and FMPy's step rules;
+//! - `plan`: the system as given (names resolved, start values and connections checked,
+//!   suggestions);
+//! - `buffers`: the value buffers of each instance;
+//! - [`graph`]: the connection graph and its orderings;
+//! - `master`: the stepping loop;
+//! - `recorder`: the row of recorded values;
+//! - [`condition`]: conditions on variables and time, compiled for testing at every step;
+//! - [`events`]: at a time or when a condition first holds, set inputs or stop; the
+//!   master's only hook.
 
 mod buffers;
 pub mod condition;

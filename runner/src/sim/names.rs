@@ -1,6 +1,6 @@
-//! Instance and variable names of a system, looked up for the plan and the events:
-//! `instance.variable` (or the plain name in a system of one instance), with the
-//! nearest real name as a suggestion, and what may be read or set.
+//! Instance and variable names of a system, looked up for the plan and the events. A name is
+//! `instance.variable`, or the plain name in a system of one instance. Lookups suggest the
+//! nearest real name, and tell what may be read or set.
 
 use std::sync::Arc;
 

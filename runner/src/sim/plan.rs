@@ -1,7 +1,7 @@
-//! The system as the user gives it ([`System`]), and everything [`System::start`]
-//! resolves before the first FMU call ([`Plan`]): instance and variable names (with
-//! the nearest real name as a suggestion), start values and when the FMU's FMI
-//! version lets them be set, connections, external inputs and the recorded columns.
+//! The system as the user gives it ([`System`]), and everything [`System::start`] resolves
+//! before the first FMU call ([`Plan`]). That is instance and variable names (with the
+//! nearest real name as a suggestion), and start values and when the FMU's FMI version lets
+//! them be set. Also connections, external inputs and the recorded columns.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -184,10 +184,10 @@ impl Plan {
             plan.starts[port.unit].push((port.var, value, in_instantiated));
         }
 
-        // The recorded variables take the first read slots of their buffers, in
-        // column order, before connections and events add theirs: where one FMU's
-        // outputs are recorded, its Real buffer starts with the row, and a due row
-        // is that buffer (`Row::fill`) however many more values the events read.
+        // The recorded variables take the first read slots of their buffers, in column
+        // order, before connections and events add theirs. Where one FMU's outputs are
+        // recorded, its Real buffer starts with the row. A due row is then that buffer
+        // (`Row::fill`), however many more values the events read.
         let mut recorded: Vec<Port> = match &record {
             Record::Variables(list) => list
                 .iter()
