@@ -4,13 +4,13 @@
 //!
 //! - process start: `runner --version`;
 //! - FMU unpack from a cold cache: a one-step Florida run (Engine + Driveline) with an
-//!   empty `$FMU_RUNNER_CACHE` less the same run with a warm one;
+//!   empty `$FMU_RUNNER_CACHE`, less the same run with a warm one;
 //! - first step: the warm one-step run less the process start (script, instantiate,
 //!   initialize, one step of each FMU);
 //! - a sweep point: the Fig. 17 sweep on one thread, its wall time over its 80 points;
-//! - the merge of 1 000 000 points in 1 000 shards: synthetic shard folders (journals
-//!   as a shard writes them, of a script whose function doubles its parameter),
-//!   merged by `runner merge`; wall time and peak RSS from /usr/bin/time.
+//! - the merge of 1 000 000 points in 1 000 shards, merged by `runner merge`: wall time and
+//!   peak RSS from /usr/bin/time. The shard folders are synthetic: journals as a shard
+//!   writes them, of a script whose function doubles its parameter.
 //!
 //! Each time is the median of `SHARD_COST_REPS` runs (default 11).
 

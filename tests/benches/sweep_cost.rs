@@ -1,18 +1,19 @@
-//! What a sweep's bookkeeping costs per point: the trivial function
-//! `|p| #{ y: p.x * 2.0 }` over 10^4, 10^5 and 10^6 points, by `runner run` in worker
-//! processes and `--in-process`, each under `/usr/bin/time`, against the same script
-//! without the sweep (its points made, the same rows made by `map`), which is what
-//! the script itself costs:
+//! What a sweep's bookkeeping costs per point: the trivial function `|p| #{ y: p.x * 2.0 }`
+//! over 10^4, 10^5 and 10^6 points. It runs by `runner run` in worker processes and
+//! `--in-process`, each under `/usr/bin/time`. The reference is the same script without the
+//! sweep (its points made, the same rows made by `map`), which is what the script itself
+//! costs:
 //!
-//! - µs a point: (wall time of the sweep's run − the script alone's) / points, and
-//!   the same of the CPU time (user and system, the workers' included), which the
-//!   load of a shared machine does not inflate;
-//! - peak RSS of the largest process (`/usr/bin/time`'s %M: the supervisor or a
-//!   worker, each of which holds the script's points), and that of the script alone;
-//! - bytes a point on disk: the records' files / points, as their lengths add up and
-//!   as the file system allocates them (blocks: a file takes 4 KiB at least);
-//! - syncs: the `fdatasync`/`fsync` calls of the run (`strace -c -f`, up to 10^5
-//!   points, where strace is installed).
+//! - µs a point: (wall time of the sweep's run − the script alone's) / points. Also the
+//!   same of the CPU time (user and system, the workers' included), which the load of a
+//!   shared machine does not inflate;
+//! - peak RSS of the largest process, and that of the script alone. That is
+//!   `/usr/bin/time`'s %M of the supervisor or a worker, each of which holds the script's
+//!   points;
+//! - bytes a point on disk: the records' files / points, as their lengths add up and as the
+//!   file system allocates them (blocks: a file takes 4 KiB at least);
+//! - syncs: the `fdatasync`/`fsync` calls of the run (`strace -c -f`, up to 10^5 points,
+//!   where strace is installed).
 //!
 //! `SWEEP_COST_POINTS` (default `10000,100000,1000000`) sets the sizes;
 //! `SWEEP_COST_RUNNER` measures another `runner` (an older build, for the figures

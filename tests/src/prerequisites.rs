@@ -1,8 +1,8 @@
-//! Tests that need more than the README's prerequisites (Slurm, Chromium, Wine, the
-//! cross toolchain) are never skipped in silence. Where what they need is missing, such a test calls
-//! [`not_run`] and returns: it passes, says so on the terminal, and leaves a line in
-//! `target/not-run/` that `cargo xtask test` lists at the end with why and how to make
-//! it run. With `REQUIRE_ALL_TESTS=1` (CI sets it) it fails instead.
+//! Tests that need more than the README's prerequisites (Slurm, Chromium, Wine, the cross
+//! toolchain) are never skipped in silence. Where what they need is missing, such a test
+//! calls [`not_run`] and returns. It passes, says so on the terminal, and leaves a line in
+//! `target/not-run/`. `cargo xtask test` lists those lines at the end with why and how to
+//! make the test run. With `REQUIRE_ALL_TESTS=1` (CI sets it) it fails instead.
 
 use std::io::Write;
 

@@ -65,9 +65,9 @@ pub fn files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// The records of sweep `sweep` in the results folder `results`, as its journals
-/// hold them (whole lines only; the later of two records of a point): by index, each
-/// with the script hash of its journal and the record as JSON.
+/// The records of sweep `sweep` in the results folder `results`, as its journals hold them:
+/// whole lines only, the later of two records of a point. By index, each with the script
+/// hash of its journal and the record as JSON.
 pub fn records(results: &Path, sweep: &str) -> BTreeMap<usize, (String, Value)> {
     let mut out = BTreeMap::new();
     dsl::journal::read(
@@ -82,11 +82,11 @@ pub fn records(results: &Path, sweep: &str) -> BTreeMap<usize, (String, Value)> 
     out
 }
 
-/// Asserts that two results folders hold the same files with the same bytes, except
-/// what says how and when each was made: `manifest.json` (which shard), `timing.json`
-/// (wall times); and the same point records in their sweeps' journals, whichever
-/// journal and line each is in, but for its wall time `seconds`. Returns the number
-/// of files and records compared.
+/// Asserts that two results folders hold the same files with the same bytes, except what
+/// says how and when each was made: `manifest.json` (which shard), `timing.json` (wall
+/// times). The sweeps' journals must hold the same point records, whichever journal and line
+/// each is in, but for its wall time `seconds`. Returns the number of files and records
+/// compared.
 pub fn assert_same_results(a: &Path, b: &Path) -> usize {
     let made = |p: &PathBuf| {
         p != Path::new("manifest.json") && p != Path::new("timing.json") && !p.starts_with("sweeps")

@@ -1,11 +1,10 @@
-//! Running our FMUs' Windows binaries under Wine: the portable C importers of
-//! `tests/fixtures/importer` (FMI 2.0) and `tests/fixtures/importer3` (FMI 3.0), each
-//! built twice from one source, for Linux (with `cc`) and for Windows (with Zig,
-//! `zig cc -target x86_64-windows-gnu`, from the cross toolchain that
-//! `cargo xtask pack` installs), beside the test-only stand-in for
-//! `bcryptprimitives.dll` that Wine 8 lacks; the `runner` itself built for Windows
-//! (`runner.exe`, by cargo-zigbuild) beside the same stand-in; and `Misbehave.fmu`
-//! with a `win64` DLL of `lag.c` besides its Linux binary.
+//! Running our FMUs' Windows binaries under Wine. The portable C importers of
+//! `tests/fixtures/importer` (FMI 2.0) and `tests/fixtures/importer3` (FMI 3.0) are each
+//! built twice from one source: for Linux with `cc`, for Windows with Zig
+//! (`zig cc -target x86_64-windows-gnu`, from the cross toolchain that `cargo xtask pack`
+//! installs). Beside them is the test-only stand-in for `bcryptprimitives.dll` that Wine 8
+//! lacks. The `runner` itself is built for Windows (`runner.exe`, by cargo-zigbuild) beside
+//! the same stand-in. `Misbehave.fmu` gets a `win64` DLL of `lag.c` besides its Linux binary.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

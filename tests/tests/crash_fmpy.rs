@@ -1,6 +1,6 @@
-//! Crash.fmu in FMPy (PyPI): the default experiment plays back paper 3's Table 1, the
-//! J211 route equals SciPy's filter, the barrier impact matches its closed forms and
-//! brute-force criteria, bad records are refused, a run past the record's end ends at it.
+//! Crash.fmu in FMPy (PyPI). The default experiment plays back paper 3's Table 1, and the
+//! J211 route equals SciPy's filter. The barrier impact matches its closed forms and
+//! brute-force criteria. Bad records are refused, and a run past the record's end ends at it.
 //! The Python checks and their tolerances are in tests/python/crash_fmpy.py, next to the
 //! references they compare against.
 
@@ -20,10 +20,10 @@ e2e::test_cases! { check;
     the_calls_around_the_records_end_follow_the_state_machine => "terminated_calls",
 }
 
-/// A run past the record's end (to 0.2 s) ends at it, 0.16 s, in both importers: the
-/// FMU answers the step past it with fmi2Discard and fmi2Terminated = true (FMI 2.0
-/// section 4.2.3), on which FMPy's `simulate_fmu` and `runner simulate` end the run
-/// with its results, and no error. The rows are those of the default experiment.
+/// A run past the record's end (to 0.2 s) ends at it, 0.16 s, in both importers. The FMU
+/// answers the step past it with fmi2Discard and fmi2Terminated = true (FMI 2.0 section
+/// 4.2.3). On that FMPy's `simulate_fmu` and `runner simulate` end the run with its results,
+/// and no error. The rows are those of the default experiment.
 #[test]
 fn a_run_past_the_records_end_ends_at_it_in_fmpy_and_the_runner() {
     let crash = fmu("Crash");

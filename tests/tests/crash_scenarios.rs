@@ -1,8 +1,8 @@
-//! Paper 3's scenarios (`scenarios/crash/`) through the `runner` binary: each passes
-//! and writes its plots, and the figures they report agree with routes that share
-//! nothing with the scripts or the Crash FMU: the printed Table 1 differenced here,
-//! and the mechanics of a mass on a linear spring with the HIC found by brute force
-//! over windows (the scripts' closed form assumes the longest window is the best).
+//! Paper 3's scenarios (`scenarios/crash/`) through the `runner` binary: each passes and
+//! writes its plots. The figures they report agree with routes that share nothing with the
+//! scripts or the Crash FMU. One is the printed Table 1 differenced here. The other is the
+//! mechanics of a mass on a linear spring, with the HIC found by brute force over windows
+//! (the scripts' closed form assumes the longest window is the best).
 
 use e2e::assert_rel;
 use e2e::scenario::run_scenario;
@@ -17,11 +17,11 @@ const TABLE1_X_MM: [f64; 21] = [
     87.0, 84.9, 83.2, 79.4, 77.3, 75.8,
 ];
 
-/// Table 1 played back with g = 10 (the paper's g column divides by 10): the peak is
-/// the largest second forward difference (x_{i+2} - 2 x_{i+1} + x_i) / dt^2 of the
-/// printed displacements, worked here from the column itself: at 56 ms,
-/// (109.1 - 2 97.4 + 62.5) mm / (8 ms)^2 = -362.5 m/s2. Equal to rounding (1e-9
-/// relative): both are the same three-point difference.
+/// Table 1 played back with g = 10 (the paper's g column divides by 10). The peak is the
+/// largest second forward difference (x_{i+2} - 2 x_{i+1} + x_i) / dt^2 of the printed
+/// displacements, worked here from the column itself. At 56 ms that is
+/// (109.1 - 2 97.4 + 62.5) mm / (8 ms)^2 = -362.5 m/s2. Equal to rounding (1e-9 relative):
+/// both are the same three-point difference.
 #[test]
 fn table1_playback_peak_is_the_printed_records_second_difference() {
     let (ran, _dir) = run_scenario("crash/table1_playback");

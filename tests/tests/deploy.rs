@@ -1,7 +1,7 @@
-//! The templates under deploy/ that users copy: the Kubernetes Indexed Job is
-//! well-formed YAML with what an Indexed Job of shards needs (checked by PyYAML in
-//! tests/python/indexed_job_check.py; no cluster needed), and it runs the command of
-//! the Slurm batch script (which tests/tests/slurm.rs runs on a real cluster).
+//! The templates under deploy/ that users copy. The Kubernetes Indexed Job is well-formed
+//! YAML with what an Indexed Job of shards needs (checked by PyYAML in
+//! tests/python/indexed_job_check.py; no cluster needed). It runs the command of the Slurm
+//! batch script, which tests/tests/slurm.rs runs on a real cluster.
 
 use e2e::{run_python_file, workspace_root};
 

@@ -1,16 +1,18 @@
-//! The release archives of `cargo xtask dist` (`target/dist/`), read with tools
-//! independent of the code that wrote them: `sha256sum -c` checks `SHA256SUMS` of
-//! the archives and, inside each unpacked archive, of its files; `tar` and Python's
-//! `zipfile` list and unpack them. Each archive holds its folder with the binary, the eight
-//! FMUs byte for byte as `target/fmu` has them, README.md, LICENSE and SHA256SUMS,
-//! and the binary is the platform's, read with the `object` crate: the Linux one an
-//! x86-64 ELF that runs here (`--version`); the Windows one an x86-64 PE importing
-//! only Windows' own DLLs; each macOS one a Mach-O of its architecture that links
-//! only the system's libraries, calls `flock` (the cache's locks) and `dlopen`, is
-//! marked for Rust's oldest macOS of its architecture (10.12, 11.0) and, for Apple
-//! silicon, carries the code signature without which macOS refuses to run an arm64
-//! binary. Running the macOS ones needs a Mac; the Windows one runs under
-//! Wine in tests/runner_windows.rs.
+//! The release archives of `cargo xtask dist` (`target/dist/`), read with tools independent
+//! of the code that wrote them. `sha256sum -c` checks `SHA256SUMS` of the archives and,
+//! inside each unpacked archive, of its files; `tar` and Python's `zipfile` list and unpack
+//! them. Each archive holds its folder with the binary, the eight FMUs byte for byte as
+//! `target/fmu` has them, README.md, LICENSE and SHA256SUMS. The binary is the platform's,
+//! read with the `object` crate:
+//! - the Linux one an x86-64 ELF that runs here (`--version`);
+//! - the Windows one an x86-64 PE importing only Windows' own DLLs;
+//! - each macOS one a Mach-O of its architecture that links only the system's libraries and
+//!   calls `flock` (the cache's locks) and `dlopen`. It is marked for Rust's oldest macOS
+//!   of its architecture (10.12, 11.0). For Apple silicon it carries the code signature
+//!   without which macOS refuses to run an arm64 binary.
+//!
+//! Running the macOS ones needs a Mac; the Windows one runs under Wine in
+//! tests/runner_windows.rs.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -214,10 +214,10 @@ fn files_outside_the_allowed_folders_are_refused() {
     assert_eq!(ran.code(), Some(0), "{}", ran.text);
 }
 
-/// An FMU that fails in the middle of a sweep, and in the middle of its run (Lag
-/// returns fmi2Error from fmi2DoStep for an input above 1e6; the input steps from 1 to
-/// the point's u at t = 0.5): that point fails with the FMU's message, every other
-/// point finishes and is kept — in its record, in the rows, in the CSV.
+/// An FMU that fails in the middle of a sweep, and in the middle of its run. Lag returns
+/// fmi2Error from fmi2DoStep for an input above 1e6; the input steps from 1 to the point's u
+/// at t = 0.5. That point fails with the FMU's message. Every other point finishes and is
+/// kept — in its record, in the rows, in the CSV.
 #[test]
 fn an_fmu_failing_mid_sweep_keeps_the_finished_points() {
     let lag = std::fs::read(lag_fmu()).unwrap();

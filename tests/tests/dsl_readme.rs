@@ -1,8 +1,8 @@
-//! `dsl/README.md` documents every script function with a runnable example: each
-//! example runs through the `runner` binary and passes (every example makes its own
-//! checks against values worked out independently: closed forms, the paper's formulas,
-//! other runs; the few that only produce output, a figure, a table or a plot, have
-//! that output checked here), and every function the engine registers has its section.
+//! `dsl/README.md` documents every script function with a runnable example. Each example
+//! runs through the `runner` binary and passes. Every example makes its own checks against
+//! values worked out independently: closed forms, the paper's formulas, other runs. The few
+//! that only produce output (a figure, a table or a plot) have that output checked here.
+//! Every function the engine registers has its section.
 
 use e2e::scenario::run_text;
 use e2e::workspace_root;
@@ -33,9 +33,9 @@ fn examples() -> Vec<(String, String)> {
     out
 }
 
-/// The examples that make no check of their own (what they show is output: a figure,
-/// a table, a plot) are checked here on that output; any other example without a
-/// check is a failure, since it would prove only that it did not error.
+/// The examples that make no check of their own (what they show is output: a figure, a
+/// table, a plot) are checked here on that output. Any other example without a check is a
+/// failure, since it would prove only that it did not error.
 fn output_of(heading: &str, ran: &e2e::scenario::Ran) -> Result<(), String> {
     let svg = |name: &str, labels: &[&str]| -> Result<(), String> {
         let text = std::fs::read_to_string(ran.results.join(format!("{name}.svg")))

@@ -1,8 +1,8 @@
-//! The paper's scenarios through the `runner` binary: verdicts, figures (against the
-//! paper where the model reproduces it, against other numerical routes through the
-//! same model where it does not: cross-checks of grids and interpolation, not
-//! independent sources), plots, and `runner test scenarios/` with its JUnit XML read by
-//! Python's XML parser.
+//! The paper's scenarios through the `runner` binary: verdicts, figures, plots, and
+//! `runner test scenarios/` with its JUnit XML read by Python's XML parser. Figures are
+//! checked against the paper where the model reproduces it. Where it does not, they are
+//! checked against other numerical routes through the same model: cross-checks of grids and
+//! interpolation, not independent sources.
 
 use e2e::fixtures::{output_text, runner_cmd};
 use e2e::scenario::{output_within, run_scenario, LIMIT};

@@ -255,8 +255,8 @@ fn observe(r: &Raw, state: &str) -> (Option<Vec<u64>>, Option<u64>) {
     (values, time)
 }
 
-/// From `state`, the calls that take an instance to stepComplete (the first is the
-/// probe of the test below, which must be allowed), then 20 steps of 0.01 s: the
+/// From `state`, the calls that take an instance to stepComplete, then 20 steps of 0.01 s.
+/// The first call is the probe of the test below, which must be allowed. Returns the
 /// outputs' bits, or `None` where the instance cannot step any more.
 fn continuation(r: &Raw, state: &str) -> Option<Vec<u64>> {
     let t0 = match state {
@@ -279,10 +279,10 @@ fn continuation(r: &Raw, state: &str) -> Option<Vec<u64>> {
 
 #[test]
 fn every_illegal_call_sequence_is_an_error_and_changes_nothing() {
-    // Both sides of the table `allowed_in` (read off the standard): every call it
-    // forbids is refused as an illegal call sequence and leaves the instance as it
-    // was; every call it allows is not refused as one (it may still fail for a
-    // per-variable reason, such as SetBoolean of the fixed `bench`).
+    // Both sides of the table `allowed_in` (read off the standard). Every call it forbids is
+    // refused as an illegal call sequence and leaves the instance as it was. Every call it
+    // allows is not refused as one; it may still fail for a per-variable reason, such as
+    // SetBoolean of the fixed `bench`.
     for state in [
         "instantiated",
         "initializationMode",
@@ -311,10 +311,10 @@ fn every_illegal_call_sequence_is_an_error_and_changes_nothing() {
                 illegal && msg.contains(name) && msg.contains("illegal call sequence"),
                 "{name} in {state}: {msg}"
             );
-            // Nothing changed: what can be read is the same bits (a refused
-            // SetReal(throttle, 0.3) left throttle at its value, a refused DoStep
-            // left the time and the outputs), an allowed call still works, and where
-            // the instance can go on, it goes on exactly as one that was never called.
+            // Nothing changed: what can be read is the same bits. A refused
+            // SetReal(throttle, 0.3) left throttle at its value; a refused DoStep left the
+            // time and the outputs. An allowed call still works, and where the instance can
+            // go on, it goes on exactly as one that was never called.
             assert_eq!(observe(&r, state), before, "after {name} in {state}");
             if let Some(reference) = &reference {
                 assert_eq!(
@@ -848,13 +848,13 @@ fn pointers_that_are_not_instances_get_an_error() {
 
 #[test]
 fn a_freed_instance_is_refused_and_not_freed_twice() {
-    // A call through a freed pointer reads freed memory: in this process another test
-    // thread could be handed that memory for an instance of its own in between, so it
-    // runs alone in a child process, where nothing allocates between the free and the
-    // calls. The kit has no logger to report to (the instance and its callbacks are
-    // gone), so the refusal shows as fmi2Error from fmi2Terminate and as a second
-    // fmi2FreeInstance that returns; a real double free would make glibc abort the
-    // child ("free(): double free detected"), a signal, not exit 0.
+    // A call through a freed pointer reads freed memory. In this process another test thread
+    // could be handed that memory for an instance of its own in between. So it runs alone in a
+    // child process, where nothing allocates between the free and the calls. The kit has no
+    // logger to report to (the instance and its callbacks are gone). So the refusal shows as
+    // fmi2Error from fmi2Terminate and as a second fmi2FreeInstance that returns. A real double
+    // free would make glibc abort the child ("free(): double free detected"), a signal, not
+    // exit 0.
     let out = e2e::run_ignored_test("helper_calls_a_freed_instance", &[]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(

@@ -1,8 +1,8 @@
-//! A panic inside model code never unwinds across the C ABI: the export kit's fmi2
-//! functions (called in-process, with runner's C logger shim as the importer's
-//! logger) turn it into fmi2Fatal with a log line, and the instance then refuses
-//! everything but fmi2FreeInstance. The fmi3 functions do the same with fmi3Fatal;
-//! FMI 3.0's logger is not variadic, so the test defines it in Rust.
+//! A panic inside model code never unwinds across the C ABI. The export kit's fmi2 functions
+//! turn it into fmi2Fatal with a log line; they are called in-process, with runner's C logger
+//! shim as the importer's logger. The instance then refuses everything but fmi2FreeInstance.
+//! The fmi3 functions do the same with fmi3Fatal; FMI 3.0's logger is not variadic, so the
+//! test defines it in Rust.
 
 use fmi2::abi::{self, Status};
 use fmu_export::{ffi, variables, Env, Model, ModelError, ModelInfo, Values, Variable};

@@ -1,8 +1,10 @@
 //! Engine (driven) + Driveline with the Zastava Florida 1.4 set, through the runner
-//! (`scenarios/florida.json`): the full-throttle run from standstill through the gears
-//! (paper 1, Figs. 15–16), top speed and 0–100 km/h against the published figures,
-//! elasticity in 3rd and 5th for three engine powers (Figs. 20–24), the four shift laws
-//! of Fig. 14, and the same run by a small FMPy master.
+//! (`scenarios/florida.json`):
+//! - the full-throttle run from standstill through the gears (paper 1, Figs. 15–16);
+//! - top speed and 0–100 km/h against the published figures;
+//! - elasticity in 3rd and 5th for three engine powers (Figs. 20–24);
+//! - the four shift laws of Fig. 14;
+//! - the same run by a small FMPy master.
 //!
 //! The closed forms here are the paper's (MODELS.md sections 1 and 2), written out in
 //! the test from the Florida module's numbers, not taken from the model crates.
@@ -241,14 +243,14 @@ fn through_the_gears(edit: impl FnOnce(&mut Value)) -> Table {
     })
 }
 
-/// Checks every row of a run through the gears against the paper's balances and
-/// returns the rows checked per gear (locked, gripping) and the rows in spin. In gear,
-/// clutch locked, tyres gripping: a is the tractive balance with the engine torque of
-/// the row before (held over the step), to rounding (1e-9). With the wheels spinning,
-/// the body gets the tyre's sliding force mu(s) (psi + f_0 h / L) m g / (1 + mu h / L)
-/// with mu = phi - (phi - phi_s) s (Wong's front-drive load transfer of F less the
-/// rolling resistance), less R(v). The distance is the integral of the speed
-/// (trapezoid on the 5 ms grid: 1e-6).
+/// Checks every row of a run through the gears against the paper's balances. Returns the
+/// rows checked per gear (locked, gripping) and the rows in spin. In gear, clutch locked,
+/// tyres gripping: a is the tractive balance with the engine torque of the row before (held
+/// over the step), to rounding (1e-9). With the wheels spinning, the body gets the tyre's
+/// sliding force less R(v). That force is mu(s) (psi + f_0 h / L) m g / (1 + mu h / L), with
+/// mu = phi - (phi - phi_s) s (Wong's front-drive load transfer of F less the rolling
+/// resistance). The distance is the integral of the speed (trapezoid on the 5 ms grid:
+/// 1e-6).
 fn check_rows(t: &Table, car: &Car) -> ([usize; 6], usize) {
     let (time, v, a, s) = (
         t.column("time"),
@@ -385,10 +387,10 @@ fn full_throttle_from_standstill_through_the_gears() {
     );
     // At phi = 0.75 the wheels spin through 1st (see the tyre-curve test).
     assert!(spinning > 500, "{spinning} rows with the wheels spinning");
-    // No chattering, each mode change has its reason: the wheels break away at the
-    // launch and regrip in the 1-2 shift's neutral, break away again as the clutch
-    // grabs 2nd and regrip once it has locked (4 changes); the clutch locks at the
-    // launch and unlocks and relocks at each of the three shifts (7).
+    // No chattering, each mode change has its reason. The wheels break away at the launch and
+    // regrip in the 1-2 shift's neutral. They break away again as the clutch grabs 2nd and
+    // regrip once it has locked (4 changes). The clutch locks at the launch and unlocks and
+    // relocks at each of the three shifts (7).
     let tyre = switches(&t.column("driveline.wheel_slip"), |s| s > 0.0);
     let clutch = switches(&t.column("driveline.clutch_locked"), |l| l == 1.0);
     assert_eq!(
@@ -411,11 +413,11 @@ fn full_throttle_from_standstill_through_the_gears() {
             v[n]
         );
     }
-    // The published 0-100 km/h of about 14 s and 0-60 mph (96.56 km/h) in 13.2 s (a
-    // road test of the Yugo Sana 1.4): each within 10 %. The model's run depends on the
-    // launch (the clutch engaged over 1 s: 0.1-0.3 s either way) and the shift time
-    // (0.3-0.5 s per shift moves it by 0.2 s each: +-0.7 s), and on the mass (+-2 %)
-    // and power (52-57 kW) of the public ranges.
+    // The published 0-100 km/h of about 14 s and 0-60 mph (96.56 km/h) in 13.2 s (a road test
+    // of the Yugo Sana 1.4): each within 10 %. The model's run depends on the launch: the
+    // clutch engaged over 1 s moves it 0.1-0.3 s either way. The shift time of 0.3-0.5 s per
+    // shift moves it by 0.2 s each: +-0.7 s. It also depends on the mass (+-2 %) and power
+    // (52-57 kW) of the public ranges.
     let t100 = time_at(&t, 100.0 * KMH);
     let t60mph = time_at(&t, 96.56 * KMH);
     for (got, want, what) in [
@@ -487,17 +489,16 @@ fn the_papers_conditions_clutch_engaged_and_no_shift_time() {
 
 #[test]
 fn the_launch_spins_through_first_whatever_the_falling_branch() {
-    // The standstill launch of florida.json with the set's tyre curve (mu falls from
-    // phi = 0.75 at zero slip to phi_s = 0.64 at full spin), with the flat curve
-    // phi_s = phi (the most a spinning tyre whose curve peaks at phi can transmit),
-    // and on a dry road (phi = 0.9, phi_s = 0.85 phi as in the set). At phi = 0.75 the
-    // engine's drive force through 1st (eta i_1 i_0 T / r_d, 4030 N even at n_P) stays
-    // above the most a spinning tyre gives (phi N, 3900 N), so once spinning the wheels
-    // cannot slow to the body's speed in 1st, and the clutch grabbing 2nd after the
-    // shift (160 N.m through i_2 i_0, 4460 N) spins them again: with either curve the
-    // spin lasts into 2nd, so it is not an artefact of the falling branch. The flat
-    // curve only transmits more while spinning, so it is quicker, and what it saves is
-    // what the falling branch costs. More grip regrips sooner.
+    // The standstill launch of florida.json with the set's tyre curve: mu falls from phi = 0.75
+    // at zero slip to phi_s = 0.64 at full spin. Also with the flat curve phi_s = phi, the most
+    // a spinning tyre whose curve peaks at phi can transmit. And on a dry road (phi = 0.9,
+    // phi_s = 0.85 phi as in the set). At phi = 0.75 the engine's drive force through 1st
+    // (eta i_1 i_0 T / r_d, 4030 N even at n_P) stays above the most a spinning tyre gives
+    // (phi N, 3900 N). So once spinning the wheels cannot slow to the body's speed in 1st. The
+    // clutch grabbing 2nd after the shift (160 N.m through i_2 i_0, 4460 N) spins them again.
+    // With either curve the spin lasts into 2nd, so it is not an artefact of the falling
+    // branch. The flat curve only transmits more while spinning, so it is quicker; what it
+    // saves is what the falling branch costs. More grip regrips sooner.
     let launch = |changes: &[(&str, f64)]| {
         let t = run(|j| {
             j["stop"] = json!(20.0);
@@ -539,12 +540,12 @@ fn the_launch_spins_through_first_whatever_the_falling_branch() {
 
 #[test]
 fn top_speed_is_the_power_balance_in_fifth() {
-    // Full throttle in 5th from 165 km/h for 300 s (the approach's time constant is
-    // about 25 s, so the speed has settled to 1e-7): the speed where
-    // eta i_5 i_0 T(w) / r_d = f m g + rho C_d A v^2 / 2 with w = i_5 i_0 v / r_d, for
-    // the paper's constant f = f_0 (the default) and with Wong's speed term for car
-    // tyres, f = f_0 + 0.01 v / (160 km/h) (f_v = 0.01; Wong states it for moderate
-    // speeds, so at 160 km/h it is an extrapolation).
+    // Full throttle in 5th from 165 km/h for 300 s. The approach's time constant is about 25 s,
+    // so the speed has settled to 1e-7. It settles where
+    // eta i_5 i_0 T(w) / r_d = f m g + rho C_d A v^2 / 2 with w = i_5 i_0 v / r_d. That holds
+    // for the paper's constant f = f_0 (the default), and with Wong's speed term for car tyres,
+    // f = f_0 + 0.01 v / (160 km/h) (f_v = 0.01). Wong states it for moderate speeds, so at
+    // 160 km/h it is an extrapolation.
     let florida = Car::florida();
     let e = Engine::new(fe::P_EMAX.value);
     let mut kmh = [0.0; 2];
@@ -641,7 +642,7 @@ fn elasticity_in_3rd_and_5th_grows_with_engine_power() {
     // against the tractive balance's t = integral of dv / a(v) (Simpson, 4000 panels):
     // within 5e-4. The co-simulation holds the engine torque over each 5 ms step, i.e.
     // delays it by about h/2, which on a run of about 10 s is of order
-    // h / (2 * 10 s) = 2.5e-4 (seen: 7e-5).
+    // h / (2 * 10 s) = 2.5e-4.
     let car = Car::florida();
     let mut last = (f64::MAX, f64::MAX);
     let mut worst: f64 = 0.0;
@@ -694,14 +695,14 @@ fn elasticity_in_3rd_and_5th_grows_with_engine_power() {
 
 #[test]
 fn shift_law_d_is_quickest_and_the_laws_at_n_t_slowest() {
-    // Paper Fig. 14 over the same range, 20-100 km/h from a flying start in drive,
-    // the four laws and law (b)'s shift at n_T. (d) holds the engine at n_P, so it
-    // always delivers P_emax, the most there is: it must be the quickest, as the paper
-    // found. (c) holds n_T, where the engine gives only P_emax e_n (3 - e_n) / 2 =
-    // 62.5 %, and (b) at n_T runs between n_T and below it: both must be slower than
-    // every law that uses the engine up to n_P. (a) and (b) at n_P differ only in the
-    // shift speed, 6250 rpm (derived, not published) against n_P = 6000 rpm; their
-    // order follows from that assumed number, so it is reported, not asserted.
+    // Paper Fig. 14 over the same range, 20-100 km/h from a flying start in drive: the four laws
+    // and law (b)'s shift at n_T. (d) holds the engine at n_P, so it always delivers P_emax, the
+    // most there is. It must be the quickest, as the paper found. (c) holds n_T, where the
+    // engine gives only P_emax e_n (3 - e_n) / 2 = 62.5 %. (b) at n_T runs between n_T and below
+    // it. Both must be slower than every law that uses the engine up to n_P. (a) and (b) at n_P
+    // differ only in the shift speed, 6250 rpm (derived, not published) against
+    // n_P = 6000 rpm. Their order follows from that assumed number, so it is reported, not
+    // asserted.
     let p_emax = fe::P_EMAX.value;
     let e_n = fe::E_N.value;
     let mut times = Vec::new();

@@ -1,9 +1,11 @@
-//! Our FMI 3.0 FMUs (`target/fmu/fmi3/<Model>.fmu`) in FMPy: validation, the same
-//! results as the FMI 2.0 FMU bit for bit (one binary serves both), and the call-level
-//! counterparts of the FMI 2.0 ABI checks through FMPy's `FMU3Slave`: the state
-//! table, illegal call sequences, bad arguments, refused calls, FMU state round trips,
-//! two instances in two threads, and a run past the end of Crash's record. The checks are in tests/python/fmi3_fmpy.py;
-//! fmutool's FMI 3.0 checks are here.
+//! Our FMI 3.0 FMUs (`target/fmu/fmi3/<Model>.fmu`) in FMPy: validation, and the same
+//! results as the FMI 2.0 FMU bit for bit (one binary serves both). Then the call-level
+//! counterparts of the FMI 2.0 ABI checks through FMPy's `FMU3Slave`:
+//! - the state table, illegal call sequences, bad arguments, refused calls;
+//! - FMU state round trips, two instances in two threads;
+//! - a run past the end of Crash's record.
+//!
+//! The checks are in tests/python/fmi3_fmpy.py; fmutool's FMI 3.0 checks are here.
 
 use e2e::{fmu, fmu3, run_python_file, MODELS};
 

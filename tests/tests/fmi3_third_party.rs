@@ -1,18 +1,18 @@
-//! Third-party FMI 3.0 Co-Simulation FMUs — `Lag3.fmu` (C, written against our own
-//! declarations of the FMI 3.0 API) and `Accumulator3.fmu` (PythonFMU3) — checked with
-//! FMPy's FMI 3.0 import against an independent source (the closed form, the same
-//! recursion in Rust), and then run by the runner, which must give FMPy's table.
+//! Third-party FMI 3.0 Co-Simulation FMUs, checked with FMPy's FMI 3.0 import against an
+//! independent source (the closed form, the same recursion in Rust). They are `Lag3.fmu`
+//! (C, written against our own declarations of the FMI 3.0 API) and `Accumulator3.fmu`
+//! (PythonFMU3). Then the runner runs them, and must give FMPy's table.
 //!
 //! The `runner_*` tests need the runner's FMI 3.0 import. Everything else (building
 //! the fixtures, FMPy's validation and results) needs only the venv that `cargo xtask
 //! test` installs: FMPy and PythonFMU3 are required, never skipped.
 //!
-//! Tolerances: where the runner and FMPy make the same calls with the same values
-//! (same time grid, same start values, inputs on the grid), the FMU does all the
-//! arithmetic and the results must be identical bit for bit. Against the closed
-//! form, the deviation is rounding only (tens of steps of a few ulps each), so an
-//! absolute 1e-12 on values of order one is loose for rounding and tight for any
-//! modelling error (a wrong step formula or a step off by one is above 1e-3).
+//! Tolerances: where the runner and FMPy make the same calls with the same values (same time
+//! grid, same start values, inputs on the grid), the FMU does all the arithmetic. There the
+//! results must be identical bit for bit. Against the closed form, the deviation is rounding
+//! only: tens of steps of a few ulps each. So an absolute 1e-12 on values of order one is
+//! loose for rounding and tight for any modelling error (a wrong step formula or a step off
+//! by one is above 1e-3).
 
 use std::ffi::OsString;
 
@@ -292,10 +292,9 @@ fn lag3_in_fmpy_applies_the_input_file_with_its_boolean() {
     assert!(at(3.5) > at(3.0), "moving again after 3");
 }
 
-/// FMPy's `write_csv` names an array variable once, with its elements in one cell
-/// separated by spaces, and writes Booleans as True/False; the runner's result
-/// follows the same column names (its Booleans are 0/1, as the cross-check rules
-/// ask; both read as the same numbers).
+/// FMPy's `write_csv` names an array variable once, with its elements in one cell separated
+/// by spaces, and writes Booleans as True/False. The runner's result follows the same column
+/// names. Its Booleans are 0/1, as the cross-check rules ask; both read as the same numbers.
 #[test]
 fn fmpy_writes_an_fmi3_array_as_one_column_of_space_separated_elements() {
     let text = fmpy_write_csv(&lag3_fmu(), &lag3_default(), &[]);
@@ -358,8 +357,8 @@ fn runner_simulates_lag3_as_fmpy_does() {
     }
 }
 
-/// A step that completes and sets `terminateSimulation` (Lag3's `t_end`, off the 0.1 s
-/// grid's last point) ends the run after that step's row, in FMPy (which records the
+/// A step that completes and sets `terminateSimulation` (Lag3's `t_end`, off the 0.1 s grid's
+/// last point) ends the run after that step's row. That holds in FMPy (which records the
 /// step, then stops) and in the runner alike: the same rows, bit for bit.
 #[test]
 fn runner_keeps_the_row_of_a_step_that_completes_and_asks_to_terminate() {

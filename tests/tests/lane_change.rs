@@ -1,9 +1,9 @@
-//! The overtaking driven as a whole manoeuvre (issue 14) through the `runner` binary:
-//! `scenarios/overtaking/lane_change.rhai` (the published case: the paper's criterion
-//! says safe, the manoeuvre aborts and returns safely) and two more cases run on its
-//! module `scenarios/lib/manoeuvre.rhai` (a pass with a long gap; an abort where the
-//! paper agrees it must not pass). Each named figure is recomputed here from the runs'
-//! CSV files and the closed-form kinematics of the constant-speed vehicles 2 and 3.
+//! The overtaking driven as a whole manoeuvre (issue 14) through the `runner` binary. The
+//! published case is `scenarios/overtaking/lane_change.rhai`: the paper's criterion says
+//! safe, the manoeuvre aborts and returns safely. Two more cases run on its module
+//! `scenarios/lib/manoeuvre.rhai`: a pass with a long gap, and an abort where the paper
+//! agrees it must not pass. Each named figure is recomputed here from the runs' CSV files and
+//! the closed-form kinematics of the constant-speed vehicles 2 and 3.
 
 use std::path::Path;
 
@@ -184,10 +184,10 @@ fn run_case(changes: &str) -> Ran {
 }
 
 /// The published case (52 kW in 4th, x_3o = 150 m): the paper's criterion holds
-/// (S_1(t_b) - S_b = +1.6 m), but the full manoeuvre needs vehicle 1's rear x_1o ahead
-/// of vehicle 2 before it cuts in, about 5 s, and vehicle 3 is there after 3.3 s: the
-/// check at t_d aborts, and vehicle 1 gets back behind vehicle 2 before vehicle 3
-/// arrives. The map: every cell where they disagree is one the paper calls safe.
+/// (S_1(t_b) - S_b = +1.6 m). But the full manoeuvre needs vehicle 1's rear x_1o ahead of
+/// vehicle 2 before it cuts in, about 5 s, and vehicle 3 is there after 3.3 s. So the check
+/// at t_d aborts, and vehicle 1 gets back behind vehicle 2 before vehicle 3 arrives. The map:
+/// every cell where they disagree is one the paper calls safe.
 #[test]
 fn the_published_case_aborts_where_the_paper_says_safe() {
     let (ran, _dir) = run_scenario("overtaking/lane_change");
@@ -262,9 +262,9 @@ fn a_pass_with_a_long_gap() {
     assert_eq!(ran.verdict(), "pass");
     let (_, t_exit) = check_figures(&ran, "case", 500.0);
     assert_eq!(ran.figure("aborted"), 0.0);
-    // The cut-in starts when the rear of 1 is x_1o ahead of the front of 2, and vehicle
-    // 1 is faster all along, so the least gap is x_1o: the start is located between
-    // 10 ms rows by interpolating a smooth s(t), within a few 1e-5 m.
+    // The cut-in starts when the rear of 1 is x_1o ahead of the front of 2. Vehicle 1 is faster
+    // all along, so the least gap is x_1o. The start is located between 10 ms rows by
+    // interpolating a smooth s(t), within a few 1e-5 m.
     assert!((ran.figure("min_gap_cut_in") - x_1o()).abs() < 1e-3);
     // The prediction at t_d (the acceleration then held, the reference path) against
     // the simulation: the car follows the path with a lag of some 0.1 s, at a closing

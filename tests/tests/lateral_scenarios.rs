@@ -1,8 +1,8 @@
-//! Paper 2's scenarios (`scenarios/lateral/`) through the `runner` binary: each passes
-//! and writes its plots, and the figures they report agree with routes that share
-//! nothing with the scripts' closed forms or the FMU's stepping: the matrix
-//! exponential of the crate's single-track matrix (nalgebra), the LQR cost from a
-//! Lyapunov equation, and the crate's own critical-delay analysis.
+//! Paper 2's scenarios (`scenarios/lateral/`) through the `runner` binary: each passes and
+//! writes its plots. The figures they report agree with routes that share nothing with the
+//! scripts' closed forms or the FMU's stepping. Those are the matrix exponential of the
+//! crate's single-track matrix (nalgebra), the LQR cost from a Lyapunov equation, and the
+//! crate's own critical-delay analysis.
 
 use e2e::assert_rel;
 use e2e::scenario::run_scenario;
@@ -80,11 +80,11 @@ fn sine_and_impulse_cases_pass_and_the_sine_agrees_with_the_augmented_exponentia
 }
 
 /// Figs. 14-19: the optimal controller's cost the script integrated from the run (the
-/// trapezoid rule on 0.01 s rows) against x0' X x0, X the solution of the closed loop's
-/// Lyapunov equation (A - BK)' X + X (A - BK) + Q + K' R K = 0 for the gain the FMU
-/// reported, solved here as a 16 x 16 linear system. The trapezoid rule's error is
-/// h^2/12 times the integrand's curvature, some (0.01 s x 10 /s)^2 / 12 = 1e-3
-/// relative at most where the controller acts fastest: 2e-3.
+/// trapezoid rule on 0.01 s rows) against x0' X x0. X solves the closed loop's Lyapunov
+/// equation (A - BK)' X + X (A - BK) + Q + K' R K = 0 for the gain the FMU reported, solved
+/// here as a 16 x 16 linear system. The trapezoid rule's error is h^2/12 times the
+/// integrand's curvature. That is some (0.01 s x 10 /s)^2 / 12 = 1e-3 relative at most,
+/// where the controller acts fastest: 2e-3.
 #[test]
 fn lqr_cost_of_the_run_is_the_lyapunov_cost_of_its_gain() {
     let (ran, _dir) = run_scenario("lateral/lqr_offset");
@@ -140,12 +140,12 @@ fn lqr_velocity_and_lane_change_pass() {
     );
 }
 
-/// The driver's critical delay: the script's two values against the crate's analysis
-/// of the same loop (lateral::control): its phase-margin delay (the script's
-/// frequency-response route, computed independently in Rhai: to 1e-9, both bisect the
-/// crossover to rounding) and its bisection on the closed-loop eigenvalues with a
-/// Padé model of the delay (the script's bisection on runs of the true delay: to the
-/// script's 2 ms).
+/// The driver's critical delay: the script's two values against the crate's analysis of the
+/// same loop (lateral::control).
+/// - Its phase-margin delay against the script's frequency-response route, computed
+///   independently in Rhai: to 1e-9, since both bisect the crossover to rounding.
+/// - Its bisection on the closed-loop eigenvalues with a Padé model of the delay against
+///   the script's bisection on runs of the true delay: to the script's 2 ms.
 #[test]
 fn critical_delay_by_runs_and_by_phase_margin_equal_the_crates() {
     let (ran, _dir) = run_scenario("lateral/driver_delay");

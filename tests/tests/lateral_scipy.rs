@@ -1,21 +1,20 @@
 //! The Rust algebraic Riccati solver (lateral::riccati::care) against SciPy's
-//! solve_continuous_are and an exact-residual reference, on random stabilisable
-//! problems of 2 to 6 states and 1 to 3 inputs: generic, stabilisable but not
-//! controllable, with a Jordan double zero, and badly scaled, over several seeds
-//! (generated and solved by tests/python/care_random.py, which explains the reference
-//! and the noise floor).
+//! solve_continuous_are and an exact-residual reference. The problems are random and
+//! stabilisable, of 2 to 6 states and 1 to 3 inputs: generic, stabilisable but not
+//! controllable, with a Jordan double zero, and badly scaled, over several seeds.
+//! tests/python/care_random.py generates and solves them, and explains the reference and the
+//! noise floor.
 //!
-//! The tolerance rule on the relative gain error against the exact reference, per
-//! case: the 1e-9, or, if larger,
+//! The tolerance rule on the relative gain error against the exact reference, per case: the
+//! issue's 1e-9, or, if larger,
 //! - 1000 times the case's noise floor (the change of K when its data move by one
-//!   rounding): 1e-9 against a floor up to 1e-12 leaves a factor of 1000 for the
-//!   solver's own rounding (a few dozen operations on each entry); where the floor is
-//!   near 1e-9 no double-precision solver can be held to 1e-9;
-//! - 1/1000 of SciPy's own error, where SciPy misses the reference by more than 1e-6:
-//!   a problem whose Hamiltonian is too ill-conditioned for a backward-stable QZ
-//!   method in double precision (1 case in 900: seed 1 case 75, ‖P‖ = 7e16, where
-//!   SciPy's P does not even stabilise the loop), on which ours must be 1000 times
-//!   closer.
+//!   rounding). 1e-9 against a floor up to 1e-12 leaves a factor of 1000 for the solver's
+//!   own rounding (a few dozen operations on each entry). Where the floor is near 1e-9 no
+//!   double-precision solver can be held to 1e-9;
+//! - 1/1000 of SciPy's own error, where SciPy misses the reference by more than 1e-6. Such
+//!   a problem's Hamiltonian is too ill-conditioned for a backward-stable QZ method in
+//!   double precision. It is 1 case in 900: seed 1 case 75, ‖P‖ = 7e16, where SciPy's P
+//!   does not even stabilise the loop. On it ours must be 1000 times closer.
 //!
 //! Against SciPy: that tolerance plus SciPy's own distance from the reference.
 

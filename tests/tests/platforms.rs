@@ -1,17 +1,20 @@
-//! Each FMU carries Linux, Windows and macOS binaries (`cargo xtask pack`), checked
-//! here as far as this Linux machine can: FMPy lists the three platforms; each binary
-//! exports all 34 `fmi2*` functions; the macOS one is universal (x86_64 and arm64,
-//! both checked), links only the system's libraries in /usr/lib and is named
-//! `@rpath/<id>.dylib`; the Windows one imports only Windows' own DLLs. The binaries
-//! are read with the `object` crate, independent of the toolchain that wrote them.
-//! Running the Windows binaries is tests/tests/windows.rs (under Wine); running the
+//! Each FMU carries Linux, Windows and macOS binaries (`cargo xtask pack`), checked here as
+//! far as this Linux machine can:
+//! - FMPy lists the three platforms;
+//! - each binary exports all 34 `fmi2*` functions;
+//! - the macOS one is universal (x86_64 and arm64, both checked), links only the system's
+//!   libraries in /usr/lib and is named `@rpath/<id>.dylib`;
+//! - the Windows one imports only Windows' own DLLs.
+//!
+//! The binaries are read with the `object` crate, independent of the toolchain that wrote
+//! them. Running the Windows binaries is tests/tests/windows.rs (under Wine); running the
 //! macOS ones needs a Mac.
 //!
 //! The FMI 3.0 archives (`target/fmu/fmi3/`) carry the same binaries under FMI 3.0's
-//! platform tuples, thin dylibs for the two macOS ones and an ARM Linux one besides:
-//! each binary exports all 75 `fmi3*` functions and still the 34 `fmi2*` ones, each
-//! is the very file of the FMI 2.0 archive (or a slice of its universal dylib), and
-//! the ARM Linux one is an AArch64 ELF.
+//! platform tuples, thin dylibs for the two macOS ones and an ARM Linux one besides. Each
+//! binary exports all 75 `fmi3*` functions and still the 34 `fmi2*` ones. Each is the very
+//! file of the FMI 2.0 archive (or a slice of its universal dylib). The ARM Linux one is an
+//! AArch64 ELF.
 
 use std::io::Read;
 use std::path::Path;

@@ -1,9 +1,8 @@
-//! Several runner processes at once, and runs that are killed: processes unpacking
-//! the same FMU into an empty cache at the same moment all succeed with the same
-//! result (the archive is unpacked into a staging folder and renamed into place), and
-//! a sweep killed in the middle leaves only whole files in its results folder (every
-//! summary is written to a temporary file and renamed; the records' journal is read
-//! back line by line, a torn line dropped).
+//! Several runner processes at once, and runs that are killed. Processes unpacking the same
+//! FMU into an empty cache at the same moment all succeed with the same result: the archive
+//! is unpacked into a staging folder and renamed into place. A sweep killed in the middle
+//! leaves only whole files in its results folder. Every summary is written to a temporary
+//! file and renamed; the records' journal is read back line by line, a torn line dropped.
 
 use std::os::unix::process::CommandExt;
 use std::path::Path;

@@ -69,9 +69,9 @@ fn a_time_event_is_the_programmed_step() {
     }
 }
 
-/// A condition event that stops the run: the crossing is located within the step
-/// (against a run at a step 100 times finer), the run ends at the next communication
-/// point with a row there, and conditions on several variables and time combine.
+/// A condition event that stops the run. The crossing is located within the step (against a
+/// run at a step 100 times finer). The run ends at the next communication point with a row
+/// there, and conditions on several variables and time combine.
 #[test]
 fn a_condition_event_locates_its_crossing_and_stops() {
     let cond = Expr::var("n").compare(Cmp::Ge, Expr::Const(4000.0));
@@ -206,10 +206,10 @@ fn event_targets_are_checked() {
         .is_ok());
 }
 
-/// A condition on a discrete output (the Driveline's Integer gear_engaged) fires at
-/// the communication point where it holds: the gear jumps from 0 (shifting) to 4
-/// between two points, and a crossing of 3.5 interpolated between them (7/8 of the
-/// step) would be a time at which nothing was computed.
+/// A condition on a discrete output (the Driveline's Integer gear_engaged) fires at the
+/// communication point where it holds. The gear jumps from 0 (shifting) to 4 between two
+/// points. A crossing of 3.5 interpolated between them (7/8 of the step) would be a time at
+/// which nothing was computed.
 #[test]
 fn a_condition_on_a_discrete_output_fires_where_it_holds() {
     let driveline = Arc::new(Fmu::load(fmu("Driveline")).unwrap());
@@ -246,9 +246,9 @@ fn a_condition_on_a_discrete_output_fires_where_it_holds() {
 }
 
 /// An action that makes another event's condition true makes it fire at the same
-/// communication point, with that point as its time (not one step later at a time
-/// interpolated from the margin before the action), and chains: the driven Engine's
-/// n follows its speed input at once (n = 30 omega / pi).
+/// communication point, with that point as its time. It fires neither one step later nor at
+/// a time interpolated from the margin before the action. Such actions chain: the driven
+/// Engine's n follows its speed input at once (n = 30 omega / pi).
 #[test]
 fn a_condition_an_action_makes_true_fires_at_once() {
     let set_speed = |value: f64| {
@@ -284,14 +284,13 @@ fn a_condition_an_action_makes_true_fires_at_once() {
     );
 }
 
-/// A condition on a variable that is not recorded (the throttle input, beside the
-/// recorded outputs) takes a read slot after the row's: the row is still the FMU's
-/// output buffer, swapped rather than copied. The rows are those of the copying
-/// path, bit for bit, before and after the event's action, and the action took
-/// effect. (The copying run records the outputs and the first one again: a column
-/// twice is two runs of buffer slots, which the swap cannot serve; recording them in
-/// another order would not do, since recorded variables take their slots in column
-/// order.)
+/// A condition on a variable that is not recorded (the throttle input, beside the recorded
+/// outputs) takes a read slot after the row's. The row is still the FMU's output buffer,
+/// swapped rather than copied. The rows are those of the copying path, bit for bit, before
+/// and after the event's action, and the action took effect. (The copying run records the
+/// outputs and the first one again. A column twice is two runs of buffer slots, which the
+/// swap cannot serve. Recording them in another order would not do, since recorded
+/// variables take their slots in column order.)
 #[test]
 fn a_row_swapped_with_a_buffer_that_events_also_read_is_the_copied_row() {
     let run = |record: Option<Vec<String>>, evented: bool| {

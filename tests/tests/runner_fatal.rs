@@ -1,19 +1,19 @@
 //! `fmi2Fatal` and `fmi2Error` from a third-party FMU's `fmi2DoStep`, through the
 //! runner's CLI and its library.
 //!
-//! FMI 2.0: after `fmi2Fatal` "it is not possible to call any other function" — no
-//! getter, no `fmi2Terminate`, not even `fmi2FreeInstance`; after `fmi2Error` the
-//! getters stay allowed (that is how one inspects a failure), with `fmi2Reset` and
-//! `fmi2FreeInstance`, but no setter and no `fmi2Terminate`.
+//! FMI 2.0: after `fmi2Fatal` "it is not possible to call any other function" — no getter,
+//! no `fmi2Terminate`, not even `fmi2FreeInstance`. After `fmi2Error` the getters stay
+//! allowed (that is how one inspects a failure), with `fmi2Reset` and `fmi2FreeInstance`.
+//! No setter and no `fmi2Terminate` are allowed then.
 //!
-//! Lag (`tests/fixtures/lag/lag.c`) returns `fmi2Fatal` for an input above
-//! [`lag::U_FATAL`] and `fmi2Error` above [`lag::U_ERROR`]. It reports every call it
-//! receives after `fmi2Fatal` outside the FMI API (it may not use the importer's
-//! logger then): on stderr and in the file named by `$LAG_AFTER_FATAL_LOG`, which the
-//! CLI tests see, and through [`lag::calls_after_fatal`] for tests in this process.
-//! The positive controls below make such calls on purpose, so a silent detector
-//! cannot pass for a well-behaved runner; they print one "called after fmi2Fatal" line
-//! each to this process's stderr.
+//! Lag (`tests/fixtures/lag/lag.c`) returns `fmi2Fatal` for an input above [`lag::U_FATAL`]
+//! and `fmi2Error` above [`lag::U_ERROR`]. It reports every call it receives after
+//! `fmi2Fatal` outside the FMI API, since it may not use the importer's logger then. The
+//! reports go to stderr and to the file named by `$LAG_AFTER_FATAL_LOG`, which the CLI tests
+//! see. Tests in this process read them through [`lag::calls_after_fatal`]. The positive
+//! controls below make such calls on purpose, so a silent detector cannot pass for a
+//! well-behaved runner. They print one "called after fmi2Fatal" line each to this process's
+//! stderr.
 
 use std::path::{Path, PathBuf};
 

@@ -50,11 +50,11 @@ fn lag_fmu_in_fmpy_matches_its_closed_form_and_its_recursion() {
     assert_eq!(time.len(), 51, "0..5 s in steps of 0.1 s: 51 rows");
     assert_eq!(y[0], y0);
 
-    // 1. The continuous solution. The exact discretisation is exact in real arithmetic
-    // for a constant input, so only rounding separates the two: each step adds a few
-    // ulps (~1e-16 for |y| ≤ 2) and the contraction a = exp(-h/T) < 1 damps old
-    // errors, so 50 steps stay below ~1e-14. 1e-12 absolute leaves a 100× margin and
-    // would still catch an explicit-Euler slip (error ~1e-2).
+    // 1. The continuous solution. The exact discretisation is exact in real arithmetic for
+    //    a constant input, so only rounding separates the two. Each step adds a few ulps
+    //    (~1e-16 for |y| ≤ 2), and the contraction a = exp(-h/T) < 1 damps old errors, so
+    //    50 steps stay below ~1e-14. 1e-12 absolute leaves a 100× margin and would still
+    //    catch an explicit-Euler slip (error ~1e-2).
     for (i, (&ti, &yi)) in time.iter().zip(&y).enumerate() {
         let exact = lag::closed_form(ti, u, k, t_const, y0);
         assert!(
@@ -87,9 +87,9 @@ fn lag_fmu_in_fmpy_matches_its_closed_form_and_its_recursion() {
 #[test]
 fn fmpy_does_not_shorten_lags_last_step() {
     // FMPy shortens the last step to hit a stop time that is not on the grid only when
-    // canHandleVariableCommunicationStepSize is set; Lag does not declare it, so FMPy
-    // stops at the last full step instead of calling fmi2DoStep with another size:
-    // 11 rows, exactly its grid n·0.1, the last at 1.0 (10·0.1 rounds to 1 exactly).
+    // canHandleVariableCommunicationStepSize is set. Lag does not declare it, so FMPy stops at
+    // the last full step instead of calling fmi2DoStep with another size. That gives 11 rows,
+    // exactly its grid n·0.1, the last at 1.0 (10·0.1 rounds to 1 exactly).
     let r = fixtures::fmpy_simulate(
         &fixtures::lag_fmu(),
         &Experiment {
@@ -134,9 +134,9 @@ fn lag_quirky_fmu_runs_in_fmpy_without_validation() {
     );
 }
 
-/// The Oscillator's position with no force: m x'' + d x' + c x = 0 (m = 1, c = 4,
-/// d = 0.4), x(0) = 1, v(0) = 0, underdamped: x = e^{−0.2 t}(cos ω_d t + 0.2/ω_d sin ω_d t)
-/// with ω_d = √(c/m − (d/2m)²) = √3.96.
+/// The Oscillator's position with no force: m x'' + d x' + c x = 0 (m = 1, c = 4, d = 0.4),
+/// x(0) = 1, v(0) = 0, underdamped. So x = e^{−0.2 t}(cos ω_d t + 0.2/ω_d sin ω_d t) with
+/// ω_d = √(c/m − (d/2m)²) = √3.96.
 fn oscillator_closed_form(t: f64) -> f64 {
     let w_d = 3.96_f64.sqrt();
     (-0.2 * t).exp() * ((w_d * t).cos() + 0.2 / w_d * (w_d * t).sin())
@@ -168,12 +168,12 @@ fn oscillator_in_fmpy(h: f64) -> (Vec<f64>, Vec<f64>) {
 
 #[test]
 fn python_fmu_simulates_in_fmpy() {
-    // Against the closed form. The FMU integrates with one semi-implicit Euler step per
-    // doStep, a first-order method: its error is C·h over these 2 s. Measured: max
-    // 0.0099 at h = 0.01, so 0.02 (twice that). That the error is the method's and
-    // not a wrong model shows in its order: halving h halves it (ratio 0.4993
-    // measured: the O(h²) rest moves it by 7e-4; 0.45 … 0.55 allows 70 times that,
-    // and a model error that does not shrink with h would give a ratio near 1).
+    // Against the closed form. The FMU integrates with one semi-implicit Euler step per doStep,
+    // a first-order method: its error is C·h over these 2 s. 0.02 at h = 0.01 is about twice
+    // that error. That the error is the method's and not a wrong model shows in its order:
+    // halving h halves it. The O(h²) rest moves the ratio from 0.5 by some 1e-3, and
+    // 0.45 … 0.55 allows far more. A model error that does not shrink with h would give a ratio
+    // near 1.
     let max_error = |time: &[f64], x: &[f64]| {
         time.iter()
             .zip(x)
@@ -190,9 +190,9 @@ fn python_fmu_simulates_in_fmpy() {
         (0.45..=0.55).contains(&ratio),
         "not first order: error {coarse} at h = 0.01, {fine} at h = 0.005"
     );
-    // It oscillates: x changes sign first within a step of the closed form's first
-    // zero, ω_d t = π − atan(ω_d / 0.2), t = 0.8397 s (the error of 0.01 at a speed
-    // of 1.8 m/s there shifts it by about 0.006 s).
+    // It oscillates: x changes sign first within a step of the closed form's first zero,
+    // ω_d t = π − atan(ω_d / 0.2), t = 0.8397 s. The error of 0.01 at a speed of 1.8 m/s there
+    // shifts it by about 0.006 s.
     let w_d = 3.96_f64.sqrt();
     let zero = (std::f64::consts::PI - (w_d / 0.2).atan()) / w_d;
     let i = x.iter().position(|&x| x <= 0.0).expect("x changes sign");

@@ -1,13 +1,13 @@
-//! The runner importing FMI 3.0 Co-Simulation FMUs: our models packed as FMI 3.0
-//! (`target/fmu/fmi3/`, the same binaries as the FMI 2.0 ones under FMI 3.0's
-//! platform tuples) in `runner info`, `simulate` and `system`, in a script, and mixed
-//! with the FMI 2.0 Engine in one system; what the runner refuses of FMI 3.0, by name.
-//! (Float64 arrays, which none of our models has, are recorded as FMPy writes them:
-//! see the CSV writer's unit test, and the third-party Lag3 fixture's test.)
+//! The runner importing FMI 3.0 Co-Simulation FMUs. Our models packed as FMI 3.0
+//! (`target/fmu/fmi3/`, the same binaries as the FMI 2.0 ones under FMI 3.0's platform
+//! tuples) run in `runner info`, `simulate` and `system`, in a script, and mixed with the
+//! FMI 2.0 Engine in one system. Also what the runner refuses of FMI 3.0, by name. (Float64
+//! arrays, which none of our models has, are recorded as FMPy writes them: see the CSV
+//! writer's unit test, and the third-party Lag3 fixture's test.)
 //!
-//! The bounds: both importers make the same calls with the same arguments on the
-//! same time grid, and the FMU does all the arithmetic, so the results are bit for
-//! bit those of FMPy (FMI 3.0) and those of the runner on the FMI 2.0 packing.
+//! The bounds: both importers make the same calls with the same arguments on the same time
+//! grid, and the FMU does all the arithmetic. So the results are bit for bit those of FMPy
+//! (FMI 3.0) and those of the runner on the FMI 2.0 packing.
 //!
 //! Needs the venv's FMPy for the FMPy comparison; fails (never skips) without it.
 

@@ -130,12 +130,12 @@ fn files_below(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// Runs `runner info` and `runner simulate` on one zip-slip FMU with the cache four
-/// levels below a fresh folder, so that every `../` of the archive would land inside
-/// that folder (where we can see it) if the runner followed it; checks that both
-/// refuse it for `why`, naming its malicious entry, and that nothing was written
-/// anywhere: not beside the cache, not in it (all entries are checked before any is
-/// written), not at the absolute path nor through the symlink.
+/// Runs `runner info` and `runner simulate` on one zip-slip FMU with the cache four levels
+/// below a fresh folder. So every `../` of the archive would land inside that folder (where
+/// we can see it) if the runner followed it. Checks that both refuse it for `why`, naming
+/// its malicious entry. Checks that nothing was written anywhere: not beside the cache, not
+/// in it (all entries are checked before any is written), not at the absolute path nor
+/// through the symlink.
 fn check_zip_slip(kind: BadFmu, why: &str) {
     let outside = Path::new(fixtures::ZIP_SLIP_OUTSIDE);
     let _ = std::fs::remove_dir_all(outside);
@@ -235,12 +235,12 @@ fn the_default_cache_is_private_and_a_foreign_one_is_refused() {
     assert!(out.status.success(), "{stderr}");
     assert!(home.path().join(".cache/fmu-runner").is_dir(), "{stderr}");
 
-    // A cache root that is a symbolic link (someone else may own its target, or
-    // swap it) or that others can write into is refused, naming it, and nothing is
-    // written through it. The refused runs get another FMU than the one unpacked
-    // above, so a runner that followed the link would add an entry to its target
-    // (an FMU already there would be found, not written); the target's time stamp
-    // is set into the past first, so any write would move it.
+    // A cache root that is a symbolic link (someone else may own its target, or swap it) or
+    // that others can write into is refused, naming it, and nothing is written through it. The
+    // refused runs get another FMU than the one unpacked above. So a runner that followed the
+    // link would add an entry to its target (an FMU already there would be found, not
+    // written). The target's time stamp is set into the past first, so any write would move
+    // it.
     let link = home.path().join("link");
     std::os::unix::fs::symlink(&cache, &link).unwrap();
     let shared = home.path().join("shared");

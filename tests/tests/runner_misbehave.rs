@@ -1,8 +1,8 @@
-//! An FMU that misbehaves at a chosen step (the C fixture `Misbehave.fmu`: Discard,
-//! Error, Fatal, an endless loop, `abort()`, a write through NULL) through
-//! `runner simulate`: each ends with a message that names what happened (the status
-//! and the FMU's log, the timeout, or the signal) and the last good time, the rows
-//! before it kept; the runner itself never dies with the FMU.
+//! An FMU that misbehaves at a chosen step through `runner simulate`: the C fixture
+//! `Misbehave.fmu`, with Discard, Error, Fatal, an endless loop, `abort()`, a write through
+//! NULL. Each ends with a message that names what happened (the status and the FMU's log,
+//! the timeout, or the signal) and the last good time. The rows before it are kept; the
+//! runner itself never dies with the FMU.
 
 use std::path::Path;
 use std::time::Duration;

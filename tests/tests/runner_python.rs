@@ -1,7 +1,7 @@
-//! How the runner finds the Python that a PythonFMU FMU needs (`runner::python`), on
-//! the paths where it must refuse or fail: each case runs `runner info Oscillator.fmu`
-//! in a clean environment whose `PATH` holds one `python3`, the venv's or a fake one (a
-//! shell script printing what a real `python3` would report, with one thing changed).
+//! How the runner finds the Python that a PythonFMU FMU needs (`runner::python`), on the
+//! paths where it must refuse or fail. Each case runs `runner info Oscillator.fmu` in a clean
+//! environment whose `PATH` holds one `python3`. That is the venv's, or a fake one: a shell
+//! script printing what a real `python3` would report, with one thing changed.
 //!
 //! Needs the venv's Python with PythonFMU; fails (never skips) without it.
 

@@ -1,7 +1,7 @@
-//! `runner simulate` on FMUs that did not come from our exporter — the C FMU `Lag`
-//! and PythonFMU's `Oscillator` — compared with FMPy for the same experiment (see
-//! [`Bound`] for how closely), plus the C FMU's printf-formatted log messages, its
-//! fixed-step restriction, and what the runner does when a step fails (fmi2Error,
+//! `runner simulate` on FMUs that did not come from our exporter — the C FMU `Lag` and
+//! PythonFMU's `Oscillator`. They are compared with FMPy for the same experiment (see
+//! [`Bound`] for how closely). Also the C FMU's printf-formatted log messages and its
+//! fixed-step restriction. And what the runner does when a step fails (fmi2Error,
 //! fmi2Discard), when start values are wrong, and with odd cache paths.
 //!
 //! Needs the venv's Python with FMPy and PythonFMU; fails (never skips) without it.
@@ -19,10 +19,10 @@ fn grid(rows: u32, step: f64) -> Vec<f64> {
 /// Lag's outputs, compared in every Lag run.
 const LAG_OUTPUTS: [&str; 3] = ["y", "n", "high"];
 
-/// The bound for inputs interpolated between samples: FMPy computes `w0·v0 + w1·v1`,
-/// the runner may round differently (one ulp, ~2e-16, observed); the models damp such
-/// differences (|a| < 1 for Lag), so 1e-12 relative (absolute below magnitude 1) is
-/// 10⁴ above rounding and far below any real error.
+/// The bound for inputs interpolated between samples: FMPy computes `w0·v0 + w1·v1`, and the
+/// runner may round differently (one ulp, ~2e-16). The models damp such differences
+/// (|a| < 1 for Lag). So 1e-12 relative (absolute below magnitude 1) is 10⁴ above rounding
+/// and far below any real error.
 const INTERPOLATED: Bound = Bound::Relative(1e-12);
 
 /// Lag's experiment in these cases, before each case's changes: 0 to 1 s in steps
@@ -188,9 +188,9 @@ fn lag_runner_csv_follows_the_cross_check_conventions() {
         "header: quoted names, outputs in model order"
     );
     assert_eq!(lines.len(), 4, "{text}");
-    // Each row: time and y as shortest round-trip text, n as an integer without a
-    // fraction, high as 0/1. y against Lag's exact recursion (bit for bit, see
-    // lag::step) on the grid's steps 0.5 − 0 and 1 − 0.5; high = y > threshold 0.5:
+    // Each row: time and y as shortest round-trip text, n as an integer without a fraction,
+    // high as 0/1. y is checked against Lag's exact recursion (bit for bit, see lag::step) on
+    // the grid's steps 0.5 − 0 and 1 − 0.5. high = y > threshold 0.5:
     // y(0.5) = 1 − e^−0.5 = 0.393 → 0, y(1) = 1 − e^−1 = 0.632 → 1.
     let mut y = lag::Y0;
     for (i, (line, time)) in lines[1..].iter().zip(["0", "0.5", "1"]).enumerate() {
@@ -640,9 +640,9 @@ fn a_discarded_step_with_terminated_ends_the_run_early() {
     let runner = Table::read(&dir.path().join("out.csv"));
     // Rows 0 … 0.5, exactly the grid n·0.1.
     assert_eq!(runner.column("time"), grid(6, 0.1), "rows");
-    // FMPy on the same input: the input is constant or sampled at every grid point
-    // it is read at (0.4 lies within the constant part, 0.5 is a sample), so no
-    // interpolation weighs anything but 0 and 1: bit for bit.
+    // FMPy on the same input. The input is constant or sampled at every grid point it is read
+    // at (0.4 lies within the constant part, 0.5 is a sample). So no interpolation weighs
+    // anything but 0 and 1: bit for bit.
     let input = fixtures::input_csv(&fixtures::late_input_csv(-2e6));
     let fmpy = fixtures::fmpy_simulate(
         &fixtures::lag_fmu(),

@@ -2,24 +2,24 @@
 //! against the Linux runner, on the same FMU archives (their `win64` and `linux64`
 //! binaries, built from the same Rust):
 //!
-//! - `runner.exe simulate` of each of our four FMUs writes the CSV the Linux runner
-//!   writes; where the two differ, they differ within the bound of tests/windows.rs
-//!   (1e-12 of each column's largest magnitude, or of 1: the C libraries'
-//!   transcendental functions, glibc's and Wine's, each faithfully rounded), and the
-//!   test prints how many numbers differ at all. The FMUs land in the cache under
-//!   `%LOCALAPPDATA%\fmu-runner\<sha256>` (the Wine prefix's), the SHA-256 of each
-//!   archive computed here.
-//! - a path of more than 260 characters with spaces and non-ASCII letters, for the FMU,
-//!   its input CSV (written with CRLF line ends) and the result: the same CSV as the
+//! - `runner.exe simulate` of each of our four FMUs writes the CSV the Linux runner writes.
+//!   Where the two differ, they differ within the bound of tests/windows.rs: 1e-12 of each
+//!   column's largest magnitude, or of 1. That covers the C libraries' transcendental
+//!   functions, glibc's and Wine's, each faithfully rounded. The test prints how many
+//!   numbers differ at all. The FMUs land in the cache under
+//!   `%LOCALAPPDATA%\fmu-runner\<sha256>` (the Wine prefix's), the SHA-256 of each archive
+//!   computed here.
+//! - a path of more than 260 characters with spaces and non-ASCII letters, for the FMU, its
+//!   input CSV (written with CRLF line ends) and the result. It gives the same CSV as the
 //!   Linux runner's with the same input written with LF.
-//! - `runner.exe run scenarios/overtaking/fig17_power.rhai` (its sweep in worker
-//!   processes that answer on a standard output taken from the FMU's) writes the
-//!   same `summary.json` as the Linux runner, but for the script's path; numbers
-//!   compared under the same bound.
-//! - `Misbehave.fmu` with a `win64` DLL: a write through NULL is reported as an
-//!   access violation (0xC0000005) with the last good time, `abort()` as such (exit
-//!   code 3, the C runtime's), an endless loop ends at `--timeout`, each with the
-//!   rows before it; in a sweep the crashing and the hanging point fail alone and the
+//! - `runner.exe run scenarios/overtaking/fig17_power.rhai` writes the same `summary.json`
+//!   as the Linux runner, but for the script's path; numbers compared under the same bound.
+//!   Its sweep runs in worker processes that answer on a standard output taken from the
+//!   FMU's.
+//! - `Misbehave.fmu` with a `win64` DLL, each case with the rows before it: a write through
+//!   NULL is reported as an access violation (0xC0000005) with the last good time.
+//!   `abort()` is reported as such (exit code 3, the C runtime's), and an endless loop ends
+//!   at `--timeout`. In a sweep the crashing and the hanging point fail alone and the
 //!   others finish.
 //! - the cache's locks (LockFileEx on `<entry>.lock`): `runner cache clean` keeps the
 //!   entry that a running simulation has loaded and removes the idle one.

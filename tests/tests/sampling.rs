@@ -1,14 +1,14 @@
-//! Seeded sampling and failure probabilities (`dsl::sampling`, `probability`):
-//! moments and quantiles against closed forms, the intervals against closed forms and
-//! a published table, and the same points and figures, byte for byte, whether a sweep
-//! runs in worker processes, in threads, on 1 or 2 threads, or in 3 shards (each in
-//! another of those modes) merged; and a run killed mid-sweep (SIGKILL) and resumed
-//! from its journal ends with the summary of one that was not.
+//! Seeded sampling and failure probabilities (`dsl::sampling`, `probability`). Moments and
+//! quantiles are checked against closed forms, the intervals against closed forms and a
+//! published table. The same points and figures come out byte for byte in every mode: a sweep
+//! in worker processes, in threads, on 1 or 2 threads, or in 3 shards (each in another of
+//! those modes) merged. A run killed mid-sweep (SIGKILL) and resumed from its journal ends
+//! with the summary of one that was not.
 //!
-//! Statistical tolerances: every sample has a fixed seed, so nothing can flake; the
-//! bounds are 5 standard errors, which a correct sampler misses with a probability of
-//! some 6e-7 per comparison, and a sampler off by a tenth of a standard deviation
-//! (at n = 100 000, 30 standard errors) cannot pass.
+//! Statistical tolerances: every sample has a fixed seed, so nothing can flake. The bounds
+//! are 5 standard errors, which a correct sampler misses with a probability of some 6e-7 per
+//! comparison. A sampler off by a tenth of a standard deviation (at n = 100 000, 30 standard
+//! errors) cannot pass.
 
 use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
@@ -87,8 +87,8 @@ fn moments_match_the_closed_forms() {
 #[test]
 fn truncated_normal_has_the_closed_form_mean_and_stays_inside() {
     // N(0, 1) on [-1, 2]: mean (pdf(a) - pdf(b)) / Z, variance
-    // 1 + (a pdf(a) - b pdf(b)) / Z - mean^2, Z = Phi(b) - Phi(a); Phi and the pdf at
-    // -1 and 2 from Abramowitz and Stegun's Table 26.1 (scipy.stats.norm agrees).
+    // 1 + (a pdf(a) - b pdf(b)) / Z - mean^2, Z = Phi(b) - Phi(a). Phi and the pdf at -1 and 2
+    // come from Abramowitz and Stegun's Table 26.1 (scipy.stats.norm agrees).
     let (a, b) = (-1.0, 2.0);
     let (pdf_a, pdf_b) = (0.241_970_724_519_143_37, 0.053_990_966_513_188_06);
     let z = 0.977_249_868_051_820_8 - 0.158_655_253_931_457_07;
@@ -146,9 +146,9 @@ fn latin_hypercube_strata_are_hit_once_per_dimension() {
 
 #[test]
 fn sobol_first_points_are_the_published_sequence() {
-    // Dimension 1 is the van der Corput sequence in base 2; dimension 2 (Joe and Kuo's
-    // first primitive polynomial x + 1, m_1 = 1) gives 0, 1/2, 1/4, 3/4, 3/8, 7/8,
-    // 1/8, 5/8 (Bratley and Fox 1988, Table 2; Joe and Kuo 2008).
+    // Dimension 1 is the van der Corput sequence in base 2. Dimension 2 (Joe and Kuo's first
+    // primitive polynomial x + 1, m_1 = 1) gives 0, 1/2, 1/4, 3/4, 3/8, 7/8, 1/8, 5/8 (Bratley
+    // and Fox 1988, Table 2; Joe and Kuo 2008).
     let p = dsl::sampling::sobol_integers(2, 8).unwrap();
     let as_f = |v: u32| f64::from(v) / 4_294_967_296.0;
     let d1: Vec<f64> = p.iter().map(|x| as_f(x[0])).collect();
@@ -204,9 +204,9 @@ fn wilson_meets_its_formula_in_another_form() {
     }
 }
 
-/// A sweep over seeded points with no FMU in it (fast in every mode): independent
-/// draws, a Latin hypercube and a Sobol design of the same parameters in one sweep (a
-/// shard runs a script up to its first sweep), and a probability reported from it.
+/// A sweep over seeded points with no FMU in it, fast in every mode. It holds independent
+/// draws, a Latin hypercube and a Sobol design of the same parameters in one sweep (a shard
+/// runs a script up to its first sweep), and a probability reported from it.
 const SCRIPT: &str = r#"
 let params = |design| #{ a: normal(0.0, 1.0), b: truncated(lognormal(0.0, 0.5), 0.5, 3.0), c: uniform(-1, 1), design: design };
 let pts = sample(params.call("random"), 60, 99) + latin_hypercube(params.call("lhs"), 30, 5)
@@ -275,7 +275,7 @@ fn points_and_figures_are_the_same_in_every_mode_and_shard() {
     assert_eq!(figure("p_event"), figure("p_event_k") / 106.0);
 }
 
-/// A Monte Carlo sweep of the Engine (a run of 2 s per point, some milliseconds), slow
+/// A Monte Carlo sweep of the Engine (a run of 2 s of simulated time per point), slow
 /// enough in all to be killed in the middle.
 const ENGINE_MC: &str = r#"
 let sys = system();
@@ -290,11 +290,11 @@ probability("p_above_mean", n.map(|x| x > mean));
 check("every point ran", rows.all(|r| r.ok));
 "#;
 
-/// A run killed (SIGKILL to its process group, workers and all) once its journal
-/// holds some records, and its journal's end then torn as a kill in the middle of a
-/// write leaves it, resumes with --resume: it reuses exactly the whole records, drops
-/// the torn line, computes the rest, and ends with the uninterrupted run's summary,
-/// CSV and records. In worker processes and in threads.
+/// A run killed (SIGKILL to its process group, workers and all) once its journal holds some
+/// records. Its journal's end is then torn as a kill in the middle of a write leaves it. It
+/// resumes with --resume: it reuses exactly the whole records, drops the torn line, computes
+/// the rest, and ends with the uninterrupted run's summary, CSV and records. In worker
+/// processes and in threads.
 #[test]
 fn a_run_killed_mid_sweep_resumes_to_the_same_summary() {
     let tmp = tempfile::tempdir().unwrap();

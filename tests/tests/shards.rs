@@ -1,8 +1,8 @@
-//! Shards, merge and resume through the `runner` binary: the Fig. 17 sweep run whole
-//! and in 3 shards (each shard's index from a different source: the flag, a Slurm job
-//! array's environment, a Kubernetes Indexed Job's) and merged gives the same bytes
-//! in every result file and the same exit code; a shard killed mid-sweep and resumed
-//! ends with the same result; `runner test` shards merge into the same JUnit XML.
+//! Shards, merge and resume through the `runner` binary. The Fig. 17 sweep run whole, and in
+//! 3 shards merged, gives the same bytes in every result file and the same exit code. Each
+//! shard's index comes from a different source: the flag, a Slurm job array's environment, a
+//! Kubernetes Indexed Job's. A shard killed mid-sweep and resumed ends with the same result.
+//! `runner test` shards merge into the same JUnit XML.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -286,14 +286,13 @@ fn test_shards_merge_to_the_whole_suite() {
     );
 }
 
-/// A script of two sweeps in 2 shards: the shards stop at the first, the merge
-/// completes it and stops at the second (exit 0, saying what to do); shards of the
-/// merged folder with --resume compute only their part of the second; their merge
-/// equals the whole run. A shard's folder that lost a record is refused by the merge.
-/// Test shards compare with the references as the whole run does, and their merge
-/// does as they did: compared (the same baseline column and JUnit XML as the whole
-/// run), or not compared where they ran with --no-baseline; shards that did
-/// differently are refused.
+/// A script of two sweeps in 2 shards. The shards stop at the first; the merge completes it
+/// and stops at the second (exit 0, saying what to do). Shards of the merged folder with
+/// --resume compute only their part of the second; their merge equals the whole run. A
+/// shard's folder that lost a record is refused by the merge. Test shards compare with the
+/// references as the whole run does, and their merge does as they did. That is compared
+/// (the same baseline column and JUnit XML as the whole run), or not compared where they ran
+/// with --no-baseline. Shards that did differently are refused.
 #[test]
 fn test_shards_merge_to_the_whole_comparison() {
     let tmp = tempfile::tempdir().unwrap();
@@ -468,13 +467,12 @@ fn two_stage_scripts_merge_stage_by_stage() {
     );
 }
 
-/// A script of two sweeps that do not depend on each other, in 2 shards (the
-/// reported "merge keeps only the first sweep"): each shard stops after its part of
-/// the first sweep, since a shard cannot know whether the rest of the script needs
-/// that sweep's rows, and the merge completes the first sweep and stops at the
-/// second, saying so with exit 0 and no summary. The second stage (shards of the
-/// merged folder with --resume, merged) equals the whole run, byte for byte. `--shard
-/// 2/2` is refused: K counts from 0.
+/// A script of two sweeps that do not depend on each other, in 2 shards (the reported "merge
+/// keeps only the first sweep"). Each shard stops after its part of the first sweep: a shard
+/// cannot know whether the rest of the script needs that sweep's rows. The merge completes
+/// the first sweep and stops at the second, saying so with exit 0 and no summary. The second
+/// stage (shards of the merged folder with --resume, merged) equals the whole run, byte for
+/// byte. `--shard 2/2` is refused: K counts from 0.
 #[test]
 fn two_independent_sweeps_merge_in_two_stages() {
     let tmp = tempfile::tempdir().unwrap();

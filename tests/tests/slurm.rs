@@ -1,12 +1,12 @@
-//! A real batch engine, no mock: the Fig. 17 sweep submitted to Slurm as a job array
-//! (`sbatch --array=0-2 --wait` with deploy/slurm/sweep.sbatch, the template users
-//! copy), its 3 parts merged with `runner merge` and compared, file by file, with the
-//! sweep run whole. Where Slurm's daemons are installed (Debian's slurm-wlm and
-//! munge), the test starts a private single-node cluster of its own in a temporary
-//! folder (`deploy/slurm/local-cluster.sh start --dir`: its own configuration, ports,
-//! spool and munge socket; no root needed) and stops it afterwards; with only Slurm's
-//! client commands it uses the cluster that answers. Without Slurm it does not run,
-//! and says so ([`e2e::prerequisites`]).
+//! A real batch engine, no mock: the Fig. 17 sweep submitted to Slurm as a job array. It
+//! runs `sbatch --array=0-2 --wait` with deploy/slurm/sweep.sbatch, the template users copy.
+//! Its 3 parts are merged with `runner merge` and compared, file by file, with the sweep run
+//! whole. Where Slurm's daemons are installed (Debian's slurm-wlm and munge), the test
+//! starts a private single-node cluster of its own in a temporary folder, and stops it
+//! afterwards. That is `deploy/slurm/local-cluster.sh start --dir`: its own configuration,
+//! ports, spool and munge socket; no root needed. With only Slurm's client commands it uses
+//! the cluster that answers. Without Slurm it does not run, and says so
+//! ([`e2e::prerequisites`]).
 
 use std::ffi::OsString;
 use std::path::PathBuf;

@@ -1,11 +1,12 @@
-//! Sweep points and `runner test` scenarios in worker processes: a point whose FMU
-//! (the C fixture `Misbehave.fmu`) returns Discard, Error or Fatal, hangs, calls
-//! `abort()` or writes through NULL fails alone with its reason (the status and the
-//! FMU's log, the timeout, the signal) while every other point finishes and is kept;
-//! `runner run` lists the failed points and exits 1; `--in-process` gives the same
-//! rows where nothing crashes; points do not share what their function captured; a
-//! scenario that crashes or hangs fails alone in `runner test`, whose JUnit XML is
-//! still written.
+//! Sweep points and `runner test` scenarios in worker processes:
+//! - a point whose FMU (the C fixture `Misbehave.fmu`) returns Discard, Error or Fatal,
+//!   hangs, calls `abort()` or writes through NULL fails alone with its reason (the status
+//!   and the FMU's log, the timeout, the signal). Every other point finishes and is kept;
+//! - `runner run` lists the failed points and exits 1;
+//! - `--in-process` gives the same rows where nothing crashes;
+//! - points do not share what their function captured;
+//! - a scenario that crashes or hangs fails alone in `runner test`, whose JUnit XML is
+//!   still written.
 
 use std::path::Path;
 
@@ -257,10 +258,10 @@ check_near("y(1)", s.run().final("lag.y"), {}, 1e-12);
     )
 }
 
-/// In `runner test`, a scenario that crashes or hangs fails alone with its reason;
-/// the others run; the table, the JUnit XML and its summary.json say so, and so does
-/// the merge of the suite run in two shards; a scenario that is gone
-/// leaves no results behind at the next run.
+/// In `runner test`, a scenario that crashes or hangs fails alone with its reason, and the
+/// others run. The table, the JUnit XML and its summary.json say so, and so does the merge of
+/// the suite run in two shards. A scenario that is gone leaves no results behind at the next
+/// run.
 #[test]
 fn a_crashing_or_hanging_scenario_fails_alone() {
     let tmp = tempfile::tempdir().unwrap();

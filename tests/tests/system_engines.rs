@@ -1,7 +1,7 @@
-//! `scenarios/two_engines.json`: the bench Engine's crank speed drives a second,
-//! driven Engine with another characteristic (e_n = 0.3) — two instances of the same
-//! FMU in one system, under Gauss–Seidel and Jacobi; the driven engine's torque is
-//! checked against FMPy running that FMU alone (needs the venv's FMPy).
+//! `scenarios/two_engines.json`: the bench Engine's crank speed drives a second, driven
+//! Engine with another characteristic (e_n = 0.3). That is two instances of the same FMU in
+//! one system, under Gauss–Seidel and Jacobi. The driven engine's torque is checked against
+//! FMPy running that FMU alone (needs the venv's FMPy).
 
 use e2e::fixtures::{self, Experiment, Table};
 
@@ -35,15 +35,14 @@ fn gauss_seidel_feeds_the_speed_of_the_same_step() {
     // The bench steps first (the connection graph), so the driven engine gets the
     // speed of the same communication point: equal bits on every row.
     assert_eq!(bench, driven);
-    // And it computes its own characteristic at that speed: FMPy, running the same
-    // FMU alone with the scenario's start values (driven, e_n = 0.3, throttle 0.6) and
-    // these speeds as its input file, gives the same torque bit for bit. Under
-    // Gauss–Seidel the step from t_n already sees the bench's speed at t_{n+1}; FMPy
-    // applies the file's value at t_n to the step from t_n, so the file carries
-    // bench[n + 1] at t_n, written with the grid's own times (FMPy's interpolation
-    // then weighs 0 and 1: exact). Row 0 is left out: there the system has exchanged
-    // the bench's initial speed, while FMPy's row 0 already holds the file's value
-    // for the first step.
+    // And it computes its own characteristic at that speed. FMPy runs the same FMU alone with
+    // the scenario's start values (driven, e_n = 0.3, throttle 0.6) and these speeds as its
+    // input file, and gives the same torque bit for bit. Under Gauss–Seidel the step from t_n
+    // already sees the bench's speed at t_{n+1}. FMPy applies the file's value at t_n to the
+    // step from t_n, so the file carries bench[n + 1] at t_n. It is written with the grid's own
+    // times, so FMPy's interpolation weighs 0 and 1: exact. Row 0 is left out: there the system
+    // has exchanged the bench's initial speed, while FMPy's row 0 already holds the file's
+    // value for the first step.
     let time = t.column("time");
     let mut csv = String::from("time,speed\n");
     for (n, tn) in time.iter().enumerate() {

@@ -1,28 +1,27 @@
 //! Each FMU's `win64` DLL run under Wine by a small C importer (tests/fixtures/importer,
-//! built for Windows by Zig), against its `linux64` binary run by the same importer
-//! built for Linux: the same calls (instantiate, initialise, the default experiment
-//! step by step), the same outputs; an FMU state serialised by one platform's binary
-//! restores in the other's; and the DLL reports the model description packed in the
-//! FMU.
+//! built for Windows by Zig). It is compared with its `linux64` binary run by the same
+//! importer built for Linux: the same calls (instantiate, initialise, the default experiment
+//! step by step), the same outputs. An FMU state serialised by one platform's binary restores
+//! in the other's. The DLL reports the model description packed in the FMU.
 //!
-//! The bound: the outputs agree within 1e-12 of each output's largest magnitude over
-//! the run, or of 1 where that is smaller (an output that stays near 0, where
-//! rounding is absolute). Both binaries are compiled from the same Rust with the same IEEE double
-//! arithmetic; what may differ is the C library's transcendental functions (exp, pow,
-//! sin, ln: glibc on Linux, the Universal CRT's api-ms-win-crt-math on Windows, here
-//! Wine's), each faithfully rounded, so one unit in the last place apart at most. The
-//! models are stable (damped, or a record played back), so such differences do not
-//! grow; a Driveline gear shift or clutch lock-up decided within that rounding could
-//! move by a step, which the bound would show: a few units in the last
-//! place (about 1e-16 relative) are expected, 1e-12 leaves room for ten thousand of
-//! them and is still ten orders of magnitude below a change of the physics. A run
-//! restored half way steps on a grid that starts there (t = t_half + k h), whose
-//! steps differ from the whole run's in the last bits: the same bound holds.
+//! The bound: the outputs agree within 1e-12 of each output's largest magnitude over the
+//! run, or of 1 where that is smaller (an output that stays near 0, where rounding is
+//! absolute). Both binaries are compiled from the same Rust with the same IEEE double
+//! arithmetic. What may differ is the C library's transcendental functions: exp, pow, sin,
+//! ln from glibc on Linux, the Universal CRT's api-ms-win-crt-math on Windows, here Wine's.
+//! Each is faithfully rounded, so one unit in the last place apart at most. The models are
+//! stable (damped, or a record played back), so such differences do not grow. A Driveline
+//! gear shift or clutch lock-up decided within that rounding could move by a step, which the
+//! bound would show. A few units in the last place (about 1e-16 relative) are expected.
+//! 1e-12 leaves room for ten thousand of them and is still ten orders of magnitude below a
+//! change of the physics. A run restored half way steps on a grid that starts there
+//! (t = t_half + k h), whose steps differ from the whole run's in the last bits: the same
+//! bound holds.
 //!
-//! The FMI 3.0 archives' `x86_64-windows` DLLs (the same files) are run the same way
-//! through their fmi3 functions by tests/fixtures/importer3, with FMI 3.0's resource
-//! path: a native Windows path with a trailing backslash (`Z:\…\resources\`), which
-//! Crash needs to find its record; the same bound.
+//! The FMI 3.0 archives' `x86_64-windows` DLLs (the same files) are run the same way through
+//! their fmi3 functions by tests/fixtures/importer3. They get FMI 3.0's resource path: a
+//! native Windows path with a trailing backslash (`Z:\…\resources\`), which Crash needs to
+//! find its record. The same bound holds.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
