@@ -1,10 +1,10 @@
-//! `cargo xtask dist`: the release archives, one per platform, in `target/dist/`:
-//! `runner-<version>-<target>.zip` for Windows and `.tar.gz` for Linux and macOS,
-//! each one folder `runner-<version>-<target>/` with the `runner` binary built in
-//! release mode for that target, the shipped FMUs (`fmu/*.fmu`, `fmu/fmi3/*.fmu`, as
+//! `cargo xtask dist`: the release archives, one per platform, in `target/dist/`. They are
+//! `runner-<version>-<target>.zip` for Windows and `.tar.gz` for Linux and macOS. Each is one
+//! folder `runner-<version>-<target>/` with the `runner` binary built in release mode for
+//! that target. Beside the binary are the shipped FMUs (`fmu/*.fmu`, `fmu/fmi3/*.fmu`, as
 //! `cargo xtask pack` wrote them), `README.md` and `LICENSE` (from `xtask/dist/`), and
-//! `SHA256SUMS` of those files; beside the archives, `target/dist/SHA256SUMS` of the
-//! archives (both in the format `sha256sum -c` reads).
+//! `SHA256SUMS` of those files. Beside the archives, `target/dist/SHA256SUMS` lists the
+//! archives. Both are in the format `sha256sum -c` reads.
 //!
 //! The Windows and macOS binaries are built with the cross toolchain of `pack`
 //! (cargo-zigbuild); where it cannot be had, as in `pack`, the Linux archive alone is

@@ -11,25 +11,26 @@
 //!   (`scenarios/overtaking/fig17_power.rhai`), with `runner run`; the results (CSV,
 //!   plots, summary.json) go to `target/demo/fig17_power/`.
 //! - `venv`: create `target/venv` with the Python tools of `tests/requirements.txt`.
-//! - `test`: dist (so pack, all platforms), venv, then `cargo test --workspace --release --no-fail-fast` with
-//!   `FMPY_PYTHON` set, ending with one summary of what failed and what could not run
-//!   here (see [`mod@test`]).
-//! - `fuzz [--seconds S | --runs N] [TARGET...]`: pack, then run every fuzz target
-//!   of `fuzz/` (or the ones named) with cargo-fuzz on the stable toolchain
-//!   (`--sanitizer none`), S seconds (default 15) or N executions each, corpus in
-//!   `fuzz/corpus/<target>` seeded from `fuzz/seeds/<target>` and the repository's own
-//!   scripts, systems and model descriptions; fails on any crash,
-//!   panic or hang and prints the executions per target.
-//! - `bench`: pack, venv, then the benchmarks (`FMPY_PYTHON` set): `fmu_steps` (the
-//!   table of BENCHMARKS.md: ns and instructions per step of every FMU and of the
-//!   Fig. 17 system, called directly and through the runner), `step_overhead`
-//!   (time per communication step of the Engine called directly, through the runner
-//!   and through FMPy), `events_overhead` (what condition events cost per step) and
-//!   `fig17_sweep` (the Fig. 17 sweep on 1 thread and on all cores),
-//!   `csv_rows` (what writing every row to CSV costs against formatting alone),
-//!   `shard_cost` (a shard's fixed cost, a merge of many), `sweep_cost` (a sweep's
-//!   bookkeeping per point at 10^4 to 10^6 points) and `sweep_scale` (isolation's
-//!   cost, memory per point); see BENCHMARKS.md.
+//! - `test`: dist (so pack, all platforms), venv, then `cargo test --workspace --release
+//!   --no-fail-fast` with `FMPY_PYTHON` set. It ends with one summary of what failed and
+//!   what could not run here (see [`mod@test`]).
+//! - `fuzz [--seconds S | --runs N] [TARGET...]`: pack, then run every fuzz target of
+//!   `fuzz/` (or the ones named) with cargo-fuzz on the stable toolchain (`--sanitizer
+//!   none`). Each runs S seconds (default 15) or N executions. The corpus is
+//!   `fuzz/corpus/<target>`, seeded from `fuzz/seeds/<target>` and the repository's own
+//!   scripts, systems and model descriptions. It fails on any crash, panic or hang and
+//!   prints the executions per target.
+//! - `bench`: pack, venv, then the benchmarks (`FMPY_PYTHON` set); see BENCHMARKS.md:
+//!   - `fmu_steps`: the table of BENCHMARKS.md, ns and instructions per step of every FMU
+//!     and of the Fig. 17 system, called directly and through the runner;
+//!   - `step_overhead`: time per communication step of the Engine called directly, through
+//!     the runner and through FMPy;
+//!   - `events_overhead`: what condition events cost per step;
+//!   - `fig17_sweep`: the Fig. 17 sweep on 1 thread and on all cores;
+//!   - `csv_rows`: what writing every row to CSV costs against formatting alone;
+//!   - `shard_cost`: a shard's fixed cost, a merge of many;
+//!   - `sweep_cost`: a sweep's bookkeeping per point at 10^4 to 10^6 points;
+//!   - `sweep_scale`: isolation's cost, memory per point.
 
 mod dist;
 mod pack;

@@ -1,15 +1,15 @@
-//! `cargo xtask pack`: every model crate (a `cdylib` under `fmu/`) built in release
-//! mode for Linux, Windows and macOS from the same sources, and packed as
+//! `cargo xtask pack`: every model crate (a `cdylib` under `fmu/`) built in release mode for
+//! Linux, Windows and macOS from the same sources. Each is packed as
 //! `target/fmu/<modelIdentifier>.fmu` with `binaries/linux64/<id>.so`,
-//! `binaries/win64/<id>.dll` and `binaries/darwin64/<id>.dylib` (one universal binary,
-//! x86_64 and arm64: FMI 2.0 has one darwin64 folder), the XML the Linux binary
-//! reports, and the crate's `resources/` folder. Beside it, the FMI 3.0 archive
-//! `target/fmu/fmi3/<modelIdentifier>.fmu` carries the same binaries (one binary
-//! exports both the fmi2 and the fmi3 functions) under FMI 3.0's platform tuples:
-//! `binaries/x86_64-linux/<id>.so`, `aarch64-linux/<id>.so`, `x86_64-windows/<id>.dll`,
+//! `binaries/win64/<id>.dll` and `binaries/darwin64/<id>.dylib`. The dylib is one universal
+//! binary, x86_64 and arm64, since FMI 2.0 has one darwin64 folder. The archive also holds
+//! the XML the Linux binary reports, and the crate's `resources/` folder. Beside it, the
+//! FMI 3.0 archive `target/fmu/fmi3/<modelIdentifier>.fmu` carries the same binaries under
+//! FMI 3.0's platform tuples (one binary exports both the fmi2 and the fmi3 functions). They
+//! are `binaries/x86_64-linux/<id>.so`, `aarch64-linux/<id>.so`, `x86_64-windows/<id>.dll`,
 //! and the two single-architecture dylibs the universal one is joined from,
-//! `x86_64-darwin/<id>.dylib` and `aarch64-darwin/<id>.dylib`; its XML is the FMI 3.0
-//! one the Linux binary reports. Nothing is built twice for the two archives.
+//! `x86_64-darwin/<id>.dylib` and `aarch64-darwin/<id>.dylib`. Its XML is the FMI 3.0 one the
+//! Linux binary reports. Nothing is built twice for the two archives.
 //!
 //! The cross toolchain comes from the registries, installed here on first use: the
 //! targets' standard libraries by rustup, cargo-zigbuild and Zig (as the PyPI

@@ -1,13 +1,13 @@
-//! `cargo xtask test`: `cargo test --workspace --release --no-fail-fast`, its output
-//! passed through as it comes and read for one summary at the end: the tests that
-//! failed, each with the command that runs it again, the tests that could not run on
+//! `cargo xtask test`: `cargo test --workspace --release --no-fail-fast`, its output passed
+//! through as it comes and read for one summary at the end. The summary lists the tests that
+//! failed, each with the command that runs it again. It lists the tests that could not run on
 //! this machine (what they need and how to get it), and the counts.
 //!
-//! A test that cannot run here for want of something beyond the README's
-//! prerequisites (Slurm, Chromium, Wine, the cross toolchain) passes and leaves one
-//! line in `target/not-run/` (`e2e::prerequisites::not_run`); this summary lists
-//! them, and counts them as skipped in its closing line. With `REQUIRE_ALL_TESTS=1`
-//! (CI sets it) such a test fails instead.
+//! A test that cannot run here for want of something beyond the README's prerequisites
+//! (Slurm, Chromium, Wine, the cross toolchain) passes and leaves one line in
+//! `target/not-run/` (`e2e::prerequisites::not_run`). This summary lists them, and counts
+//! them as skipped in its closing line. With `REQUIRE_ALL_TESTS=1` (CI sets it) such a test
+//! fails instead.
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
