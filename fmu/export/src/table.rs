@@ -636,6 +636,8 @@ macro_rules! variables {
 /// `bool`), and `read` cannot fail. `struct S try from TABLE` may also have fields of a
 /// model's enum coded as an Integer ([`FromValue`](crate::FromValue)); its `read` then
 /// returns a `Result`, its error naming the variable of a code that names no variant.
+/// `impl S from TABLE { field = VAR, ... }` gives a struct declared elsewhere in the
+/// crate (a physics module's, which knows nothing of the table) the same `read`.
 ///
 /// ```
 /// fmu_export::variables! {
@@ -652,6 +654,14 @@ macro_rules! variables {
 /// }
 /// let p = Params::read(&fmu_export::Values::start(VARIABLES));
 /// assert_eq!((p.gain, p.on), (2.0, [true]));
+///
+/// struct Physics {
+///     gain: f64,
+/// }
+/// fmu_export::table_struct! {
+///     impl Physics from VARIABLES { gain = GAIN }
+/// }
+/// assert_eq!(Physics::read(&fmu_export::Values::start(VARIABLES)).gain, 2.0);
 /// ```
 #[macro_export]
 macro_rules! table_struct {
@@ -694,6 +704,21 @@ macro_rules! table_struct {
                 Ok($name {
                     $($field: $crate::table_struct!(@read values, $table, $src),)*
                 })
+            }
+        }
+    };
+    (
+        impl $name:ident from $table:ident {
+            $($field:ident = $src:tt),* $(,)?
+        }
+    ) => {
+        impl $name {
+            /// Reads every field from the variable it is named with.
+            pub(crate) fn read(values: &$crate::Values) -> Self {
+                let _ = $table;
+                $name {
+                    $($field: $crate::table_struct!(@get values, $src),)*
+                }
             }
         }
     };

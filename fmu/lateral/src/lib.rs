@@ -212,22 +212,33 @@ table_struct! {
     }
 }
 
+fmu_export::table_struct! {
+    impl Vehicle from VARIABLES { m = M, i_z = I_Z, l_f = L_F, l_r = L_R, c_f = C_F, c_r = C_R }
+}
+fmu_export::table_struct! {
+    impl Weights from VARIABLES { q = [Q_1, Q_2, Q_3, Q_4], r = R, s = [S_1, S_2, S_3, S_4] }
+}
+fmu_export::table_struct! {
+    impl Driver from VARIABLES { tau = TAU, t_n = T_N, t_l = T_L, t_i = T_I, k_d = K_D }
+}
+fmu_export::table_struct! {
+    impl Disturbances from VARIABLES {
+        sine_amplitude = SINE_AMPLITUDE,
+        sine_frequency = SINE_FREQUENCY,
+        impulse_angle = IMPULSE_ANGLE,
+        impulse_time = IMPULSE_TIME,
+        impulse_duration = IMPULSE_DURATION,
+    }
+}
+
 /// The simulation's configuration from the parameter values.
 pub fn config(v: &Values) -> Result<Config, ModelError> {
     let code = v.get::<i32>(CONTROLLER);
     let controller = Controller::from_code(code)
         .ok_or_else(|| format!("controller = {code} must be 0, 1, 2 or 3"))?;
-    for (var, name) in [
-        (Q_1, "Q_1"),
-        (Q_2, "Q_2"),
-        (Q_3, "Q_3"),
-        (Q_4, "Q_4"),
-        (S_1, "S_1"),
-        (S_2, "S_2"),
-        (S_3, "S_3"),
-        (S_4, "S_4"),
-    ] {
+    for var in [Q_1, Q_2, Q_3, Q_4, S_1, S_2, S_3, S_4] {
         if v[var] / v[R] > MAX_WEIGHT_RATIO {
+            let name = VARIABLES[var.0].name;
             return Err(format!(
                 "{name}/R = {:e}/{:e} = {:e} is above {MAX_WEIGHT_RATIO:e}: gains past 1000 rad/m (1 mm of error for 1 rad of wheel angle) are beyond any steering system and make the Riccati problem needlessly ill-conditioned",
                 v[var],
@@ -238,38 +249,15 @@ pub fn config(v: &Values) -> Result<Config, ModelError> {
         }
     }
     Ok(Config {
-        vehicle: Vehicle {
-            m: v[M],
-            i_z: v[I_Z],
-            l_f: v[L_F],
-            l_r: v[L_R],
-            c_f: v[C_F],
-            c_r: v[C_R],
-        },
+        vehicle: Vehicle::read(v),
         v_x: v[V_X],
         speed_input: v.get(USE_V_X_IN),
         i_s: v[I_S],
         controller,
-        weights: Weights {
-            q: [v[Q_1], v[Q_2], v[Q_3], v[Q_4]],
-            r: v[R],
-            s: [v[S_1], v[S_2], v[S_3], v[S_4]],
-        },
+        weights: Weights::read(v),
         horizon_end: v.get::<bool>(FINITE_HORIZON).then_some(v[T_F]),
-        driver: Driver {
-            tau: v[TAU],
-            t_n: v[T_N],
-            t_l: v[T_L],
-            t_i: v[T_I],
-            k_d: v[K_D],
-        },
-        disturbances: Disturbances {
-            sine_amplitude: v[SINE_AMPLITUDE],
-            sine_frequency: v[SINE_FREQUENCY],
-            impulse_angle: v[IMPULSE_ANGLE],
-            impulse_time: v[IMPULSE_TIME],
-            impulse_duration: v[IMPULSE_DURATION],
-        },
+        driver: Driver::read(v),
+        disturbances: Disturbances::read(v),
         h_max: v[H_MAX],
     })
 }
@@ -380,6 +368,11 @@ mod tests {
             e.contains("Q_1 = 0 leaves the lateral deviation y unweighted"),
             "{e}"
         );
+        // Each weight's ratio to R, named by its own variable.
+        let e = error(&[(R, 1.0), (Q_4, 2e6)]);
+        assert!(e.contains("Q_4/R = 2e6/1e0 = 2e6 is above 1e6"), "{e}");
+        let e = error(&[(R, 1e-4), (S_2, 1e3)]);
+        assert!(e.contains("S_2/R = 1e3/1e-4 = 1e7 is above 1e6"), "{e}");
         let e = error(&[(FINITE_HORIZON, 1.0), (T_F, 0.0)]);
         assert!(
             e.contains("t_f = 0 s must be after the start time 0 s"),
