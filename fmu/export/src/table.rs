@@ -676,16 +676,7 @@ macro_rules! table_struct {
             $($(#[$field_meta])* $field_vis $field: $ty,)*
         }
 
-        impl $name {
-            /// Reads every field from the variable it is declared with.
-            $vis fn read(values: &$crate::Values) -> Self {
-                // The table is named for the `try from` form's errors only.
-                let _ = $table;
-                $name {
-                    $($field: $crate::table_struct!(@get values, $src),)*
-                }
-            }
-        }
+        $crate::table_struct!(@reader $vis $name from $table { $($field = $src),* });
     };
     (
         $(#[$meta:meta])*
@@ -712,9 +703,13 @@ macro_rules! table_struct {
             $($field:ident = $src:tt),* $(,)?
         }
     ) => {
+        $crate::table_struct!(@reader pub(crate) $name from $table { $($field = $src),* });
+    };
+    (@reader $vis:vis $name:ident from $table:ident { $($field:ident = $src:tt),* }) => {
         impl $name {
-            /// Reads every field from the variable it is named with.
-            pub(crate) fn read(values: &$crate::Values) -> Self {
+            /// Reads every field from the variable it is declared with.
+            $vis fn read(values: &$crate::Values) -> Self {
+                // The table is named for the `try from` form's errors only.
                 let _ = $table;
                 $name {
                     $($field: $crate::table_struct!(@get values, $src),)*
