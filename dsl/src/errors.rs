@@ -1,15 +1,96 @@
-//! Script errors as `file:line:col: message`, with a suggestion where one is obvious:
-//! the nearest variable or property name written in the same file, the nearest
-//! function, or the parameter types a function takes when it was called with others.
-//! Errors inside functions and modules name the innermost place first, then where it
-//! was called from.
+//! The language's errors. The files it reads and writes fail with a typed
+//! [`FileError`] that names the path and what was being done. Script errors become
+//! `file:line:col: message` here, in one place ([`Describer`]), with a suggestion where
+//! one is obvious: the nearest variable or property name written in the same file,
+//! the nearest function, or the parameter types a function takes when it was called
+//! with others. Errors inside functions and modules name the innermost place first,
+//! then where it was called from.
 
+use std::io;
 use std::path::{Path, PathBuf};
 
 use rhai::{Engine, EvalAltResult, ParseError, ParseErrorType, Position};
 use runner::suggest::nearest;
 
 use crate::limits::Limits;
+
+/// A file or folder of a run (a journal, a manifest, a results folder) that could
+/// not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// An I/O call failed: `action` says what it was for.
+    #[error("{}: cannot {action}: {error}", path.display())]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        error: io::Error,
+    },
+    /// A file's JSON is not what it should hold.
+    #[error("{}: {what}: {error}", path.display())]
+    Json {
+        what: &'static str,
+        path: PathBuf,
+        error: serde_json::Error,
+    },
+}
+
+impl FileError {
+    /// `Err` of an I/O call's `error` on `path`, for `map_err`.
+    pub fn io<'a>(
+        action: &'static str,
+        path: &'a Path,
+    ) -> impl FnOnce(io::Error) -> FileError + 'a {
+        move |error| FileError::Io {
+            action,
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+
+    /// `Err` of JSON that does not parse (or serialise) as `what` says, for `map_err`.
+    pub fn json<'a>(
+        what: &'static str,
+        path: &'a Path,
+    ) -> impl FnOnce(serde_json::Error) -> FileError + 'a {
+        move |error| FileError::Json {
+            what,
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+}
+
+/// The layers that still report text (a suite, a session) take a file error's
+/// message.
+impl From<FileError> for String {
+    fn from(e: FileError) -> String {
+        e.to_string()
+    }
+}
+
+/// A journal's writer keeps its first error and gives it to every later call.
+impl Clone for FileError {
+    fn clone(&self) -> FileError {
+        match self {
+            FileError::Io {
+                action,
+                path,
+                error,
+            } => FileError::Io {
+                action,
+                path: path.clone(),
+                // The same kind and text: io::Error itself is not Clone.
+                error: io::Error::new(error.kind(), error.to_string()),
+            },
+            FileError::Json { what, path, error } => FileError::Json {
+                what,
+                path: path.clone(),
+                // A custom error shows its text alone, which holds the place.
+                error: serde::de::Error::custom(error.to_string()),
+            },
+        }
+    }
+}
 
 /// Describes errors of the script `main` (as the user named it).
 pub struct Describer<'a> {

@@ -25,6 +25,7 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
+use crate::errors::FileError;
 use crate::records::{valid_name, PointRecord};
 use crate::shard::Shard;
 
@@ -81,19 +82,22 @@ fn unframe(line: &[u8]) -> Option<&[u8]> {
     (crc32fast::hash(json) == crc && !json.is_empty()).then_some(json)
 }
 
+/// What a checksummed line that does not parse as a record is.
+const NOT_A_RECORD: &str = "a line is not a point record";
+/// What a header or record that cannot be written as JSON is.
+const NOT_JSON: &str = "cannot write it as JSON";
+
 /// The journals in the sweep folder `dir`, in the order they were written (none if
 /// there is no such folder).
-pub fn journals(dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn journals(dir: &Path) -> Result<Vec<PathBuf>, FileError> {
     let entries = match std::fs::read_dir(dir) {
         Ok(entries) => entries,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(format!("{}: cannot read the folder: {e}", dir.display())),
+        Err(e) => return Err(FileError::io("read the folder", dir)(e)),
     };
     let mut found: Vec<(u64, PathBuf)> = Vec::new();
     for entry in entries {
-        let path = entry
-            .map_err(|e| format!("{}: cannot read the folder: {e}", dir.display()))?
-            .path();
+        let path = entry.map_err(FileError::io("read the folder", dir))?.path();
         if path.extension().is_some_and(|x| x == EXTENSION) {
             let number = path
                 .file_stem()
@@ -108,7 +112,7 @@ pub fn journals(dir: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 /// The next journal's number in `dir`: one above the highest there.
-fn next_number(dir: &Path) -> Result<u64, String> {
+fn next_number(dir: &Path) -> Result<u64, FileError> {
     Ok(journals(dir)?
         .iter()
         .filter_map(|p| p.file_stem()?.to_str()?.parse::<u64>().ok())
@@ -146,9 +150,9 @@ enum Line<'a> {
 fn scan(
     path: &Path,
     found: &mut Found,
-    mut each: impl FnMut(Line) -> Result<(), String>,
-) -> Result<(), String> {
-    let file = File::open(path).map_err(|e| format!("{}: cannot open: {e}", path.display()))?;
+    mut each: impl FnMut(Line) -> Result<(), FileError>,
+) -> Result<(), FileError> {
+    let file = File::open(path).map_err(FileError::io("open", path))?;
     let mut reader = BufReader::with_capacity(1 << 16, file);
     let mut line = Vec::new();
     let mut headed = false;
@@ -156,7 +160,7 @@ fn scan(
         line.clear();
         let n = reader
             .read_until(b'\n', &mut line)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+            .map_err(FileError::io("read", path))?;
         if n == 0 {
             return Ok(());
         }
@@ -184,7 +188,7 @@ fn scan(
 
 /// Calls `each` with every whole record of the journals in the sweep folder `dir`
 /// and its journal's header, in the order they were written.
-pub fn read(dir: &Path, mut each: impl FnMut(&Header, PointRecord)) -> Result<Found, String> {
+pub fn read(dir: &Path, mut each: impl FnMut(&Header, PointRecord)) -> Result<Found, FileError> {
     let mut found = Found::default();
     for path in journals(dir)? {
         found.journals += 1;
@@ -194,9 +198,8 @@ pub fn read(dir: &Path, mut each: impl FnMut(&Header, PointRecord)) -> Result<Fo
                 Line::Header(h) => current = Some(h),
                 Line::Record(json) => {
                     // A line whose checksum holds but that is no record: a bug, not a kill.
-                    let record: PointRecord = serde_json::from_slice(json).map_err(|e| {
-                        format!("{}: a line is not a point record: {e}", path.display())
-                    })?;
+                    let record: PointRecord = serde_json::from_slice(json)
+                        .map_err(FileError::json(NOT_A_RECORD, &path))?;
                     if let Some(h) = &current {
                         each(h, record);
                     }
@@ -233,7 +236,7 @@ struct State {
     /// Syncs so far (the header's included).
     syncs: usize,
     /// The first error writing the file; nothing is written after it.
-    error: Option<String>,
+    error: Option<FileError>,
     finished: bool,
 }
 
@@ -244,7 +247,7 @@ impl State {
             return;
         }
         if let Err(e) = self.file.write_all(&self.buf) {
-            self.error = Some(format!("{}: cannot write: {e}", self.path.display()));
+            self.error = Some(FileError::io("write", &self.path)(e));
         }
         self.buf.clear();
     }
@@ -257,7 +260,7 @@ impl State {
             return;
         }
         if let Err(e) = self.file.sync_data() {
-            self.error = Some(format!("{}: cannot sync: {e}", self.path.display()));
+            self.error = Some(FileError::io("sync", &self.path)(e));
         }
         self.unsynced = 0;
         self.syncs += 1;
@@ -285,7 +288,7 @@ const WRITE_BYTES: usize = 1 << 16;
 impl Writer {
     /// Starts the next journal in the sweep folder `dir` (which exists) with `header`,
     /// which is synced, with the folder, before any record is appended.
-    pub fn create(dir: &Path, header: &Header) -> Result<Writer, String> {
+    pub fn create(dir: &Path, header: &Header) -> Result<Writer, FileError> {
         let mut number = next_number(dir)?;
         let (file, path) = loop {
             let path = journal_path(dir, number);
@@ -297,7 +300,7 @@ impl Writer {
                 Ok(file) => break (file, path),
                 // Another run started the same number a moment ago.
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => number += 1,
-                Err(e) => return Err(format!("{}: cannot create: {e}", path.display())),
+                Err(e) => return Err(FileError::io("create", &path)(e)),
             }
         };
         let now = Instant::now();
@@ -312,14 +315,15 @@ impl Writer {
             error: None,
             finished: false,
         };
-        serde_json::to_writer(&mut state.buf, header).map_err(|e| e.to_string())?;
+        serde_json::to_writer(&mut state.buf, header)
+            .map_err(FileError::json(NOT_JSON, &state.path))?;
         frame(&mut state.buf, 0);
         state.commit();
         if let Some(e) = state.error.take() {
             return Err(e);
         }
         // The new file's name is durable once its folder is synced.
-        sync_folder(dir).map_err(|e| format!("{}: cannot sync the folder: {e}", dir.display()))?;
+        sync_folder(dir).map_err(FileError::io("sync the folder", dir))?;
         let shared = Arc::new(Shared {
             state: Mutex::new(state),
             wake: Condvar::new(),
@@ -328,7 +332,7 @@ impl Writer {
         let ticker = std::thread::Builder::new()
             .name("journal".into())
             .spawn(move || ticking.tick())
-            .map_err(|e| format!("cannot start the journal's thread: {e}"))?;
+            .map_err(FileError::io("start the journal's thread for", dir))?;
         Ok(Writer {
             shared,
             ticker: Some(ticker),
@@ -348,13 +352,15 @@ impl Writer {
     /// Appends `record`: handed to the file within [`WRITE_EVERY`], synced within
     /// [`COMMIT_EVERY`] or with the [`BATCH`] it completes. An error once the journal
     /// could not be written.
-    pub fn append(&self, record: &PointRecord) -> Result<(), String> {
-        let mut state = self.shared.lock();
+    pub fn append(&self, record: &PointRecord) -> Result<(), FileError> {
+        let mut guard = self.shared.lock();
+        let state = &mut *guard;
         if let Some(e) = &state.error {
             return Err(e.clone());
         }
         let start = state.buf.len();
-        serde_json::to_writer(&mut state.buf, record).map_err(|e| e.to_string())?;
+        serde_json::to_writer(&mut state.buf, record)
+            .map_err(FileError::json(NOT_JSON, &state.path))?;
         frame(&mut state.buf, start);
         let now = Instant::now();
         if start == 0 {
@@ -369,11 +375,11 @@ impl Writer {
     }
 
     /// Commits what is left and closes the journal; the first error it met, if any.
-    pub fn finish(mut self) -> Result<(), String> {
+    pub fn finish(mut self) -> Result<(), FileError> {
         self.stop()
     }
 
-    fn stop(&mut self) -> Result<(), String> {
+    fn stop(&mut self) -> Result<(), FileError> {
         {
             let mut state = self.shared.lock();
             state.finished = true;
@@ -418,16 +424,16 @@ pub fn write_whole<'a>(
     path: &Path,
     header: &Header,
     records: impl IntoIterator<Item = &'a [u8]>,
-) -> Result<(), String> {
+) -> Result<(), FileError> {
     let mut buf = Vec::new();
-    serde_json::to_writer(&mut buf, header).map_err(|e| e.to_string())?;
+    serde_json::to_writer(&mut buf, header).map_err(FileError::json(NOT_JSON, path))?;
     frame(&mut buf, 0);
     for json in records {
         let start = buf.len();
         buf.extend_from_slice(json);
         frame(&mut buf, start);
     }
-    crate::report::write_atomic(path, &buf).map_err(|e| format!("{}: {e}", path.display()))
+    crate::report::write_atomic(path, &buf).map_err(FileError::io("write", path))
 }
 
 /// The index of a record's JSON text, without the rest of it.
@@ -450,7 +456,7 @@ struct Best {
 /// gets the latest record from the shard that owns it, if there is one. Otherwise it
 /// gets the latest from the others (a copy of a merged folder that a later stage
 /// started from). Returns the number of records written.
-pub fn gather(shards: &[(PathBuf, Shard)], out: &Path) -> Result<usize, String> {
+pub fn gather(shards: &[(PathBuf, Shard)], out: &Path) -> Result<usize, FileError> {
     type Key = (String, String);
     let mut groups: BTreeMap<Key, (usize, Vec<Option<Best>>)> = BTreeMap::new();
     let mut order = 0u64;
@@ -459,7 +465,7 @@ pub fn gather(shards: &[(PathBuf, Shard)], out: &Path) -> Result<usize, String> 
         let entries = match std::fs::read_dir(&sweeps) {
             Ok(entries) => entries,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-            Err(e) => return Err(format!("{}: {e}", sweeps.display())),
+            Err(e) => return Err(FileError::io("read the folder", &sweeps)(e)),
         };
         let mut folders: Vec<PathBuf> = entries
             .flatten()
@@ -488,9 +494,7 @@ pub fn gather(shards: &[(PathBuf, Shard)], out: &Path) -> Result<usize, String> 
                                 return Ok(());
                             };
                             let index = serde_json::from_slice::<IndexOnly>(json)
-                                .map_err(|e| {
-                                    format!("{}: a line is not a point record: {e}", path.display())
-                                })?
+                                .map_err(FileError::json(NOT_A_RECORD, &path))?
                                 .index;
                             order += 1;
                             let owner = shard.owns(index);
@@ -518,7 +522,7 @@ pub fn gather(shards: &[(PathBuf, Shard)], out: &Path) -> Result<usize, String> 
     let mut written = 0;
     for ((sweep, hash), (points, best)) in groups {
         let dir = crate::records::sweep_dir(out, &sweep);
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(&dir).map_err(FileError::io("create the folder", &dir))?;
         let records: Vec<&[u8]> = best.iter().flatten().map(|b| &*b.json).collect();
         written += records.len();
         let path = journal_path(&dir, next_number(&dir)?);

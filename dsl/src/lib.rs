@@ -11,12 +11,12 @@
 //!
 //! One idea per module, each importing only those listed before it:
 //!
-//! - At the bottom: `limits` (what a script may take); `hash` (script and module
-//!   hashes); `shard` (K of N); `records` (a sweep point's record); `report` (the
-//!   verdict and `summary.json`); `baseline` (reference results); `errors`
-//!   (`file:line:col: message` with suggestions); `sandbox` (the folders a script may
-//!   touch, module imports); `call` (what every script function uses); `journal`
-//!   (records on disk).
+//! - At the bottom: `limits` (what a script may take); `errors` (the typed errors of
+//!   files, and script errors as `file:line:col: message` with suggestions); `hash`
+//!   (script and module hashes); `shard` (K of N); `records` (a sweep point's record);
+//!   `report` (the verdict and `summary.json`); `baseline` (reference results);
+//!   `sandbox` (the folders a script may touch, module imports); `call` (what every
+//!   script function uses); `journal` (records on disk).
 //! - `context`: the state the script functions share.
 //! - The script functions: `expr` (signals and conditions); `system` (building
 //!   systems); `run` (running them, querying results); `checks`; `criteria` (the crash

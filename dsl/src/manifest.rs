@@ -9,8 +9,9 @@ use serde_json::Value;
 
 use crate::baseline::BaselineUse;
 use crate::context::Options;
+use crate::errors::FileError;
 use crate::report::write_atomic;
-use crate::shard::{Shard, Stop};
+use crate::shard::{Shard, ShardError, Stop};
 
 /// The manifest file of a results folder.
 pub const MANIFEST: &str = "manifest.json";
@@ -44,23 +45,55 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    pub fn read(dir: &Path) -> Result<Manifest, String> {
+    pub fn read(dir: &Path) -> Result<Manifest, MergeError> {
         let path = dir.join(MANIFEST);
-        let text = std::fs::read(&path).map_err(|e| {
-            format!(
-                "{}: cannot read it ({e}); is {} a results folder of `runner run` or `runner test`?",
-                path.display(),
-                dir.display()
-            )
+        let text = std::fs::read(&path).map_err(|error| MergeError::NoManifest {
+            dir: dir.to_path_buf(),
+            error,
         })?;
-        serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", path.display()))
+        Ok(serde_json::from_slice(&text).map_err(FileError::json("not a manifest", &path))?)
     }
 
-    pub fn write(&self, dir: &Path) -> Result<(), String> {
+    pub fn write(&self, dir: &Path) -> Result<(), FileError> {
         let path = dir.join(MANIFEST);
-        let text = serde_json::to_vec_pretty(self).map_err(|e| e.to_string())?;
-        write_atomic(&path, &text).map_err(|e| format!("{}: {e}", path.display()))
+        let text = serde_json::to_vec_pretty(self)
+            .map_err(FileError::json("cannot write it as JSON", &path))?;
+        write_atomic(&path, &text).map_err(FileError::io("write", &path))
     }
+}
+
+/// Why results folders cannot be merged as the shards of one run.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    #[error("runner merge: name the shards' results folders")]
+    NoFolders,
+    #[error("{}: cannot read it ({error}); is {} a results folder of `runner run` or `runner test`?", dir.join(MANIFEST).display(), dir.display())]
+    NoManifest { dir: PathBuf, error: std::io::Error },
+    #[error(transparent)]
+    File(#[from] FileError),
+    /// A manifest edited to a shard that cannot be.
+    #[error("{}: {error}", manifest.display())]
+    BadShard {
+        manifest: PathBuf,
+        error: ShardError,
+    },
+    /// Two manifests that disagree on `what`: `a` and `b` as they show it.
+    #[error("{} and {} are not shards of one run: their {what} differ ({a} and {b})", first.display(), other.display())]
+    Differ {
+        first: PathBuf,
+        other: PathBuf,
+        what: &'static str,
+        a: String,
+        b: String,
+    },
+    #[error("shard {shard} is given twice: {} and {}", first.display(), second.display())]
+    Twice {
+        shard: Shard,
+        first: PathBuf,
+        second: PathBuf,
+    },
+    #[error("the merge needs every shard of {count}; missing: {}", missing.join(", "))]
+    Missing { count: usize, missing: Vec<String> },
 }
 
 /// The options of a run that change its results, as the manifest holds them.
@@ -70,16 +103,18 @@ pub fn result_options(options: &Options) -> Value {
 
 /// The manifests of `dirs`, checked to be the shards 0..N-1 of one run (each once,
 /// the same kind, script, hash, options and baseline); in shard order.
-pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String> {
+pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, MergeError> {
     if dirs.is_empty() {
-        return Err("runner merge: name the shards' results folders".into());
+        return Err(MergeError::NoFolders);
     }
     let mut all = Vec::new();
     for d in dirs {
         let m = Manifest::read(d)?;
         if let Some(s) = &m.shard {
-            Shard::new(s.index, s.count)
-                .map_err(|e| format!("{}: {e}", d.join(MANIFEST).display()))?;
+            Shard::new(s.index, s.count).map_err(|error| MergeError::BadShard {
+                manifest: d.join(MANIFEST),
+                error,
+            })?;
         }
         all.push((d.clone(), m));
     }
@@ -87,13 +122,14 @@ pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String
     let count = first.shard.as_ref().map_or(1, |s| s.count);
     let mut seen: Vec<Option<PathBuf>> = vec![None; count];
     for (dir, m) in &all {
-        let differ = |what: &str, a: &dyn fmt::Debug, b: &dyn fmt::Debug| {
-            format!(
-                "{} and {} are not shards of one run: their {what} differ ({a:?} and {b:?})",
-                first_dir.display(),
-                dir.display()
-            )
-        };
+        let differ =
+            |what: &'static str, a: &dyn fmt::Debug, b: &dyn fmt::Debug| MergeError::Differ {
+                first: first_dir.clone(),
+                other: dir.clone(),
+                what,
+                a: format!("{a:?}"),
+                b: format!("{b:?}"),
+            };
         if m.kind != first.kind {
             return Err(differ("kinds", &first.kind, &m.kind));
         }
@@ -118,11 +154,11 @@ pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String
             return Err(differ("shard counts", &count, &shard.count));
         }
         if let Some(other) = &seen[shard.index] {
-            return Err(format!(
-                "shard {shard} is given twice: {} and {}",
-                other.display(),
-                dir.display()
-            ));
+            return Err(MergeError::Twice {
+                shard,
+                first: other.clone(),
+                second: dir.clone(),
+            });
         }
         seen[shard.index] = Some(dir.clone());
     }
@@ -133,10 +169,7 @@ pub fn check_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, Manifest)>, String
         .map(|(i, _)| format!("{i}/{count}"))
         .collect();
     if !missing.is_empty() {
-        return Err(format!(
-            "the merge needs every shard of {count}; missing: {}",
-            missing.join(", ")
-        ));
+        return Err(MergeError::Missing { count, missing });
     }
     all.sort_by_key(|(_, m)| m.shard.as_ref().map_or(0, |s| s.index));
     Ok(all)
@@ -172,16 +205,18 @@ mod tests {
         }
         let ok = check_shards(&[dirs[2].clone(), dirs[0].clone(), dirs[1].clone()]).unwrap();
         assert_eq!(ok[0].0, dirs[0], "sorted by shard");
-        let e = check_shards(&dirs[..2]).unwrap_err();
+        let e = check_shards(&dirs[..2]).unwrap_err().to_string();
         assert!(e.contains("missing: 2/3"), "{e}");
-        let e = check_shards(&dirs).unwrap_err();
+        let e = check_shards(&dirs).unwrap_err().to_string();
         assert!(e.contains("shard 0/3 is given twice"), "{e}");
         let mut m = manifest(Some(Shard::new(2, 3).unwrap()));
         m.script_hash = "changed".into();
         m.write(&dirs[2]).unwrap();
-        let e = check_shards(&dirs[..3]).unwrap_err();
+        let e = check_shards(&dirs[..3]).unwrap_err().to_string();
         assert!(e.contains("script hashes"), "{e}");
-        let e = check_shards(&[tmp.path().to_path_buf()]).unwrap_err();
+        let e = check_shards(&[tmp.path().to_path_buf()])
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("manifest.json") && e.contains("results folder"),
             "{e}"
@@ -191,7 +226,7 @@ mod tests {
             manifest(Some(Shard { index, count }))
                 .write(&dirs[3])
                 .unwrap();
-            let e = check_shards(&dirs[3..]).unwrap_err();
+            let e = check_shards(&dirs[3..]).unwrap_err().to_string();
             assert!(e.contains("manifest.json: the shard"), "{e}");
         }
     }

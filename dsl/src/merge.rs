@@ -7,6 +7,7 @@ use serde_json::Value;
 
 use crate::baseline::BaselineUse;
 use crate::context::Options;
+use crate::errors::FileError;
 use crate::manifest::Manifest;
 use crate::report::Report;
 use crate::scenario::Outcome;
@@ -14,20 +15,19 @@ use crate::suite::{test_manifest, Suite};
 
 /// `dest` as a hard link to `src` (results are written once, by rename, and never
 /// changed), or a copy where the two are on different file systems.
-fn link_or_copy(src: &Path, dest: &Path) -> Result<(), String> {
+fn link_or_copy(src: &Path, dest: &Path) -> Result<(), FileError> {
     if std::fs::hard_link(src, dest).is_err() {
-        std::fs::copy(src, dest).map_err(|e| format!("{}: {e}", dest.display()))?;
+        std::fs::copy(src, dest).map_err(FileError::io("copy a result to", dest))?;
     }
     Ok(())
 }
 
 /// Copies the folder `from` into `to` (hard links where it can: results are written
 /// once, by rename, and never changed).
-fn copy_tree(from: &Path, to: &Path) -> Result<(), String> {
-    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    std::fs::create_dir_all(to).map_err(|e| io(to, e))?;
-    for entry in std::fs::read_dir(from).map_err(|e| io(from, e))? {
-        let entry = entry.map_err(|e| io(from, e))?;
+fn copy_tree(from: &Path, to: &Path) -> Result<(), FileError> {
+    std::fs::create_dir_all(to).map_err(FileError::io("create the folder", to))?;
+    for entry in std::fs::read_dir(from).map_err(FileError::io("read the folder", from))? {
+        let entry = entry.map_err(FileError::io("read the folder", from))?;
         let (src, dest) = (entry.path(), to.join(entry.file_name()));
         if src.is_dir() {
             copy_tree(&src, &dest)?;

@@ -20,6 +20,20 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+/// A shard that cannot be.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    #[error("the shard count N must be at least 1")]
+    NoCount,
+    #[error("the shard index {index} is not below the count {count}")]
+    IndexPastCount { index: usize, count: usize },
+    /// `--shard` as given: `why` it is not K/N.
+    #[error(
+        "--shard {text}: {why}; it is K/N with 0 <= K < N (K counts from 0), such as 0/3, 1/3, 2/3"
+    )]
+    Unreadable { text: String, why: String },
+}
+
 /// Shard `index` of `count` (0 <= index < count).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
@@ -29,30 +43,29 @@ pub struct Shard {
 
 impl Shard {
     /// `K/N`, K counting from 0.
-    pub fn parse(text: &str) -> Result<Shard, String> {
-        let bad = |why: &str| {
-            format!("--shard {text}: {why}; it is K/N with 0 <= K < N (K counts from 0), such as 0/3, 1/3, 2/3")
+    pub fn parse(text: &str) -> Result<Shard, ShardError> {
+        let bad = |why: String| ShardError::Unreadable {
+            text: text.to_string(),
+            why,
         };
-        let (k, n) = text.split_once('/').ok_or_else(|| bad("no '/'"))?;
+        let (k, n) = text.split_once('/').ok_or_else(|| bad("no '/'".into()))?;
         let k: usize = k
             .trim()
             .parse()
-            .map_err(|_| bad("K is not a whole number"))?;
+            .map_err(|_| bad("K is not a whole number".into()))?;
         let n: usize = n
             .trim()
             .parse()
-            .map_err(|_| bad("N is not a whole number"))?;
-        Shard::new(k, n).map_err(|e| bad(&e))
+            .map_err(|_| bad("N is not a whole number".into()))?;
+        Shard::new(k, n).map_err(|e| bad(e.to_string()))
     }
 
-    pub fn new(index: usize, count: usize) -> Result<Shard, String> {
+    pub fn new(index: usize, count: usize) -> Result<Shard, ShardError> {
         if count == 0 {
-            return Err("the shard count N must be at least 1".into());
+            return Err(ShardError::NoCount);
         }
         if index >= count {
-            return Err(format!(
-                "the shard index {index} is not below the count {count}"
-            ));
+            return Err(ShardError::IndexPastCount { index, count });
         }
         Ok(Shard { index, count })
     }
@@ -108,7 +121,7 @@ mod tests {
             .collect();
         assert_eq!(sizes, [27, 27, 26]);
         for bad in ["3/3", "1", "-1/3", "a/3", "0/0", "1/x"] {
-            let e = Shard::parse(bad).unwrap_err();
+            let e = Shard::parse(bad).unwrap_err().to_string();
             assert!(
                 e.contains("K/N") && e.contains("counts from 0"),
                 "{bad}: {e}"

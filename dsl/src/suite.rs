@@ -366,7 +366,8 @@ pub fn test_manifest(
         scenarios: suite.scenarios.iter().map(|(n, _)| n.clone()).collect(),
         baseline: Some(baseline.clone()),
     }
-    .write(results)
+    .write(results)?;
+    Ok(())
 }
 
 /// Text that XML 1.0 can hold: escaped, without the control characters it forbids.

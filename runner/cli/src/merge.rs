@@ -30,7 +30,7 @@ fn try_merge(
     results: Option<PathBuf>,
     outputs: Outputs,
 ) -> Result<ExitCode, String> {
-    let shards = check_shards(dirs)?;
+    let shards = check_shards(dirs).map_err(|e| e.to_string())?;
     let first = shards[0].1.clone();
     let out = results.unwrap_or_else(|| {
         let stem = first.script.file_stem().unwrap_or_default();

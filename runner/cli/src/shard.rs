@@ -43,7 +43,7 @@ pub fn detect(
 ) -> Result<Option<Assigned>, String> {
     if let Some(text) = flag {
         return Ok(Some(Assigned {
-            shard: Shard::parse(text)?,
+            shard: Shard::parse(text).map_err(|e| e.to_string())?,
             source: format!("--shard {text}"),
         }));
     }
@@ -90,7 +90,7 @@ pub fn detect(
         }
         source.push_str(&format!(", SLURM_ARRAY_TASK_COUNT={total}"));
         return Ok(Some(Assigned {
-            shard: Shard::new(index, total)?,
+            shard: Shard::new(index, total).map_err(|e| e.to_string())?,
             source,
         }));
     }
