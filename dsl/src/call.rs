@@ -12,9 +12,9 @@ use serde_json::Value;
 pub type RhaiResultOf<T> = Result<T, Box<EvalAltResult>>;
 
 /// A script error with `message`; Rhai adds the position of the call.
-pub fn fail(message: impl Into<String>) -> Box<EvalAltResult> {
+pub fn fail(message: impl std::fmt::Display) -> Box<EvalAltResult> {
     Box::new(EvalAltResult::ErrorRuntime(
-        message.into().into(),
+        message.to_string().into(),
         rhai::Position::NONE,
     ))
 }

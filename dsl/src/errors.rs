@@ -60,14 +60,6 @@ impl FileError {
     }
 }
 
-/// The layers that still report text (a suite, a session) take a file error's
-/// message.
-impl From<FileError> for String {
-    fn from(e: FileError) -> String {
-        e.to_string()
-    }
-}
-
 /// A journal's writer keeps its first error and gives it to every later call.
 impl Clone for FileError {
     fn clone(&self) -> FileError {

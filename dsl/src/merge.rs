@@ -73,7 +73,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
     crate::scenario::prepare_results(out, None)?;
     for (dir, m) in shards {
         for name in &m.scenarios {
-            copy_tree(&dir.join(name), &out.join(name))?;
+            copy_tree(&dir.join(name), &out.join(name)).map_err(|e| e.to_string())?;
         }
     }
     let names: Vec<String> = names.into_iter().cloned().collect();

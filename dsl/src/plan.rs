@@ -63,7 +63,8 @@ pub fn plan(
             } else if let Err(e) = table.set(record.index, record.into_outcome()) {
                 failed.get_or_insert(e);
             }
-        })?;
+        })
+        .map_err(|e| e.to_string())?;
         if let Some(e) = failed {
             return Err(e);
         }

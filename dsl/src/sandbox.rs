@@ -13,8 +13,57 @@ use std::sync::{Arc, Mutex};
 
 use rhai::{Engine, EvalAltResult, Module, Position, Scope, Shared};
 
+use crate::errors::FileError;
+
 /// How deeply modules may import modules that import modules.
 pub const MAX_IMPORT_DEPTH: usize = 16;
+
+/// A path a script may not take, or a folder of the run that is not there.
+#[derive(Debug, thiserror::Error)]
+pub enum SandboxError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error("{} has no folder", .0.display())]
+    NoFolder(PathBuf),
+    #[error("cannot read \"{name}\" ({}): {error}", path.display())]
+    Unreadable {
+        name: String,
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    #[error("reading \"{name}\" is refused: it is {}, outside the script's folder {} and the results folder {}", real.display(), script_dir.display(), results.display())]
+    ReadOutside {
+        name: String,
+        real: PathBuf,
+        script_dir: PathBuf,
+        results: PathBuf,
+    },
+    #[error("writing \"{name}\" is refused: results are written into the results folder {}, so the name must be a relative path without \"..\", such as \"fig17.csv\"", results.display())]
+    WriteName { name: String, results: PathBuf },
+    /// A folder inside the results folder that is a link elsewhere.
+    #[error("writing \"{name}\" is refused: {} leads outside the results folder", folder.display())]
+    WriteOutside { name: String, folder: PathBuf },
+    /// `lib` names the library folder, or says there is none.
+    #[error("importing \"{path}\" is refused: it is {}, outside the script's folder {} and {lib}", real.display(), script_dir.display())]
+    ImportOutside {
+        path: String,
+        real: PathBuf,
+        script_dir: PathBuf,
+        lib: String,
+    },
+    #[error("no module \"{path}\": looked for {file} in {} and {lib}", here.display())]
+    NoModule {
+        path: String,
+        file: String,
+        here: PathBuf,
+        lib: String,
+    },
+    /// The chain of imports, from the script.
+    #[error("import cycle: {0}")]
+    ImportCycle(String),
+    #[error("modules import each other more than {MAX_IMPORT_DEPTH} deep: {0}")]
+    ImportsTooDeep(String),
+}
 
 /// The folders of one script run.
 #[derive(Debug, Clone)]
@@ -47,23 +96,19 @@ pub fn library(script_dir: &Path) -> Option<PathBuf> {
 
 impl Sandbox {
     /// `script` must exist; `results` is created if needed.
-    pub fn new(script: &Path, results: &Path) -> Result<Sandbox, String> {
+    pub fn new(script: &Path, results: &Path) -> Result<Sandbox, SandboxError> {
         let script = script
             .canonicalize()
-            .map_err(|e| format!("{}: {e}", script.display()))?;
+            .map_err(FileError::io("find the script", script))?;
         let script_dir = script
             .parent()
-            .ok_or_else(|| format!("{} has no folder", script.display()))?
+            .ok_or_else(|| SandboxError::NoFolder(script.clone()))?
             .to_path_buf();
-        std::fs::create_dir_all(results).map_err(|e| {
-            format!(
-                "{}: cannot create the results folder: {e}",
-                results.display()
-            )
-        })?;
+        std::fs::create_dir_all(results)
+            .map_err(FileError::io("create the results folder", results))?;
         let results = results
             .canonicalize()
-            .map_err(|e| format!("{}: {e}", results.display()))?;
+            .map_err(FileError::io("find the results folder", results))?;
         let lib_dir = library(&script_dir);
         Ok(Sandbox {
             script_dir,
@@ -75,50 +120,53 @@ impl Sandbox {
     /// A file the script reads: `name` relative to the script's folder, else to the
     /// results folder (or absolute), which must lie in the script's folder or the
     /// results folder.
-    pub fn readable(&self, name: &str) -> Result<PathBuf, String> {
+    pub fn readable(&self, name: &str) -> Result<PathBuf, SandboxError> {
         let mut path = self.script_dir.join(name);
         if !path.exists() && self.results.join(name).exists() {
             path = self.results.join(name);
         }
         let real = path
             .canonicalize()
-            .map_err(|e| format!("cannot read \"{name}\" ({}): {e}", path.display()))?;
+            .map_err(|error| SandboxError::Unreadable {
+                name: name.to_string(),
+                path,
+                error,
+            })?;
         if real.starts_with(&self.script_dir) || real.starts_with(&self.results) {
             Ok(real)
         } else {
-            Err(format!(
-                "reading \"{name}\" is refused: it is {}, outside the script's folder {} and the results folder {}",
-                real.display(),
-                self.script_dir.display(),
-                self.results.display()
-            ))
+            Err(SandboxError::ReadOutside {
+                name: name.to_string(),
+                real,
+                script_dir: self.script_dir.clone(),
+                results: self.results.clone(),
+            })
         }
     }
 
     /// A file the script writes: a relative path inside the results folder, without
     /// `..`; its folders are created.
-    pub fn writable(&self, name: &str) -> Result<PathBuf, String> {
+    pub fn writable(&self, name: &str) -> Result<PathBuf, SandboxError> {
         let rel = Path::new(name);
         let plain = rel.components().all(|c| matches!(c, Component::Normal(_)));
         if name.is_empty() || !plain {
-            return Err(format!(
-                "writing \"{name}\" is refused: results are written into the results folder {}, so the name must be a relative path without \"..\", such as \"fig17.csv\"",
-                self.results.display()
-            ));
+            return Err(SandboxError::WriteName {
+                name: name.to_string(),
+                results: self.results.clone(),
+            });
         }
         let path = self.results.join(rel);
         if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent)
-                .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+            std::fs::create_dir_all(parent).map_err(FileError::io("create the folder", parent))?;
             // A folder inside the results that is a link elsewhere would lead outside.
             let real = parent
                 .canonicalize()
-                .map_err(|e| format!("{}: {e}", parent.display()))?;
+                .map_err(FileError::io("find the folder", parent))?;
             if !real.starts_with(&self.results) {
-                return Err(format!(
-                    "writing \"{name}\" is refused: {} leads outside the results folder",
-                    parent.display()
-                ));
+                return Err(SandboxError::WriteOutside {
+                    name: name.to_string(),
+                    folder: parent.to_path_buf(),
+                });
             }
         }
         Ok(path)
@@ -128,7 +176,7 @@ impl Sandbox {
     /// `path` (with `.rhai` added if missing) relative to the importing file's folder,
     /// else relative to the library folder; it must lie in the script's folder or the
     /// library folder.
-    pub fn module(&self, from: Option<&str>, path: &str) -> Result<PathBuf, String> {
+    pub fn module(&self, from: Option<&str>, path: &str) -> Result<PathBuf, SandboxError> {
         let file = if path.ends_with(".rhai") {
             path.to_string()
         } else {
@@ -157,15 +205,18 @@ impl Sandbox {
             |l| format!("the library folder {}", l.display()),
         );
         Err(match refused {
-            Some(real) => format!(
-                "importing \"{path}\" is refused: it is {}, outside the script's folder {} and {lib}",
-                real.display(),
-                self.script_dir.display()
-            ),
-            None => format!(
-                "no module \"{path}\": looked for {file} in {} and {lib}",
-                here.display()
-            ),
+            Some(real) => SandboxError::ImportOutside {
+                path: path.to_string(),
+                real,
+                script_dir: self.script_dir.clone(),
+                lib,
+            },
+            None => SandboxError::NoModule {
+                path: path.to_string(),
+                file,
+                here,
+                lib,
+            },
         })
     }
 }
@@ -220,7 +271,7 @@ struct Loading;
 impl Loading {
     /// Refuses `file` if this thread is loading it already (a cycle) or the chain is
     /// at its limit.
-    fn enter(script: &Path, file: &Path) -> Result<Loading, String> {
+    fn enter(script: &Path, file: &Path) -> Result<Loading, SandboxError> {
         LOADING.with(|l| {
             let mut l = l.borrow_mut();
             let chain = || {
@@ -232,13 +283,10 @@ impl Loading {
                     .join(" → ")
             };
             if file == script || l.iter().any(|p| p == file) {
-                return Err(format!("import cycle: {}", chain()));
+                return Err(SandboxError::ImportCycle(chain()));
             }
             if l.len() >= MAX_IMPORT_DEPTH {
-                return Err(format!(
-                    "modules import each other more than {MAX_IMPORT_DEPTH} deep: {}",
-                    chain()
-                ));
+                return Err(SandboxError::ImportsTooDeep(chain()));
             }
             l.push(file.to_path_buf());
             Ok(Loading)
@@ -286,7 +334,7 @@ impl rhai::ModuleResolver for Resolver {
         let file = self
             .sandbox
             .module(source, path)
-            .map_err(|e| Box::new(EvalAltResult::ErrorRuntime(e.into(), pos)))?;
+            .map_err(|e| Box::new(EvalAltResult::ErrorRuntime(e.to_string().into(), pos)))?;
         if let Some(m) = self
             .imports
             .cache
@@ -297,7 +345,7 @@ impl rhai::ModuleResolver for Resolver {
             return Ok(m.clone());
         }
         let _loading = Loading::enter(&self.script, &file)
-            .map_err(|e| Box::new(EvalAltResult::ErrorRuntime(e.into(), pos)))?;
+            .map_err(|e| Box::new(EvalAltResult::ErrorRuntime(e.to_string().into(), pos)))?;
         let name = file.display().to_string();
         let in_module =
             |e: Box<EvalAltResult>| Box::new(EvalAltResult::ErrorInModule(name.clone(), e, pos));
@@ -356,12 +404,17 @@ mod tests {
         assert_eq!(sb.readable("data.csv").unwrap(), dir.join("data.csv"));
         for bad in ["../../secret.txt", "link.txt"] {
             let e = sb.readable(bad).unwrap_err();
+            assert!(matches!(e, SandboxError::ReadOutside { .. }), "{e}");
+            let e = e.to_string();
             assert!(e.contains("refused") && e.contains("secret.txt"), "{e}");
         }
-        assert!(sb.readable("/etc/passwd").unwrap_err().contains("refused"));
+        let e = sb.readable("/etc/passwd").unwrap_err();
+        assert!(matches!(e, SandboxError::ReadOutside { .. }), "{e}");
         assert_eq!(sb.writable("a/b.csv").unwrap(), root.join("out/a/b.csv"));
         for bad in ["../x.csv", "/tmp/x.csv", ""] {
-            assert!(sb.writable(bad).unwrap_err().contains("refused"), "{bad}");
+            let e = sb.writable(bad).unwrap_err();
+            assert!(matches!(e, SandboxError::WriteName { .. }), "{bad}: {e}");
+            assert!(e.to_string().contains("refused"), "{bad}: {e}");
         }
         // Modules: from the script's folder, else from the library; nothing else.
         assert_eq!(
@@ -374,9 +427,11 @@ mod tests {
         );
         std::fs::write(root.join("evil.rhai"), "").unwrap();
         let e = sb.module(None, "../../evil").unwrap_err();
-        assert!(e.contains("refused"), "{e}");
+        assert!(matches!(e, SandboxError::ImportOutside { .. }), "{e}");
+        assert!(e.to_string().contains("refused"), "{e}");
         let e = sb.module(None, "nothing").unwrap_err();
-        assert!(e.contains("no module"), "{e}");
+        assert!(matches!(e, SandboxError::NoModule { .. }), "{e}");
+        assert!(e.to_string().contains("no module"), "{e}");
     }
 
     #[test]

@@ -138,7 +138,7 @@ pub fn serve_sweep(
         .prefix("runner-worker-")
         .tempdir()
         .map_err(|e| format!("cannot make a scratch folder: {e}"))?;
-    let sandbox = Sandbox::new(script, scratch.path())?;
+    let sandbox = Sandbox::new(script, scratch.path()).map_err(|e| e.to_string())?;
     let options = Options {
         echo: false,
         progress: false,
@@ -204,7 +204,7 @@ impl Session {
 
     /// The sandbox, context and engine of a run into the prepared folder `results`.
     fn set_up(script: &Path, results: &Path, options: &Options) -> Result<Session, String> {
-        let sandbox = Sandbox::new(script, results)?;
+        let sandbox = Sandbox::new(script, results).map_err(|e| e.to_string())?;
         let ctx = Arc::new(Context::new(script, sandbox, options.clone())?);
         let engine = crate::engine::build(&ctx);
         Ok(Session {
@@ -262,7 +262,8 @@ impl Session {
             scenarios: Vec::new(),
             baseline: None,
         }
-        .write(dir)?;
+        .write(dir)
+        .map_err(|e| e.to_string())?;
         Ok((report, stopped))
     }
 }

@@ -366,7 +366,8 @@ pub fn test_manifest(
         scenarios: suite.scenarios.iter().map(|(n, _)| n.clone()).collect(),
         baseline: Some(baseline.clone()),
     }
-    .write(results)?;
+    .write(results)
+    .map_err(|e| e.to_string())?;
     Ok(())
 }
 

@@ -77,7 +77,7 @@ fn try_merge(
             (dir.clone(), own)
         })
         .collect();
-    let records = dsl::journal::gather(&owners, &out)?;
+    let records = dsl::journal::gather(&owners, &out).map_err(|e| e.to_string())?;
     println!(
         "merge: {} shards of {}, {records} point records",
         shards.len(),
