@@ -135,14 +135,16 @@ pub struct Context {
 }
 
 impl Context {
-    pub fn new(script: &Path, sandbox: Sandbox, options: Options) -> Result<Context, String> {
+    pub fn new(
+        script: &Path,
+        sandbox: Sandbox,
+        options: Options,
+    ) -> Result<Context, rayon::ThreadPoolBuildError> {
         let mut pool = rayon::ThreadPoolBuilder::new();
         if let Some(n) = options.threads {
             pool = pool.num_threads(n.max(1));
         }
-        let pool = pool
-            .build()
-            .map_err(|e| format!("cannot start the sweep threads: {e}"))?;
+        let pool = pool.build()?;
         Ok(Context {
             script: script.to_path_buf(),
             sandbox,

@@ -70,7 +70,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
             ));
         }
     }
-    crate::scenario::prepare_results(out, None)?;
+    crate::scenario::prepare_results(out, None).map_err(|e| e.to_string())?;
     for (dir, m) in shards {
         for name in &m.scenarios {
             copy_tree(&dir.join(name), &out.join(name)).map_err(|e| e.to_string())?;

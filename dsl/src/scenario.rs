@@ -9,15 +9,52 @@ use std::time::Instant;
 use rhai::Engine;
 
 use crate::context::{Context, Early, Options};
-use crate::errors::{shown, Describer};
+use crate::errors::{shown, Describer, FileError};
 use crate::manifest::{result_options, Manifest};
 use crate::report::{write_atomic, Report};
-use crate::sandbox::Sandbox;
-use crate::shard::Stop;
+use crate::sandbox::{Sandbox, SandboxError};
+use crate::shard::{Shard, Stop};
 
 /// The file in a results folder that marks it as the runner's: such a folder is
 /// emptied before a run; a non-empty folder without it is refused.
 pub const MARKER: &str = ".runner-results";
+
+/// Why a script could not run, or stopped: its own error is the report's, described
+/// as `file:line:col: message` in one place ([`Describer`]).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error(transparent)]
+    Sandbox(#[from] SandboxError),
+    #[error("{}: no such script", .0.display())]
+    NoScript(PathBuf),
+    #[error("{} is not empty and was not made by the runner (it has no {MARKER}); choose another results folder with --results", .0.display())]
+    NotResults(PathBuf),
+    /// A resumed shard of another count than the results folder holds.
+    #[error("{} holds the results of shard {before}, and this run is shard {now} ({from}): a resumed shard must be the same part of the same count; resubmit the whole array, or give --shard {before}", results.display())]
+    OtherShard {
+        results: PathBuf,
+        before: Shard,
+        now: Shard,
+        /// Where this run's shard came from.
+        from: String,
+    },
+    #[error("cannot start the sweep threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    #[error("cannot take the standard output for the supervisor: {0}")]
+    Stdout(std::io::Error),
+    #[error("cannot make a scratch folder: {0}")]
+    Scratch(std::io::Error),
+    /// The script's error, described, in a worker process.
+    #[error("{0}")]
+    Script(String),
+    /// A worker's script that ran to its end without reaching the sweep it serves.
+    #[error(
+        "the script ended without reaching sweep {0}: a script must do the same every time it runs"
+    )]
+    SweepNotReached(String),
+}
 
 /// What a script run left.
 #[derive(Debug, Clone)]
@@ -43,7 +80,7 @@ pub fn results_owner(dir: &Path) -> Option<PathBuf> {
 /// Makes `dir` an empty results folder for `script` (named in its marker; `None` for
 /// a `runner test` root): creates it, or empties one the runner made before (so no
 /// result of an earlier run passes for this one's).
-pub fn prepare_results(dir: &Path, script: Option<&Path>) -> Result<(), String> {
+pub fn prepare_results(dir: &Path, script: Option<&Path>) -> Result<(), RunError> {
     prepare_results_keeping(dir, script, &[])
 }
 
@@ -53,18 +90,15 @@ pub fn prepare_results_keeping(
     dir: &Path,
     script: Option<&Path>,
     keep: &[&str],
-) -> Result<(), String> {
+) -> Result<(), RunError> {
     let marker = dir.join(MARKER);
     if dir.exists() {
         let mut entries = std::fs::read_dir(dir)
-            .map_err(|e| format!("{}: cannot read the results folder: {e}", dir.display()))?
+            .map_err(FileError::io("read the results folder", dir))?
             .flatten()
             .peekable();
         if entries.peek().is_some() && !marker.is_file() {
-            return Err(format!(
-                "{} is not empty and was not made by the runner (it has no {MARKER}); choose another results folder with --results",
-                dir.display()
-            ));
+            return Err(RunError::NotResults(dir.to_path_buf()));
         }
         for entry in entries {
             let path = entry.path();
@@ -76,11 +110,10 @@ pub fn prepare_results_keeping(
             } else {
                 std::fs::remove_file(&path)
             };
-            removed.map_err(|e| format!("{}: cannot remove it: {e}", path.display()))?;
+            removed.map_err(FileError::io("remove it", &path))?;
         }
     }
-    std::fs::create_dir_all(dir)
-        .map_err(|e| format!("{}: cannot create the results folder: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(FileError::io("create the results folder", dir))?;
     let mut text = String::from("made by the runner; emptied at each run\n");
     if let Some(script) = script {
         let script = script
@@ -88,21 +121,21 @@ pub fn prepare_results_keeping(
             .unwrap_or_else(|_| script.to_path_buf());
         text.push_str(&format!("script: {}\n", script.display()));
     }
-    std::fs::write(&marker, text).map_err(|e| format!("{}: {e}", marker.display()))
+    std::fs::write(&marker, text).map_err(FileError::io("write", &marker))?;
+    Ok(())
 }
 
 /// Compiles and runs the script of `ctx`: `Ok(None)` when the script ran to its end
 /// or stopped early as planned ([`Context::early`]: a worker process has served its
 /// sweep, a shard has computed its part), else the error that stopped it, described
 /// (`file:line:col: message`). The outer error: the script could not be read.
-fn execute(ctx: &Context, engine: &Engine, script: &Path) -> Result<Option<String>, String> {
+fn execute(ctx: &Context, engine: &Engine, script: &Path) -> Result<Option<String>, RunError> {
     let describer = Describer {
         engine,
         main: script,
         limits: crate::limits::Limits::new(ctx.options.max_operations),
     };
-    let text = std::fs::read_to_string(script)
-        .map_err(|e| format!("{}: cannot read the script: {e}", script.display()))?;
+    let text = std::fs::read_to_string(script).map_err(FileError::io("read the script", script))?;
     ctx.compiling(&text);
     Ok(match engine.compile(&text) {
         Err(e) => Some(describer.parse(&e, &shown(script))),
@@ -130,15 +163,14 @@ pub fn serve_sweep(
     options: &Options,
     sweep: &str,
     points_hash: &str,
-) -> Result<(), String> {
+) -> Result<(), RunError> {
     runner::process::die_with_parent();
-    let answers = runner::process::take_stdout()
-        .map_err(|e| format!("cannot take the standard output for the supervisor: {e}"))?;
+    let answers = runner::process::take_stdout().map_err(RunError::Stdout)?;
     let scratch = tempfile::Builder::new()
         .prefix("runner-worker-")
         .tempdir()
-        .map_err(|e| format!("cannot make a scratch folder: {e}"))?;
-    let sandbox = Sandbox::new(script, scratch.path()).map_err(|e| e.to_string())?;
+        .map_err(RunError::Scratch)?;
+    let sandbox = Sandbox::new(script, scratch.path())?;
     let options = Options {
         echo: false,
         progress: false,
@@ -153,7 +185,7 @@ pub fn serve_sweep(
         points_hash: points_hash.to_string(),
         results: results
             .canonicalize()
-            .map_err(|e| format!("{}: {e}", results.display()))?,
+            .map_err(FileError::io("find the results folder", results))?,
         answers: std::sync::Mutex::new(answers),
     });
     let ctx = Arc::new(ctx);
@@ -162,10 +194,8 @@ pub fn serve_sweep(
         ctx.early(),
     ) {
         (None, Some(Early::Served)) => Ok(()),
-        (Some(e), _) => Err(e),
-        (None, _) => Err(format!(
-            "the script ended without reaching sweep {sweep}: a script must do the same every time it runs"
-        )),
+        (Some(e), _) => Err(RunError::Script(e)),
+        (None, _) => Err(RunError::SweepNotReached(sweep.to_string())),
     }
 }
 
@@ -197,14 +227,14 @@ pub struct Session {
 
 impl Session {
     /// Makes `results` a results folder for `script` and sets the run up.
-    pub fn new(script: &Path, results: &Path, options: &Options) -> Result<Session, String> {
+    pub fn new(script: &Path, results: &Path, options: &Options) -> Result<Session, RunError> {
         prepare(script, results, options)?;
         Session::set_up(script, results, options)
     }
 
     /// The sandbox, context and engine of a run into the prepared folder `results`.
-    fn set_up(script: &Path, results: &Path, options: &Options) -> Result<Session, String> {
-        let sandbox = Sandbox::new(script, results).map_err(|e| e.to_string())?;
+    fn set_up(script: &Path, results: &Path, options: &Options) -> Result<Session, RunError> {
+        let sandbox = Sandbox::new(script, results)?;
         let ctx = Arc::new(Context::new(script, sandbox, options.clone())?);
         let engine = crate::engine::build(&ctx);
         Ok(Session {
@@ -228,8 +258,8 @@ impl Session {
 
     /// Runs the script into its prepared results folder and writes `summary.json`,
     /// `timing.json` and `manifest.json` there.
-    fn run_prepared(&self, clock: &Instant) -> Result<(Report, Option<Stop>), String> {
-        let (ctx, script, results) = (&self.ctx, &self.ctx.script, &self.results);
+    fn run_prepared(&self, clock: &Instant) -> Result<(Report, Option<Stop>), RunError> {
+        let (ctx, script) = (&self.ctx, &self.ctx.script);
         let error = execute(ctx, &self.engine, script)?;
         let stopped = match ctx.early() {
             Some(Early::Shard(stop)) => Some(stop),
@@ -240,9 +270,10 @@ impl Session {
         report.seconds = clock.elapsed().as_secs_f64();
         let dir = &ctx.sandbox.results;
         let write = |name: &str, value: &serde_json::Value| {
-            let text = serde_json::to_vec_pretty(value).map_err(|e| e.to_string())?;
-            write_atomic(&dir.join(name), &text)
-                .map_err(|e| format!("{}: cannot write {name}: {e}", results.display()))
+            let path = dir.join(name);
+            let text = serde_json::to_vec_pretty(value)
+                .map_err(FileError::json("cannot write it as JSON", &path))?;
+            write_atomic(&path, &text).map_err(FileError::io("write", &path))
         };
         // A stopped shard has no summary: its checks and figures come at the merge.
         if stopped.is_none() {
@@ -262,8 +293,7 @@ impl Session {
             scenarios: Vec::new(),
             baseline: None,
         }
-        .write(dir)
-        .map_err(|e| e.to_string())?;
+        .write(dir)?;
         Ok((report, stopped))
     }
 }
@@ -272,7 +302,7 @@ impl Session {
 fn outcome(
     script: &Path,
     results: &Path,
-    done: Result<(Report, Option<Stop>), String>,
+    done: Result<(Report, Option<Stop>), RunError>,
     clock: &Instant,
 ) -> Outcome {
     let mut outcome = Outcome {
@@ -286,7 +316,7 @@ fn outcome(
             outcome.report = report;
             outcome.stopped = stopped;
         }
-        Err(e) => outcome.report.error = Some(e),
+        Err(e) => outcome.report.error = Some(e.to_string()),
     }
     outcome.report.seconds = clock.elapsed().as_secs_f64();
     outcome
@@ -296,26 +326,30 @@ fn outcome(
 /// task submitted again on its own gets another array (`--array=3` has one task,
 /// shard 0/1). It would compute the whole sweep into one shard's folder and then fail
 /// the merge.
-fn check_resumed_shard(results: &Path, options: &Options) -> Result<(), String> {
+fn check_resumed_shard(results: &Path, options: &Options) -> Result<(), RunError> {
     let Ok(before) = Manifest::read(results) else {
         return Ok(());
     };
     let now = options.shard.as_ref().map(|a| &a.shard);
     match (&before.shard, now) {
-        (Some(b), Some(n)) if b.count != n.count => Err(format!(
-            "{} holds the results of shard {b}, and this run is shard {n} ({}): a resumed shard must be the same part of the same count; resubmit the whole array, or give --shard {b}",
-            results.display(),
-            options.shard.as_ref().map_or("", |a| a.source.as_str())
-        )),
+        (Some(b), Some(n)) if b.count != n.count => Err(RunError::OtherShard {
+            results: results.to_path_buf(),
+            before: b.clone(),
+            now: n.clone(),
+            from: options
+                .shard
+                .as_ref()
+                .map_or(String::new(), |a| a.source.clone()),
+        }),
         _ => Ok(()),
     }
 }
 
 /// Checks that `script` can run into `results` with `options`, and makes `results`
 /// its results folder (keeping the point records where it resumes or merges).
-fn prepare(script: &Path, results: &Path, options: &Options) -> Result<(), String> {
+fn prepare(script: &Path, results: &Path, options: &Options) -> Result<(), RunError> {
     if !script.is_file() {
-        return Err(format!("{}: no such script", script.display()));
+        return Err(RunError::NoScript(script.to_path_buf()));
     }
     if options.resume && !options.merge {
         check_resumed_shard(results, options)?;

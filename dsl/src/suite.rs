@@ -19,6 +19,7 @@ use runner::process::{self, Tail};
 
 use crate::baseline::{self, BaselineUse, Compared, Status, BASELINE_DIR};
 use crate::context::{Isolation, Options, Runner};
+use crate::errors::FileError;
 use crate::manifest::{result_options, Manifest};
 use crate::report::{write_atomic, Report, Verdict};
 use crate::scenario::{prepare_results, prepare_results_keeping, run_script, Outcome};
@@ -204,8 +205,9 @@ fn keep_reason(outcome: &mut Outcome) {
     };
     let written = made.and_then(|()| {
         let text = serde_json::to_vec_pretty(&report.summary(&outcome.script))
-            .map_err(|e| e.to_string())?;
-        write_atomic(&summary, &text).map_err(|e| e.to_string())
+            .map_err(FileError::json("cannot write it as JSON", &summary))?;
+        write_atomic(&summary, &text).map_err(FileError::io("write", &summary))?;
+        Ok(())
     });
     match written {
         Ok(()) => outcome.report = report,
@@ -271,7 +273,7 @@ pub fn run_suite(
     } else {
         Vec::new()
     };
-    prepare_results_keeping(results, None, &kept)?;
+    prepare_results_keeping(results, None, &kept).map_err(|e| e.to_string())?;
     // With --shard: this shard's files, each run whole.
     let (scripts, mut each) = files_of(scripts, options);
     let jobs = match each.isolation {

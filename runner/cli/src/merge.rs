@@ -69,7 +69,7 @@ fn try_merge(
             first.script.display()
         ));
     }
-    dsl::scenario::prepare_results(&out, Some(&first.script))?;
+    dsl::scenario::prepare_results(&out, Some(&first.script)).map_err(|e| e.to_string())?;
     let owners: Vec<(PathBuf, Shard)> = shards
         .iter()
         .map(|(dir, m)| {

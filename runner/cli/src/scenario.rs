@@ -177,7 +177,7 @@ pub fn run(
         };
         return match dsl::scenario::serve_sweep(script, &results, &settings, sweep, hash) {
             Ok(()) => ExitCode::SUCCESS,
-            Err(e) => error(e),
+            Err(e) => error(e.to_string()),
         };
     }
     if hidden.quiet {
