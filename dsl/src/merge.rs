@@ -57,7 +57,8 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
         ));
     }
     if first.script.is_dir() {
-        let suite: Vec<String> = crate::suite::discover(&first.script)?
+        let suite: Vec<String> = crate::suite::discover(&first.script)
+            .map_err(|e| e.to_string())?
             .iter()
             .map(|s| crate::suite::scenario_name(&first.script, s))
             .collect();

@@ -164,29 +164,32 @@ impl Report {
 
     /// The report of the `summary.json` at `path` (what `runner test` reads of each
     /// scenario's process, and a merge of test shards of each scenario).
-    pub fn read(path: &Path) -> Result<Report, String> {
-        Report::read_unnamed(path).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn read(path: &Path) -> Result<Report, SummaryError> {
+        Report::read_unnamed(path).map_err(|error| SummaryError::In {
+            path: path.to_path_buf(),
+            error: Box::new(error),
+        })
     }
 
     /// [`Report::read`] with an error that does not name the file (a scenario's
     /// reason in `runner test`, which is the same wherever its results folder is).
-    pub fn read_unnamed(path: &Path) -> Result<Report, String> {
-        let text = std::fs::read(path).map_err(|e| e.to_string())?;
-        let v: Value = serde_json::from_slice(&text).map_err(|e| e.to_string())?;
+    pub fn read_unnamed(path: &Path) -> Result<Report, SummaryError> {
+        let text = std::fs::read(path)?;
+        let v: Value = serde_json::from_slice(&text)?;
         Report::from_summary(&v)
     }
 
     /// The report that a `summary.json` ([`Report::summary`]) holds (without wall
     /// times: they are in `timing.json`).
-    pub fn from_summary(summary: &Value) -> Result<Report, String> {
+    pub fn from_summary(summary: &Value) -> Result<Report, SummaryError> {
         fn field<T: serde::de::DeserializeOwned + Default>(
             summary: &Value,
-            name: &str,
-        ) -> Result<T, String> {
+            name: &'static str,
+        ) -> Result<T, SummaryError> {
             match summary.get(name) {
                 None | Some(Value::Null) => Ok(T::default()),
                 Some(v) => serde_json::from_value(v.clone())
-                    .map_err(|e| format!("summary.json: \"{name}\": {e}")),
+                    .map_err(|error| SummaryError::Field { name, error }),
             }
         }
         Ok(Report {
@@ -231,6 +234,26 @@ impl Report {
             .collect();
         serde_json::json!({ "seconds": self.seconds, "sweeps": sweeps })
     }
+}
+
+/// A `summary.json` that cannot be read back.
+#[derive(Debug, thiserror::Error)]
+pub enum SummaryError {
+    #[error("{0}")]
+    Read(#[from] std::io::Error),
+    #[error("{0}")]
+    Json(#[from] serde_json::Error),
+    #[error("summary.json: \"{name}\": {error}")]
+    Field {
+        name: &'static str,
+        error: serde_json::Error,
+    },
+    /// One of the others, naming the file.
+    #[error("{}: {error}", path.display())]
+    In {
+        path: PathBuf,
+        error: Box<SummaryError>,
+    },
 }
 
 /// How the temporary files of [`write_atomic`] begin.

@@ -65,17 +65,21 @@ pub(crate) struct Line<'a> {
 /// The `.rhai` files under `dir`, sorted, leaving out `lib/` and `baseline/` folders. A folder
 /// reached twice (through a symbolic link back up, or two links to one folder) is
 /// searched once.
-pub fn discover(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    fn walk(dir: &Path, seen: &mut HashSet<PathBuf>, out: &mut Vec<PathBuf>) -> Result<(), String> {
+pub fn discover(dir: &Path) -> Result<Vec<PathBuf>, FileError> {
+    fn walk(
+        dir: &Path,
+        seen: &mut HashSet<PathBuf>,
+        out: &mut Vec<PathBuf>,
+    ) -> Result<(), FileError> {
         let real = dir
             .canonicalize()
-            .map_err(|e| format!("{}: {e}", dir.display()))?;
+            .map_err(FileError::io("find the folder", dir))?;
         if !seen.insert(real) {
             return Ok(());
         }
-        let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let entries = std::fs::read_dir(dir).map_err(FileError::io("read the folder", dir))?;
         for entry in entries {
-            let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
+            let path = entry.map_err(FileError::io("read the folder", dir))?.path();
             if path.is_dir() {
                 if path
                     .file_name()
@@ -247,7 +251,7 @@ pub fn run_suite(
     jobs: usize,
     baseline: &BaselineUse,
 ) -> Result<Suite, String> {
-    let scripts = discover(dir)?;
+    let scripts = discover(dir).map_err(|e| e.to_string())?;
     if scripts.is_empty() {
         return Err(format!(
             "{}: no scenario scripts (.rhai) found",

@@ -55,10 +55,35 @@ struct Worker {
     stderr: Tail,
 }
 
+/// Why a sweep's worker processes could not run it.
+#[derive(Debug, thiserror::Error)]
+pub enum WorkerError {
+    #[error("cannot start a worker process ({}): {error}", program.display())]
+    Spawn {
+        program: std::path::PathBuf,
+        error: std::io::Error,
+    },
+    #[error("a worker process has no pipes")]
+    NoPipes,
+    /// `ended`: how the process ended; `said`: its answer, if any; `log`: the last
+    /// lines of its standard error.
+    #[error("a worker process ended before it reached the sweep: {ended}{said}{log}")]
+    EndedEarly {
+        ended: String,
+        said: String,
+        log: String,
+    },
+}
+
 impl Worker {
     /// Starts a worker for the sweep `name` and waits until it is ready (it has run
     /// the script up to the sweep, so no time limit: the supervisor ran the same).
-    fn start(ctx: &Context, runner: &Runner, name: &str, hash: &str) -> Result<Worker, String> {
+    fn start(
+        ctx: &Context,
+        runner: &Runner,
+        name: &str,
+        hash: &str,
+    ) -> Result<Worker, WorkerError> {
         let mut child = Command::new(&runner.program)
             .arg("run")
             .arg(&ctx.script)
@@ -70,16 +95,14 @@ impl Worker {
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
-            .map_err(|e| {
-                format!(
-                    "cannot start a worker process ({}): {e}",
-                    runner.program.display()
-                )
+            .map_err(|error| WorkerError::Spawn {
+                program: runner.program.clone(),
+                error,
             })?;
         let (Some(stdin), Some(stdout), Some(stderr)) =
             (child.stdin.take(), child.stdout.take(), child.stderr.take())
         else {
-            return Err("a worker process has no pipes".to_string());
+            return Err(WorkerError::NoPipes);
         };
         let (send, answers) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
@@ -108,10 +131,11 @@ impl Worker {
                     Ok(line) => format!(" (it said \"{line}\")"),
                     Err(_) => String::new(),
                 };
-                Err(format!(
-                    "a worker process ended before it reached the sweep: {ended}{said}{}",
-                    process::last_lines(&worker.stderr.since(0))
-                ))
+                Err(WorkerError::EndedEarly {
+                    ended,
+                    said,
+                    log: process::last_lines(&worker.stderr.since(0)),
+                })
             }
         }
     }
@@ -242,7 +266,7 @@ pub fn run_pool(
     runner: &Runner,
     job: &Job,
     finished: &(dyn Fn(usize, Outcome) + Sync),
-) -> Result<(), String> {
+) -> Result<(), WorkerError> {
     let workers = ctx
         .options
         .threads
@@ -255,7 +279,7 @@ pub fn run_pool(
             .get(next.fetch_add(1, Ordering::SeqCst))
             .copied()
     };
-    let stopped: Mutex<Option<String>> = Mutex::new(None);
+    let stopped: Mutex<Option<WorkerError>> = Mutex::new(None);
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| {
@@ -280,9 +304,9 @@ fn lane(
     runner: &Runner,
     job: &Job,
     take: &dyn Fn() -> Option<usize>,
-    stopped: &Mutex<Option<String>>,
+    stopped: &Mutex<Option<WorkerError>>,
     finished: &(dyn Fn(usize, Outcome) + Sync),
-) -> Result<(), String> {
+) -> Result<(), WorkerError> {
     let mut worker: Option<Worker> = None;
     // Points taken, in the order sent; the first `sent` were sent to `worker`.
     let mut queue: VecDeque<usize> = VecDeque::new();
