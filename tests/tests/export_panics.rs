@@ -5,13 +5,13 @@
 //! test defines it in Rust.
 
 use fmi2::abi::{self, Status};
-use fmu_export::{ffi, variables, Env, Model, ModelError, ModelInfo, Values, Variable};
+use fmu_export::{ffi, variables, Env, Initially, Model, ModelError, ModelInfo, Values, Variable};
 use runner::fmi2::Callbacks;
 
 variables! {
     static VARIABLES;
     U = Variable::real("u", "1").input(0.0).describe("input; 13 makes outputs() panic");
-    Y = Variable::real("y", "1").output(&["u"], &["u"]).describe("output");
+    Y = Variable::real("y", "1").output(&[U], Initially::On(&[U])).describe("output");
 }
 
 struct Panicky;

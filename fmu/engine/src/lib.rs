@@ -37,26 +37,26 @@
 //!   on (20 → 60 % by default, the paper's experiment).
 
 use fmu_export::integrate::{rk4_step, substeps};
-use fmu_export::{variables, Env, Model, ModelError, ModelInfo, Values, Variable};
+use fmu_export::{variables, Env, Initially, Model, ModelError, ModelInfo, Values, Variable};
 use std::f64::consts::PI;
 
 const RPM: f64 = PI / 30.0;
 
 /// Initial values of the bench's steady state depend on all of these.
-const STEADY: &[&str] = &[
-    "throttle",
-    "speed",
-    "P_emax",
-    "n_P",
-    "e_n",
-    "n_idle",
-    "n_max",
-    "n_droop",
-    "bench",
-    "k_brake",
-    "bench_step_time",
-    "bench_step_height",
-];
+const STEADY: Initially = Initially::On(&[
+    THROTTLE,
+    SPEED,
+    P_EMAX,
+    N_P,
+    E_N,
+    N_IDLE,
+    N_MAX,
+    N_DROOP,
+    BENCH,
+    K_BRAKE,
+    BENCH_STEP_TIME,
+    BENCH_STEP_HEIGHT,
+]);
 
 variables! {
     pub static VARIABLES;
@@ -103,28 +103,28 @@ variables! {
     H_MAX = Variable::real("h_max", "s").parameter(1e-3).range(1e-6, 0.1)
         .describe("Largest internal RK4 step on the bench (independent of the communication step); must be below 2.5 times the bench's fastest time constant")
         .source("typical value: far below the bench time constant J_e / (2 k omega), about 0.7 s");
-    TORQUE = Variable::real("torque", "N.m").output(&["speed"], STEADY)
+    TORQUE = Variable::real("torque", "N.m").output(&[SPEED], STEADY)
         .describe("Engine torque T_e = K_th T_full(n)");
-    POWER = Variable::real("power", "W").output(&["speed"], STEADY)
+    POWER = Variable::real("power", "W").output(&[SPEED], STEADY)
         .describe("Engine power P_e = T_e omega");
-    TORQUE_FULL_LOAD = Variable::real("torque_full_load", "N.m").output(&["speed"], STEADY)
+    TORQUE_FULL_LOAD = Variable::real("torque_full_load", "N.m").output(&[SPEED], STEADY)
         .describe("Full-load torque T_full(n) at the current speed (eq. 3, with the idle and cut-off treatment)");
-    CRANK_SPEED = Variable::real("crank_speed", "rad/s").output(&["speed"], STEADY)
+    CRANK_SPEED = Variable::real("crank_speed", "rad/s").output(&[SPEED], STEADY)
         .describe("Crank speed omega: the input speed when driven, the integrated state on the bench");
-    N = Variable::real("n", "rpm").output(&["speed"], STEADY)
+    N = Variable::real("n", "rpm").output(&[SPEED], STEADY)
         .describe("Crank speed n in rpm");
     LOAD_TORQUE = Variable::real("load_torque", "N.m").output(&[], STEADY)
         .describe("Hydraulic brake torque k_brake omega^2 on the bench (0 when driven)");
     THROTTLE_POSITION = Variable::real("throttle_position", "1")
-        .output(&[], &["throttle", "bench", "bench_step_time", "bench_step_height"])
+        .output(&[], Initially::On(&[THROTTLE, BENCH, BENCH_STEP_TIME, BENCH_STEP_HEIGHT]))
         .describe("Throttle position K_th after the rate limit");
-    T_EMAX = Variable::real("T_emax", "N.m").output(&[], &["P_emax", "n_P", "e_n"])
+    T_EMAX = Variable::real("T_emax", "N.m").output(&[], Initially::On(&[P_EMAX, N_P, E_N]))
         .describe("Maximum torque T_emax = T_P (3 - e_n) / 2, at n_T");
-    E_T = Variable::real("e_T", "1").output(&[], &["e_n"])
+    E_T = Variable::real("e_T", "1").output(&[], Initially::On(&[E_N]))
         .describe("Torque elasticity e_T = T_emax / T_e(n_P) = 1.5 - 0.5 e_n (eq. 8)");
-    N_T = Variable::real("n_T", "rpm").output(&[], &["n_P", "e_n"])
+    N_T = Variable::real("n_T", "rpm").output(&[], Initially::On(&[N_P, E_N]))
         .describe("Engine speed n_T = e_n n_P of maximum torque");
-    N_PMAX = Variable::real("n_Pmax", "rpm").output(&[], &["n_P"])
+    N_PMAX = Variable::real("n_Pmax", "rpm").output(&[], Initially::On(&[N_P]))
         .describe("Engine speed n_P of maximum power (the parameter, as an output for a driveline's shift law)");
 }
 

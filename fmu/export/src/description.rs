@@ -1,45 +1,36 @@
 //! `modelDescription.xml` from a model's table, and the GUID derived from it.
 
 use crate::error::DescriptionError;
-use crate::{Kind, Model, LOG_CATEGORIES};
+use crate::{Initially, Kind, Model, Var, LOG_CATEGORIES};
 use fmi2::md::{self, Causality, Initial, ModelDescription, Unknown, Unknowns};
 use sha2::{Digest, Sha256};
 
-/// The 0-based rows of the variables `names` refers to, sorted, without duplicates
-/// (the rows of all inputs and exact parameters for [`crate::ALL_INPUTS_AND_PARAMETERS`]).
-pub(crate) fn dependency_rows(table: &[crate::Variable], names: &[&str]) -> Vec<usize> {
-    dependency_indices(table, names)
-        .into_iter()
-        .map(|i| i - 1)
-        .collect()
+/// The 0-based rows of `vars`, sorted, without duplicates.
+pub(crate) fn rows(vars: &[Var]) -> Vec<usize> {
+    let mut rows: Vec<usize> = vars.iter().map(|v| v.0).collect();
+    rows.sort_unstable();
+    rows.dedup();
+    rows
 }
 
-fn dependency_list(table: &[crate::Variable], names: &[&str]) -> String {
-    dependency_indices(table, names)
-        .iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
-fn dependency_indices(table: &[crate::Variable], names: &[&str]) -> Vec<usize> {
-    // Every name is a row of the table: check_table ran first.
-    let mut idx: Vec<usize> = if names == crate::ALL_INPUTS_AND_PARAMETERS {
-        (0..table.len())
+/// The 0-based rows an output's initial value depends on, sorted, without duplicates.
+pub(crate) fn initial_rows(table: &[crate::Variable], on: Initially) -> Vec<usize> {
+    match on {
+        Initially::On(vars) => rows(vars),
+        Initially::OnAllInputsAndParameters => (0..table.len())
             .filter(|&i| {
                 table[i].causality == Causality::Input || table[i].initial == Some(Initial::Exact)
             })
-            .map(|i| i + 1)
-            .collect()
-    } else {
-        names
-            .iter()
-            .filter_map(|n| table.iter().position(|v| v.name == *n).map(|i| i + 1))
-            .collect()
-    };
-    idx.sort_unstable();
-    idx.dedup();
-    idx
+            .collect(),
+    }
+}
+
+/// Rows as FMI 2.0's `dependencies` attribute: their 1-based indices.
+fn dependency_list(rows: &[usize]) -> String {
+    rows.iter()
+        .map(|i| (i + 1).to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The model description with an empty GUID: what the GUID is computed from.
@@ -113,7 +104,7 @@ fn description_without_guid<M: Model>() -> Result<ModelDescription, DescriptionE
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, v)| Unknown {
             index: i as u32 + 1,
-            dependencies: Some(dependency_list(table, v.depends_on)),
+            dependencies: Some(dependency_list(&rows(v.depends_on))),
             dependencies_kind: None,
         })
         .collect();
@@ -129,7 +120,7 @@ fn description_without_guid<M: Model>() -> Result<ModelDescription, DescriptionE
         })
         .map(|(i, v)| Unknown {
             index: i as u32 + 1,
-            dependencies: Some(dependency_list(table, v.initial_depends_on)),
+            dependencies: Some(dependency_list(&initial_rows(table, v.initial_depends_on))),
             dependencies_kind: None,
         })
         .collect();
@@ -221,7 +212,11 @@ pub fn model_description_xml<M: Model>() -> Result<String, DescriptionError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Env, ModelError, ModelInfo, Values, Variable};
+    use crate::{Env, ModelError, ModelInfo, Values, Variable, ALL_INPUTS_AND_PARAMETERS};
+
+    // The rows of the tables below.
+    const U: Var = Var(0);
+    const K: Var = Var(1);
 
     /// A small table; the two test models differ only in k's start value.
     const fn table(k_start: f64) -> [Variable; 4] {
@@ -233,10 +228,10 @@ mod tests {
                 .describe("gain")
                 .source("typical value: test"),
             Variable::real("y", "1")
-                .output(&["u"], &["u", "k"])
+                .output(&[U], Initially::On(&[U, K]))
                 .describe("y = k u"),
             Variable::real("z", "1")
-                .output(&[], &[])
+                .output(&[], Initially::On(&[]))
                 .describe("state-like output"),
         ]
     }
@@ -289,13 +284,15 @@ mod tests {
                 .describe("gain")
                 .source("typical value: test"),
             Variable::real("y", "1")
-                .output(&["u"], crate::ALL_INPUTS_AND_PARAMETERS)
+                .output(&[U], ALL_INPUTS_AND_PARAMETERS)
                 .describe("y"),
             Variable::real("p", "1")
                 .tunable(1.0)
                 .describe("tunable")
                 .source("typical value: test"),
-            Variable::real("z", "1").output(&[], &[]).describe("z"),
+            Variable::real("z", "1")
+                .output(&[], Initially::On(&[]))
+                .describe("z"),
         ];
         struct C;
         impl Model for C {

@@ -55,8 +55,8 @@ pub use fmi2;
 pub use fmi3;
 pub use instance::LogLine;
 pub use table::{
-    assert_table, check_table, table_problem, unit, Kind, Problem, RangeError, Sourced, TableError,
-    Var, Variable, ALL_INPUTS_AND_PARAMETERS, UNITS,
+    assert_table, check_table, table_problem, unit, Initially, Kind, Problem, RangeError, Sourced,
+    TableError, Var, Variable, ALL_INPUTS_AND_PARAMETERS, UNITS,
 };
 pub use v3::{instantiation_token, model_description3, model_description3_xml, TIME_NAME};
 

@@ -60,9 +60,9 @@ pub struct Variable {
     /// A citation, or "typical value: " and the reason. Required for every parameter.
     pub source: &'static str,
     /// Outputs: the inputs this output depends on directly (feedthrough) during stepping.
-    pub depends_on: &'static [&'static str],
+    pub depends_on: &'static [Var],
     /// Outputs: the inputs and exact parameters its initial value depends on.
-    pub initial_depends_on: &'static [&'static str],
+    pub initial_depends_on: Initially,
 }
 
 impl Variable {
@@ -82,7 +82,7 @@ impl Variable {
             description: "",
             source: "",
             depends_on: &[],
-            initial_depends_on: &[],
+            initial_depends_on: Initially::On(&[]),
         }
     }
 
@@ -159,12 +159,13 @@ impl Variable {
     }
 
     /// An output computed by the model (`initial="calculated"`; continuous if Real,
-    /// else discrete), with the inputs it depends on directly while stepping and the
-    /// inputs and parameters it depends on at initialisation.
+    /// else discrete). It comes with the inputs it depends on directly while stepping, and
+    /// the inputs and parameters it depends on at initialisation, each named by its [`Var`]:
+    /// `.output(&[SPEED], Initially::On(&[SPEED, P_EMAX]))`.
     pub const fn output(
         mut self,
-        depends_on: &'static [&'static str],
-        initial_depends_on: &'static [&'static str],
+        depends_on: &'static [Var],
+        initial_depends_on: Initially,
     ) -> Self {
         self.causality = Causality::Output;
         self.variability = self.time_variability();
@@ -295,14 +296,19 @@ pub struct RangeError {
     pub allowed: String,
 }
 
-/// As `initial_depends_on` of [`Variable::output`]: the output's initial value may
-/// depend on every input and every exact variable (parameter) of the table. The model
-/// description lists them all; the model need not copy the names.
-pub const ALL_INPUTS_AND_PARAMETERS: &[&str] = &["*"];
-
-const fn is_all(list: &[&str]) -> bool {
-    list.len() == 1 && same(list[0], "*")
+/// What an output's initial value depends on: `initial_depends_on` of
+/// [`Variable::output`], e.g. `Initially::On(&[P_EMAX, N_P])`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initially {
+    /// These inputs and exact variables (parameters).
+    On(&'static [Var]),
+    /// Every input and every exact variable of the table: the model description lists
+    /// them all, and the model need not name them.
+    OnAllInputsAndParameters,
 }
+
+/// [`Initially::OnAllInputsAndParameters`], the most common case, by a shorter name.
+pub const ALL_INPUTS_AND_PARAMETERS: Initially = Initially::OnAllInputsAndParameters;
 
 /// The units a table may use, with their SI base-unit exponents. One list for every
 /// model, so that `rpm` means the same everywhere.
@@ -384,6 +390,7 @@ pub enum Problem {
     ParameterWithoutSource,
     DependsOnNonInput(&'static str),
     InitiallyDependsOnNonExact(&'static str),
+    DependsOnRowOutsideTable,
     DependenciesOnNonOutput,
 }
 
@@ -406,6 +413,9 @@ impl Problem {
             Problem::DependsOnNonInput(_) => "depends on a variable that is not an input",
             Problem::InitiallyDependsOnNonExact(_) => {
                 "initially depends on a variable that is neither an input nor an exact variable"
+            }
+            Problem::DependsOnRowOutsideTable => {
+                "depends on a Var that is not a row of its table (one of another table?)"
             }
             Problem::DependenciesOnNonOutput => "is not an output but lists dependencies",
         }
@@ -457,6 +467,15 @@ const fn find(vars: &[Variable], name: &str) -> Option<usize> {
     None
 }
 
+/// The row a [`Var`] names; `None` if it lies beyond the table.
+const fn row(vars: &[Variable], var: Var) -> Option<&Variable> {
+    if var.0 < vars.len() {
+        Some(&vars[var.0])
+    } else {
+        None
+    }
+}
+
 const fn known_unit(name: &str) -> bool {
     let mut i = 0;
     while i < UNITS.len() {
@@ -475,8 +494,8 @@ const fn bad(variable: &'static str, problem: Problem) -> Option<TableError> {
 /// The first problem of a table, if any. It checks unique names, a description for every
 /// row, a legal FMI 2.0 combination, and known units on Reals only. It checks start values
 /// where required (and in range) and nowhere else, and a source for every parameter.
-/// Dependencies must be on outputs only and name inputs (at initialisation, inputs or exact
-/// variables).
+/// Dependencies must be on outputs only and be rows of the table that are inputs (at
+/// initialisation, inputs or exact variables).
 pub const fn table_problem(vars: &[Variable]) -> Option<TableError> {
     let mut i = 0;
     while i < vars.len() {
@@ -519,27 +538,34 @@ pub const fn table_problem(vars: &[Variable]) -> Option<TableError> {
         if matches!(v.causality, Causality::Parameter) && v.source.is_empty() {
             return bad(name, Problem::ParameterWithoutSource);
         }
-        let lists_dependencies = !(v.depends_on.is_empty() && v.initial_depends_on.is_empty());
+        let initial_depends_on = match v.initial_depends_on {
+            Initially::On(list) => list,
+            Initially::OnAllInputsAndParameters => &[],
+        };
+        let lists_dependencies =
+            !v.depends_on.is_empty() || !matches!(v.initial_depends_on, Initially::On(&[]));
         if lists_dependencies && !matches!(v.causality, Causality::Output) {
             return bad(name, Problem::DependenciesOnNonOutput);
         }
         let mut k = 0;
         while k < v.depends_on.len() {
-            let d = v.depends_on[k];
-            match find(vars, d) {
-                Some(j) if matches!(vars[j].causality, Causality::Input) => {}
-                _ => return bad(name, Problem::DependsOnNonInput(d)),
+            let Some(d) = row(vars, v.depends_on[k]) else {
+                return bad(name, Problem::DependsOnRowOutsideTable);
+            };
+            if !matches!(d.causality, Causality::Input) {
+                return bad(name, Problem::DependsOnNonInput(d.name));
             }
             k += 1;
         }
         k = 0;
-        while k < v.initial_depends_on.len() && !is_all(v.initial_depends_on) {
-            let d = v.initial_depends_on[k];
-            match find(vars, d) {
-                Some(j)
-                    if matches!(vars[j].causality, Causality::Input)
-                        || matches!(vars[j].initial, Some(Initial::Exact)) => {}
-                _ => return bad(name, Problem::InitiallyDependsOnNonExact(d)),
+        while k < initial_depends_on.len() {
+            let Some(d) = row(vars, initial_depends_on[k]) else {
+                return bad(name, Problem::DependsOnRowOutsideTable);
+            };
+            let input_or_exact = matches!(d.causality, Causality::Input)
+                || matches!(d.initial, Some(Initial::Exact));
+            if !input_or_exact {
+                return bad(name, Problem::InitiallyDependsOnNonExact(d.name));
             }
             k += 1;
         }
@@ -775,10 +801,35 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("(\"furlong\")"));
-        let bad_dep = [Variable::real("y", "1")
-            .output(&["nope"], &[])
-            .describe("y")];
-        assert_eq!(problem(&bad_dep), Problem::DependsOnNonInput("nope"));
+        // A Var names a row, so a dependency cannot be misspelt; what it names can
+        // still be the wrong kind of row, or no row of this table.
+        let u = Variable::real("u", "1").input(0.0).describe("u");
+        let k = Variable::real("k", "1")
+            .parameter(1.0)
+            .describe("k")
+            .source("typical value: test");
+        let y = |deps, initial| Variable::real("y", "1").output(deps, initial).describe("y");
+        assert_eq!(
+            problem(&[u, k, y(&[Var(0), Var(1)], Initially::On(&[]))]),
+            Problem::DependsOnNonInput("k")
+        );
+        assert_eq!(
+            problem(&[u, k, y(&[], Initially::On(&[Var(1), Var(2)]))]),
+            Problem::InitiallyDependsOnNonExact("y")
+        );
+        assert_eq!(
+            problem(&[u, k, y(&[Var(3)], Initially::On(&[]))]),
+            Problem::DependsOnRowOutsideTable
+        );
+        assert_eq!(
+            problem(&[u, k, y(&[], Initially::On(&[Var(7)]))]),
+            Problem::DependsOnRowOutsideTable
+        );
+        check_table(&[u, k, y(&[Var(0)], Initially::On(&[Var(0), Var(1)]))]).unwrap();
+        check_table(&[u, k, y(&[], ALL_INPUTS_AND_PARAMETERS)]).unwrap();
+        let mut local = y(&[Var(0)], Initially::On(&[]));
+        local.causality = Causality::Local;
+        assert_eq!(problem(&[u, local]), Problem::DependenciesOnNonOutput);
         let bad_start = [Variable::real("u", "1")
             .input(2.0)
             .range(0.0, 1.0)
@@ -801,7 +852,9 @@ mod tests {
         // A Boolean input or output is discrete, never continuous.
         let flags = [
             Variable::boolean("b").input(0.0).describe("b"),
-            Variable::integer("g").output(&["b"], &["b"]).describe("g"),
+            Variable::integer("g")
+                .output(&[Var(0)], Initially::On(&[Var(0)]))
+                .describe("g"),
         ];
         assert!(flags.iter().all(|v| v.variability == Variability::Discrete));
         check_table(&flags).unwrap();

@@ -4,7 +4,7 @@
 //! parameter. The tests drive it through the kit's instance code and check that FMU states
 //! continue bit-identically.
 
-use crate::{variables, Direct, Env, Model, ModelError, ModelInfo, Values, Variable};
+use crate::{variables, Direct, Env, Initially, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -20,11 +20,11 @@ variables! {
         .describe("largest allowed k").source("typical value: test");
     LABEL = Variable::string("label").parameter_str("none")
         .describe("a text").source("typical value: test");
-    Y = Variable::real("y", "1").output(&[], &["u"])
+    Y = Variable::real("y", "1").output(&[], Initially::On(&[U]))
         .describe("u delayed by n steps, times 2 once tracking");
-    X = Variable::real("x", "1").output(&[], &[])
+    X = Variable::real("x", "1").output(&[], Initially::On(&[]))
         .describe("integral of u (kept in the variables)");
-    MODE = Variable::integer("mode").output(&[], &[])
+    MODE = Variable::integer("mode").output(&[], Initially::On(&[]))
         .describe("0 waiting, 1 tracking");
 }
 

@@ -26,7 +26,7 @@ pub mod vehicle;
 
 use control::Driver;
 use fmu_export::{
-    table_struct, variables, Env, Model, ModelError, ModelInfo, Values, Variable,
+    table_struct, variables, Env, Initially, Model, ModelError, ModelInfo, Values, Var, Variable,
     ALL_INPUTS_AND_PARAMETERS,
 };
 use sim::{Config, ConfigError, Controller, Disturbances, Dynamics, State, Weights};
@@ -38,7 +38,7 @@ const RAJAMANI: &str = "Rajamani, Vehicle Dynamics and Control, 2nd ed. (Springe
 const MAX_WEIGHT_RATIO: f64 = 1e6;
 
 /// Every output whose value follows the inputs directly.
-const FEEDTHROUGH: &[&str] = &["steer", "y_ref", "y_ref_rate", "V_x_in"];
+const FEEDTHROUGH: &[Var] = &[STEER, Y_REF, Y_REF_RATE, V_X_IN];
 
 const SEDAN: Vehicle = Vehicle::RAJAMANI_SEDAN;
 const DRIVER: Driver = Driver::TYPICAL;
@@ -159,15 +159,15 @@ variables! {
         .describe("Rate of the desired path's lateral position: over a step the path is y_ref + y_ref_rate (t - t_step), and the LQR tracks [y_ref, y_ref_rate, y_ref_rate/V_x, 0], the driver perceives its rate (0: a path that moves only in steps)");
     V_X_IN = Variable::real("V_x_in", "m/s").input(20.0).range(0.0, sim::V_MAX)
         .describe("Forward speed when use_V_x_in (held over each step; below 1 m/s the slip angles' denominator stays at 1 m/s and the LQR gain at its 1 m/s value)");
-    LATDEV = Variable::real("latdev", "m").output(&[], &["y_0"])
+    LATDEV = Variable::real("latdev", "m").output(&[], Initially::On(&[Y_0]))
         .describe("Lateral deviation y of the centre of gravity from the straight reference line");
-    LATVEL = Variable::real("latvel", "m/s").output(&["V_x_in"], ALL_INPUTS_AND_PARAMETERS)
+    LATVEL = Variable::real("latvel", "m/s").output(&[V_X_IN], ALL_INPUTS_AND_PARAMETERS)
         .describe("Lateral velocity ydot = v_y + V_x eps (v_y the body-fixed lateral velocity)");
     LATAC = Variable::real("latac", "m/s2").output(FEEDTHROUGH, ALL_INPUTS_AND_PARAMETERS)
         .describe("Lateral acceleration ydotdot = dv_y/dt + V_x r, what the tyres carry (with a varying speed the path-frame ydotdot adds dV_x/dt eps, which a speed held over the step does not have)");
-    YAWAN = Variable::real("yawan", "rad").output(&[], &[])
+    YAWAN = Variable::real("yawan", "rad").output(&[], Initially::On(&[]))
         .describe("Heading (yaw angle) deviation eps from the path");
-    YAWVEL = Variable::real("yawvel", "rad/s").output(&[], &[])
+    YAWVEL = Variable::real("yawvel", "rad/s").output(&[], Initially::On(&[]))
         .describe("Yaw rate epsdot");
     YAWAC = Variable::real("yawac", "rad/s2").output(FEEDTHROUGH, ALL_INPUTS_AND_PARAMETERS)
         .describe("Yaw acceleration epsdotdot");
@@ -175,19 +175,19 @@ variables! {
         .describe("Front-wheel angle applied, beta / i_s");
     BETA = Variable::real("beta", "rad").output(FEEDTHROUGH, ALL_INPUTS_AND_PARAMETERS)
         .describe("Steering-wheel angle applied: steer + disturbances + driver + i_s times the LQR's delta");
-    BETA_DRIVER = Variable::real("beta_driver", "rad").output(&[], &[])
+    BETA_DRIVER = Variable::real("beta_driver", "rad").output(&[], Initially::On(&[]))
         .describe("The driver's steering-wheel angle (0 unless controller is 1 or 3)");
-    PATH_ERROR = Variable::real("path_error", "m").output(&["y_ref"], ALL_INPUTS_AND_PARAMETERS)
+    PATH_ERROR = Variable::real("path_error", "m").output(&[Y_REF], ALL_INPUTS_AND_PARAMETERS)
         .describe("Deviation from the desired path, y - y_ref");
-    K_1 = Variable::real("K_1", "rad/m").output(&["V_x_in"], ALL_INPUTS_AND_PARAMETERS)
+    K_1 = Variable::real("K_1", "rad/m").output(&[V_X_IN], ALL_INPUTS_AND_PARAMETERS)
         .describe("LQR gain on y (delta = -K x, x = [y, ydot, eps, epsdot]); time-varying with finite_horizon; 0 when no stabilising gain exists");
-    K_2 = Variable::real("K_2", "rad.s/m").output(&["V_x_in"], ALL_INPUTS_AND_PARAMETERS)
+    K_2 = Variable::real("K_2", "rad.s/m").output(&[V_X_IN], ALL_INPUTS_AND_PARAMETERS)
         .describe("LQR gain on ydot");
-    K_3 = Variable::real("K_3", "1").output(&["V_x_in"], ALL_INPUTS_AND_PARAMETERS)
+    K_3 = Variable::real("K_3", "1").output(&[V_X_IN], ALL_INPUTS_AND_PARAMETERS)
         .describe("LQR gain on eps");
-    K_4 = Variable::real("K_4", "s").output(&["V_x_in"], ALL_INPUTS_AND_PARAMETERS)
+    K_4 = Variable::real("K_4", "s").output(&[V_X_IN], ALL_INPUTS_AND_PARAMETERS)
         .describe("LQR gain on epsdot");
-    P_CONVERGED = Variable::boolean("P_converged").output(&["V_x_in"], ALL_INPUTS_AND_PARAMETERS)
+    P_CONVERGED = Variable::boolean("P_converged").output(&[V_X_IN], ALL_INPUTS_AND_PARAMETERS)
         .describe("The Riccati solution behind K is valid: the algebraic one solved (steady gain), or the finite-horizon P(t) within 1e-6 of it");
 }
 

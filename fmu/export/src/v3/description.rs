@@ -150,10 +150,7 @@ fn description_without_token<M: Model>() -> Result<ModelDescription, Description
         .filter(|(_, v)| v.causality == C2::Output)
         .map(|(i, v)| Unknown {
             value_reference: i as u32,
-            dependencies: Some(references(&crate::description::dependency_rows(
-                table,
-                v.depends_on,
-            ))),
+            dependencies: Some(references(&crate::description::rows(v.depends_on))),
             dependencies_kind: None,
         })
         .collect();
@@ -168,7 +165,7 @@ fn description_without_token<M: Model>() -> Result<ModelDescription, Description
         })
         .map(|(i, v)| Unknown {
             value_reference: i as u32,
-            dependencies: Some(references(&crate::description::dependency_rows(
+            dependencies: Some(references(&crate::description::initial_rows(
                 table,
                 v.initial_depends_on,
             ))),
@@ -276,7 +273,7 @@ pub fn model_description3_xml<M: Model>() -> Result<String, DescriptionError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Env, ModelError, ModelInfo, Values, Variable};
+    use crate::{Env, Initially, ModelError, ModelInfo, Values, Var, Variable};
 
     static TABLE: [Variable; 6] = [
         Variable::real("u", "1")
@@ -298,7 +295,8 @@ mod tests {
             .describe("data")
             .source("typical value: test"),
         Variable::real("y", "1")
-            .output(&["u"], &["u", "k"])
+            // On u (row 0) and, initially, k (row 1).
+            .output(&[Var(0)], Initially::On(&[Var(0), Var(1)]))
             .describe("y"),
     ];
 
