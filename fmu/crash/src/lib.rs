@@ -285,7 +285,7 @@ impl Crash {
         } else {
             std::path::PathBuf::from(file)
         };
-        let r = record::read(&path).map_err(|e| model_error("record_file", e))?;
+        let r = record::read(&path).map_err(|e| model_error(VARIABLES[RECORD_FILE.0].name, e))?;
         let d = if v.get::<bool>(CFC_FILTER) {
             pulse::filtered_differences(&r.t, &r.x, f64::from(v.get::<i32>(CFC))).map_err(|e| {
                 model_error(
@@ -380,7 +380,7 @@ impl Model for Crash {
 
     fn initialize(&self, _: &mut Values, time: f64) -> Result<State, Error> {
         let mut running = Running {
-            pulse: criteria::Pulse::new(self.g).map_err(|e| model_error("g", e))?,
+            pulse: criteria::Pulse::new(self.g).map_err(|e| model_error(VARIABLES[G.0].name, e))?,
             deformation: criteria::Deformation::new(),
         };
         match &self.source {
