@@ -411,8 +411,8 @@ impl Impact {
     }
 
     /// Where inside a step from s0 to s1 (over h) the first kink is crossed or a
-    /// crest is reached (a speed turning from + to −, after which the force follows
-    /// the unloading line instead of the loading curve).
+    /// crest is reached. At a crest the speed turns from + to −; after it the force
+    /// follows the unloading line instead of the loading curve.
     fn first_kink(&self, s0: &State, s1: &State, h: f64) -> Option<f64> {
         let (body, engine) = self.kinks(s0);
         let paths = [

@@ -1,9 +1,9 @@
 //! Criteria of a crash pulse, for any series: a measured record, a filtered channel, a
 //! simulated run.
 //!
-//! A sampled pulse is read as the piecewise-linear interpolant of its samples, and every
-//! integral criterion is computed exactly on that interpolant (segments that change sign
-//! are split at the zero crossing). HIC windows start and end on sample instants, as in
+//! A sampled pulse is read as the piecewise-linear interpolant of its samples. Every
+//! integral criterion is computed exactly on that interpolant; segments that change sign
+//! are split at the zero crossing. HIC windows start and end on sample instants, as in
 //! the standard practice of ISO/TR 12350 and NHTSA's software; on a smooth pulse the
 //! sampled maximum differs from the continuous one by O(dt²).
 //!
@@ -23,9 +23,9 @@
 //! The accumulators [`Pulse`] and [`Deformation`] take one sample at a time and hold the
 //! criteria of everything they have seen, so an FMU can output running criteria; the
 //! functions [`pulse`] and [`deformation`] feed a whole series through them. The
-//! single criteria [`peak`], [`delta_v`] and [`gsi`] are one pass over the series each,
-//! [`clip`] one pass with the incremental level search, and [`hic`] costs W/Δt
-//! operations per sample (the windows ending on it: 360 for HIC36 at 10 kHz).
+//! single criteria [`peak`], [`delta_v`] and [`gsi`] are one pass over the series each.
+//! [`clip`] is one pass with the incremental level search. [`hic`] costs W/Δt
+//! operations per sample, one per window ending on it (360 for HIC36 at 10 kHz).
 
 use crate::Error;
 use serde::{Deserialize, Serialize};
@@ -119,7 +119,7 @@ fn abs_power_integral(p: f64, q: f64, d: f64, n: f64) -> f64 {
 
 /// ∫₀ᵈ (u + (w − u) s/d)ⁿ ds for u, w ≥ 0, which is d (hiⁿ⁺¹ − loⁿ⁺¹) / ((n + 1)(hi − lo)).
 /// Where the ramp is nearly flat that difference cancels; there the midpoint value is
-/// used, whose error n(n − 1)/24 ((hi − lo)/hi)² is below 2e-11 at the switch, as is the
+/// used. Its error n(n − 1)/24 ((hi − lo)/hi)² is below 2e-11 at the switch. So is the
 /// cancellation error (2.2e-16 / 1e-5) just above it.
 fn power_ramp(u: f64, w: f64, d: f64, n: f64) -> f64 {
     let (lo, hi) = if u < w { (u, w) } else { (w, u) };

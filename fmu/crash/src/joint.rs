@@ -117,10 +117,10 @@ pub enum Unload {
     Ratio(f64),
 }
 
-/// A joint's characteristic: its loading curve's shape, three points (deformation as a
-/// fraction of the stroke, deceleration as a fraction of the level), scaled so that it
-/// stops the arrival within the stroke, then multiplied by `stiffness`; and its
-/// unloading.
+/// A joint's characteristic: its loading curve and its unloading. The curve's shape is
+/// three points (deformation as a fraction of the stroke, deceleration as a fraction of
+/// the level). It is scaled so that it stops the arrival within the stroke, then
+/// multiplied by `stiffness`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Joint {
     pub name: &'static str,

@@ -9,8 +9,8 @@
 //! factor). Nothing is tuned by hand; what a set shows follows from that rule.
 //!
 //! - [`VEHICLE`]: 1000 kg on a linear structure, in closed form. The pulse of a mass on a
-//!   linear spring peaks at `v₀ √(k/m)`, so 30 g needs `k = m (30 g/v₀)² = 480.6 kN/m`, and
-//!   crushes `v₀ √(m/k) = 0.61 m`. The pulse is a quarter sine of ω = √(k/m) up to the
+//!   linear spring peaks at `v₀ √(k/m)`. So 30 g needs `k = m (30 g/v₀)² = 480.6 kN/m`,
+//!   which crushes `v₀ √(m/k) = 0.61 m`. The pulse is a quarter sine of ω = √(k/m) up to the
 //!   crest (71.7 ms). Then comes a quarter sine of the 100 times stiffer unloading down to
 //!   the set (7.2 ms more): 78.9 ms in all, not a half-sine.
 //! - [`vehicle_damped`]: the same with a dashpot, ζ = 0.1 of the initial slope.
@@ -192,12 +192,12 @@ pub fn vehicle_damped() -> Result<Set, Error> {
 pub const MOUNT_OMEGA: f64 = 2.0 * std::f64::consts::PI * 10.0;
 pub const MOUNT_ZETA: f64 = 0.2;
 
-/// The front engine's contact: it reaches the barrier after 0.4 m of body crush. (Typical
-/// value: bumper, crash boxes and radiator in front of a transverse engine in a compact car,
-/// some 0.3-0.5 m.) Then it crushes a linear structure of 200 kN/m, 20 kN at 0.1 m. (Typical
-/// value: the radiator, fan and cross member between engine and barrier, softer than the
-/// body's front.) The engine-position finding holds for any contact from 50 to 500 kN/m and
-/// gaps from 0.2 to 0.5 m (tests/barrier.rs).
+/// The front engine's contact: it reaches the barrier after 0.4 m of body crush. Typical
+/// value: bumper, crash boxes and radiator lie in front of a transverse engine in a compact
+/// car, some 0.3-0.5 m. Then it crushes a linear structure of 200 kN/m, 20 kN at 0.1 m.
+/// Typical value: the radiator, fan and cross member between engine and barrier are softer
+/// than the body's front. The engine-position finding holds for any contact from 50 to
+/// 500 kN/m and gaps from 0.2 to 0.5 m (tests/barrier.rs).
 pub const FRONT_ENGINE_CONTACT: (f64, f64, f64) = (0.4, 20e3, 0.1);
 
 /// The engine block of the two-mass sets, 200 kg (typical value: 20 % of a 1000 kg car,

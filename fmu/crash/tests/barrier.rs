@@ -469,8 +469,8 @@ fn with_one_structure_the_crush_grows_as_the_root_of_the_mass() {
 
 #[test]
 fn the_unloading_line_starts_at_a_crest_inside_a_step() {
-    // A linear structure k under 1000 kg at 13.42 m/s, unloading 100 times stiffer, with
-    // the RK4 step chosen so that the crest, at t_c = (π/2) √(m/k), falls in the middle
+    // A linear structure k under 1000 kg at 13.42 m/s, unloading 100 times stiffer. The
+    // RK4 step is chosen so that the crest, at t_c = (π/2) √(m/k), falls in the middle
     // of a step. After the crest the spring must follow the unloading line; the mass
     // then leaves at e v0 with e = √(k/k_u) = 0.1 (closed form). Were the step not split
     // at the crest, the force would follow the loading curve until the step's end,

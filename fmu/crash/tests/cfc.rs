@@ -187,8 +187,8 @@ fn constants_pass_unchanged() {
 #[test]
 fn the_filtered_route_recovers_the_peak_of_a_noisy_record() {
     // A 30 g, 90 ms half-sine deceleration that brings v0 = 2AT/π to rest. The displacement is
-    // recorded at 10 kHz from 50 ms before to 60 ms after, with 50 µm of white measurement
-    // noise (the resolution of a good string potentiometer or film analysis). Raw second
+    // recorded at 10 kHz from 50 ms before to 60 ms after. It carries 50 µm of white
+    // measurement noise, the resolution of a good string potentiometer or film analysis. Raw second
     // differences amplify it by √6/dt² (12 000 m/s² rms). CFC 60 leaves about 0.5 g rms (noise
     // variance through (2πf)⁴ |H|⁴ up to ~125 Hz).
     let (a_peak, dur, dt, sigma) = (30.0 * G, 0.090, 1e-4, 50e-6);

@@ -76,7 +76,7 @@ fn the_default_plays_back_table1_row_by_row() {
 
 #[test]
 fn a_step_across_the_records_end_ends_at_it() {
-    // From 0.152 s, a step of 12 ms ends at the last sample (0.16 s), with the
+    // From 0.152 s, a step of 12 ms ends at the last sample (0.16 s). It gives the
     // outputs and criteria of the whole record, as a run that steps onto it.
     let mut across = playback(&[], None).unwrap();
     let mut onto = playback(&[], None).unwrap();

@@ -3,10 +3,10 @@
 //! Paper 1 verifies its vehicle model on this car but prints none of its data. The
 //! values below come from public sources where there are any (cited), and are
 //! otherwise labelled "typical value" with the reason for the number. The Driveline
-//! FMU's defaults are these constants (its variable table reads them), the system file
-//! `scenarios/florida.json` carries the engine and driveline values (a test checks it
-//! against this module), and `runner info target/fmu/Driveline.fmu` prints every value
-//! with its source.
+//! FMU's defaults are these constants: its variable table reads them. The system file
+//! `scenarios/florida.json` carries the engine and driveline values, and a test checks it
+//! against this module. `runner info target/fmu/Driveline.fmu` prints every value with
+//! its source.
 //!
 //! Public figures used, each page read on 2026-12-15 in the stored copy of the project's
 //! search corpus. The copies carry no revision ids, so none are given.
@@ -16,8 +16,8 @@
 //!   petrol engine, front-wheel drive (traction avant); the Florida uses the Fiat
 //!   Tipo's 1.4 and 1.6 engines (the frwiki.wiki copies);
 //! - espirituracer.com, "Coche del día: FIAT Tipo 1.4": the Tipo's 1372 cm³ engine gives
-//!   72 CV (53 kW) at 6000 rpm and 11 mkg (108 N·m) at 2900 rpm, five gears with 5th at
-//!   33.2 km/h per 1000 rpm;
+//!   72 CV (53 kW) at 6000 rpm and 11 mkg (108 N·m) at 2900 rpm. It has five gears, 5th
+//!   at 33.2 km/h per 1000 rpm;
 //! - italdesign.it, the Florida's page: C_d 0.279 for the design;
 //! - the road tests of [`published`].
 //!

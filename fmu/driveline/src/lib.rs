@@ -23,8 +23,8 @@
 //! α_w) / r_d. The body with its two rolling wheels gives F − ΣR = (m + 2 J_w / r_d²) a.
 //! Together, (m + (4 J_w + η J_e G²) / r_d²) a = η G T_e / r_d − ΣR = F_o − ΣR.
 //!
-//! The same form, η on the engine's term, is the "equivalent mass of rotating parts" m_eq =
-//! I_w / r_w² + η_t I_e (i_f i_g / r_w)² of thecartech.com's car performance formulas. (As
+//! The same form, η on the engine's term, is thecartech.com's "equivalent mass of rotating
+//! parts" in its car performance formulas: m_eq = I_w / r_w² + η_t I_e (i_f i_g / r_w)². (As
 //! quoted on physicsforums.com, "Equivalent mass of rotating parts", read 2026-12-15.)
 //! Forms without η on that term take the loss on T_e alone. They pass more than η of the
 //! clutch's power while the engine accelerates, and would make δ larger by (1 − η) J_e G² /
@@ -88,9 +88,9 @@
 //!    upshift into k left it (v_(k−1)k · i_k / i_(k−1): a hysteresis that cannot hunt);
 //! 2. (b) the step gearbox shifting at P_emax or at T_emax. By default (`b_at_n_T` false)
 //!    it works between them. It shifts up when the engine (at the vehicle speed, G v / r_d)
-//!    reaches n_P, and down when it falls below n_T and below the same hysteresis speed as
-//!    in (a). With `b_at_n_T` it shifts up when the engine reaches n_T, and down at the
-//!    hysteresis speed;
+//!    reaches n_P. It shifts down when the engine falls below n_T and the vehicle below the
+//!    hysteresis speed of (a). With `b_at_n_T` it shifts up when the engine reaches n_T,
+//!    and down at the hysteresis speed;
 //! 3. (c) the CVT holding the engine at n_T (T_emax);
 //! 4. (d) the CVT holding it at n_P (P_emax).
 //!

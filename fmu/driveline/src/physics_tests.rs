@@ -73,8 +73,8 @@ fn car() -> Car {
 #[test]
 fn locked_in_gear_follows_the_tractive_balance() {
     // 3rd gear, clutch locked, constant torque, 2 % uphill, from 20 m/s. Then m delta dv/dt
-    // = F_o - m g (f_0 cos + sin) - B v^2, with F_o = T i_m i_0 eta / r_d and m delta = m +
-    // (4 J_w + eta J_e (i_m i_0)^2) / r_d^2: v(t) is a tanh.
+    // = F_o - m g (f_0 cos + sin) - B v^2, a tanh in time. Here F_o = T i_m i_0 eta / r_d
+    // and m delta = m + (4 J_w + eta J_e (i_m i_0)^2) / r_d^2.
     let c = car();
     let (torque, grade, v0) = (80.0, 0.02, 20.0);
     let veh = vehicle(&[(GRADE, grade), (V_0, v0)]);
@@ -220,9 +220,9 @@ fn coast_down_matches_the_resistance_model() {
 
 #[test]
 fn the_gearbox_passes_eta_forward_and_takes_one_over_eta_on_the_overrun() {
-    // Locked in 3rd: accelerating with 80 N.m from 10 m/s (power flows to the wheels), and
-    // running away down a 10 % grade with no torque from 15 m/s (the wheels drive the
-    // engine up: the overrun). Each side of the gearbox follows from Newton's laws on what
+    // Locked in 3rd, two runs. One accelerates with 80 N.m from 10 m/s (power flows to the
+    // wheels). One runs away down a 10 % grade with no torque from 15 m/s (the wheels drive
+    // the engine up: the overrun). Each side of the gearbox follows from Newton's laws on what
     // the state reports (alpha_w = a / r_d, alpha_e = G alpha_w):
     //   input  P_in  = T_c omega_e with T_c = T_e - J_e alpha_e   (the engine),
     //   output P_out = T_w omega_w with T_w = r_d F_t + 2 J_w alpha_w (the wheels).
@@ -323,8 +323,8 @@ fn a_clutch_start_dissipates_the_slip_phase_integral() {
 #[test]
 fn too_much_torque_spins_the_wheels() {
     // 1st gear, 400 N.m from 5 m/s: the driveline would need far more than phi N, so the wheels
-    // spin. The body only gets mu(s) N, with mu = phi - (phi - phi_s) s and Wong's front-drive
-    // axle load N = psi m g - (h/L)(F - f_0 m g). Solved for F,
+    // spin. The body only gets mu(s) N, with mu = phi - (phi - phi_s) s. The axle load is
+    // Wong's for front drive, N = psi m g - (h/L)(F - f_0 m g). Solved for F,
     // F = mu (psi + f_0 h/L) m g / (1 + mu h/L).
     // Driving the rear axle instead (same share psi on it), traction loads it:
     // N = psi m g + (h/L)(F - f_0 m g), F = mu (psi - f_0 h/L) m g / (1 - mu h/L).
@@ -397,7 +397,7 @@ struct Seen {
     cvt_kinks: usize,
 }
 
-/// Runs `n` steps of 10 ms with the inputs `u(t, omega_e)` and asserts at every step
+/// Runs `n` steps of 10 ms with the inputs `u(t, omega_e)`. At every step it asserts
 /// that the engine's work equals the kinetic energy gained plus every loss and the
 /// climb, and that each loss is dissipated (>= 0).
 fn energy_run(veh: &Vehicle, n: usize, u: impl Fn(f64, f64) -> Inputs) -> (State, Seen) {

@@ -217,15 +217,15 @@ impl Engine {
     /// The bench's equilibrium K T_full(ω) = k ω² for a throttle position K: the
     /// highest one, which is where a running engine settles. The balance
     /// f(ω) = K T_full(ω) − k ω² falls with ω above the torque peak and is ≤ 0 at
-    /// n_max, so it is found region by region from the top, each by a quadratic.
+    /// n_max. So it is found region by region from the top, each by a quadratic.
     pub fn steady_speed(&self, k_th: f64) -> f64 {
         if k_th == 0.0 {
             return 0.0;
         }
         let k = self.k_brake;
-        // Droop (ω_d, ω_max): K T_d (ω_max − ω)/Δ = k ω², if f(ω_d) > 0. The root of
-        // k ω² + s ω − s ω_max = 0 in its cancellation-free form, exact for k → 0
-        // (where (−s + √(s² + 4ksω_max))/2k loses every digit) and for k = 0 itself.
+        // Droop (ω_d, ω_max): K T_d (ω_max − ω)/Δ = k ω², if f(ω_d) > 0. This is the
+        // root of k ω² + s ω − s ω_max = 0 in its cancellation-free form. It is exact for
+        // k → 0, where (−s + √(s² + 4ksω_max))/2k loses every digit, and for k = 0 itself.
         let t_d = k_th * self.ch.torque(self.omega_droop);
         if t_d > k * self.omega_droop * self.omega_droop {
             let s = t_d / (self.omega_max - self.omega_droop);
@@ -519,7 +519,7 @@ mod tests {
     /// The bench balance f(ω) = K T_full(ω) − k ω² = 0 for throttle `k_th`, found without
     /// `steady_speed`'s algebra: by bisection of the residual over (0, ω_max]. f is concave
     /// there: each piece of T_full is concave or linear, the kinks bend down, and −k ω² is
-    /// concave. With f ≥ 0 near standstill and f(ω_max) = −k ω_max² ≤ 0, the running
+    /// concave. f ≥ 0 near standstill and f(ω_max) = −k ω_max² ≤ 0. So the running
     /// balance is the one edge of {f > 0}, which bisection finds to the last bit. Also
     /// returns the region the boundary signs put it in: f is positive below the root and
     /// negative above it.
@@ -612,8 +612,8 @@ mod tests {
         assert_eq!(regions.len(), 3, "regions reached: {regions:?}");
     }
 
-    /// Runs a bench whose internal step is `h` exactly (the communication step too,
-    /// so there is one RK4 step per call), bypassing `new`'s step limit, and returns
+    /// Runs a bench whose internal step is `h` exactly, bypassing `new`'s step limit.
+    /// `h` is the communication step too, so there is one RK4 step per call. Returns
     /// the crank speed after `t_end`, or `None` if the integration failed.
     fn bench_with_step(changes: &[(fmu_export::Var, f64)], h: f64, t_end: f64) -> Option<f64> {
         let (mut e, mut v) = engine(changes);
@@ -651,9 +651,9 @@ mod tests {
             w > e.omega_droop && w < e.omega_max,
             "the balance is in the droop"
         );
-        // The bench's rate there, by a central difference of its right-hand side (the
-        // droop is linear, so 1e-3 rad/s is exact up to rounding), and explicit RK4's
-        // stability limit on the negative real axis, h lambda = 2.785.
+        // The bench's rate there, by a central difference of its right-hand side. The
+        // droop is linear, so a difference over 1e-3 rad/s is exact up to rounding.
+        // Explicit RK4's stability limit on the negative real axis is h lambda = 2.785.
         let lambda = -(f(w + 1e-3) - f(w - 1e-3)) / 2e-3;
         let h_limit = 2.785 / lambda;
         // Below the limit the run settles at the balance (1e-9 relative: 8 s is more than

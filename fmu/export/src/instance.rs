@@ -447,9 +447,9 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Sets numeric variables: all are checked (value reference, type, whether
-    /// settable now, range, and — for a tunable parameter in step mode — the model's
-    /// own checks) before any is changed, so a rejected call changes nothing.
+    /// Sets numeric variables. All are checked before any is changed, so a rejected
+    /// call changes nothing. The checks are the value reference, type, whether settable
+    /// now, range, and (for a tunable parameter in step mode) the model's own checks.
     /// `value(i)` is the new value of `vrs[i]` (converted by the caller, without a
     /// buffer: this runs at every communication step of a master that sets inputs,
     /// and is inlined into the C entry points; a retune is out of line).

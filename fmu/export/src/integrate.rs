@@ -128,8 +128,8 @@ mod tests {
 
     #[test]
     fn rk4_is_fourth_order_on_the_exponential() {
-        // dx/dt = -x from 1: the error of one step is h^5/120 + O(h^6) (the Taylor
-        // remainder of exp(-h) against RK4's degree-4 polynomial), so halving h divides
+        // dx/dt = -x from 1: the error of one step is h^5/120 + O(h^6). That is the Taylor
+        // remainder of exp(-h) against RK4's degree-4 polynomial. So halving h divides
         // it by 32 to within a few per cent.
         let err = |h: f64| (rk4_step(|_, x: f64| -x, 0.0, 1.0, h) - (-h).exp()).abs();
         let (e1, e2) = (err(0.1), err(0.05));

@@ -462,9 +462,9 @@ pub trait Model: Sized + Send + Sync + 'static {
     fn outputs(&self, state: &Self::State, values: &mut Values, time: f64);
 
     /// Checks a restored FMU state against the model (which, for a deserialised state,
-    /// was rebuilt from the state's parameters by [`Model::new`]). A model whose
-    /// `new` reads more than its parameters (a user's data file named by a String
-    /// parameter) uses it to refuse a state saved with data that has since changed.
+    /// was rebuilt from the state's parameters by [`Model::new`]). It is for a model
+    /// whose `new` reads more than its parameters, e.g. a user's data file named by a
+    /// String parameter: it refuses a state saved with data that has since changed.
     /// The default accepts every state.
     fn check_state(&self, state: &Self::State) -> Result<(), ModelError> {
         let _ = state;

@@ -1,8 +1,8 @@
 //! A test model with the kinds of state the vehicle models have. It holds a delay line (the
-//! driver's reaction time), a discrete mode (a clutch that locks), an integrated value kept
-//! in the variables, a tunable parameter with a cross-parameter check and a String
-//! parameter. The tests drive it through the kit's instance code and check that FMU states
-//! continue bit-identically.
+//! driver's reaction time), a discrete mode (a clutch that locks) and an integrated value
+//! kept in the variables. Its parameters include a tunable one with a cross-parameter
+//! check, and a String. The tests drive it through the kit's instance code and check
+//! that FMU states continue bit-identically.
 
 use crate::{variables, Direct, Env, Initially, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};

@@ -100,9 +100,10 @@ mod tests {
     use Permission::{Allowed as A, Forbidden as F, Tolerated as T};
     use Variability as V;
 
-    /// Every legal combination of FMI 2.0 section 2.2.7, and the permission in
-    /// instantiated, initializationMode and stepComplete, read off the footnotes of
-    /// section 4.2.4 one row at a time (not computed from `may_set`'s conditions).
+    /// Every legal combination of FMI 2.0 section 2.2.7, with the permission in
+    /// instantiated, initializationMode and stepComplete. The permissions are read off
+    /// the footnotes of section 4.2.4 one row at a time, not computed from `may_set`'s
+    /// conditions.
     #[rustfmt::skip]
     const STANDARD: &[(Causality, Variability, Option<Initial>, [Permission; 3])] = &[
         (C::Parameter, V::Fixed, Some(I::Exact), [A, A, F]),

@@ -6,8 +6,8 @@
 //! optional attributes are `Option`s whose defaults the accessor methods apply.
 //!
 //! Variables are one element per type (`<Float64>`, `<Int32>`, …, interleaved in any
-//! order), so [`ModelVariables`] holds a list of [`ModelVariable`], one variant per
-//! element name, each wrapping the same [`Variable`] struct with the union of the
+//! order). So [`ModelVariables`] holds a list of [`ModelVariable`], one variant per
+//! element name. Each wraps the same [`Variable`] struct, with the union of the
 //! attributes. Start, min, max and nominal stay text: a start value is a
 //! space-separated list for an array, and 64-bit integers do not fit an `f64`; the
 //! accessors parse them.

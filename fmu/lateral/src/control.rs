@@ -8,8 +8,8 @@
 //! β_d(s) = −K_D (1 + T_L s) e^{−τ s} / ((1 + T_I s)(1 + T_N s)) · Δy(s)
 //! ```
 //!
-//! Eq. 8 as printed, `β̈ (τ + T_N) T_I + β̇ (τ + T_N + T_I) + β = −K T_L Δẏ − K Δy`, is this
-//! model with the delay folded into the neuromuscular lag,
+//! Eq. 8 as printed is `β̈ (τ + T_N) T_I + β̇ (τ + T_N + T_I) + β = −K T_L Δẏ − K Δy`. It is
+//! this model with the delay folded into the neuromuscular lag,
 //! `e^{−τs}/(1 + T_N s) ≈ 1/(1 + (τ + T_N) s)`. The two agree to first order in s (the same
 //! gain and the same total lag τ + T_N) and differ by τ (T_N + τ/2) s² + O(s³). We keep the
 //! delay as a true transport delay on the perceived error `e = Δy + T_L Δẏ`; the delay line
@@ -63,7 +63,7 @@ impl Driver {
 pub const LOOP_STATES: usize = 6;
 
 /// The loop at one forward speed V with the driver's delayed input cut open:
-/// `ż = A z + b_w w + b_beta β + b_ref y_ref + b_rate ẏ_ref`, with the perceived error
+/// `ż = A z + b_w w + b_beta β + b_ref y_ref + b_rate ẏ_ref`. The perceived error is
 /// `e = c_e z − (y_ref + T_L ẏ_ref)` (Δy + T_L Δẏ). `w(t) = e(t − τ)` is the delayed
 /// perceived error and β an external steering-wheel angle. The front-wheel angle is
 /// `δ = (β + β_d)/i_s − K (x − x_ref)`, with the path-error state x = T(V) z. The reference
@@ -88,9 +88,9 @@ pub struct SteeringLoop {
 }
 
 impl SteeringLoop {
-    /// The loop for the vehicle at forward speed `v`, steering ratio `i_s`, an
-    /// optional LQR gain K on δ (on the path-error state [y, ẏ, ε, ε̇]), and an
-    /// optional driver: [`FixedLoop::new`] in dynamic matrices.
+    /// The loop for the vehicle at forward speed `v` and steering ratio `i_s`. It has an
+    /// optional LQR gain K on δ (on the path-error state [y, ẏ, ε, ε̇]) and an optional
+    /// driver: [`FixedLoop::new`] in dynamic matrices.
     pub fn new(
         vehicle: &Vehicle,
         v: f64,

@@ -422,9 +422,9 @@ mod tests {
     #[test]
     fn a_restored_state_continues_bit_for_bit_without_the_cached_maps() {
         // The step maps kept in the state are not serialised: a deserialised state
-        // computes them again, to the same bits. Constant speed (a map per step
-        // length), and an input speed that changes every step, at 1 ms (the series on
-        // ξ) and at 20 ms (past its norm limit at low speed: maps again).
+        // computes them again, to the same bits. Two cases: constant speed (a map per
+        // step length), and an input speed that changes every step. The latter runs at
+        // 1 ms (the series on ξ) and at 20 ms (past its norm limit at low speed: maps again).
         for (changes, h) in [
             (vec![], 0.001),
             (vec![(USE_V_X_IN, 1.0), (CONTROLLER, 3.0)], 0.001),

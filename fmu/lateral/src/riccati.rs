@@ -1,6 +1,6 @@
-//! The Riccati equations of the linear-quadratic regulator (paper 2, eqs. 11–18) for
-//! `ẋ = A x + B u`, cost `½ x(t_f)ᵀ S x(t_f) + ½ ∫ xᵀ Q x + uᵀ R u dt`, `u = −K x`,
-//! `K = R⁻¹ Bᵀ P`.
+//! The Riccati equations of the linear-quadratic regulator (paper 2, eqs. 11–18). The
+//! plant is `ẋ = A x + B u`, the cost `½ x(t_f)ᵀ S x(t_f) + ½ ∫ xᵀ Q x + uᵀ R u dt`. The
+//! control is `u = −K x`, with `K = R⁻¹ Bᵀ P`.
 //!
 //! **Algebraic (steady gain)**, `Aᵀ P + P A − P G P + Q = 0` with `G = B R⁻¹ Bᵀ`. The
 //! stabilising solution is the graph `[I; P]` of the stable invariant subspace of the
@@ -25,12 +25,12 @@
 //!   conditioning-limited accuracy into the data's own (tests/tests/lateral_scipy.rs
 //!   measures it against an exact-residual reference on 900 random problems).
 //!
-//! The result is accepted when A − B K is stable (eigenvalues, and the Lyapunov
-//! certificate `A_cᵀ X + X A_c = −I` with X positive definite) and the residual is
-//! small relative to each of its terms. When the solver fails, a Popov–Belevitch–Hautus
-//! test on A's modes with Re λ ≥ 0 names the culprit (a mode the input cannot move:
-//! not stabilisable; one the cost does not see: not detectable), next to the solver's
-//! own reason.
+//! The result is accepted when A − B K is stable and the residual is small relative to
+//! each of its terms. Stability is checked by the eigenvalues and by the Lyapunov
+//! certificate `A_cᵀ X + X A_c = −I` with X positive definite. When the solver fails,
+//! a Popov–Belevitch–Hautus test on A's modes with Re λ ≥ 0 names the culprit (a mode
+//! the input cannot move: not stabilisable; one the cost does not see: not detectable),
+//! next to the solver's own reason.
 //!
 //! **Differential (finite horizon)**, paper eq. 17, `Ṗ = −P A − Aᵀ P + P G P − Q` with
 //! `P(t_f) = S`: in closed form from the algebraic solution, [`DreFlow`], exact at any
@@ -194,7 +194,7 @@ pub fn care(
 }
 
 /// The scaling the solver works in: states `x = D x̃` (D diagonal, powers of 2) and
-/// `P = α D⁻¹ P̃ D⁻¹`, so that `Ã = D⁻¹ A D`, `G̃ = α D⁻¹ G D⁻¹`, `Q̃ = D Q D / α`. α
+/// `P = α D⁻¹ P̃ D⁻¹`. Then `Ã = D⁻¹ A D`, `G̃ = α D⁻¹ G D⁻¹`, `Q̃ = D Q D / α`. α
 /// balances ‖G̃‖ against ‖Q̃‖. D balances the Hamiltonian's rows and columns by
 /// Parlett–Reinsch, with the reciprocal scaling of a state and its costate that keeps the
 /// Hamiltonian structure. Powers of 2 make both exact.
@@ -320,9 +320,9 @@ pub fn hamiltonian(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>) -> DMat
     h
 }
 
-/// Newton's iteration for the matrix sign, `Z ← (c Z + Z⁻¹/c)/2`, with the
-/// determinant scaling `c = |det Z|^(−1/N)` until the iterates are close (then
-/// unscaled, so that the last steps converge quadratically).
+/// Newton's iteration for the matrix sign, `Z ← (c Z + Z⁻¹/c)/2`. It scales by the
+/// determinant, `c = |det Z|^(−1/N)`, until the iterates are close. Then it goes on
+/// unscaled, so that the last steps converge quadratically.
 fn matrix_sign(h: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize), String> {
     let dim = h.nrows();
     let mut z = h.clone();
@@ -373,8 +373,8 @@ fn matrix_sign(h: &DMatrix<f64>) -> Result<(DMatrix<f64>, usize), String> {
 }
 
 /// Newton's method on the CARE as defect correction (Kleinman 1968 in the form of Mehrmann &
-/// Tan 1988). With the residual `Res(P) = Aᵀ P + P A − P G P + Q` and `A_c = A − G P`, solve
-/// `A_cᵀ Δ + Δ A_c = −Res(P)` and set `P ← P + Δ`. These are the same iterates as
+/// Tan 1988). The residual is `Res(P) = Aᵀ P + P A − P G P + Q`, and `A_c = A − G P`. A
+/// step solves `A_cᵀ Δ + Δ A_c = −Res(P)` and sets `P ← P + Δ`. These are the same iterates as
 /// Kleinman's `A_cᵀ P⁺ + P⁺ A_c = −(Q + P G P)`. But the correction is computed from the
 /// residual, so P's accuracy is the residual's (rounding of its terms), not the Lyapunov
 /// solve's. Stops when Δ is at rounding level or no longer shrinks (the floor the problem's
@@ -395,8 +395,8 @@ fn defect_correction(
         if !size.is_finite() {
             return Err(format!("Newton step {step}: the correction is not finite"));
         }
-        // Exact line search (Benner & Byers 1998): along the Newton direction the
-        // residual is Res(P + tΔ) = (1 − t) Res(P) − t² Δ G Δ, so the t that
+        // Exact line search (Benner & Byers 1998). Along the Newton direction the
+        // residual is Res(P + tΔ) = (1 − t) Res(P) − t² Δ G Δ. So the t that
         // minimises its norm comes from a scalar quartic. Far from the solution it
         // keeps the iteration from overshooting; near it t = 1 (plain Newton).
         let bd = b.transpose() * &delta;
@@ -423,8 +423,8 @@ fn defect_correction(
     Ok((p, MAX_NEWTON_STEPS))
 }
 
-/// The step t in [0, 2] minimising `‖(1 − t) R − t² V‖_F²`
-/// `= (1 − t)² α − 2 (1 − t) t² β + t⁴ δ`, with α = ‖R‖², β = ⟨R, V⟩, δ = ‖V‖². A scan of
+/// The step t in [0, 2] that minimises `‖(1 − t) R − t² V‖_F²`. Expanded, that is
+/// `(1 − t)² α − 2 (1 − t) t² β + t⁴ δ`, with α = ‖R‖², β = ⟨R, V⟩, δ = ‖V‖². A scan of
 /// the quartic, then golden-section refinement around the best point.
 fn line_search(r: &DMatrix<f64>, v: &DMatrix<f64>) -> f64 {
     let (alpha, beta, delta) = (r.dot(r), r.dot(v), v.dot(v));

@@ -130,8 +130,8 @@ pub struct Weights {
 
 impl Weights {
     /// Bryson's rule, Q_i = 1/x_i,max², R = 1/δ_max², no terminal weight: the FMU's defaults.
-    /// δ_max = 0.034 rad is the front-wheel angle of a 4 m/s² steady turn at 20 m/s,
-    /// δ = a_y (L + K_us V²)/V² for the sedan (L = 2.68 m, K_us = 1.76e-3 rad s²/m). 4 m/s² is
+    /// δ_max = 0.034 rad is the front-wheel angle of a 4 m/s² steady turn at 20 m/s. For
+    /// the sedan (L = 2.68 m, K_us = 1.76e-3 rad s²/m) that is δ = a_y (L + K_us V²)/V². 4 m/s² is
     /// the lateral acceleration to which a linear tyre model holds. The state limits:
     /// y_max = 1 m (the paper's disturbance), ẏ_max = 2 m/s, ε_max = 0.2 rad,
     /// ε̇_max = 0.5 rad/s.
@@ -408,8 +408,8 @@ pub fn taylor(m: &Aug, h: f64, xi: &AugVec) -> Option<AugVec> {
     Some(sum)
 }
 
-/// The maps `exp(M h)` of the last two sub-step lengths h at a constant speed (the
-/// communication step's `(t + h) − t` takes one or two values per binade of t).
+/// The maps `exp(M h)` of the last two sub-step lengths h at a constant speed. Two, since
+/// the communication step's `(t + h) − t` takes one or two values per binade of t.
 /// A map is a pure function of M and h, which a lookup compares bit for bit, so this
 /// is no FMU state: it is not serialised, not compared, and a restored state without
 /// it computes the same bits again. Keyed by M itself rather than by what makes it
@@ -903,8 +903,8 @@ impl Dynamics {
     }
 
     /// The delayed perceived error `e(t − τ)` at the start `ta` of a sub-step and its
-    /// rate over it (`mid` is the sub-step's middle, which decides the delayed
-    /// reference without rounding questions at its change times).
+    /// rate over it. `mid` is the sub-step's middle: it decides the delayed reference
+    /// without rounding questions at its change times.
     fn delayed(&self, state: &State, ta: f64, mid: f64) -> Result<(f64, f64), String> {
         let (Some(g), n) = (&self.grid, self.delay_cells()) else {
             return Ok((0.0, 0.0));
@@ -1355,7 +1355,7 @@ pub(crate) mod tests {
     #[test]
     fn results_do_not_depend_on_the_communication_step() {
         // Exact propagation: the same run with different communication steps agrees to
-        // rounding, with the LQR, the driver's delay line (sampled on its own grid),
+        // rounding. It has the LQR, the driver's delay line (sampled on its own grid),
         // the sine and a pulse that starts and ends inside steps. 1e-11 relative to
         // the largest deviation: a few hundred operations' rounding.
         let mut c = config(Controller::DriverAndLqr);
@@ -1566,11 +1566,11 @@ pub(crate) mod tests {
     #[test]
     fn true_delay_grows_and_decays_as_the_eigenvalues_say() {
         // The driver alone at 20 m/s, 1 m initial offset, delays either side of the
-        // critical one. The simulated delay line (exact except for the 1 ms linear
-        // hold, ~1e-7 of the signal) must show the growth rate and frequency of the
-        // rightmost eigenvalue of the Padé model. The fit starts at 40 s, when the next
-        // mode (real, about 1 1/s further left) is down by e^{-40}: what is left is the
-        // fit's resolution, and both agree to 1e-5; tolerance 1e-4 (1/s and rad/s).
+        // critical one. The simulated delay line is exact but for its 1 ms linear hold.
+        // It must show the growth rate and frequency of the rightmost eigenvalue of the
+        // Padé model. The fit starts at 40 s, when the next mode (real, about 1 1/s
+        // further left) is down by e^{-40}. What is left is the fit's resolution, which
+        // the tolerance of 1e-4 (1/s and rad/s) covers.
         let mut c = config(Controller::Driver);
         let lp = control::SteeringLoop::new(&SEDAN, c.v_x, c.i_s, None, Some(&c.driver));
         let tau_c = control::critical_delay(&lp, 2.0, 1e-9).unwrap().unwrap();

@@ -3,8 +3,8 @@
 //! section 2.5, eq. 2.45, on a straight desired path (desired yaw rate zero).
 //!
 //! State `x = [y, ẏ, ε, ε̇]`: lateral deviation of the centre of gravity from the
-//! path, its rate, heading (yaw) deviation from the path and its rate, with
-//! `ẏ = v_y + V_x ε` (v_y the body-fixed lateral velocity). Input: the front-wheel
+//! path, its rate, heading (yaw) deviation from the path and its rate. Here
+//! `ẏ = v_y + V_x ε`, v_y the body-fixed lateral velocity. Input: the front-wheel
 //! angle δ. The tyre forces are linear in the slip angles, `F = 2 C α` per axle, C the
 //! cornering stiffness of one tyre (Rajamani's C_αf, C_αr).
 //!
@@ -61,7 +61,7 @@ impl Vehicle {
     };
 
     /// `(A, B)` of the body-fixed `ż = A z + B δ`, `z = [y, v_y, ε, r]`, at forward
-    /// speed `v` ≥ 0 (with the low-speed cutoff of the module docs).
+    /// speed `v` ≥ 0. The low-speed cutoff of the module docs applies.
     pub fn body_dynamics(&self, v: f64) -> (DMatrix<f64>, DVector<f64>) {
         let (a, b) = self.body_dynamics_fixed(v);
         (
@@ -176,7 +176,7 @@ mod tests {
             assert!((&chain - v * &e1).norm() <= 1e-12 * v, "V = {v}: {chain}");
             // The other two are the stable handling modes of the bicycle model: the
             // eigenvalues of the body-fixed (v_y, r) system. Its characteristic polynomial
-            // is s² − (a22 + a44) s + (a22 a44 − a24' a42), where a24' = a24 − V is its
+            // is s² − (a22 + a44) s + (a22 a44 − a24' a42). There a24' = a24 − V is its
             // v_y-to-r coupling (ÿ = v̇_y + V ε̇).
             let a22 = a[(1, 1)];
             let a44 = a[(3, 3)];

@@ -146,9 +146,9 @@ impl Vehicle {
         s * mu * base.max(0.0) / (1.0 + s * mu * transfer)
     }
 
-    /// The largest tyre force in the direction of the tyre's force before it slips,
-    /// from the forces `f` solved at the state's speed `v` in its mode (whose ground
-    /// force is the moving resistance while the body moves).
+    /// The largest tyre force in the direction of the tyre's force before it slips.
+    /// It comes from the forces `f` solved at the state's speed `v` in its mode, whose
+    /// ground force is the moving resistance while the body moves.
     pub(super) fn grip_limit(&self, st: &State, f: &Forces, v: f64) -> f64 {
         let s = if f.f_t >= 0.0 { 1.0 } else { -1.0 };
         let ground_locked = st.ground == Contact::Locked;

@@ -15,7 +15,7 @@
 //! The contacts:
 //! - **clutch** (engine ↔ gearbox input): locked, ω_e = Φ(ω_w), or slipping with the
 //!   torque ±T_clutch·clutch. The gearbox multiplies torque by its ratio G = ω_e/ω_w
-//!   (i_m i_0) and loses 1 − η of the power in the direction it flows (η forward, 1/η on
+//!   (i_m i_0). It loses 1 − η of the power in the direction it flows (η forward, 1/η on
 //!   the overrun), so it never creates energy.
 //! - **tyre** (driven wheels ↔ road): gripping (rolling without slip) while the force stays
 //!   within the adhesion limit φ·N, else spinning (or skidding). Spinning, μ(s) = φ − (φ −
@@ -40,9 +40,9 @@
 //! every shift-law trigger is located in time by root finding on the RK4 solution. So no
 //! result depends on the communication step.
 //!
-//! Within a mode the equations are smooth. RK4 integrates them in steps of at most `h_max`,
-//! together with the energy accounts (engine work, clutch, gearbox, tyre and road losses,
-//! climbing), so the energy balance can be checked to rounding.
+//! Within a mode the equations are smooth. RK4 integrates them in steps of at most `h_max`.
+//! It integrates the energy accounts with them (engine work, clutch, gearbox, tyre and road
+//! losses, climbing), so the energy balance can be checked to rounding.
 //!
 //! The inputs are held constant over a call to [`Vehicle::advance`] (the master's
 //! zero-order hold). The engine speed is a state: it does not depend on the torque
