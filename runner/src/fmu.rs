@@ -359,8 +359,8 @@ pub fn unpack_with(fmu: &Path, limits: &UnpackLimits) -> Result<PathBuf> {
 /// [`unpack`] into the cache at `root`; the entry comes locked (see [`cache`]).
 fn unpack_into(fmu: &Path, root: &Path, limits: &UnpackLimits) -> Result<(PathBuf, EntryLock)> {
     // An archive holds at most what it unpacks to (stored entries). So a file larger than that
-    // is refused before it is read into memory, and so is one that grows past it while it is
-    // read (the size and the bytes are of the one open file).
+    // is refused before it is read into memory. So is one that grows past it while it is read:
+    // the size and the bytes are of the one open file.
     let too_large = |what: String| limits.refuse(fmu, what);
     let mut file = File::open(fmu).map_err(Error::io(fmu, "read the FMU"))?;
     let size = file
@@ -511,8 +511,8 @@ fn extract(fmu: &Path, bytes: &[u8], dir: &Path, limits: &UnpackLimits) -> Resul
         let entry = archive.by_index(i).map_err(not_a_zip)?;
         let mut file = File::create(&out).map_err(Error::io(&out, "create a file"))?;
         // One byte more than declared, so that an entry whose header lies about its
-        // size is caught (and one that tells the truth reaches its end, where the
-        // reader checks the CRC).
+        // size is caught. One that tells the truth reaches its end, where the reader
+        // checks the CRC.
         let written =
             io::copy(&mut entry.take(declared + 1), &mut file).map_err(|e| Error::NotAZip {
                 path: fmu.to_path_buf(),

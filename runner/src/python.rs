@@ -22,8 +22,8 @@
 //! unit tests of the messages below.
 //!
 //! Why that Python: the embedded interpreter finds its standard library from the
-//! program name `python3` looked up on `PATH` (PythonFMU sets no home), so the first
-//! `python3` on `PATH` is the one whose libpython matches it. For a virtual
+//! program name `python3` looked up on `PATH`, since PythonFMU sets no home. So the
+//! first `python3` on `PATH` is the one whose libpython matches it. For a virtual
 //! environment first on `PATH` that is the environment's base Python, and the
 //! interpreter sees the environment's site-packages too (its `pyvenv.cfg`): the model's
 //! own imports resolve as they do in that environment. (PythonFMU carries its own

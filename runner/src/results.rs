@@ -179,9 +179,9 @@ impl CsvWriter {
     /// the same signal as it would have. One writer of the process at a time (the last that
     /// called this); the handlers replace the standard library's stack-overflow report.
     ///
-    /// On Windows, where a timeout terminates the process without a word and no
-    /// handler runs as safely as a signal handler, each row is written to the file as
-    /// it comes instead (a system call per row).
+    /// On Windows a timeout terminates the process without a word, and no handler runs
+    /// as safely as a signal handler. There each row is written to the file as it comes
+    /// instead (a system call per row).
     pub fn keep_on_crash(&mut self) {
         crash::register(&self.file, &self.buffer);
         self.crash_safe = true;

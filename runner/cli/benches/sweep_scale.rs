@@ -1,4 +1,4 @@
-//! What sweeps cost at scale, through the scenario language with its sweep points in
+//! What sweeps cost at scale, through the scenario language. Its sweep points run in
 //! worker processes (the `runner` of this build, as `runner run` does) and in threads
 //! of one process (`--in-process`):
 //!

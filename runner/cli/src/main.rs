@@ -43,10 +43,11 @@ enum Command {
         /// Default: DefaultExperiment stopTime, else start + 1.
         #[arg(long)]
         stop_time: Option<f64>,
-        /// The communication step. Default: the output interval if one is given (as
-        /// FMPy steps a Co-Simulation FMU at its output interval), else as FMPy's: the
-        /// DefaultExperiment stepSize, doubled while it makes more than 1000 steps, else
-        /// 500 to 1000 steps of a round size (FMPy's auto_interval).
+        /// The communication step.
+        ///
+        /// Default: the output interval if one is given, at which FMPy steps a
+        /// Co-Simulation FMU. Else FMPy's: the DefaultExperiment stepSize, doubled while it
+        /// makes more than 1000 steps, else 500 to 1000 steps of a round size.
         #[arg(long)]
         step_size: Option<f64>,
         /// How often a row is recorded. Alone, it is also the communication step (as in
@@ -76,9 +77,10 @@ enum Command {
         /// hangs), keeping the rows before it. Default: no limit.
         #[arg(long, value_name = "SECONDS", value_parser = scenario::seconds)]
         timeout: Option<f64>,
-        /// Run the FMU in this process. By default it runs in a child process, so
-        /// that an FMU that crashes (SIGSEGV, abort) or hangs ends with a message
-        /// naming the signal and the last good time, and the rows before it kept.
+        /// Run the FMU in this process, not in a child process.
+        ///
+        /// In a child, an FMU that crashes (SIGSEGV, abort) or hangs ends with a message
+        /// naming the signal and the last good time. The rows before it are kept.
         #[arg(long, conflicts_with = "timeout")]
         in_process: bool,
         /// The child of an isolated run (in this process, the timeout its parent's).

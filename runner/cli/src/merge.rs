@@ -1,8 +1,8 @@
 //! `runner merge DIR...`: the results folders of the shards of one `runner run` (or
-//! `runner test`) made into what one machine would have written. For a script: every
-//! shard's point records gathered into one journal per sweep, and the script run there with no
-//! point recomputed, so its figures, checks, CSV, plots and `summary.json` come from
-//! the same code as on one machine. For a suite: the union of the scenarios' results,
+//! `runner test`) made into what one machine would have written. For a script, every
+//! shard's point records are gathered into one journal per sweep. The script then runs
+//! there with no point recomputed, so its figures, checks, CSV, plots and `summary.json`
+//! come from the same code as on one machine. For a suite: the union of the scenarios' results,
 //! with the summary table, JUnit XML and exit code of one machine.
 
 use std::path::{Path, PathBuf};

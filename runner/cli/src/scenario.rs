@@ -21,16 +21,16 @@ pub struct ScriptOptions {
     /// as a runaway.
     #[arg(long, default_value_t = dsl::limits::MAX_OPERATIONS)]
     max_operations: u64,
-    /// Wall time, in seconds, that a sweep point (`runner run`) or a scenario
-    /// (`runner test`) may take; one that takes longer is killed and fails with
-    /// "timed out". Default: no limit.
+    /// Seconds a sweep point (`runner run`) or a scenario (`runner test`) may take.
+    ///
+    /// One that takes longer is killed and fails with "timed out". Default: no limit.
     #[arg(long, value_name = "SECONDS", value_parser = seconds)]
     timeout: Option<f64>,
-    /// Compute sweep points in threads of this process (and, in `runner test`, run
-    /// the scenarios in it), as a debugger likes it; an FMU that crashes then ends
-    /// the whole run. By default each point (each scenario) runs in a worker process,
-    /// so that a crash or a hang fails that point alone. (Boundary searches always
-    /// run in this process: they bisect one evaluation after the other.)
+    /// Compute sweep points in threads of this process, as a debugger likes it.
+    ///
+    /// `runner test` then runs its scenarios in it too, and an FMU that crashes ends the
+    /// whole run. By default each point (or scenario) runs in a worker process and fails
+    /// alone. Boundary searches always run in this process.
     #[arg(long, conflicts_with = "timeout")]
     in_process: bool,
 }
@@ -210,7 +210,9 @@ pub struct BaselineArgs {
     #[arg(long, value_name = "BASE")]
     baseline: Option<PathBuf>,
     /// Write each passing scenario's results as its reference (under --baseline, or
-    /// DIR/baseline), to accept a deliberate change; review it with `git diff`.
+    /// DIR/baseline).
+    ///
+    /// This accepts a deliberate change; review it with `git diff`.
     #[arg(
         long,
         visible_alias = "update-baseline",

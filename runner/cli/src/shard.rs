@@ -9,19 +9,23 @@ use dsl::shard::{Assigned, Shard};
 /// The shard options of `runner run` and `runner test`.
 #[derive(clap::Args, Debug, Default)]
 pub struct ShardArgs {
-    /// Run the K-th of N parts: sweep point i (scenario file i of the sorted list for
-    /// `runner test`) is part i mod N; K counts from 0 (0 <= K < N). Without it, the
-    /// part comes from a Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT)
-    /// or a Kubernetes Indexed Job (JOB_COMPLETION_INDEX with --shard-count); `runner
-    /// merge` combines the parts' results folders.
+    /// Run part K of N, counting from 0: sweep point (or scenario file) i is in part i mod N.
+    ///
+    /// Scenario files count in sorted order. Without this option the part comes from a
+    /// Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes
+    /// Indexed Job (JOB_COMPLETION_INDEX with --shard-count). `runner merge` combines the
+    /// parts' results folders.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
-    /// The number of parts N of a Kubernetes Indexed Job (its completions): the index
-    /// K is JOB_COMPLETION_INDEX.
+    /// The number of parts N of a Kubernetes Indexed Job (its completions).
+    ///
+    /// The part K is then JOB_COMPLETION_INDEX.
     #[arg(long, value_name = "N", conflicts_with = "shard")]
     pub shard_count: Option<usize>,
-    /// Reuse the sweep point records an earlier run of the same script left in the
-    /// results folder (same sweep, index, point and script hash); compute the rest.
+    /// Reuse the sweep point records an earlier run of the script left; compute the rest.
+    ///
+    /// A record in the results folder is reused when its sweep, index, point and script
+    /// hash match.
     #[arg(long)]
     pub resume: bool,
 }

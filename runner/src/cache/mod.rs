@@ -3,8 +3,8 @@
 //! from growing forever.
 //!
 //! An entry in use is never removed. A process that loads an FMU from the cache holds a
-//! shared advisory lock on the entry's folder for as long as the binary is loaded (the
-//! [`Fmu`](crate::Fmu) and each of its instances keep it). The lock is `flock`; on Windows
+//! shared advisory lock on the entry's folder for as long as the binary is loaded. The
+//! [`Fmu`](crate::Fmu) and each of its instances keep it. The lock is `flock`; on Windows
 //! `LockFileEx` on the file `<entry>.lock` beside it (see `cache/lock.rs`). [`clean`] removes
 //! only the entries it can lock exclusively at that moment. It moves each out of the way in
 //! one rename before deleting it, so that a run never finds half an entry. A loader that was
@@ -269,8 +269,8 @@ pub fn entries(root: &Path) -> Result<Vec<Entry>> {
 }
 
 /// Removes the entries of the cache at `root` that no process uses and that were last
-/// used more than `older_than` ago (all unused ones if `None`), and what interrupted
-/// unpacking or cleaning left behind.
+/// used more than `older_than` ago (all unused ones if `None`). Also removes what
+/// interrupted unpacking or cleaning left behind.
 pub fn clean(root: &Path, older_than: Option<Duration>) -> Result<Cleaned> {
     let mut cleaned = Cleaned::default();
     if !existing_root(root)? {

@@ -1,8 +1,8 @@
-//! Child processes that may crash or hang: an FMU runs in one (a `runner simulate`,
-//! a sweep point, a scenario of `runner test`) so that a segfault, an `abort()` or an
+//! Child processes that may crash or hang. An FMU runs in one (a `runner simulate`,
+//! a sweep point, a scenario of `runner test`). Then a segfault, an `abort()` or an
 //! endless loop ends that child, not the runner. This module says how a child ended,
-//! in words ("SIGSEGV (signal 11)"), waits for it with a deadline, ends it, and keeps
-//! the last lines it wrote (an FMU's log) for the message.
+//! in words ("SIGSEGV (signal 11)"). It waits for a child with a deadline, ends it, and
+//! keeps the last lines it wrote (an FMU's log) for the message.
 //!
 //! What differs between platforms is in `process/unix.rs` (signals) and
 //! `process/windows.rs` (exception codes, the standard output handle, crash dialogs),

@@ -70,8 +70,7 @@ pub fn die_with_parent() {}
 
 /// Takes this process's standard output for a protocol: returns a duplicate of its handle as
 /// a file. From now on both the standard output handle and the C runtime's descriptor 1 (a C
-/// FMU's `printf`) point at standard error, so that nothing but the protocol reaches the
-/// reader.
+/// FMU's `printf`) point at standard error. So nothing but the protocol reaches the reader.
 pub fn take_stdout() -> io::Result<File> {
     use std::os::windows::io::AsHandle;
     io::Write::flush(&mut io::stdout())?;

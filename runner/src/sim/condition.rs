@@ -1,6 +1,6 @@
-//! Conditions on a run's variables and time — `car.v >= 27.8`, `s - 22.2 * time <
-//! 12` — as the master tests them at every communication point ([`super::events`])
-//! and as results are searched afterwards.
+//! Conditions on a run's variables and time, e.g. `car.v >= 27.8` or
+//! `s - 22.2 * time < 12`. The master tests them at every communication point
+//! ([`super::events`]), and results are searched for them afterwards.
 //!
 //! A [`Condition`] names its variables. [`Condition::compile`] resolves each name once (to a
 //! buffer slot in the master, to a column in a result table). It compiles each comparison

@@ -302,9 +302,9 @@ impl Events {
         !self.due.is_empty()
     }
 
-    /// [`Events::detect`] where something fires: every watch tested again (on the
-    /// same values, so those that did not hold keep the state they had), those that
-    /// hold fired with their crossing times, and the time events due.
+    /// [`Events::detect`] where something fires. Every watch is tested again, on the
+    /// same values, so those that did not hold keep the state they had. Those that
+    /// hold fire with their crossing times, and so do the time events due.
     #[cold]
     #[inline(never)]
     fn fire(&mut self, t0: f64, t1: f64, outputs: &[Buffers]) {
@@ -351,8 +351,8 @@ impl Events {
     }
 
     /// Applies the actions of the events just detected, in the order they were
-    /// detected, then reads again the outputs of every instance that got a new value
-    /// (outputs may depend on it directly). True if one of them stops the run.
+    /// detected. Then reads again the outputs of every instance that got a new value,
+    /// as outputs may depend on it directly. True if one of them stops the run.
     #[cold]
     fn apply_due(
         &mut self,

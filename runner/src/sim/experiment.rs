@@ -101,8 +101,8 @@ pub(super) fn default_step(start: f64, stop: f64, step_size: Option<f64>) -> f64
 }
 
 /// FMPy's `fmpy.util.auto_interval(t)`: "a nice interval that divides t into 500 - 1000
-/// steps". That is `h = 10^(round(log10 t) − 3)`, then scaled by 5, 4, 2, 1/5, 1/4 or 1/2 by
-/// the number of samples `t / h` (numpy rounds half to even).
+/// steps". That is `h = 10^(round(log10 t) − 3)`. It is then scaled by 5, 4, 2, 1/5, 1/4 or
+/// 1/2 by the number of samples `t / h` (numpy rounds half to even).
 pub fn auto_interval(t: f64) -> f64 {
     let h = 10f64.powf(t.log10().round_ties_even() - 3.0);
     let n = t / h;

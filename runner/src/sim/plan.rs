@@ -216,9 +216,9 @@ impl Plan {
                 .collect(),
         };
         if record == Record::Outputs {
-            // FMPy records every output; those of a type or shape the runner cannot
-            // read are left out of the default with a note, not refused (asked for
-            // by name, they are refused below, with why).
+            // FMPy records every output. Those of a type or shape the runner cannot
+            // read are left out of the default with a note, not refused. Asked for
+            // by name, they are refused below, with why.
             let (kept, left): (Vec<Port>, Vec<Port>) = recorded.into_iter().partition(|&p| {
                 recordable_array(names.variable(p)).is_some() || names.usable(p).is_ok()
             });
