@@ -215,9 +215,9 @@ fn zip_archive(folder: &str, items: &[Item]) -> Result<Vec<u8>> {
         .map_err(|e| format!("{folder}.zip: {e}"))
 }
 
-/// A gzip-compressed tar of `items` in the folder `folder`, with the modes and owner
-/// a user unpacks (the binary 0755, everything else 0644) and one fixed time stamp,
-/// so that the same inputs make the same archive.
+/// A gzip-compressed tar of `items` in the folder `folder`. It has the modes and owner
+/// a user unpacks (the binary 0755, everything else 0644). One fixed time stamp makes
+/// the same inputs give the same archive.
 fn tar_gz_archive(folder: &str, items: &[Item]) -> Result<Vec<u8>> {
     let gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
     let mut tar = tar::Builder::new(gz);

@@ -4,9 +4,8 @@
 //!   Linux alone) and write `target/fmu/<modelIdentifier>.fmu` for each (see
 //!   [`mod@pack`]).
 //! - `dist`: pack, then build the `runner` for Linux, Windows and macOS in release
-//!   mode and write `target/dist/runner-<version>-<target>.zip` (Windows) or
-//!   `.tar.gz` with the binary, the FMUs, a README, the LICENSE and checksums (see
-//!   [`mod@dist`]).
+//!   mode. Each binary goes into `target/dist/runner-<version>-<target>.zip` (Windows)
+//!   or `.tar.gz`, with the FMUs, a README, the LICENSE and checksums (see [`mod@dist`]).
 //! - `demo`: pack for Linux, then run the flagship experiment, paper 1's Fig. 17
 //!   (`scenarios/overtaking/fig17_power.rhai`), with `runner run`; the results (CSV,
 //!   plots, summary.json) go to `target/demo/fig17_power/`.
@@ -98,10 +97,10 @@ fn python_env(name: &str, requirements: &Path) -> Result<PathBuf> {
     Ok(python)
 }
 
-/// The flagship experiment: paper 1, Fig. 17 — the overtaking margin against engine
-/// power in 3rd and 4th gear (`scenarios/overtaking/fig17_power.rhai`), run by
-/// `runner run`, which prints the checks, the figures P_emax_min_gear3/4 and the plot
-/// files (in `target/demo/fig17_power/`).
+/// The flagship experiment, paper 1's Fig. 17: the overtaking margin against engine
+/// power in 3rd and 4th gear (`scenarios/overtaking/fig17_power.rhai`). `runner run`
+/// runs it and prints the checks, the figures P_emax_min_gear3/4 and the plot files
+/// (in `target/demo/fig17_power/`).
 fn demo() -> Result<()> {
     pack(Platforms::Host)?;
     let results = target_dir().join("demo").join("fig17_power");
@@ -185,8 +184,8 @@ fn fuzz(args: &[String]) -> Result<()> {
         let corpus = fuzz_dir.join("corpus").join(t);
         std::fs::create_dir_all(&corpus).map_err(|e| format!("{}: {e}", corpus.display()))?;
         // Seeds: fuzz/seeds/<target>, and the repository's own files of the target's
-        // kind where it has them, read in place rather than copied (libFuzzer reads a
-        // corpus folder recursively and writes only into the first).
+        // kind where it has them. Those are read in place rather than copied: libFuzzer
+        // reads a corpus folder recursively and writes only into the first.
         let own: &[&str] = match t.as_str() {
             "script" | "system_json" => &["scenarios"],
             "model_description" => &["tests/fixtures/lag"],
