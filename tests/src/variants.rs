@@ -1,8 +1,8 @@
 //! A model crate of ours built again with an edit to its sources and packed as an
 //! FMU: a changed model, as a user who edits a parameter's value would make it, for
 //! the regression tests. The copy is a workspace of its own whose library has
-//! another name (`lib<crate>_variant.so`), built into the workspace's target folder,
-//! so that it shares the compiled dependencies and overwrites none of ours.
+//! another name (`lib<crate>_variant.so`). It is built into the workspace's target
+//! folder, so that it shares the compiled dependencies and overwrites none of ours.
 
 use std::fs;
 use std::path::{Path, PathBuf};

@@ -1,8 +1,8 @@
 //! Paper 3's scenarios (`scenarios/crash/`) through the `runner` binary: each passes and
 //! writes its plots. The figures they report agree with routes that share nothing with the
 //! scripts or the Crash FMU. One is the printed Table 1 differenced here. The other is the
-//! mechanics of a mass on a linear spring, with the HIC found by brute force over windows
-//! (the scripts' closed form assumes the longest window is the best).
+//! mechanics of a mass on a linear spring, with the HIC found by brute force over windows.
+//! That checks the scripts' closed form, which assumes the longest window is the best.
 
 use e2e::assert_rel;
 use e2e::scenario::run_scenario;

@@ -364,9 +364,9 @@ fn import_cycles_are_refused() {
     );
 }
 
-/// A condition grown in a loop is refused where it grows (the operation limit does
-/// not count the work native code does on it), in a sweep point too, without
-/// overflowing the stack.
+/// A condition grown in a loop is refused where it grows, in a sweep point too, without
+/// overflowing the stack. The operation limit does not count the work native code does
+/// on it.
 #[test]
 fn conditions_grown_without_bound_are_refused() {
     let ran = run_text("let e = signal(\"n\");\nfor i in 0..15000 { e = -e; }\n");

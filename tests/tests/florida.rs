@@ -225,9 +225,9 @@ fn florida_rhai_carries_the_florida_module() {
     assert_eq!(constant("E_N"), fe::E_N.value);
 }
 
-/// florida.json for 20 s with `edit` applied, every communication step recorded with
-/// the clutch, shift and tyre-force outputs, so that each row's acceleration can be
-/// checked against the torque the Driveline was given for the step before it.
+/// florida.json for 20 s with `edit` applied. Every communication step is recorded, with
+/// the clutch, shift and tyre-force outputs. So each row's acceleration can be checked
+/// against the torque the Driveline was given for the step before it.
 fn through_the_gears(edit: impl FnOnce(&mut Value)) -> Table {
     run(|j| {
         j["stop"] = json!(20.0);
@@ -248,8 +248,8 @@ fn through_the_gears(edit: impl FnOnce(&mut Value)) -> Table {
 /// tyres gripping: a is the tractive balance with the engine torque of the row before (held
 /// over the step), to rounding (1e-9). With the wheels spinning, the body gets the tyre's
 /// sliding force less R(v). That force is mu(s) (psi + f_0 h / L) m g / (1 + mu h / L), with
-/// mu = phi - (phi - phi_s) s (Wong's front-drive load transfer of F less the rolling
-/// resistance). The distance is the integral of the speed (trapezoid on the 5 ms grid:
+/// mu = phi - (phi - phi_s) s. It is Wong's front-drive load transfer of F less the rolling
+/// resistance. The distance is the integral of the speed (trapezoid on the 5 ms grid:
 /// 1e-6).
 fn check_rows(t: &Table, car: &Car) -> ([usize; 6], usize) {
     let (time, v, a, s) = (
@@ -443,13 +443,13 @@ fn the_papers_conditions_clutch_engaged_and_no_shift_time() {
     // Paper section 4: Figs. 15-16 were computed at full throttle with "the clutch
     // which is always connected (the time required for the ratio gear alternation is
     // being neglected)". The same law (a) run with t_shift = 0 and the clutch engaged
-    // throughout. An engaged clutch cannot start from rest (it would stall the
-    // engine), so the car starts rolling in 1st at the engine's idle speed,
+    // throughout. An engaged clutch cannot start from rest: it would stall the
+    // engine. So the car starts rolling in 1st at the engine's idle speed,
     // v_0 = n_idle r_d / (i_1 i_0) = 5.6 km/h. Each upshift is instantaneous: the
     // clutch, engaged, slips until the engine has come down to the new gear's speed,
-    // and traction never stops. The rows obey the same balances as the launch, the
-    // shifts come at the maker's speeds, and without the launch and the two
-    // interruptions before 100 km/h the car gets there sooner.
+    // and traction never stops. The rows obey the same balances as the launch, and the
+    // shifts come at the maker's speeds. Without the launch and the two interruptions
+    // before 100 km/h the car gets there sooner.
     let car = Car::florida();
     let v_idle = fe::N_IDLE.value * RPM * car.r / car.ratio(1);
     let t = through_the_gears(|j| {
@@ -492,9 +492,9 @@ fn the_launch_spins_through_first_whatever_the_falling_branch() {
     // The standstill launch of florida.json with the set's tyre curve: mu falls from phi = 0.75
     // at zero slip to phi_s = 0.64 at full spin. Also with the flat curve phi_s = phi, the most
     // a spinning tyre whose curve peaks at phi can transmit. And on a dry road (phi = 0.9,
-    // phi_s = 0.85 phi as in the set). At phi = 0.75 the engine's drive force through 1st
-    // (eta i_1 i_0 T / r_d, 4030 N even at n_P) stays above the most a spinning tyre gives
-    // (phi N, 3900 N). So once spinning the wheels cannot slow to the body's speed in 1st. The
+    // phi_s = 0.85 phi as in the set). At phi = 0.75 the engine's drive force through 1st is
+    // eta i_1 i_0 T / r_d, 4030 N even at n_P. It stays above the most a spinning tyre gives,
+    // phi N = 3900 N. So once spinning the wheels cannot slow to the body's speed in 1st. The
     // clutch grabbing 2nd after the shift (160 N.m through i_2 i_0, 4460 N) spins them again.
     // With either curve the spin lasts into 2nd, so it is not an artefact of the falling
     // branch. The flat curve only transmits more while spinning, so it is quicker; what it
@@ -543,9 +543,9 @@ fn top_speed_is_the_power_balance_in_fifth() {
     // Full throttle in 5th from 165 km/h for 300 s. The approach's time constant is about 25 s,
     // so the speed has settled to 1e-7. It settles where
     // eta i_5 i_0 T(w) / r_d = f m g + rho C_d A v^2 / 2 with w = i_5 i_0 v / r_d. That holds
-    // for the paper's constant f = f_0 (the default), and with Wong's speed term for car tyres,
-    // f = f_0 + 0.01 v / (160 km/h) (f_v = 0.01). Wong states it for moderate speeds, so at
-    // 160 km/h it is an extrapolation.
+    // for the paper's constant f = f_0 (the default). It holds with Wong's speed term for car
+    // tyres too, f = f_0 + 0.01 v / (160 km/h) (f_v = 0.01). Wong states it for moderate
+    // speeds, so at 160 km/h it is an extrapolation.
     let florida = Car::florida();
     let e = Engine::new(fe::P_EMAX.value);
     let mut kmh = [0.0; 2];
@@ -585,9 +585,9 @@ fn top_speed_is_the_power_balance_in_fifth() {
     // set's road load at 160 km/h is smaller than what eta P reaches the wheels with.
     // What the top of the band (160 km/h) would need, each alone, from the same
     // balance in 5th: a drag area C_d A, a frontal area at the public C_d = 0.31, or
-    // a power at the wheels eta P_emax. None of them is in the public ranges (C_d
-    // 0.28-0.31, P_emax 52-57 kW) with the frontal area of a 1.658 m x 1.410 m
-    // hatchback (80-85 % of width x height), which is the model's miss.
+    // a power at the wheels eta P_emax. Take the frontal area of a 1.658 m x 1.410 m
+    // hatchback (80-85 % of width x height). Then none of them is in the public ranges
+    // (C_d 0.28-0.31, P_emax 52-57 kW). That is the model's miss.
     let v_band = published::TOP_SPEED_KMH.1 * KMH;
     let k = florida.ratio(5);
     let w = k * v_band / florida.r;
@@ -602,8 +602,8 @@ fn top_speed_is_the_power_balance_in_fifth() {
         "160 km/h would need A = {area:.2} m2, {:.0} % of width x height: within reach",
         100.0 * fill
     );
-    // The 5th gear moves it too: with the longer 5th of the Fiat Tipo 1.4 that shares
-    // the engine (33.2 km/h per 1000 rpm, florida.rs) the engine runs below n_P at top
+    // The 5th gear moves it too. The Fiat Tipo 1.4 shares the engine and has a longer 5th
+    // (33.2 km/h per 1000 rpm, florida.rs). With it the engine runs below n_P at top
     // speed, where it gives less than P_emax.
     let tipo = {
         let mut car = Car::florida();

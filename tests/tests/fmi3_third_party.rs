@@ -11,8 +11,8 @@
 //! grid, same start values, inputs on the grid), the FMU does all the arithmetic. There the
 //! results must be identical bit for bit. Against the closed form, the deviation is rounding
 //! only: tens of steps of a few ulps each. So an absolute 1e-12 on values of order one is
-//! loose for rounding and tight for any modelling error (a wrong step formula or a step off
-//! by one is above 1e-3).
+//! loose for rounding and tight for any modelling error. A wrong step formula or a step off
+//! by one is above 1e-3.
 
 use std::ffi::OsString;
 

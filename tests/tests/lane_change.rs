@@ -253,7 +253,7 @@ fn the_published_case_aborts_where_the_paper_says_safe() {
     }
 }
 
-/// A pass: the Florida with vehicle 3 500 m away goes on, cuts in with its rear the
+/// A pass: with vehicle 3 500 m away the Florida goes on. It cuts in with its rear the
 /// return gap x_1o ahead of vehicle 2, and is back in its lane 150 m before vehicle 3.
 #[test]
 fn a_pass_with_a_long_gap() {

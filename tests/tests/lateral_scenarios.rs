@@ -81,8 +81,8 @@ fn sine_and_impulse_cases_pass_and_the_sine_agrees_with_the_augmented_exponentia
 
 /// Figs. 14-19: the optimal controller's cost the script integrated from the run (the
 /// trapezoid rule on 0.01 s rows) against x0' X x0. X solves the closed loop's Lyapunov
-/// equation (A - BK)' X + X (A - BK) + Q + K' R K = 0 for the gain the FMU reported, solved
-/// here as a 16 x 16 linear system. The trapezoid rule's error is h^2/12 times the
+/// equation (A - BK)' X + X (A - BK) + Q + K' R K = 0 for the gain the FMU reported. It is
+/// solved here as a 16 x 16 linear system. The trapezoid rule's error is h^2/12 times the
 /// integrand's curvature. That is some (0.01 s x 10 /s)^2 / 12 = 1e-3 relative at most,
 /// where the controller acts fastest: 2e-3.
 #[test]

@@ -81,8 +81,8 @@ e2e::test_cases! { Parity::run;
             // the same as the FMU's, so exact.
             assert_eq!(ours.column("n_T")[0], 0.45 * 5500.0);
             assert_eq!(ours.column("e_T")[0], 1.5 - 0.5 * 0.45);
-            // throttle_rate = 2/s: the bench's throttle step (20 -> 60 % at 2 s, its
-            // defaults) is 0.1 s in at 0.2 + 2·(t − 2) = 0.4, not yet at 0.6 (where the
+            // throttle_rate = 2/s: the bench's throttle step is 20 -> 60 % at 2 s (its
+            // defaults). 0.1 s in it is at 0.2 + 2·(t − 2) = 0.4, not yet at 0.6 (where the
             // default 5/s would be). 1e-13 absolute: the position adds the rate times
             // each step's length, 20 steps rounding by about an ulp of 0.4 each, ~1e-15.
             let time = ours.column("time");
@@ -115,8 +115,8 @@ e2e::test_cases! { Parity::run;
     },
     /// A speed sweep with a pedal blip; rows off the 0.01 s grid, so both importers
     /// interpolate linearly between them. FMPy computes w0·v0 + w1·v1, the runner
-    /// v0 + w·(v1 − v0), an ulp or so apart (~2e-16), which no output amplifies (a
-    /// driven engine's only state is the rate-limited throttle position); 1e-12
+    /// v0 + w·(v1 − v0): an ulp or so apart (~2e-16). No output amplifies that, as a
+    /// driven engine's only state is the rate-limited throttle position. 1e-12
     /// relative is 10³ above that.
     driven_engine_with_an_input_file_matches_fmpy => &Parity {
         check: |ours| {
@@ -126,8 +126,8 @@ e2e::test_cases! { Parity::run;
             let (time, w) = (ours.column("time"), ours.column("crank_speed"));
             let at = |t: f64| 80.0 + 220.0 * t / 1.005;
             // 1e-12 relative: the runner interpolates as 80 + ((t − 0)/1.005)·(300 −
-            // 80), this line as 80 + 220·t/1.005, the same real number rounded in
-            // another order (a few ulps of ~297 rad/s, ~1e-15 relative), 10³ below the
+            // 80), this line as 80 + 220·t/1.005. That is the same real number rounded in
+            // another order, a few ulps of ~297 rad/s (~1e-15 relative): 10³ below the
             // bound.
             assert!(
                 (w[100] - at(time[99])).abs() <= 1e-12 * w[100],

@@ -1,7 +1,7 @@
-//! The runner importing FMI 3.0 Co-Simulation FMUs. Our models packed as FMI 3.0
-//! (`target/fmu/fmi3/`, the same binaries as the FMI 2.0 ones under FMI 3.0's platform
-//! tuples) run in `runner info`, `simulate` and `system`, in a script, and mixed with the
-//! FMI 2.0 Engine in one system. Also what the runner refuses of FMI 3.0, by name. (Float64
+//! The runner importing FMI 3.0 Co-Simulation FMUs. Our models are packed as FMI 3.0 in
+//! `target/fmu/fmi3/`, the same binaries as the FMI 2.0 ones under FMI 3.0's platform
+//! tuples. They run in `runner info`, `simulate` and `system`, in a script, and mixed with
+//! the FMI 2.0 Engine in one system. Also what the runner refuses of FMI 3.0, by name. (Float64
 //! arrays, which none of our models has, are recorded as FMPy writes them: see the CSV
 //! writer's unit test, and the third-party Lag3 fixture's test.)
 //!
@@ -166,7 +166,7 @@ fn a_system_mixes_fmi2_and_fmi3_engines() {
 #[test]
 fn a_script_mixes_fmi2_and_fmi3_engines() {
     // The script loads the FMI 3.0 Engine by path (from its own folder) and the
-    // FMI 2.0 one by name, connects them, and checks the driven engine's torque
+    // FMI 2.0 one by name, and connects them. It checks the driven engine's torque
     // against the same system of two FMI 2.0 Engines.
     let script = r#"
 fn two(flexible) {

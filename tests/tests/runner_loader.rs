@@ -235,8 +235,8 @@ fn the_default_cache_is_private_and_a_foreign_one_is_refused() {
     assert!(out.status.success(), "{stderr}");
     assert!(home.path().join(".cache/fmu-runner").is_dir(), "{stderr}");
 
-    // A cache root that is a symbolic link (someone else may own its target, or swap it) or
-    // that others can write into is refused, naming it, and nothing is written through it. The
+    // A cache root that is a symbolic link, or that others can write into, is refused by name
+    // (someone else may own a link's target, or swap it). Nothing is written through it. The
     // refused runs get another FMU than the one unpacked above. So a runner that followed the
     // link would add an entry to its target (an FMU already there would be found, not
     // written). The target's time stamp is set into the past first, so any write would move

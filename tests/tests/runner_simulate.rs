@@ -255,9 +255,9 @@ fn an_output_interval_alone_is_the_communication_step_as_in_fmpy() {
     // Gain: y = k·u (k = 1) with direct feedthrough, and n counts the doStep calls. An
     // importer sets u(t) before the step from t and records y after it, so a recorded
     // y(t) is u at the previous communication point: the step size shows in y as well
-    // as in n. Gain's DefaultExperiment stepSize is 0.1; with the output interval as
-    // the step (0.2) there are 5 steps to t = 1, stepped at the default step there
-    // would be 10 and y(t) = u(t − 0.1).
+    // as in n. Gain's DefaultExperiment stepSize is 0.1. With the output interval as
+    // the step (0.2) there are 5 steps to t = 1. Stepped at the default step there
+    // would be 10, and y(t) = u(t − 0.1).
     let input = sampled_input("u", 1.0, 0.2, |t| 3.0 * t * t);
     let fmu = fixtures::gain_fmu();
     let args = [

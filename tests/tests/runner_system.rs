@@ -1,10 +1,10 @@
 //! `runner system sys.json`: two instances of the C FMU `Lag` in one process,
-//! connected, stepped with Gauss–Seidel and with Jacobi, against the sequences the two
-//! definitions predict, computed here from the model's discrete recursion.
+//! connected, stepped with Gauss–Seidel and with Jacobi. They are checked against the
+//! sequences the two definitions predict, computed here from the model's discrete recursion.
 //!
-//! All comparisons are exact (`==` on f64): the runner only moves values between the
-//! instances and the CSV writes the shortest round-trip text, and [`lag::step`] does
-//! the FMU's arithmetic bit for bit, so any difference is a master-algorithm error.
+//! All comparisons are exact (`==` on f64). The runner only moves values between the
+//! instances, and the CSV writes the shortest round-trip text. [`lag::step`] does the
+//! FMU's arithmetic bit for bit, so any difference is a master-algorithm error.
 
 use std::path::Path;
 

@@ -37,8 +37,8 @@ fn moments(x: &[f64]) -> (f64, f64) {
 }
 
 /// Asserts that the sample's mean and variance are those of a distribution with mean
-/// `mean`, variance `var` and fourth central moment `mu4`, within 5 standard errors
-/// (the variance's standard error sqrt((mu4 − var²) / n)).
+/// `mean`, variance `var` and fourth central moment `mu4`, within 5 standard errors.
+/// The variance's standard error is sqrt((mu4 − var²) / n).
 fn assert_moments(what: &str, x: &[f64], mean: f64, var: f64, mu4: f64) {
     let n = x.len() as f64;
     let (m, v) = moments(x);
@@ -205,8 +205,8 @@ fn wilson_meets_its_formula_in_another_form() {
 }
 
 /// A sweep over seeded points with no FMU in it, fast in every mode. It holds independent
-/// draws, a Latin hypercube and a Sobol design of the same parameters in one sweep (a shard
-/// runs a script up to its first sweep), and a probability reported from it.
+/// draws, a Latin hypercube and a Sobol design of the same parameters in one sweep, since a
+/// shard runs a script up to its first sweep. A probability is reported from it.
 const SCRIPT: &str = r#"
 let params = |design| #{ a: normal(0.0, 1.0), b: truncated(lognormal(0.0, 0.5), 0.5, 3.0), c: uniform(-1, 1), design: design };
 let pts = sample(params.call("random"), 60, 99) + latin_hypercube(params.call("lhs"), 30, 5)

@@ -1,7 +1,8 @@
 //! Sweep points and `runner test` scenarios in worker processes:
-//! - a point whose FMU (the C fixture `Misbehave.fmu`) returns Discard, Error or Fatal,
-//!   hangs, calls `abort()` or writes through NULL fails alone with its reason (the status
-//!   and the FMU's log, the timeout, the signal). Every other point finishes and is kept;
+//! - a point whose FMU (the C fixture `Misbehave.fmu`) misbehaves fails alone with its
+//!   reason. It returns Discard, Error or Fatal, hangs, calls `abort()` or writes through
+//!   NULL; the reason is the status and the FMU's log, the timeout or the signal. Every
+//!   other point finishes and is kept;
 //! - `runner run` lists the failed points and exits 1;
 //! - `--in-process` gives the same rows where nothing crashes;
 //! - points do not share what their function captured;

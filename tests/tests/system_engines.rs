@@ -37,7 +37,7 @@ fn gauss_seidel_feeds_the_speed_of_the_same_step() {
     assert_eq!(bench, driven);
     // And it computes its own characteristic at that speed. FMPy runs the same FMU alone with
     // the scenario's start values (driven, e_n = 0.3, throttle 0.6) and these speeds as its
-    // input file, and gives the same torque bit for bit. Under Gauss–Seidel the step from t_n
+    // input file. It gives the same torque bit for bit. Under Gauss–Seidel the step from t_n
     // already sees the bench's speed at t_{n+1}. FMPy applies the file's value at t_n to the
     // step from t_n, so the file carries bench[n + 1] at t_n. It is written with the grid's own
     // times, so FMPy's interpolation weighs 0 and 1: exact. Row 0 is left out: there the system
