@@ -37,26 +37,26 @@
 //!   on (20 → 60 % by default, the paper's experiment).
 
 use fmu_export::integrate::{rk4_step, substeps};
-use fmu_export::{variables, Env, Model, ModelError, ModelInfo, Values, Variable};
+use fmu_export::{variables, Env, Initially, Model, ModelError, ModelInfo, Values, Variable};
 use std::f64::consts::PI;
 
 const RPM: f64 = PI / 30.0;
 
 /// Initial values of the bench's steady state depend on all of these.
-const STEADY: &[&str] = &[
-    "throttle",
-    "speed",
-    "P_emax",
-    "n_P",
-    "e_n",
-    "n_idle",
-    "n_max",
-    "n_droop",
-    "bench",
-    "k_brake",
-    "bench_step_time",
-    "bench_step_height",
-];
+const STEADY: Initially = Initially::On(&[
+    THROTTLE,
+    SPEED,
+    P_EMAX,
+    N_P,
+    E_N,
+    N_IDLE,
+    N_MAX,
+    N_DROOP,
+    BENCH,
+    K_BRAKE,
+    BENCH_STEP_TIME,
+    BENCH_STEP_HEIGHT,
+]);
 
 variables! {
     pub static VARIABLES;
@@ -103,28 +103,28 @@ variables! {
     H_MAX = Variable::real("h_max", "s").parameter(1e-3).range(1e-6, 0.1)
         .describe("Largest internal RK4 step on the bench (independent of the communication step); must be below 2.5 times the bench's fastest time constant")
         .source("typical value: far below the bench time constant J_e / (2 k omega), about 0.7 s");
-    TORQUE = Variable::real("torque", "N.m").output(&["speed"], STEADY)
+    TORQUE = Variable::real("torque", "N.m").output(&[SPEED], STEADY)
         .describe("Engine torque T_e = K_th T_full(n)");
-    POWER = Variable::real("power", "W").output(&["speed"], STEADY)
+    POWER = Variable::real("power", "W").output(&[SPEED], STEADY)
         .describe("Engine power P_e = T_e omega");
-    TORQUE_FULL_LOAD = Variable::real("torque_full_load", "N.m").output(&["speed"], STEADY)
+    TORQUE_FULL_LOAD = Variable::real("torque_full_load", "N.m").output(&[SPEED], STEADY)
         .describe("Full-load torque T_full(n) at the current speed (eq. 3, with the idle and cut-off treatment)");
-    CRANK_SPEED = Variable::real("crank_speed", "rad/s").output(&["speed"], STEADY)
+    CRANK_SPEED = Variable::real("crank_speed", "rad/s").output(&[SPEED], STEADY)
         .describe("Crank speed omega: the input speed when driven, the integrated state on the bench");
-    N = Variable::real("n", "rpm").output(&["speed"], STEADY)
+    N = Variable::real("n", "rpm").output(&[SPEED], STEADY)
         .describe("Crank speed n in rpm");
     LOAD_TORQUE = Variable::real("load_torque", "N.m").output(&[], STEADY)
         .describe("Hydraulic brake torque k_brake omega^2 on the bench (0 when driven)");
     THROTTLE_POSITION = Variable::real("throttle_position", "1")
-        .output(&[], &["throttle", "bench", "bench_step_time", "bench_step_height"])
+        .output(&[], Initially::On(&[THROTTLE, BENCH, BENCH_STEP_TIME, BENCH_STEP_HEIGHT]))
         .describe("Throttle position K_th after the rate limit");
-    T_EMAX = Variable::real("T_emax", "N.m").output(&[], &["P_emax", "n_P", "e_n"])
+    T_EMAX = Variable::real("T_emax", "N.m").output(&[], Initially::On(&[P_EMAX, N_P, E_N]))
         .describe("Maximum torque T_emax = T_P (3 - e_n) / 2, at n_T");
-    E_T = Variable::real("e_T", "1").output(&[], &["e_n"])
+    E_T = Variable::real("e_T", "1").output(&[], Initially::On(&[E_N]))
         .describe("Torque elasticity e_T = T_emax / T_e(n_P) = 1.5 - 0.5 e_n (eq. 8)");
-    N_T = Variable::real("n_T", "rpm").output(&[], &["n_P", "e_n"])
+    N_T = Variable::real("n_T", "rpm").output(&[], Initially::On(&[N_P, E_N]))
         .describe("Engine speed n_T = e_n n_P of maximum torque");
-    N_PMAX = Variable::real("n_Pmax", "rpm").output(&[], &["n_P"])
+    N_PMAX = Variable::real("n_Pmax", "rpm").output(&[], Initially::On(&[N_P]))
         .describe("Engine speed n_P of maximum power (the parameter, as an output for a driveline's shift law)");
 }
 
@@ -217,15 +217,15 @@ impl Engine {
     /// The bench's equilibrium K T_full(ω) = k ω² for a throttle position K: the
     /// highest one, which is where a running engine settles. The balance
     /// f(ω) = K T_full(ω) − k ω² falls with ω above the torque peak and is ≤ 0 at
-    /// n_max, so it is found region by region from the top, each by a quadratic.
+    /// n_max. So it is found region by region from the top, each by a quadratic.
     pub fn steady_speed(&self, k_th: f64) -> f64 {
         if k_th == 0.0 {
             return 0.0;
         }
         let k = self.k_brake;
-        // Droop (ω_d, ω_max): K T_d (ω_max − ω)/Δ = k ω², if f(ω_d) > 0. The root of
-        // k ω² + s ω − s ω_max = 0 in its cancellation-free form, exact for k → 0
-        // (where (−s + √(s² + 4ksω_max))/2k loses every digit) and for k = 0 itself.
+        // Droop (ω_d, ω_max): K T_d (ω_max − ω)/Δ = k ω², if f(ω_d) > 0. This is the
+        // root of k ω² + s ω − s ω_max = 0 in its cancellation-free form. It is exact for
+        // k → 0, where (−s + √(s² + 4ksω_max))/2k loses every digit, and for k = 0 itself.
         let t_d = k_th * self.ch.torque(self.omega_droop);
         if t_d > k * self.omega_droop * self.omega_droop {
             let s = t_d / (self.omega_max - self.omega_droop);
@@ -519,7 +519,7 @@ mod tests {
     /// The bench balance f(ω) = K T_full(ω) − k ω² = 0 for throttle `k_th`, found without
     /// `steady_speed`'s algebra: by bisection of the residual over (0, ω_max]. f is concave
     /// there: each piece of T_full is concave or linear, the kinks bend down, and −k ω² is
-    /// concave. With f ≥ 0 near standstill and f(ω_max) = −k ω_max² ≤ 0, the running
+    /// concave. f ≥ 0 near standstill and f(ω_max) = −k ω_max² ≤ 0. So the running
     /// balance is the one edge of {f > 0}, which bisection finds to the last bit. Also
     /// returns the region the boundary signs put it in: f is positive below the root and
     /// negative above it.
@@ -612,8 +612,8 @@ mod tests {
         assert_eq!(regions.len(), 3, "regions reached: {regions:?}");
     }
 
-    /// Runs a bench whose internal step is `h` exactly (the communication step too,
-    /// so there is one RK4 step per call), bypassing `new`'s step limit, and returns
+    /// Runs a bench whose internal step is `h` exactly, bypassing `new`'s step limit.
+    /// `h` is the communication step too, so there is one RK4 step per call. Returns
     /// the crank speed after `t_end`, or `None` if the integration failed.
     fn bench_with_step(changes: &[(fmu_export::Var, f64)], h: f64, t_end: f64) -> Option<f64> {
         let (mut e, mut v) = engine(changes);
@@ -651,9 +651,9 @@ mod tests {
             w > e.omega_droop && w < e.omega_max,
             "the balance is in the droop"
         );
-        // The bench's rate there, by a central difference of its right-hand side (the
-        // droop is linear, so 1e-3 rad/s is exact up to rounding), and explicit RK4's
-        // stability limit on the negative real axis, h lambda = 2.785.
+        // The bench's rate there, by a central difference of its right-hand side. The
+        // droop is linear, so a difference over 1e-3 rad/s is exact up to rounding.
+        // Explicit RK4's stability limit on the negative real axis is h lambda = 2.785.
         let lambda = -(f(w + 1e-3) - f(w - 1e-3)) / 2e-3;
         let h_limit = 2.785 / lambda;
         // Below the limit the run settles at the balance (1e-9 relative: 8 s is more than
