@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value};
 
+use crate::errors::FileError;
 use crate::report::Report;
 pub use crate::report::{Tolerance, ABS, REL};
 
@@ -246,33 +247,41 @@ fn figures_json(report: &Report) -> Value {
     serde_json::json!({ "figures": figures, "boundaries": boundaries })
 }
 
+/// Why a scenario's reference could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum BlessError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error("{}: not a reference folder (it holds no {FIGURES}); --bless writes only where it wrote before or nothing is", .0.display())]
+    NotReference(PathBuf),
+}
+
 /// Writes the reference of the scenario whose results are in `results` into
 /// `reference` (emptied first, so that a file it no longer writes goes).
-pub fn bless(results: &Path, report: &Report, reference: &Path) -> Result<(), String> {
-    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+pub fn bless(results: &Path, report: &Report, reference: &Path) -> Result<(), BlessError> {
     // Only a reference is emptied: a folder without its figures.json is not ours.
     if reference.exists() && !reference.join(FIGURES).is_file() {
-        return Err(format!(
-            "{}: not a reference folder (it holds no {FIGURES}); --bless writes only where it wrote before or nothing is",
-            reference.display()
-        ));
+        return Err(BlessError::NotReference(reference.to_path_buf()));
     }
     match std::fs::remove_dir_all(reference) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(reference, e)),
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(FileError::io("empty the reference folder", reference)(e).into())
+        }
         _ => {}
     }
-    std::fs::create_dir_all(reference).map_err(|e| io(reference, e))?;
-    let mut text =
-        serde_json::to_string_pretty(&figures_json(report)).map_err(|e| e.to_string())?;
-    text.push('\n');
+    std::fs::create_dir_all(reference).map_err(FileError::io("create the folder", reference))?;
     let figures = reference.join(FIGURES);
-    std::fs::write(&figures, text).map_err(|e| io(&figures, e))?;
+    let mut text = serde_json::to_string_pretty(&figures_json(report))
+        .map_err(FileError::json("cannot write it as JSON", &figures))?;
+    text.push('\n');
+    std::fs::write(&figures, text).map_err(FileError::io("write", &figures))?;
     for file in compared_files(report) {
         let (from, to) = (results.join(&file), reference.join(&file));
         if let Some(dir) = to.parent() {
-            std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+            std::fs::create_dir_all(dir).map_err(FileError::io("create the folder", dir))?;
         }
-        std::fs::copy(&from, &to).map_err(|e| io(&from, e))?;
+        std::fs::copy(&from, &to)
+            .map_err(FileError::io("copy a result into the reference", &from))?;
     }
     Ok(())
 }

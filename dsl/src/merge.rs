@@ -5,13 +5,33 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::baseline::BaselineUse;
+use crate::baseline::{BaselineUse, BlessError};
 use crate::context::Options;
 use crate::errors::FileError;
 use crate::manifest::Manifest;
 use crate::report::Report;
-use crate::scenario::Outcome;
+use crate::scenario::{Outcome, RunError};
 use crate::suite::{test_manifest, Suite};
+
+/// Why test shards whose manifests agree cannot be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum TestMergeError {
+    #[error("the scenario {name} is in two shards' results: the shards ran different versions of {}", suite.display())]
+    ScenarioTwice { name: String, suite: PathBuf },
+    /// A file added to or removed from the suite's folder since the shards ran.
+    #[error("the shards' scenarios are not those of {} now (in no shard: {missing:?}; not in the folder: {extra:?}); run the shards again", suite.display())]
+    ScenariosChanged {
+        suite: PathBuf,
+        missing: Vec<String>,
+        extra: Vec<String>,
+    },
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Bless(#[from] BlessError),
+}
 
 /// `dest` as a hard link to `src` (results are written once, by rename, and never
 /// changed), or a copy where the two are on different file systems.
@@ -40,7 +60,7 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), FileError> {
 
 /// Merges the results roots of `runner test` shards (checked by [`crate::manifest::check_shards`])
 /// into `out`: the union of their scenarios, as the suite one machine would have run.
-pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, String> {
+pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, TestMergeError> {
     let first = &shards[0].1;
     // Each scenario in one shard and, where the suite's folder is here, each of its
     // scenarios in some shard. Shards of another version of the folder (a file added
@@ -50,31 +70,38 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
     let file = |name: &str| PathBuf::from(format!("{name}.rhai"));
     names.sort_by_key(|n| file(n));
     if let Some(twice) = names.windows(2).find(|w| w[0] == w[1]) {
-        return Err(format!(
-            "the scenario {} is in two shards' results: the shards ran different versions of {}",
-            twice[0],
-            first.script.display()
-        ));
+        return Err(TestMergeError::ScenarioTwice {
+            name: twice[0].clone(),
+            suite: first.script.clone(),
+        });
     }
     if first.script.is_dir() {
-        let suite: Vec<String> = crate::suite::discover(&first.script)
-            .map_err(|e| e.to_string())?
+        let suite: Vec<String> = crate::suite::discover(&first.script)?
             .iter()
             .map(|s| crate::suite::scenario_name(&first.script, s))
             .collect();
-        let missing: Vec<&String> = suite.iter().filter(|n| !names.contains(n)).collect();
-        let extra: Vec<&&String> = names.iter().filter(|n| !suite.contains(n)).collect();
+        let missing: Vec<String> = suite
+            .iter()
+            .filter(|n| !names.contains(n))
+            .cloned()
+            .collect();
+        let extra: Vec<String> = names
+            .iter()
+            .filter(|n| !suite.contains(n))
+            .map(|n| n.to_string())
+            .collect();
         if !missing.is_empty() || !extra.is_empty() {
-            return Err(format!(
-                "the shards' scenarios are not those of {} now (in no shard: {missing:?}; not in the folder: {extra:?}); run the shards again",
-                first.script.display()
-            ));
+            return Err(TestMergeError::ScenariosChanged {
+                suite: first.script.clone(),
+                missing,
+                extra,
+            });
         }
     }
-    crate::scenario::prepare_results(out, None).map_err(|e| e.to_string())?;
+    crate::scenario::prepare_results(out, None)?;
     for (dir, m) in shards {
         for name in &m.scenarios {
-            copy_tree(&dir.join(name), &out.join(name)).map_err(|e| e.to_string())?;
+            copy_tree(&dir.join(name), &out.join(name))?;
         }
     }
     let names: Vec<String> = names.into_iter().cloned().collect();

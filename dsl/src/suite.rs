@@ -17,12 +17,12 @@ use std::process::{Command, Stdio};
 
 use runner::process::{self, Tail};
 
-use crate::baseline::{self, BaselineUse, Compared, Status, BASELINE_DIR};
+use crate::baseline::{self, BaselineUse, BlessError, Compared, Status, BASELINE_DIR};
 use crate::context::{Isolation, Options, Runner};
 use crate::errors::FileError;
 use crate::manifest::{result_options, Manifest};
 use crate::report::{write_atomic, Report, Verdict};
-use crate::scenario::{prepare_results, prepare_results_keeping, run_script, Outcome};
+use crate::scenario::{prepare_results, prepare_results_keeping, run_script, Outcome, RunError};
 
 /// The hidden flag of `runner run` for a scenario of `runner test`: no output but
 /// its results folder.
@@ -239,6 +239,22 @@ pub fn scenario_name(dir: &Path, script: &Path) -> String {
         .join("/")
 }
 
+/// Why a suite could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SuiteError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Bless(#[from] BlessError),
+    #[error("{}: no scenario scripts (.rhai) found", .0.display())]
+    NoScenarios(PathBuf),
+    /// A scenario x.rhai beside a folder x/ of scenarios.
+    #[error("{}: its results folder would be that of the scenarios in the folder {folder} beside it; rename one of them", script.display())]
+    SharedFolder { script: PathBuf, folder: String },
+}
+
 /// Runs every scenario under `dir`, `jobs` at a time (in worker processes; with
 /// [`Isolation::InProcess`] one after the other), each into `results/<name>`, and
 /// compares (or blesses) them as `baseline` says. The results folder is emptied first (as `runner run` empties
@@ -250,13 +266,10 @@ pub fn run_suite(
     options: &Options,
     jobs: usize,
     baseline: &BaselineUse,
-) -> Result<Suite, String> {
-    let scripts = discover(dir).map_err(|e| e.to_string())?;
+) -> Result<Suite, SuiteError> {
+    let scripts = discover(dir)?;
     if scripts.is_empty() {
-        return Err(format!(
-            "{}: no scenario scripts (.rhai) found",
-            dir.display()
-        ));
+        return Err(SuiteError::NoScenarios(dir.to_path_buf()));
     }
     // Scenario x writes into results/x: a scenario x.rhai beside a folder x/ of
     // scenarios would write into theirs.
@@ -264,10 +277,10 @@ pub fn run_suite(
     for (script, name) in scripts.iter().zip(&names) {
         let folder = format!("{name}/");
         if names.iter().any(|other| other.starts_with(&folder)) {
-            return Err(format!(
-                "{}: its results folder would be that of the scenarios in the folder {folder} beside it; rename one of them",
-                script.display()
-            ));
+            return Err(SuiteError::SharedFolder {
+                script: script.clone(),
+                folder,
+            });
         }
     }
     // With --resume the scenarios' folders stay (each scenario's run keeps its point
@@ -277,7 +290,7 @@ pub fn run_suite(
     } else {
         Vec::new()
     };
-    prepare_results_keeping(results, None, &kept).map_err(|e| e.to_string())?;
+    prepare_results_keeping(results, None, &kept)?;
     // With --shard: this shard's files, each run whole.
     let (scripts, mut each) = files_of(scripts, options);
     let jobs = match each.isolation {
@@ -359,8 +372,9 @@ pub fn test_manifest(
     results: &Path,
     options: &Options,
     baseline: &BaselineUse,
-) -> Result<(), String> {
-    std::fs::create_dir_all(results).map_err(|e| format!("{}: {e}", results.display()))?;
+) -> Result<(), FileError> {
+    std::fs::create_dir_all(results)
+        .map_err(FileError::io("create the results folder", results))?;
     Manifest {
         kind: "test".into(),
         script: suite.dir.clone(),
@@ -373,8 +387,6 @@ pub fn test_manifest(
         baseline: Some(baseline.clone()),
     }
     .write(results)
-    .map_err(|e| e.to_string())?;
-    Ok(())
 }
 
 /// Text that XML 1.0 can hold: escaped, without the control characters it forbids.
@@ -388,7 +400,7 @@ fn xml(text: &str) -> String {
 
 impl Suite {
     /// Compares every scenario with its reference, or blesses it, as `how` says.
-    pub fn apply_baseline(&mut self, how: &BaselineUse) -> Result<(), String> {
+    pub fn apply_baseline(&mut self, how: &BaselineUse) -> Result<(), BlessError> {
         let (dir, bless) = match how {
             BaselineUse::Compare(d) => (d, false),
             BaselineUse::Bless(d) => (d, true),

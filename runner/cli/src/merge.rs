@@ -54,7 +54,7 @@ fn try_merge(
     }
     if first.kind == "test" {
         // Compared (or blessed) as the shards were.
-        let suite = merge_tests(&shards, &out)?;
+        let suite = merge_tests(&shards, &out).map_err(|e| e.to_string())?;
         return Ok(report_suite(&suite, outputs));
     }
     if outputs.junit.is_some() || outputs.report.is_some() {

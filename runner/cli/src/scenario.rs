@@ -151,7 +151,7 @@ fn default_results(script: &Path) -> Result<PathBuf, String> {
     }
 }
 
-fn error(message: String) -> ExitCode {
+fn error(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {message}");
     ExitCode::from(2)
 }
@@ -177,7 +177,7 @@ pub fn run(
         };
         return match dsl::scenario::serve_sweep(script, &results, &settings, sweep, hash) {
             Ok(()) => ExitCode::SUCCESS,
-            Err(e) => error(e.to_string()),
+            Err(e) => error(e),
         };
     }
     if hidden.quiet {
