@@ -5,33 +5,13 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::baseline::{BaselineUse, BlessError};
+use crate::baseline::BaselineUse;
 use crate::context::Options;
 use crate::errors::FileError;
 use crate::manifest::Manifest;
 use crate::report::Report;
-use crate::scenario::{Outcome, RunError};
-use crate::suite::{test_manifest, Suite};
-
-/// Why test shards whose manifests agree cannot be merged.
-#[derive(Debug, thiserror::Error)]
-pub enum TestMergeError {
-    #[error("the scenario {name} is in two shards' results: the shards ran different versions of {}", suite.display())]
-    ScenarioTwice { name: String, suite: PathBuf },
-    /// A file added to or removed from the suite's folder since the shards ran.
-    #[error("the shards' scenarios are not those of {} now (in no shard: {missing:?}; not in the folder: {extra:?}); run the shards again", suite.display())]
-    ScenariosChanged {
-        suite: PathBuf,
-        missing: Vec<String>,
-        extra: Vec<String>,
-    },
-    #[error(transparent)]
-    File(#[from] FileError),
-    #[error(transparent)]
-    Run(#[from] RunError),
-    #[error(transparent)]
-    Bless(#[from] BlessError),
-}
+use crate::scenario::Outcome;
+use crate::suite::{test_manifest, Suite, SuiteError};
 
 /// `dest` as a hard link to `src` (results are written once, by rename, and never
 /// changed), or a copy where the two are on different file systems.
@@ -60,7 +40,7 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), FileError> {
 
 /// Merges the results roots of `runner test` shards (checked by [`crate::manifest::check_shards`])
 /// into `out`: the union of their scenarios, as the suite one machine would have run.
-pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, TestMergeError> {
+pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, SuiteError> {
     let first = &shards[0].1;
     // Each scenario in one shard and, where the suite's folder is here, each of its
     // scenarios in some shard. Shards of another version of the folder (a file added
@@ -70,7 +50,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
     let file = |name: &str| PathBuf::from(format!("{name}.rhai"));
     names.sort_by_key(|n| file(n));
     if let Some(twice) = names.windows(2).find(|w| w[0] == w[1]) {
-        return Err(TestMergeError::ScenarioTwice {
+        return Err(SuiteError::ScenarioTwice {
             name: twice[0].clone(),
             suite: first.script.clone(),
         });
@@ -91,7 +71,7 @@ pub fn merge_tests(shards: &[(PathBuf, Manifest)], out: &Path) -> Result<Suite, 
             .map(|n| n.to_string())
             .collect();
         if !missing.is_empty() || !extra.is_empty() {
-            return Err(TestMergeError::ScenariosChanged {
+            return Err(SuiteError::ScenariosChanged {
                 suite: first.script.clone(),
                 missing,
                 extra,

@@ -239,7 +239,8 @@ pub fn scenario_name(dir: &Path, script: &Path) -> String {
         .join("/")
 }
 
-/// Why a suite could not run.
+/// Why a suite could not run, or its shards not be merged (`runner merge`, after
+/// their manifests agree).
 #[derive(Debug, thiserror::Error)]
 pub enum SuiteError {
     #[error(transparent)]
@@ -253,6 +254,15 @@ pub enum SuiteError {
     /// A scenario x.rhai beside a folder x/ of scenarios.
     #[error("{}: its results folder would be that of the scenarios in the folder {folder} beside it; rename one of them", script.display())]
     SharedFolder { script: PathBuf, folder: String },
+    #[error("the scenario {name} is in two shards' results: the shards ran different versions of {}", suite.display())]
+    ScenarioTwice { name: String, suite: PathBuf },
+    /// A file added to or removed from the suite's folder since the shards ran.
+    #[error("the shards' scenarios are not those of {} now (in no shard: {missing:?}; not in the folder: {extra:?}); run the shards again", suite.display())]
+    ScenariosChanged {
+        suite: PathBuf,
+        missing: Vec<String>,
+        extra: Vec<String>,
+    },
 }
 
 /// Runs every scenario under `dir`, `jobs` at a time (in worker processes; with
