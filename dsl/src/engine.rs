@@ -42,6 +42,7 @@ pub fn build(ctx: &Arc<Context>) -> Engine {
         engine.on_print(|_| {});
         engine.on_debug(|_, _, _| {});
     }
+    crate::rows::register(&mut engine);
     crate::expr::register(&mut engine);
     crate::system::register(&mut engine, ctx);
     crate::run::register(&mut engine, ctx);
@@ -78,7 +79,8 @@ pub fn function_names() -> Vec<String> {
                 .or_else(|| name.strip_prefix("set$"))
                 .unwrap_or(&name)
                 .to_string();
-            let word = name.chars().next()?.is_alphabetic();
+            // Indexers (`index$get$`) are `[]`, an operator.
+            let word = name.chars().next()?.is_alphabetic() && !name.contains('$');
             (word && name != "to_string" && name != "to_debug").then_some(name)
         })
         .collect();

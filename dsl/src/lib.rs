@@ -16,13 +16,14 @@
 //!   (script and module hashes); `shard` (K of N); `records` (a sweep point's record);
 //!   `report` (the verdict and `summary.json`); `baseline` (reference results);
 //!   `sandbox` (the folders a script may touch, module imports); `call` (what every
-//!   script function uses); `journal` (records on disk).
+//!   script function uses); `rows` (rows of values held by column, as `grid`,
+//!   sampling and sweeps return them); `journal` (records on disk).
 //! - `context`: the state the script functions share.
 //! - The script functions: `expr` (signals and conditions); `system` (building
 //!   systems); `run` (running them, querying results); `checks`; `criteria` (the crash
 //!   library's criteria on any series); `sampling` (seeded distributions and designs);
 //!   `probability` (estimates with intervals); `boundary`; `table` (terminal tables and
-//!   CSV); `plot` (SVG and PNG). Then `rows` (a sweep's outcomes in memory); `plan`
+//!   CSV); `plot` (SVG and PNG). Then `outcomes` (a sweep's outcomes in memory); `plan`
 //!   (which points a sweep computes); `worker` (its worker processes); `sweep`.
 //! - `engine` (the Rhai engine with every function), `manifest` (what made a results
 //!   folder), `scenario` (one script run), `suite` (`runner test`), `html` (its report
@@ -43,6 +44,7 @@ pub mod journal;
 pub mod limits;
 pub mod manifest;
 pub mod merge;
+pub mod outcomes;
 pub mod plan;
 mod plot;
 pub mod probability;

@@ -13,9 +13,13 @@ pub const MAX_STRING: usize = 1 << 20;
 /// The largest array: a run's series of a million rows still fits.
 pub const MAX_ARRAY: usize = 1 << 22;
 /// The most map fields in one value. Rhai counts the fields of every map inside a
-/// value together, so this bounds a sweep's rows (one map per point) too. It is as
-/// many as array items, so that 10 000 points of some dozen fields each fit.
+/// value together, so this bounds an array of maps too. It is as many as array items.
 pub const MAX_MAP: usize = MAX_ARRAY;
+/// The most values one set of rows (`grid`, the sampling designs, a sweep's) holds:
+/// rows × fields, and the items of the arrays and maps in its fields. Rhai's size
+/// limits do not see inside rows, so they count themselves. Some 16 fields of a
+/// million rows.
+pub const MAX_ROWS_CELLS: usize = 1 << 24;
 /// The most numbers one run may keep in memory (rows × (recorded variables + time)):
 /// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more
 /// is refused before it starts.

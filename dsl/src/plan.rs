@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::call::{fail, RhaiResultOf};
 use crate::context::{Context, Early};
 use crate::journal;
-use crate::rows::Table;
+use crate::outcomes::Table;
 use crate::shard::{Shard, Stop};
 
 /// What a sweep does at its start: the records it reuses, the points it computes.

@@ -1,290 +1,814 @@
-//! A sweep's outcomes in memory while it runs: for each point whether it ran and why
-//! not, and the fields it returned. The fields are cells of one flat list (field
-//! number and value; a number in 16 bytes), not a map per point. When the sweep ends
-//! they become the rows the script gets: each point's own map, moved, with its fields.
+//! Rows of named values, as `grid`, the sampling designs and sweeps give them to a
+//! script: held by column (a number in 8 bytes, a bool in 1, anything else a cell),
+//! not a map per row, so a million rows take megabytes rather than half a gigabyte.
+//! A row a script reads (`rows[i]`, `for r in rows`) is a map made when it is read.
+//!
+//! Rows are read-only: assigning into one is an error, never a change that is lost.
+//! Rhai's data-size limits do not look inside a custom type, so [`RowsBuilder`] keeps
+//! [`MAX_ROWS_CELLS`] itself.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
+use std::sync::Arc;
 
-use rhai::{Array, Dynamic, Map};
-use serde_json::Value;
+use rhai::{
+    Array, Dynamic, Engine, EvalAltResult, FnPtr, ImmutableString, Map, NativeCallContext, Position,
+};
 
-use crate::call::{fail, RhaiResultOf};
-use crate::records::Outcome;
+use crate::call::{describe_type, fail, RhaiResultOf};
+use crate::limits::MAX_ROWS_CELLS;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Status {
-    Missing,
-    Ok,
-    Failed,
-}
-
-/// A value a point returned, as compact as its kind allows.
-#[derive(Debug, Clone, PartialEq)]
-enum Cell {
+/// A value of a row, as compact as its kind allows.
+#[derive(Debug, Clone)]
+pub enum Cell {
     Unit,
     Int(i64),
     Float(f64),
     Bool(bool),
-    Other(Box<Value>),
+    /// Anything else: a string, an array, a map.
+    Other(Dynamic),
 }
 
 impl Cell {
-    /// The cell of a JSON value; [`Cell::to_dynamic`] gives what `rhai::serde` would.
-    fn of(v: Value) -> Cell {
-        match v {
-            Value::Null => Cell::Unit,
-            Value::Bool(b) => Cell::Bool(b),
-            Value::Number(n) => match (n.as_i64(), n.as_u64()) {
-                (Some(i), _) => Cell::Int(i),
-                // Above i64::MAX: a float, as rhai::serde makes it.
-                (None, Some(u)) => Cell::Float(u as f64),
-                (None, None) => Cell::Float(n.as_f64().unwrap_or(f64::NAN)),
-            },
-            other => Cell::Other(Box::new(other)),
+    /// The cell of a value; [`Cell::to_dynamic`] gives it back.
+    pub fn of(value: Dynamic) -> Cell {
+        let value = value.flatten();
+        if let Ok(x) = value.as_float() {
+            Cell::Float(x)
+        } else if let Ok(i) = value.as_int() {
+            Cell::Int(i)
+        } else if let Ok(b) = value.as_bool() {
+            Cell::Bool(b)
+        } else if value.is_unit() {
+            Cell::Unit
+        } else {
+            Cell::Other(value)
         }
     }
 
-    fn to_dynamic(&self) -> RhaiResultOf<Dynamic> {
-        Ok(match self {
+    pub fn to_dynamic(&self) -> Dynamic {
+        match self {
             Cell::Unit => Dynamic::UNIT,
             Cell::Int(i) => Dynamic::from_int(*i),
             Cell::Float(x) => Dynamic::from_float(*x),
             Cell::Bool(b) => Dynamic::from_bool(*b),
-            Cell::Other(v) => rhai::serde::to_dynamic(&**v)?,
+            Cell::Other(v) => v.clone(),
+        }
+    }
+}
+
+/// The items of the arrays and maps inside `value`, at every depth.
+fn nested_items(value: &Dynamic) -> usize {
+    if let Some(a) = value.read_lock::<Array>() {
+        a.iter().map(|v| 1 + nested_items(v)).sum()
+    } else if let Some(m) = value.read_lock::<Map>() {
+        m.values().map(|v| 1 + nested_items(v)).sum()
+    } else {
+        0
+    }
+}
+
+/// A column's values: numbers and bools unboxed, anything else as cells.
+#[derive(Debug, Clone)]
+enum Values {
+    Float(Vec<f64>),
+    Int(Vec<i64>),
+    Bool(Vec<bool>),
+    Cells(Vec<Cell>),
+}
+
+impl Values {
+    /// No values yet, of the kind that holds `cell`.
+    fn for_cell(cell: &Cell) -> Values {
+        match cell {
+            Cell::Float(_) => Values::Float(Vec::new()),
+            Cell::Int(_) => Values::Int(Vec::new()),
+            Cell::Bool(_) => Values::Bool(Vec::new()),
+            Cell::Unit | Cell::Other(_) => Values::Cells(Vec::new()),
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Values::Float(v) => v.len(),
+            Values::Int(v) => v.len(),
+            Values::Bool(v) => v.len(),
+            Values::Cells(v) => v.len(),
+        }
+    }
+
+    fn get(&self, i: usize) -> Cell {
+        match self {
+            Values::Float(v) => Cell::Float(v[i]),
+            Values::Int(v) => Cell::Int(v[i]),
+            Values::Bool(v) => Cell::Bool(v[i]),
+            Values::Cells(v) => v[i].clone(),
+        }
+    }
+
+    /// What stands in a row without the field.
+    fn filler(&self) -> Cell {
+        match self {
+            Values::Float(_) => Cell::Float(0.0),
+            Values::Int(_) => Cell::Int(0),
+            Values::Bool(_) => Cell::Bool(false),
+            Values::Cells(_) => Cell::Unit,
+        }
+    }
+
+    /// Appends `cell`; a cell of another kind turns the column into cells.
+    fn push(&mut self, cell: Cell) {
+        let fits = matches!(
+            (&*self, &cell),
+            (Values::Float(_), Cell::Float(_))
+                | (Values::Int(_), Cell::Int(_))
+                | (Values::Bool(_), Cell::Bool(_))
+                | (Values::Cells(_), _)
+        );
+        if !fits {
+            *self = Values::Cells((0..self.len()).map(|i| self.get(i)).collect());
+        }
+        match (self, cell) {
+            (Values::Float(v), Cell::Float(x)) => v.push(x),
+            (Values::Int(v), Cell::Int(x)) => v.push(x),
+            (Values::Bool(v), Cell::Bool(x)) => v.push(x),
+            (Values::Cells(v), c) => v.push(c),
+            // Made to fit above.
+            _ => {}
+        }
+    }
+
+    fn pop(&mut self) {
+        match self {
+            Values::Float(v) => drop(v.pop()),
+            Values::Int(v) => drop(v.pop()),
+            Values::Bool(v) => drop(v.pop()),
+            Values::Cells(v) => drop(v.pop()),
+        }
+    }
+}
+
+/// One field of every row.
+#[derive(Debug, Clone)]
+struct Column {
+    name: ImmutableString,
+    values: Values,
+    /// Which rows have the field; `None` while all of them do.
+    present: Option<Vec<bool>>,
+}
+
+impl Column {
+    fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    fn push(&mut self, cell: Option<Cell>) {
+        let before = self.len();
+        match cell {
+            Some(cell) => {
+                self.values.push(cell);
+                if let Some(p) = &mut self.present {
+                    p.push(true);
+                }
+            }
+            None => {
+                self.values.push(self.values.filler());
+                self.present
+                    .get_or_insert_with(|| vec![true; before])
+                    .push(false);
+            }
+        }
+    }
+
+    fn pop(&mut self) {
+        self.values.pop();
+        if let Some(p) = &mut self.present {
+            p.pop();
+        }
+    }
+
+    fn cell(&self, row: usize) -> Option<Cell> {
+        self.present
+            .as_ref()
+            .is_none_or(|p| p[row])
+            .then(|| self.values.get(row))
+    }
+}
+
+#[derive(Debug, Default)]
+struct Held {
+    len: usize,
+    /// Sorted by name, as a map's keys are.
+    columns: Vec<Column>,
+}
+
+/// Rows held by column; cloning one shares its columns.
+#[derive(Debug, Clone, Default)]
+pub struct Rows(Arc<Held>);
+
+/// Refuses `rows` rows of `fields` fields whose arrays and maps hold `nested` items
+/// when they pass [`MAX_ROWS_CELLS`].
+pub fn check_size(what: &str, rows: usize, fields: usize, nested: usize) -> RhaiResultOf<()> {
+    check_within(what, rows, fields, nested, MAX_ROWS_CELLS)
+}
+
+fn check_within(
+    what: &str,
+    rows: usize,
+    fields: usize,
+    nested: usize,
+    limit: usize,
+) -> RhaiResultOf<()> {
+    let cells = rows.checked_mul(fields).and_then(|c| c.checked_add(nested));
+    if cells.is_some_and(|c| c <= limit) {
+        return Ok(());
+    }
+    let inside = match nested {
+        0 => String::new(),
+        n => format!(" (and {n} items of arrays and maps in them)"),
+    };
+    Err(fail(format!(
+        "{what}: {rows} rows of {fields} fields{inside} are more than the {limit} values a script's rows may hold (MAX_ROWS_CELLS)"
+    )))
+}
+
+/// Makes rows one at a time.
+pub struct RowsBuilder {
+    what: String,
+    len: usize,
+    columns: Vec<Column>,
+    numbers: HashMap<String, usize>,
+    nested: usize,
+    /// [`MAX_ROWS_CELLS`]; smaller in tests.
+    limit: usize,
+}
+
+impl RowsBuilder {
+    /// No rows yet; `what` names the script function in a size error.
+    pub fn new(what: &str) -> RowsBuilder {
+        RowsBuilder {
+            what: what.to_string(),
+            len: 0,
+            columns: Vec::new(),
+            numbers: HashMap::new(),
+            nested: 0,
+            limit: MAX_ROWS_CELLS,
+        }
+    }
+
+    /// Sets field `name` of the row being made, replacing a value set before.
+    pub fn set(&mut self, name: &str, cell: Cell) {
+        if let Cell::Other(v) = &cell {
+            self.nested += nested_items(v);
+        }
+        let row = self.len;
+        if let Some(&n) = self.numbers.get(name) {
+            let column = &mut self.columns[n];
+            if column.len() > row {
+                column.pop();
+            }
+            column.push(Some(cell));
+            return;
+        }
+        let mut column = Column {
+            name: name.into(),
+            values: Values::for_cell(&cell),
+            present: None,
+        };
+        for _ in 0..row {
+            column.push(None);
+        }
+        column.push(Some(cell));
+        self.numbers.insert(name.to_string(), self.columns.len());
+        self.columns.push(column);
+    }
+
+    /// Ends the row being made: the fields not set are missing from it.
+    pub fn end_row(&mut self) -> RhaiResultOf<()> {
+        for column in &mut self.columns {
+            if column.len() == self.len {
+                column.push(None);
+            }
+        }
+        self.len += 1;
+        check_within(
+            &self.what,
+            self.len,
+            self.columns.len(),
+            self.nested,
+            self.limit,
+        )
+    }
+
+    pub fn finish(mut self) -> Rows {
+        self.columns
+            .sort_by(|a, b| a.name.as_str().cmp(b.name.as_str()));
+        Rows(Arc::new(Held {
+            len: self.len,
+            columns: self.columns,
+        }))
+    }
+}
+
+impl Rows {
+    /// The rows of an array of maps; `what` names the script function in an error.
+    pub fn from_maps(what: &str, maps: &Array) -> RhaiResultOf<Rows> {
+        let mut rows = RowsBuilder::new(what);
+        for (i, item) in maps.iter().enumerate() {
+            let map = item.read_lock::<Map>().ok_or_else(|| {
+                fail(format!(
+                    "{what}: row {i} is {}; rows are maps",
+                    describe_type(item)
+                ))
+            })?;
+            for (k, v) in map.iter() {
+                rows.set(k, Cell::of(v.clone()));
+            }
+            drop(map);
+            rows.end_row()?;
+        }
+        Ok(rows.finish())
+    }
+
+    /// The rows of `value`: rows, or an array of maps.
+    pub fn of(what: &str, value: &Dynamic) -> RhaiResultOf<Rows> {
+        if let Some(rows) = value.read_lock::<Rows>() {
+            return Ok(rows.clone());
+        }
+        match value.read_lock::<Array>() {
+            Some(maps) => Rows::from_maps(what, &maps),
+            None => Err(fail(format!(
+                "{what}: rows are an array of maps or the rows of grid(), sample() or sweep(), not {}",
+                describe_type(value)
+            ))),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.0.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.len == 0
+    }
+
+    /// The field names, sorted.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.0.columns.iter().map(|c| c.name.as_str())
+    }
+
+    fn column_named(&self, name: &str) -> Option<&Column> {
+        let columns = &self.0.columns;
+        columns
+            .binary_search_by(|c| c.name.as_str().cmp(name))
+            .ok()
+            .map(|i| &columns[i])
+    }
+
+    /// Field `name` of row `row`, if the row has it.
+    pub fn get(&self, row: usize, name: &str) -> Option<Dynamic> {
+        self.column_named(name)?.cell(row).map(|c| c.to_dynamic())
+    }
+
+    /// The fields of row `row`, in name order.
+    pub fn fields(&self, row: usize) -> impl Iterator<Item = (&ImmutableString, Cell)> {
+        self.0
+            .columns
+            .iter()
+            .filter_map(move |c| c.cell(row).map(|cell| (&c.name, cell)))
+    }
+
+    /// Row `row` as a map.
+    pub fn row(&self, row: usize) -> Map {
+        self.fields(row)
+            .map(|(k, cell)| (k.as_str().into(), cell.to_dynamic()))
+            .collect()
+    }
+
+    /// Every row as a map.
+    pub fn to_maps(&self) -> Array {
+        (0..self.len()).map(|i| self.row(i).into()).collect()
+    }
+
+    /// The rows at `indices`, in their order.
+    fn select(&self, what: &str, indices: impl IntoIterator<Item = usize>) -> RhaiResultOf<Rows> {
+        let mut rows = RowsBuilder::new(what);
+        for i in indices {
+            for (k, cell) in self.fields(i) {
+                rows.set(k, cell);
+            }
+            rows.end_row()?;
+        }
+        Ok(rows.finish())
+    }
+
+    /// The index of `index` (negative: from the end), as an array's.
+    fn index(&self, index: i64) -> RhaiResultOf<usize> {
+        let len = self.len();
+        let at = if index < 0 {
+            i64::try_from(len).ok().map(|n| n + index)
+        } else {
+            Some(index)
+        };
+        match at.and_then(|i| usize::try_from(i).ok()) {
+            Some(i) if i < len => Ok(i),
+            _ => Err(Box::new(EvalAltResult::ErrorArrayBounds(
+                len,
+                index,
+                Position::NONE,
+            ))),
+        }
+    }
+
+    /// `len` rows from `start` (negative: from the end), as an array's `extract`.
+    fn extract(&self, start: i64, len: i64) -> RhaiResultOf<Rows> {
+        let n = self.len();
+        let from = if start < 0 {
+            n.saturating_sub(usize::try_from(start.unsigned_abs()).unwrap_or(usize::MAX))
+        } else {
+            usize::try_from(start).unwrap_or(usize::MAX).min(n)
+        };
+        let count = usize::try_from(len.max(0))
+            .unwrap_or(usize::MAX)
+            .min(n - from);
+        self.select("extract", from..from + count)
+    }
+
+    /// Field `key` of every row; `()` where a failed sweep point has none.
+    pub fn column(&self, key: &str) -> RhaiResultOf<Array> {
+        let column = self.column_named(key);
+        let ok = self.column_named("ok");
+        (0..self.len())
+            .map(|i| {
+                if let Some(cell) = column.and_then(|c| c.cell(i)) {
+                    return Ok(cell.to_dynamic());
+                }
+                // A failed sweep point keeps its place, without a value.
+                if matches!(ok.and_then(|c| c.cell(i)), Some(Cell::Bool(false))) {
+                    return Ok(Dynamic::UNIT);
+                }
+                let keys: Vec<&str> = self.fields(i).map(|(k, _)| k.as_str()).collect();
+                let hint = runner::suggest::nearest(key, keys.iter().copied())
+                    .map(|s| format!("; did you mean \"{s}\"?"))
+                    .unwrap_or_default();
+                Err(fail(format!(
+                    "column: row {i} has no field \"{key}\"{hint} (it has: {})",
+                    keys.join(", ")
+                )))
+            })
+            .collect()
+    }
+}
+
+/// The rows of `rows`, as maps, one at a time.
+pub struct RowsIter {
+    rows: Rows,
+    next: usize,
+}
+
+impl Iterator for RowsIter {
+    type Item = Map;
+
+    fn next(&mut self) -> Option<Map> {
+        let i = self.next;
+        (i < self.rows.len()).then(|| {
+            self.next += 1;
+            self.rows.row(i)
         })
     }
 }
 
-/// The outcomes of a sweep's points, by index.
-#[derive(Debug)]
-pub struct Table {
-    status: Vec<Status>,
-    /// Where each point's cells are in `cells`: start and count.
-    spans: Vec<(u32, u32)>,
-    /// Field number and value of every field returned, point after point.
-    cells: Vec<(u32, Cell)>,
-    /// The field names, by number, in the order they first came.
-    names: Vec<String>,
-    numbers: HashMap<String, u32>,
-    errors: BTreeMap<usize, String>,
-    done: usize,
-}
+impl IntoIterator for Rows {
+    type Item = Map;
+    type IntoIter = RowsIter;
 
-impl Table {
-    /// A table of `points` points, none with an outcome yet.
-    pub fn new(points: usize) -> Table {
-        Table {
-            status: vec![Status::Missing; points],
-            spans: vec![(0, 0); points],
-            cells: Vec::new(),
-            names: Vec::new(),
-            numbers: HashMap::new(),
-            errors: BTreeMap::new(),
-            done: 0,
+    fn into_iter(self) -> RowsIter {
+        RowsIter {
+            rows: self,
+            next: 0,
         }
-    }
-
-    /// The number of points.
-    pub fn len(&self) -> usize {
-        self.status.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.status.is_empty()
-    }
-
-    /// The number of points with an outcome.
-    pub fn done(&self) -> usize {
-        self.done
-    }
-
-    /// Whether point `index` has an outcome.
-    pub fn has(&self, index: usize) -> bool {
-        self.status[index] != Status::Missing
-    }
-
-    /// Whether point `index` has an outcome, and it failed.
-    pub fn failed_at(&self, index: usize) -> bool {
-        self.status[index] == Status::Failed
-    }
-
-    /// Forgets the outcome of point `index` (its cells stay in the list, unused).
-    pub fn clear(&mut self, index: usize) {
-        if self.status[index] != Status::Missing {
-            self.done -= 1;
-        }
-        self.status[index] = Status::Missing;
-        self.spans[index] = (0, 0);
-        self.errors.remove(&index);
-    }
-
-    fn number(&mut self, name: &str) -> u32 {
-        if let Some(&n) = self.numbers.get(name) {
-            return n;
-        }
-        let n = self.names.len() as u32;
-        self.names.push(name.to_string());
-        self.numbers.insert(name.to_string(), n);
-        n
-    }
-
-    /// Sets the outcome of point `index` (replacing one it had): what it returned, a
-    /// map's fields each a cell, anything else the field `value`.
-    pub fn set(&mut self, index: usize, outcome: Outcome) -> Result<(), String> {
-        self.clear(index);
-        let start = u32::try_from(self.cells.len())
-            .map_err(|_| "a sweep's points returned more than 2^32 fields in all".to_string())?;
-        match outcome.result {
-            Some(Value::Object(fields)) => {
-                for (k, v) in fields {
-                    let n = self.number(&k);
-                    self.cells.push((n, Cell::of(v)));
-                }
-            }
-            Some(v) => {
-                let n = self.number("value");
-                self.cells.push((n, Cell::of(v)));
-            }
-            None => {}
-        }
-        self.spans[index] = (start, self.cells.len() as u32 - start);
-        self.status[index] = if outcome.ok {
-            Status::Ok
-        } else {
-            Status::Failed
-        };
-        if let Some(e) = outcome.error {
-            self.errors.insert(index, e);
-        }
-        self.done += 1;
-        Ok(())
-    }
-
-    /// The failed points: index and error, in index order.
-    pub fn failures(&self) -> impl Iterator<Item = (usize, &str)> {
-        self.status
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| **s == Status::Failed)
-            .map(|(i, _)| (i, self.errors.get(&i).map_or("", String::as_str)))
-    }
-
-    /// The rows of the sweep over `points` (its point maps, moved; every point has an
-    /// outcome): a point's values, then what it returned (a map's fields, else
-    /// `value`), then `ok` and, for a failed point, `error`. A point's values are as
-    /// its record holds them: a value JSON does not keep (NaN, a char) as read back.
-    pub fn into_rows(mut self, points: Array) -> RhaiResultOf<Array> {
-        let mut rows = Array::with_capacity(points.len());
-        for (i, point) in points.into_iter().enumerate() {
-            let mut row = point
-                .try_cast::<Map>()
-                .ok_or_else(|| fail(format!("point {i} is not a map")))?;
-            for v in row.values_mut() {
-                if !kept_by_json(v) {
-                    *v = rhai::serde::to_dynamic(crate::call::to_json(v)?)?;
-                }
-            }
-            let (start, count) = self.spans[i];
-            for (n, cell) in &self.cells[start as usize..(start + count) as usize] {
-                row.insert(self.names[*n as usize].as_str().into(), cell.to_dynamic()?);
-            }
-            row.insert("ok".into(), (self.status[i] == Status::Ok).into());
-            if let Some(e) = self.errors.remove(&i) {
-                row.insert("error".into(), e.into());
-            }
-            rows.push(row.into());
-        }
-        Ok(rows)
     }
 }
 
-/// Whether JSON gives `v` back as it is: integers, finite floats, bools, strings, ().
-fn kept_by_json(v: &Dynamic) -> bool {
-    if let Ok(x) = v.as_float() {
-        return x.is_finite();
+/// `f(row)` for a row, as an array's `filter`, `map`, `all` and `some` call it.
+fn call(ncc: &NativeCallContext, f: &FnPtr, rows: &Rows, i: usize) -> RhaiResultOf<Dynamic> {
+    f.call_within_context(ncc, (rows.row(i),))
+}
+
+/// Whether `f` holds for row `i`: a result that is not `true` does not.
+fn holds(ncc: &NativeCallContext, f: &FnPtr, rows: &Rows, i: usize) -> RhaiResultOf<bool> {
+    Ok(call(ncc, f, rows, i)?.as_bool().unwrap_or(false))
+}
+
+fn equal(ncc: &NativeCallContext, a: &Rows, b: &Rows) -> RhaiResultOf<bool> {
+    if a.len() != b.len() {
+        return Ok(false);
     }
-    !v.is_shared() && (v.is_int() || v.is_bool() || v.is_string() || v.is_unit())
+    for i in 0..a.len() {
+        if !ncc.call_native_fn::<bool>("==", (a.row(i), b.row(i)))? {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// Registers the type, its array-like functions and `column`.
+pub fn register(engine: &mut Engine) {
+    engine
+        .register_type_with_name::<Rows>("Rows")
+        .register_iterator::<Rows>()
+        .register_fn("len", |r: &mut Rows| r.len() as i64)
+        .register_fn("is_empty", |r: &mut Rows| r.is_empty())
+        .register_indexer_get(|r: &mut Rows, index: i64| -> RhaiResultOf<Map> {
+            Ok(r.row(r.index(index)?))
+        })
+        // Without a setter, Rhai would change a copy of the row and drop it.
+        .register_indexer_set(
+            |_: &mut Rows, index: i64, _: Dynamic| -> RhaiResultOf<()> {
+                Err(fail(format!(
+                    "rows[{index}] cannot be changed: rows are read-only; make changed rows with rows.map(|r| r + #{{ ... }}), or an array of maps with rows.to_array()"
+                )))
+            },
+        )
+        .register_fn("to_array", |r: &mut Rows| r.to_maps())
+        .register_fn("+", |a: Rows, b: Rows| -> RhaiResultOf<Rows> {
+            let mut rows = RowsBuilder::new("+");
+            for part in [&a, &b] {
+                for i in 0..part.len() {
+                    for (k, cell) in part.fields(i) {
+                        rows.set(k, cell);
+                    }
+                    rows.end_row()?;
+                }
+            }
+            Ok(rows.finish())
+        })
+        .register_fn("==", |ncc: NativeCallContext, a: &mut Rows, b: Rows| {
+            equal(&ncc, a, &b)
+        })
+        .register_fn("!=", |ncc: NativeCallContext, a: &mut Rows, b: Rows| {
+            equal(&ncc, a, &b).map(|e| !e)
+        })
+        .register_fn(
+            "filter",
+            |ncc: NativeCallContext, r: &mut Rows, f: FnPtr| -> RhaiResultOf<Rows> {
+                let mut keep = Vec::new();
+                for i in 0..r.len() {
+                    if holds(&ncc, &f, r, i)? {
+                        keep.push(i);
+                    }
+                }
+                r.select("filter", keep)
+            },
+        )
+        .register_fn(
+            "map",
+            |ncc: NativeCallContext, r: &mut Rows, f: FnPtr| -> RhaiResultOf<Array> {
+                (0..r.len()).map(|i| call(&ncc, &f, r, i)).collect()
+            },
+        )
+        .register_fn(
+            "all",
+            |ncc: NativeCallContext, r: &mut Rows, f: FnPtr| -> RhaiResultOf<bool> {
+                for i in 0..r.len() {
+                    if !holds(&ncc, &f, r, i)? {
+                        return Ok(false);
+                    }
+                }
+                Ok(true)
+            },
+        )
+        .register_fn(
+            "some",
+            |ncc: NativeCallContext, r: &mut Rows, f: FnPtr| -> RhaiResultOf<bool> {
+                for i in 0..r.len() {
+                    if holds(&ncc, &f, r, i)? {
+                        return Ok(true);
+                    }
+                }
+                Ok(false)
+            },
+        )
+        .register_fn("extract", |r: &mut Rows, start: i64, len: i64| {
+            r.extract(start, len)
+        })
+        .register_fn("extract", |r: &mut Rows, start: i64| r.extract(start, i64::MAX))
+        // The rows by reference: a million rows are not copied to read one field.
+        .register_fn("column", |r: &mut Rows, key: &str| r.column(key))
+        .register_fn(
+            "column",
+            |r: &mut Array, key: &str| -> RhaiResultOf<Array> {
+                Rows::from_maps("column", r)?.column(key)
+            },
+        )
+        // Printed as the array of their maps is.
+        .register_fn("to_string", |ncc: NativeCallContext, r: &mut Rows| {
+            ncc.call_native_fn::<ImmutableString>("to_string", (r.to_maps(),))
+        })
+        .register_fn("to_debug", |ncc: NativeCallContext, r: &mut Rows| {
+            ncc.call_native_fn::<ImmutableString>("to_debug", (r.to_maps(),))
+        });
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use serde_json::json;
 
-    fn point(x: Dynamic) -> Dynamic {
-        let mut m = Map::new();
-        m.insert("x".into(), x);
+    fn map(fields: &[(&str, Dynamic)]) -> Dynamic {
+        let m: Map = fields
+            .iter()
+            .map(|(k, v)| ((*k).into(), v.clone()))
+            .collect();
         m.into()
     }
 
+    /// Rows of every kind of value, some fields missing from some rows.
+    fn mixed() -> Array {
+        let list: Array = vec![Dynamic::from_int(1), "a".into()];
+        vec![
+            map(&[
+                ("x", Dynamic::from_float(0.5)),
+                ("n", Dynamic::from_int(3)),
+                ("ok", true.into()),
+                ("list", list.into()),
+                ("mixed", Dynamic::from_int(1)),
+            ]),
+            map(&[
+                ("ok", false.into()),
+                ("error", "boom".into()),
+                ("mixed", Dynamic::from_float(2.5)),
+                ("c", Dynamic::from_char('c')),
+                ("none", Dynamic::UNIT),
+            ]),
+            map(&[
+                ("x", Dynamic::from_float(f64::NAN)),
+                ("n", Dynamic::from_int(-4)),
+                ("ok", true.into()),
+                ("mixed", "s".into()),
+            ]),
+            map(&[]),
+        ]
+    }
+
+    fn debug(maps: &Array) -> Vec<String> {
+        maps.iter().map(|m| format!("{m:?}")).collect()
+    }
+
     #[test]
-    fn rows_are_the_points_with_their_fields_as_records_make_them() {
-        let mut t = Table::new(4);
-        let ok = |v: Value| Outcome::new(Ok(v), 0.1);
-        t.set(
-            0,
-            ok(json!({ "y": 2.5, "n": 3, "big": u64::MAX, "s": "a", "none": null })),
-        )
-        .unwrap();
-        t.set(1, Outcome::new(Err("boom".into()), 0.1)).unwrap();
-        t.set(2, ok(json!([1, 2]))).unwrap();
-        // A later outcome of a point replaces the earlier one.
-        t.set(3, Outcome::new(Err("first try".into()), 0.1))
-            .unwrap();
-        t.set(3, ok(json!({ "y": -1.0 }))).unwrap();
-        assert_eq!((t.done(), t.len()), (4, 4));
-        assert_eq!(t.failures().collect::<Vec<_>>(), [(1, "boom")]);
-        let points: Array = vec![
-            point(Dynamic::from_float(0.5)),
-            point(Dynamic::from_int(7)),
-            point(Dynamic::from_float(f64::NAN)),
-            point(Dynamic::from_char('c')),
-        ];
-        // The rows as the records' JSON makes them through rhai::serde, field by field.
-        let via_json = |p: &Dynamic, outcome: Value, ok: bool, error: Option<&str>| {
-            let mut row: Map = rhai::serde::to_dynamic(crate::call::to_json(p).unwrap())
-                .unwrap()
-                .cast();
-            match outcome {
-                Value::Object(fields) => {
-                    for (k, v) in fields {
-                        row.insert(k.as_str().into(), rhai::serde::to_dynamic(v).unwrap());
-                    }
-                }
-                Value::Null => {}
-                v => {
-                    row.insert("value".into(), rhai::serde::to_dynamic(v).unwrap());
-                }
-            }
-            row.insert("ok".into(), ok.into());
-            if let Some(e) = error {
-                row.insert("error".into(), e.into());
-            }
-            format!("{row:?}")
+    fn maps_come_back_as_they_went_in() {
+        let maps = mixed();
+        let rows = Rows::from_maps("test", &maps).unwrap();
+        assert_eq!(rows.len(), 4);
+        assert_eq!(debug(&rows.to_maps()), debug(&maps));
+        // The kinds too, which the text above does not all show.
+        let (r0, r1, r2) = (rows.row(0), rows.row(1), rows.row(2));
+        assert!(r0["n"].is_int() && r0["mixed"].is_int() && r0["x"].is_float());
+        assert!(r1["mixed"].is_float() && r1["c"].is_char() && r1["none"].is_unit());
+        assert!(r2["x"].as_float().unwrap().is_nan() && r2["mixed"].is_string());
+        assert!(rows.row(3).is_empty());
+        assert_eq!(
+            rows.names().collect::<Vec<_>>(),
+            ["c", "error", "list", "mixed", "n", "none", "ok", "x"]
+        );
+    }
+
+    #[test]
+    fn numbers_and_bools_are_columns_of_their_own_kind() {
+        let rows = Rows::from_maps("test", &mixed()).unwrap();
+        let kind = |name: &str| match &rows.column_named(name).unwrap().values {
+            Values::Float(_) => "float",
+            Values::Int(_) => "int",
+            Values::Bool(_) => "bool",
+            Values::Cells(_) => "cells",
         };
-        let expected = [
-            via_json(
-                &points[0],
-                json!({ "y": 2.5, "n": 3, "big": u64::MAX, "s": "a", "none": null }),
-                true,
-                None,
-            ),
-            via_json(&points[1], Value::Null, false, Some("boom")),
-            via_json(&points[2], json!([1, 2]), true, None),
-            via_json(&points[3], json!({ "y": -1.0 }), true, None),
-        ];
-        let rows = t.into_rows(points).unwrap();
-        let got: Vec<String> = rows
-            .iter()
-            .map(|r| format!("{:?}", r.read_lock::<Map>().unwrap().clone()))
+        assert_eq!(
+            ["x", "n", "ok", "mixed", "error", "list"].map(kind),
+            ["float", "int", "bool", "cells", "cells", "cells"]
+        );
+        // A field that every row has needs no record of which rows have it.
+        let all: Array = (0..3)
+            .map(|i| map(&[("x", Dynamic::from_float(i as f64))]))
             .collect();
-        assert_eq!(got, expected);
-        // And the kinds: an integer stays one, u64::MAX is a float, NaN is ().
-        let r0 = rows[0].read_lock::<Map>().unwrap().clone();
-        assert!(r0["n"].is_int() && r0["big"].is_float() && r0["none"].is_unit());
-        let r2 = rows[2].read_lock::<Map>().unwrap().clone();
-        assert!(r2["x"].is_unit(), "NaN is null in JSON");
-        let r3 = rows[3].read_lock::<Map>().unwrap().clone();
-        assert!(r3["x"].is_string(), "a char is a string in JSON");
+        let rows = Rows::from_maps("test", &all).unwrap();
+        assert!(rows.column_named("x").unwrap().present.is_none());
+    }
+
+    #[test]
+    fn a_missing_field_is_missing_and_a_failed_point_has_unit_in_its_column() {
+        let rows = Rows::from_maps("test", &mixed()).unwrap();
+        assert!(rows.get(1, "x").is_none() && rows.get(0, "x").is_some());
+        // Row 1 failed (ok false): () in its place. Row 3 did not fail: an error.
+        let maps: Array = mixed().into_iter().take(3).collect();
+        let three = Rows::from_maps("test", &maps).unwrap();
+        let n = three.column("n").unwrap();
+        assert_eq!(format!("{n:?}"), "[3, (), -4]");
+        let e = rows.column("n").unwrap_err().to_string();
+        assert!(e.contains("column: row 3 has no field \"n\""), "{e}");
+    }
+
+    #[test]
+    fn a_later_value_of_a_field_in_a_row_replaces_the_earlier() {
+        let mut b = RowsBuilder::new("test");
+        b.set("v", Cell::Float(1.0));
+        b.end_row().unwrap();
+        b.set("v", Cell::Float(2.0));
+        b.set("v", Cell::Int(3));
+        b.end_row().unwrap();
+        let rows = b.finish();
+        assert_eq!(format!("{:?}", rows.column("v").unwrap()), "[1.0, 3]");
+    }
+
+    #[test]
+    fn the_size_limit_counts_cells_and_what_arrays_hold() {
+        let m = MAX_ROWS_CELLS;
+        assert!(check_size("grid", m / 4, 4, 0).is_ok());
+        let e = check_size("grid", m / 4, 4, 1).unwrap_err().to_string();
+        assert!(
+            e.contains("grid:") && e.contains(&m.to_string()) && e.contains("MAX_ROWS_CELLS"),
+            "{e}"
+        );
+        assert!(check_size("grid", usize::MAX, 2, 0).is_err(), "overflow");
+        // The builder keeps it row by row: 2 rows of 2 fields and an array of 2.
+        let mut b = RowsBuilder::new("sample");
+        b.limit = 6;
+        b.set("a", Cell::Float(1.0));
+        b.set("b", Cell::Other(vec![Dynamic::UNIT, Dynamic::UNIT].into()));
+        b.end_row().unwrap();
+        b.set("a", Cell::Float(1.0));
+        b.end_row().unwrap();
+        b.set("a", Cell::Float(1.0));
+        let e = b.end_row().unwrap_err().to_string();
+        assert!(e.contains("sample: 3 rows of 2 fields (and 2 items"), "{e}");
+    }
+
+    /// The same script on an array of maps and on the rows of it: Rhai's own array
+    /// functions are what the rows' must agree with.
+    #[test]
+    fn rows_answer_as_the_array_of_their_maps() {
+        let script = r#"
+            let out = [];
+            out.push(rows.len());
+            out.push(rows.is_empty());
+            out.push(rows[1]);
+            out.push(rows[-1]);
+            out.push(to_debug(rows.filter(|r| r.ok)));
+            out.push(rows.filter(|r| r.ok).len());
+            out.push(rows.map(|r| r.len()));
+            out.push(rows.all(|r| r.ok));
+            out.push(rows.all(|r| r.len() >= 0));
+            out.push(rows.some(|r| !r.ok));
+            out.push(rows.some(|r| r.len() > 9));
+            out.push(to_debug(rows.extract(1, 2)));
+            out.push(to_debug(rows.extract(-2)));
+            out.push(to_debug(rows.extract(9)));
+            out.push(to_debug(rows + rows));
+            out.push(rows == rows);
+            out.push(rows != rows);
+            out.push(column(rows, "ok"));
+            let seen = [];
+            for r in rows { seen.push(r); }
+            out.push(seen);
+            out.push(to_debug(rows));
+            out
+        "#;
+        let maps: Array = mixed()
+            .into_iter()
+            .take(3)
+            .map(|m| {
+                let mut m = m.cast::<Map>();
+                // NaN is not equal to itself: rows == rows would be false.
+                m.remove("x");
+                m.into()
+            })
+            .collect();
+        let run = |rows: Dynamic| {
+            let mut engine = Engine::new();
+            register(&mut engine);
+            let mut scope = rhai::Scope::new();
+            scope.push("rows", rows);
+            let out: Array = engine.eval_with_scope(&mut scope, script).unwrap();
+            debug(&out)
+        };
+        let rows = Rows::from_maps("test", &maps).unwrap();
+        assert_eq!(run(Dynamic::from(rows)), run(maps.into()));
+    }
+
+    #[test]
+    fn writing_into_rows_is_an_error_not_a_lost_change() {
+        let rows = Rows::from_maps("test", &mixed()).unwrap();
+        let mut engine = Engine::new();
+        register(&mut engine);
+        for script in ["rows[0].n = 5;", "rows[0] = #{ n: 5 };", "rows[-2].n += 1;"] {
+            let mut scope = rhai::Scope::new();
+            scope.push("rows", rows.clone());
+            let e = engine.run_with_scope(&mut scope, script).unwrap_err();
+            assert!(
+                e.to_string().contains("rows are read-only"),
+                "{script}: {e}"
+            );
+        }
+        let mut scope = rhai::Scope::new();
+        scope.push("rows", rows.clone());
+        let e = engine.run_with_scope(&mut scope, "rows[4]").unwrap_err();
+        assert!(e.to_string().contains("out of bounds"), "{e}");
     }
 }

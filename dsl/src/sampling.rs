@@ -1,6 +1,6 @@
 //! Seeded sampling: distributions (`uniform`, `normal`, `lognormal`, `truncated`) and
 //! the designs that draw points from them (`sample`: independent draws; `latin_hypercube`;
-//! `sobol`), as the arrays of maps a sweep takes.
+//! `sobol`), as the rows of points a sweep takes ([`Rows`]).
 //!
 //! Every design makes a point in the unit cube and maps each coordinate through its
 //! distribution's inverse CDF. So a truncated distribution needs no rejection loop,
@@ -16,12 +16,13 @@ use rand::distr::Open01;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rhai::{Array, Dynamic, Engine, Map};
+use rhai::{Dynamic, Engine, Map};
 use sobol::params::JoeKuoD6;
 use sobol::Sobol;
 use statrs::function::erf::erfc_inv;
 
 use crate::call::{describe_type, fail, number, RhaiResultOf};
+use crate::rows::{Cell, Rows, RowsBuilder};
 
 /// A truncation must keep at least this much of its distribution's probability. The
 /// inverse CDF works from F(lo) + u (F(hi) − F(lo)); with less mass, the rounding of
@@ -257,13 +258,7 @@ pub fn unit_points(
 
 /// The points of a design over a map of parameters: the distributions vary (in the
 /// map's key order, the dimensions), every other value is held.
-fn design_points(
-    what: &str,
-    design: Design,
-    params: Map,
-    n: i64,
-    seed: i64,
-) -> RhaiResultOf<Array> {
+fn design_points(what: &str, design: Design, params: Map, n: i64, seed: i64) -> RhaiResultOf<Rows> {
     if n < 1 {
         return Err(fail(format!("{what}: n must be at least 1, not {n}")));
     }
@@ -273,15 +268,13 @@ fn design_points(
         )));
     }
     let n = n as usize;
-    let fields = n.checked_mul(params.len().max(1));
-    if n > crate::limits::MAX_ARRAY || fields.is_none_or(|f| f > crate::limits::MAX_MAP) {
+    if n > crate::limits::MAX_ARRAY {
         return Err(fail(format!(
-            "{what}: {n} points of {} parameters are more than a script holds ({} points, {} map fields in all)",
-            params.len(),
-            crate::limits::MAX_ARRAY,
-            crate::limits::MAX_MAP
+            "{what}: {n} points are more than a script holds ({} points)",
+            crate::limits::MAX_ARRAY
         )));
     }
+    crate::rows::check_size(what, n, params.len(), 0)?;
     let mut varied: Vec<(String, Dist)> = Vec::new();
     let mut held = Map::new();
     for (k, v) in params {
@@ -304,16 +297,17 @@ fn design_points(
         )));
     }
     let units = unit_points(design, varied.len(), n, seed as u64).map_err(fail)?;
-    Ok(units
-        .into_iter()
-        .map(|u| {
-            let mut point = held.clone();
-            for ((k, d), u) in varied.iter().zip(u) {
-                point.insert(k.as_str().into(), Dynamic::from_float(d.quantile(u)));
-            }
-            point.into()
-        })
-        .collect())
+    let mut points = RowsBuilder::new(what);
+    for u in units {
+        for (k, v) in &held {
+            points.set(k, Cell::of(v.clone()));
+        }
+        for ((k, d), u) in varied.iter().zip(u) {
+            points.set(k, Cell::Float(d.quantile(u)));
+        }
+        points.end_row()?;
+    }
+    Ok(points.finish())
 }
 
 fn num(v: &Dynamic, function: &str, what: &str) -> RhaiResultOf<f64> {

@@ -38,11 +38,12 @@ use crate::errors::Describer;
 use crate::journal::{Header, Writer};
 use crate::records::{self, Outcome, PointRecord, PointsHash};
 use crate::report::{FailedPoint, SweepSummary};
+use crate::rows::{Cell, Rows, RowsBuilder};
 use crate::table::{write_rows_csv, Columns};
 
-/// `grid(#{a: [..], b: [..]})`: every combination, as maps; keys in sorted order,
+/// `grid(#{a: [..], b: [..]})`: every combination, as rows; keys in sorted order,
 /// the last key varying fastest. A value that is not an array is held constant.
-fn grid(axes: Map) -> RhaiResultOf<Array> {
+fn grid(axes: Map) -> RhaiResultOf<Rows> {
     let axes: Vec<(String, Array)> = axes
         .into_iter()
         .map(|(k, v)| {
@@ -68,17 +69,17 @@ fn grid(axes: Map) -> RhaiResultOf<Array> {
                 crate::limits::MAX_ARRAY
             ))
         })?;
-    let mut points = Array::with_capacity(total);
+    crate::rows::check_size("grid", total, axes.len(), 0)?;
+    let mut points = RowsBuilder::new("grid");
     for n in 0..total {
         let mut rest = n;
-        let mut point = Map::new();
         for (k, values) in axes.iter().rev() {
-            point.insert(k.as_str().into(), values[rest % values.len()].clone());
+            points.set(k, Cell::of(values[rest % values.len()].clone()));
             rest /= values.len();
         }
-        points.push(point.into());
+        points.end_row()?;
     }
-    Ok(points)
+    Ok(points.finish())
 }
 
 /// `linspace(a, b, n)`: n evenly spaced numbers from a to b.
@@ -194,19 +195,35 @@ fn compute_point(ncc: &NativeCallContext, ctx: &Context, f: &FnPtr, point: &Dyna
     Outcome::new(outcome, started.elapsed().as_secs_f64())
 }
 
+/// Point `index` of `points`, as the map the sweep's function gets.
+fn point(points: &Rows, index: usize) -> Dynamic {
+    points.row(index).into()
+}
+
 /// The JSON values of point `index` of `points` (checked to have them when the sweep
 /// starts).
-fn point_json(points: &Array, index: usize) -> Value {
-    to_json(&points[index]).unwrap_or(Value::Null)
+fn point_json(points: &Rows, index: usize) -> Value {
+    to_json(&point(points, index)).unwrap_or(Value::Null)
+}
+
+/// The points of `sweep(name, points, f)` given as an array: each must be a map.
+fn points_of(name: &str, points: &Array) -> RhaiResultOf<Rows> {
+    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| !p.is_map()) {
+        return Err(fail(format!(
+            "sweep {name}: point {i} is {}; points are maps such as #{{ P_emax: 60e3 }} (see grid())",
+            describe_type(p)
+        )));
+    }
+    Rows::from_maps("sweep", points)
 }
 
 fn sweep(
     ncc: &NativeCallContext,
     ctx: &Context,
     name: &str,
-    points: Array,
+    points: Rows,
     f: FnPtr,
-) -> RhaiResultOf<Array> {
+) -> RhaiResultOf<Rows> {
     outside_points("sweep")?;
     check_name("sweep", name)?;
     ctx.claim("sweep", name)?;
@@ -216,14 +233,9 @@ fn sweep(
     let serving = ctx.serve.as_ref().is_some_and(|s| s.sweep == name);
     let supervising = ctx.serve.is_none() && matches!(ctx.options.isolation, Isolation::Workers(_));
     let mut points_hash = (serving || supervising).then(PointsHash::default);
-    for (i, p) in points.iter().enumerate() {
-        if !p.is_map() {
-            return Err(fail(format!(
-                "sweep {name}: point {i} is {}; points are maps such as #{{ P_emax: 60e3 }} (see grid())",
-                describe_type(p)
-            )));
-        }
-        let json = to_json(p).map_err(|e| fail(format!("sweep {name}: point {i}: {e}")))?;
+    for i in 0..points.len() {
+        let json = to_json(&point(&points, i))
+            .map_err(|e| fail(format!("sweep {name}: point {i}: {e}")))?;
         if let Some(hash) = &mut points_hash {
             hash.push(&json);
         }
@@ -245,7 +257,7 @@ fn sweep(
     let table = match (&ctx.serve, &ctx.options.isolation) {
         (Some(serve), _) if serve.sweep == name => {
             crate::worker::serve(ctx, serve, &points_hash, n, |index| {
-                compute_point(ncc, ctx, &f, &points[index])
+                compute_point(ncc, ctx, &f, &point(&points, index))
             })?;
             return Err(ctx.stop(Early::Served));
         }
@@ -297,7 +309,7 @@ fn sweep(
                 }
                 Isolation::InProcess => ctx.pool.install(|| {
                     plan.compute.par_iter().for_each(|&index| {
-                        finished(index, compute_point(ncc, ctx, &f, &points[index]))
+                        finished(index, compute_point(ncc, ctx, &f, &point(&points, index)))
                     })
                 }),
             }
@@ -320,7 +332,7 @@ fn sweep(
             }
         })
         .collect();
-    let rows = table.into_rows(points)?;
+    let rows = table.into_rows(&points)?;
     let path = ctx.sandbox.writable(&csv).map_err(fail)?;
     write_rows_csv(&path, &rows, &Columns::Auto)?;
     let mut report = ctx.report();
@@ -343,57 +355,28 @@ fn sweep(
 }
 
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
-    engine
-        .register_fn("grid", grid)
-        .register_fn(
-            "linspace",
-            |a: Dynamic, b: Dynamic, n: i64| -> RhaiResultOf<Array> {
-                linspace(
-                    number(&a, "the first value")?,
-                    number(&b, "the last value")?,
-                    n,
-                )
-            },
-        )
-        // The rows by reference: a million rows are not copied to read one field.
-        .register_fn(
-            "column",
-            |rows: &mut Array, key: &str| -> RhaiResultOf<Array> {
-                rows.iter()
-                    .enumerate()
-                    .map(|(i, r)| {
-                        let Some(map) = r.read_lock::<Map>() else {
-                            return Err(fail(format!(
-                                "column: row {i} is {}, not a map",
-                                describe_type(r)
-                            )));
-                        };
-                        match map.get(key) {
-                            Some(v) => Ok(v.clone()),
-                            // A failed sweep point keeps its place, without a value.
-                            None if map.get("ok").and_then(|o| o.as_bool().ok()) == Some(false) => {
-                                Ok(Dynamic::UNIT)
-                            }
-                            None => {
-                                let keys: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
-                                let hint = runner::suggest::nearest(key, keys.iter().copied())
-                                    .map(|s| format!("; did you mean \"{s}\"?"))
-                                    .unwrap_or_default();
-                                Err(fail(format!(
-                                    "column: row {i} has no field \"{key}\"{hint} (it has: {})",
-                                    keys.join(", ")
-                                )))
-                            }
-                        }
-                    })
-                    .collect()
-            },
-        );
+    engine.register_fn("grid", grid).register_fn(
+        "linspace",
+        |a: Dynamic, b: Dynamic, n: i64| -> RhaiResultOf<Array> {
+            linspace(
+                number(&a, "the first value")?,
+                number(&b, "the last value")?,
+                n,
+            )
+        },
+    );
     let c = ctx.clone();
     engine.register_fn(
         "sweep",
-        move |ncc: NativeCallContext, name: &str, points: Array, f: FnPtr| -> RhaiResultOf<Array> {
+        move |ncc: NativeCallContext, name: &str, points: Rows, f: FnPtr| -> RhaiResultOf<Rows> {
             sweep(&ncc, &c, name, points, f)
+        },
+    );
+    let c = ctx.clone();
+    engine.register_fn(
+        "sweep",
+        move |ncc: NativeCallContext, name: &str, points: Array, f: FnPtr| -> RhaiResultOf<Rows> {
+            sweep(&ncc, &c, name, points_of(name, &points)?, f)
         },
     );
 }
@@ -420,10 +403,9 @@ mod tests {
         );
         axes.insert("c".into(), Dynamic::from(7_i64));
         let points = grid(axes).unwrap();
-        let text: Vec<String> = points
-            .iter()
-            .map(|p| {
-                let m = p.read_lock::<Map>().unwrap();
+        let text: Vec<String> = (0..points.len())
+            .map(|i| {
+                let m = points.row(i);
                 format!("{}{}{}", m["a"], m["b"], m["c"])
             })
             .collect();

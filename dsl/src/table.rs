@@ -1,14 +1,15 @@
-//! Rows (arrays of maps, as sweeps return them) as tables on the terminal and as CSV
-//! files in the results folder, and CSV files read back as rows.
+//! Rows (a sweep's, or an array of maps) as tables on the terminal and as CSV files in
+//! the results folder, and CSV files read back as rows.
 
 use std::path::Path;
 use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, Map};
 
-use crate::call::{describe_type, fail, outside_points, RhaiResultOf};
+use crate::call::{fail, outside_points, RhaiResultOf};
 use crate::context::Context;
 use crate::report::{format_g, relative};
+use crate::rows::Rows;
 
 /// Which columns a table has.
 pub enum Columns {
@@ -34,13 +35,18 @@ impl Columns {
         Ok(Columns::Given(names))
     }
 
-    fn resolve<M: std::ops::Deref<Target = Map>>(&self, rows: &[M]) -> Vec<String> {
+    fn resolve(&self, rows: &Rows) -> Vec<String> {
         match self {
             Columns::Given(names) => names.clone(),
             Columns::Auto => {
+                // Row by row, each row's keys in their (sorted) order.
+                let all = rows.names().count();
                 let mut names: Vec<String> = Vec::new();
-                for row in rows {
-                    for k in row.keys() {
+                for i in 0..rows.len() {
+                    if names.len() == all {
+                        break;
+                    }
+                    for (k, _) in rows.fields(i) {
                         if !names.iter().any(|n| n == k.as_str()) {
                             names.push(k.to_string());
                         }
@@ -54,17 +60,6 @@ impl Columns {
             }
         }
     }
-}
-
-/// The rows' maps, borrowed (a sweep of a million rows is not copied to be written).
-fn maps(rows: &Array) -> RhaiResultOf<Vec<impl std::ops::Deref<Target = Map> + '_>> {
-    rows.iter()
-        .enumerate()
-        .map(|(i, r)| {
-            r.read_lock::<Map>()
-                .ok_or_else(|| fail(format!("row {i} is {}; rows are maps", describe_type(r))))
-        })
-        .collect()
 }
 
 /// A value in a CSV cell: numbers in their shortest round-trip form, nothing for a
@@ -91,14 +86,13 @@ fn short(v: Option<&Dynamic>) -> String {
 }
 
 /// Writes rows as CSV (header first).
-pub fn write_rows_csv(path: &Path, rows: &Array, columns: &Columns) -> RhaiResultOf<()> {
-    let rows = maps(rows)?;
-    let names = columns.resolve(&rows);
+pub fn write_rows_csv(path: &Path, rows: &Rows, columns: &Columns) -> RhaiResultOf<()> {
+    let names = columns.resolve(rows);
     let err = |e: csv::Error| fail(format!("{}: {e}", path.display()));
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     w.write_record(&names).map_err(err)?;
-    for row in &rows {
-        w.write_record(names.iter().map(|n| cell(row.get(n.as_str()))))
+    for i in 0..rows.len() {
+        w.write_record(names.iter().map(|n| cell(rows.get(i, n).as_ref())))
             .map_err(err)?;
     }
     w.flush()
@@ -106,12 +100,15 @@ pub fn write_rows_csv(path: &Path, rows: &Array, columns: &Columns) -> RhaiResul
 }
 
 /// The rows as an aligned text table.
-pub fn render(rows: &Array, columns: &Columns) -> RhaiResultOf<String> {
-    let rows = maps(rows)?;
-    let names = columns.resolve(&rows);
-    let cells: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| names.iter().map(|n| short(r.get(n.as_str()))).collect())
+pub fn render(rows: &Rows, columns: &Columns) -> String {
+    let names = columns.resolve(rows);
+    let cells: Vec<Vec<String>> = (0..rows.len())
+        .map(|i| {
+            names
+                .iter()
+                .map(|n| short(rows.get(i, n).as_ref()))
+                .collect()
+        })
         .collect();
     let mut widths: Vec<usize> = names.iter().map(|n| n.chars().count()).collect();
     for row in &cells {
@@ -140,7 +137,7 @@ pub fn render(rows: &Array, columns: &Columns) -> RhaiResultOf<String> {
         out.push('\n');
         out.push_str(&line(row));
     }
-    Ok(out)
+    out
 }
 
 fn read_csv(ctx: &Context, file: &str) -> RhaiResultOf<Array> {
@@ -174,36 +171,40 @@ fn read_csv(ctx: &Context, file: &str) -> RhaiResultOf<Array> {
 
 pub fn register(engine: &mut Engine, ctx: &Arc<Context>) {
     let echo = ctx.options.echo;
-    let print = move |rows: Array, columns: Option<Array>| -> RhaiResultOf<()> {
-        let text = render(&rows, &Columns::of(columns)?)?;
+    let print = move |rows: Dynamic, columns: Option<Array>| -> RhaiResultOf<()> {
+        let text = render(&Rows::of("table", &rows)?, &Columns::of(columns)?);
         if echo {
             println!("{text}");
         }
         Ok(())
     };
     engine
-        .register_fn("table", move |rows: Array| print(rows, None))
-        .register_fn("table", move |rows: Array, columns: Array| {
+        .register_fn("table", move |rows: Dynamic| print(rows, None))
+        .register_fn("table", move |rows: Dynamic, columns: Array| {
             print(rows, Some(columns))
         });
-    let write =
-        |ctx: &Context, file: &str, rows: Array, columns: Option<Array>| -> RhaiResultOf<String> {
-            outside_points("write_csv")?;
-            ctx.claim("file", file)?;
-            let path = ctx.sandbox.writable(file).map_err(fail)?;
-            write_rows_csv(&path, &rows, &Columns::of(columns)?)?;
-            let rel = relative(&path, &ctx.sandbox.results).display().to_string();
-            ctx.report().files.push(rel.clone());
-            Ok(rel)
-        };
+    let write = |ctx: &Context,
+                 file: &str,
+                 rows: Dynamic,
+                 columns: Option<Array>|
+     -> RhaiResultOf<String> {
+        outside_points("write_csv")?;
+        let rows = Rows::of("write_csv", &rows)?;
+        ctx.claim("file", file)?;
+        let path = ctx.sandbox.writable(file).map_err(fail)?;
+        write_rows_csv(&path, &rows, &Columns::of(columns)?)?;
+        let rel = relative(&path, &ctx.sandbox.results).display().to_string();
+        ctx.report().files.push(rel.clone());
+        Ok(rel)
+    };
     let c = ctx.clone();
-    engine.register_fn("write_csv", move |file: &str, rows: Array| {
+    engine.register_fn("write_csv", move |file: &str, rows: Dynamic| {
         write(&c, file, rows, None)
     });
     let c = ctx.clone();
     engine.register_fn(
         "write_csv",
-        move |file: &str, rows: Array, columns: Array| write(&c, file, rows, Some(columns)),
+        move |file: &str, rows: Dynamic, columns: Array| write(&c, file, rows, Some(columns)),
     );
     let c = ctx.clone();
     engine.register_fn("read_csv", move |file: &str| read_csv(&c, file));
@@ -222,8 +223,8 @@ mod tests {
         b.insert("ok".into(), false.into());
         b.insert("error".into(), "boom".into());
         b.insert("x".into(), Dynamic::from_float(10.0));
-        let rows: Array = vec![a.into(), b.into()];
-        let text = render(&rows, &Columns::Auto).unwrap();
+        let rows = Rows::from_maps("table", &vec![a.into(), b.into()]).unwrap();
+        let text = render(&rows, &Columns::Auto);
         assert_eq!(
             text,
             "  x     ok  error\n---  -----  -----\n1.5   true       \n 10  false   boom"
