@@ -151,9 +151,10 @@ impl Table {
     /// The rows of the sweep over `points` (every point has an outcome): a point's
     /// values, then what it returned (a map's fields, else `value`), then `ok` and,
     /// for a failed point, `error`. A point's values are as its record holds them: a
-    /// value JSON does not keep (NaN, a char) as read back.
+    /// value JSON does not keep (NaN, a char) as read back. They are not checked
+    /// against the rows' size limit, so that they can be saved first.
     pub fn into_rows(mut self, points: &Rows) -> RhaiResultOf<Rows> {
-        let mut rows = RowsBuilder::new("sweep");
+        let mut rows = RowsBuilder::unchecked("sweep");
         for i in 0..points.len() {
             for (k, cell) in points.fields(i) {
                 let cell = match cell {

@@ -197,6 +197,8 @@ impl Column {
 #[derive(Debug, Default)]
 struct Held {
     len: usize,
+    /// The items of the arrays and maps in its cells.
+    nested: usize,
     /// Sorted by name, as a map's keys are.
     columns: Vec<Column>,
 }
@@ -218,17 +220,30 @@ fn check_within(
     nested: usize,
     limit: usize,
 ) -> RhaiResultOf<()> {
+    match size_error(what, rows, fields, nested, limit) {
+        None => Ok(()),
+        Some(e) => Err(fail(e)),
+    }
+}
+
+fn size_error(
+    what: &str,
+    rows: usize,
+    fields: usize,
+    nested: usize,
+    limit: usize,
+) -> Option<String> {
     let cells = rows.checked_mul(fields).and_then(|c| c.checked_add(nested));
     if cells.is_some_and(|c| c <= limit) {
-        return Ok(());
+        return None;
     }
     let inside = match nested {
         0 => String::new(),
         n => format!(" (and {n} items of arrays and maps in them)"),
     };
-    Err(fail(format!(
+    Some(format!(
         "{what}: {rows} rows of {fields} fields{inside} are more than the {limit} values a script's rows may hold (MAX_ROWS_CELLS)"
-    )))
+    ))
 }
 
 /// Makes rows one at a time.
@@ -252,6 +267,15 @@ impl RowsBuilder {
             numbers: HashMap::new(),
             nested: 0,
             limit: MAX_ROWS_CELLS,
+        }
+    }
+
+    /// No rows yet, and no limit while they are made: for values in memory already (a
+    /// sweep's outcomes), whose rows [`Rows::size_error`] checks once they are saved.
+    pub fn unchecked(what: &str) -> RowsBuilder {
+        RowsBuilder {
+            limit: usize::MAX,
+            ..RowsBuilder::new(what)
         }
     }
 
@@ -304,6 +328,7 @@ impl RowsBuilder {
             .sort_by(|a, b| a.name.as_str().cmp(b.name.as_str()));
         Rows(Arc::new(Held {
             len: self.len,
+            nested: self.nested,
             columns: self.columns,
         }))
     }
@@ -345,6 +370,18 @@ impl Rows {
 
     pub fn len(&self) -> usize {
         self.0.len
+    }
+
+    /// Why the rows are more than [`MAX_ROWS_CELLS`], if they are.
+    pub fn size_error(&self, what: &str) -> Option<String> {
+        let held = &self.0;
+        size_error(
+            what,
+            held.len,
+            held.columns.len(),
+            held.nested,
+            MAX_ROWS_CELLS,
+        )
     }
 
     pub fn is_empty(&self) -> bool {
@@ -738,6 +775,28 @@ mod tests {
         b.set("a", Cell::Float(1.0));
         let e = b.end_row().unwrap_err().to_string();
         assert!(e.contains("sample: 3 rows of 2 fields (and 2 items"), "{e}");
+    }
+
+    #[test]
+    fn rows_made_unchecked_say_when_they_are_over_the_limit() {
+        let mut b = RowsBuilder::unchecked("sweep");
+        b.set("a", Cell::Float(1.0));
+        b.end_row().unwrap();
+        let small = b.finish();
+        assert_eq!(small.size_error("sweep s"), None);
+        // Too many rows to make in a test: the count alone, with two empty columns.
+        let column = small.0.columns[0].clone();
+        let big = Rows(Arc::new(Held {
+            len: MAX_ROWS_CELLS / 2 + 1,
+            nested: 0,
+            columns: vec![column.clone(), column],
+        }));
+        let e = big.size_error("sweep s").unwrap();
+        let expected = format!(
+            "sweep s: {} rows of 2 fields are more than the {MAX_ROWS_CELLS} values",
+            MAX_ROWS_CELLS / 2 + 1
+        );
+        assert!(e.starts_with(&expected), "{e}");
     }
 
     /// The same script on an array of maps and on the rows of it: Rhai's own array

@@ -351,6 +351,9 @@ fn sweep(
             "sweep {name}: its point records could not all be written ({e}): its rows are complete in {csv}, but --resume and runner merge cannot reuse them"
         )));
     }
+    if let Some(e) = rows.size_error(&format!("sweep {name}")) {
+        return Err(fail(format!("{e}: they are complete in {csv}")));
+    }
     Ok(rows)
 }
 
