@@ -5,10 +5,10 @@
 //! A sweep's points have stable identities: their index in the list, and an id that
 //! is a hash of the point's values. Each point's outcome is appended, as soon as it is
 //! known, to the run's journal of the sweep ([`crate::journal`]). It is kept in
-//! memory by column too ([`crate::rows`]). A point that fails is recorded with its
-//! error, and every other point still runs. From those outcomes, in point order, come
-//! the rows the script gets back (each point's map, with what it returned), the
-//! sweep's CSV table and its part of `summary.json`.
+//! memory too ([`crate::outcomes`]). A point that fails is recorded with its error,
+//! and every other point still runs. From those outcomes, in point order, come the
+//! rows the script gets back (by column, [`crate::rows`]: each point's values, with
+//! what it returned), the sweep's CSV table and its part of `summary.json`.
 //!
 //! With `--shard`, `--resume` or in a merge, some points come from records already
 //! there and others are left to other shards. The sweep's plan
