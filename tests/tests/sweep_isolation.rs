@@ -410,3 +410,31 @@ check("every row", rows.len() == 10000 && rows.all(|r| r.ok && r.twice == 2.0 * 
     let ran = run_files(&[("script.rhai", script)], &["--in-process"]);
     assert_eq!(ran.code(), Some(0), "{}", ran.text);
 }
+
+/// A sweep's rows are held by column, outside Rhai's count of map fields: 300 000
+/// points of 16 fields (4.8 million, more than the 4 194 304 an array of maps may
+/// hold) make rows, which the script reads, and a CSV of all of them.
+#[test]
+fn rows_hold_more_fields_than_an_array_of_maps() {
+    // f_k = k n, written out (a loop building the map would take the most time).
+    let fields: Vec<String> = (0..14).map(|k| format!("f{k}: {k}.0 * p.n")).collect();
+    let script = format!(
+        r#"
+let rows = sweep("s", grid(#{{ n: linspace(0.0, 1.0, 300000) }}), |p| #{{ {} }});
+check("every row", rows.len() == 300000 && rows[-1].f13 == 13.0 && rows[-1].ok);
+check("a column", column(rows, "f2")[150000] == 2.0 * rows[150000].n);
+"#,
+        fields.join(", ")
+    );
+    let ran = run_files(&[("script.rhai", script.as_bytes())], &["--in-process"]);
+    ran.assert_passed();
+    let text = std::fs::read_to_string(ran.results.join("s.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 300_001);
+    assert_eq!(
+        lines[0],
+        "f0,f1,f10,f11,f12,f13,f2,f3,f4,f5,f6,f7,f8,f9,n,ok"
+    );
+    // The last point, n = 1: f_k = k.
+    assert_eq!(lines[300_000], "0,1,10,11,12,13,2,3,4,5,6,7,8,9,1,true");
+}
