@@ -179,7 +179,7 @@ fn merge_bench(exe: &Path, tmp: &Path, cache: &Path, points: usize, shards: usiz
     std::fs::write(
         &script,
         format!(
-            "let rows = sweep(\"big\", linspace(0.0, 1.0, {POINTS}).map(|x| #{{ x: x }}), |p| #{{ y: 2.0 * p.x }});\n\
+            "let rows = sweep(\"big\", grid(#{{ x: linspace(0.0, 1.0, {POINTS}) }}), |p| #{{ y: 2.0 * p.x }});\n\
              let ys = column(rows, \"y\");\n\
              report(\"last\", ys[ys.len() - 1], \"1\");\n\
              check(\"every point\", rows.len() == {POINTS});\n"
