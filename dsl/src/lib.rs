@@ -1,5 +1,5 @@
-//! The Rhai scenario language: an experiment as a short script — FMUs, parameters,
-//! connections, events, checks, sweeps, boundary searches, plots — run over the
+//! The Rhai scenario language: an experiment as a short script (FMUs, parameters,
+//! connections, events, checks, sweeps, boundary searches, plots). It runs over the
 //! runner's co-simulation master ([`runner::sim`]), which keeps the stepping loop in
 //! Rust: scripts configure and decide.
 //!

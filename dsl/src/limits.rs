@@ -1,9 +1,9 @@
 //! The limits a script runs within: those its Rhai engine enforces and those of
 //! what a run may keep in memory.
 
-/// Default `Options::max_operations`: some seconds of Rhai at its usual 10-50 million
-/// operations per second, far above what a scenario's own logic takes (the simulations
-/// run in Rust and count as one operation), so only a runaway loop reaches it.
+/// Default `Options::max_operations`: some seconds of Rhai, far above what a
+/// scenario's own logic takes. The simulations run in Rust and count as one operation,
+/// so only a runaway loop reaches it.
 pub const MAX_OPERATIONS: u64 = 50_000_000;
 
 /// Function calls may nest this deep (a runaway recursion stops here).

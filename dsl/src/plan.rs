@@ -110,8 +110,8 @@ pub fn plan_for(
 
 /// The outcomes of a sweep once the points computed (`fresh` of them) have joined the
 /// `reused` ones of its plan: all of them when the sweep is complete. Else the run
-/// stops here (a shard's part is done: [`Stop`]); a merge that has some records of the
-/// sweep but not all is an error (a shard's results lack points), one that has none
+/// stops here (a shard's part is done: [`Stop`]). A merge that has some records of the
+/// sweep but not all is an error (a shard's results lack points); one that has none
 /// stops for the next stage of shards.
 pub fn complete(
     ctx: &Context,

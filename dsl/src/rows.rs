@@ -1,6 +1,6 @@
 //! Rows of named values, as `grid`, the sampling designs and sweeps give them to a
-//! script: held by column (a number in 8 bytes, a bool in 1, anything else a cell),
-//! not a map per row, so a million rows take megabytes rather than half a gigabyte.
+//! script. They are held by column (a number in 8 bytes, a bool in 1, anything else a
+//! cell), not a map per row: a million rows take megabytes, not half a gigabyte.
 //! A row a script reads (`rows[i]`, `for r in rows`) is a map made when it is read.
 //!
 //! Rows are read-only: assigning into one is an error, never a change that is lost.

@@ -1,6 +1,6 @@
-//! What a script may touch on disk: it reads files in its own folder and in the
-//! results folder, writes only into the results folder, and imports modules from its
-//! own folder or from its library folder ([`library`]). Every path is resolved
+//! What a script may touch on disk. It reads files in its own folder and in the
+//! results folder, and writes only into the results folder. It imports modules from
+//! its own folder or from its library folder ([`library`]). Every path is resolved
 //! (symbolic links and `..` included) before it is checked, so no spelling of a path
 //! leads outside. A module that imports itself, directly or through others, is
 //! refused with the chain of imports, and so are chains deeper than

@@ -579,9 +579,9 @@ impl Suite {
         out
     }
 
-    /// JUnit XML: a test suite per scenario, a test case per check, per figure, per
-    /// sweep (failing with its failed points) and one for the script itself (an error
-    /// when it stopped early). Without wall times or the results root (which are in
+    /// JUnit XML: a test suite per scenario. It has a test case per check, per figure
+    /// and per sweep (failing with its failed points), and one for the script itself
+    /// (an error when it stopped early). Without wall times or the results root (which are in
     /// each scenario's timing.json): the same bytes from one machine and from merged
     /// shards.
     pub fn junit(&self) -> String {
@@ -710,8 +710,8 @@ mod tests {
     use super::*;
 
     /// A failed scenario's reason becomes its summary.json where there is none or an
-    /// unreadable one (the same bytes wherever the results root is), and a readable
-    /// one is left as it is.
+    /// unreadable one: the same bytes wherever the results root is. A readable one is
+    /// left as it is.
     #[test]
     fn a_reason_is_kept_where_no_summary_is() {
         let tmp = tempfile::tempdir().unwrap();

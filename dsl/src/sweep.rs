@@ -138,8 +138,8 @@ fn deep_copy(value: &Dynamic) -> Dynamic {
 
 /// Calls `f(point)` as a sweep point: isolated, its error described, its value one
 /// that makes a row. The call runs in a copy of the caller's state
-/// (`call_within_context` clones it), so the modules the script imported are there,
-/// and with its own copy of what `f` captured, so nothing a point does reaches another.
+/// (`call_within_context` clones it), so the modules the script imported are there.
+/// It has its own copy of what `f` captured, so nothing a point does reaches another.
 fn call_point(
     ncc: &NativeCallContext,
     ctx: &Context,

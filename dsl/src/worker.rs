@@ -17,8 +17,8 @@
 //! call of that FMU), it answers `last INDEX OUTCOME` and stops. The next point then
 //! gets a fresh worker and a fresh FMU.
 //!
-//! Points that take under a millisecond are sent a few at a time (up to
-//! [`MAX_WINDOW`] ahead of the answers), so that a worker does not wait for the pipe
+//! Points that take under a millisecond are sent a few at a time, up to
+//! [`MAX_WINDOW`] ahead of the answers. Then a worker does not wait for the pipe
 //! between them. Slower ones go one at a time, so that no worker holds points another
 //! could take. A worker works through its points in order, so the point it is on is
 //! always the first unanswered one.
@@ -397,9 +397,8 @@ fn lane(
 }
 
 /// In a worker process, at its sweep: checks the points' hash `points_hash` (of
-/// `count` points) against the supervisor's, then computes the points whose indices
-/// come on standard input, answering each with its outcome, until the end of the
-/// input. The caller then ends the script ([`Context::stop`] with
+/// `count` points) against the supervisor's. Then it computes the points whose indices
+/// come on standard input, answering each with its outcome, until the input ends. The caller then ends the script ([`Context::stop`] with
 /// [`crate::context::Early::Served`]).
 pub fn serve(
     ctx: &Context,
