@@ -272,7 +272,7 @@ pub fn bless(results: &Path, report: &Report, reference: &Path) -> Result<(), Bl
     std::fs::create_dir_all(reference).map_err(FileError::io("create the folder", reference))?;
     let figures = reference.join(FIGURES);
     let mut text = serde_json::to_string_pretty(&figures_json(report))
-        .map_err(FileError::json("cannot write it as JSON", &figures))?;
+        .map_err(FileError::unwritable(&figures))?;
     text.push('\n');
     std::fs::write(&figures, text).map_err(FileError::io("write", &figures))?;
     for file in compared_files(report) {

@@ -8,9 +8,10 @@ use std::sync::Arc;
 use rhai::{Dynamic, Engine, Map};
 use serde_json::Value;
 
-use crate::call::{fail, number, outside_points, to_json, RhaiResultOf};
+use crate::call::{fail, number, outside_points, RhaiResultOf};
 use crate::context::Context;
 use crate::report::{Check, Figure, Tolerance};
+use crate::rows::to_json;
 
 fn record(
     ctx: &Context,

@@ -47,6 +47,11 @@ impl FileError {
         }
     }
 
+    /// `Err` of a value that cannot be written as JSON into `path`, for `map_err`.
+    pub fn unwritable(path: &Path) -> impl FnOnce(serde_json::Error) -> FileError + '_ {
+        FileError::json("cannot write it as JSON", path)
+    }
+
     /// `Err` of JSON that does not parse (or serialise) as `what` says, for `map_err`.
     pub fn json<'a>(
         what: &'static str,

@@ -84,8 +84,6 @@ fn unframe(line: &[u8]) -> Option<&[u8]> {
 
 /// What a checksummed line that does not parse as a record is.
 const NOT_A_RECORD: &str = "a line is not a point record";
-/// What a header or record that cannot be written as JSON is.
-const NOT_JSON: &str = "cannot write it as JSON";
 
 /// The journals in the sweep folder `dir`, in the order they were written (none if
 /// there is no such folder).
@@ -316,7 +314,7 @@ impl Writer {
             finished: false,
         };
         serde_json::to_writer(&mut state.buf, header)
-            .map_err(FileError::json(NOT_JSON, &state.path))?;
+            .map_err(FileError::unwritable(&state.path))?;
         frame(&mut state.buf, 0);
         state.commit();
         if let Some(e) = state.error.take() {
@@ -332,7 +330,7 @@ impl Writer {
         let ticker = std::thread::Builder::new()
             .name("journal".into())
             .spawn(move || ticking.tick())
-            .map_err(FileError::io("start the journal's thread for", dir))?;
+            .map_err(FileError::io("start the journal's thread", dir))?;
         Ok(Writer {
             shared,
             ticker: Some(ticker),
@@ -360,7 +358,7 @@ impl Writer {
         }
         let start = state.buf.len();
         serde_json::to_writer(&mut state.buf, record)
-            .map_err(FileError::json(NOT_JSON, &state.path))?;
+            .map_err(FileError::unwritable(&state.path))?;
         frame(&mut state.buf, start);
         let now = Instant::now();
         if start == 0 {
@@ -426,7 +424,7 @@ pub fn write_whole<'a>(
     records: impl IntoIterator<Item = &'a [u8]>,
 ) -> Result<(), FileError> {
     let mut buf = Vec::new();
-    serde_json::to_writer(&mut buf, header).map_err(FileError::json(NOT_JSON, path))?;
+    serde_json::to_writer(&mut buf, header).map_err(FileError::unwritable(path))?;
     frame(&mut buf, 0);
     for json in records {
         let start = buf.len();

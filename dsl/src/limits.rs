@@ -20,6 +20,10 @@ pub const MAX_MAP: usize = MAX_ARRAY;
 /// limits do not see inside rows, so they count themselves. Some 16 fields of a
 /// million rows.
 pub const MAX_ROWS_CELLS: usize = 1 << 24;
+/// The most values all the rows alive in a process hold together. Rhai counts a set
+/// of rows as one value, so an array or a map of them would escape
+/// [`MAX_ROWS_CELLS`] without it.
+pub const MAX_LIVE_ROWS_CELLS: usize = 4 * MAX_ROWS_CELLS;
 /// The most numbers one run may keep in memory (rows × (recorded variables + time)):
 /// 256 MiB of them, some 3 million rows of 10 variables; a run that would record more
 /// is refused before it starts.

@@ -56,8 +56,7 @@ impl Manifest {
 
     pub fn write(&self, dir: &Path) -> Result<(), FileError> {
         let path = dir.join(MANIFEST);
-        let text = serde_json::to_vec_pretty(self)
-            .map_err(FileError::json("cannot write it as JSON", &path))?;
+        let text = serde_json::to_vec_pretty(self).map_err(FileError::unwritable(&path))?;
         write_atomic(&path, &text).map_err(FileError::io("write", &path))
     }
 }

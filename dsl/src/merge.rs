@@ -17,7 +17,7 @@ use crate::suite::{test_manifest, Suite, SuiteError};
 /// changed), or a copy where the two are on different file systems.
 fn link_or_copy(src: &Path, dest: &Path) -> Result<(), FileError> {
     if std::fs::hard_link(src, dest).is_err() {
-        std::fs::copy(src, dest).map_err(FileError::io("copy a result to", dest))?;
+        std::fs::copy(src, dest).map_err(FileError::io("copy it from the shard's folder", dest))?;
     }
     Ok(())
 }

@@ -8,14 +8,17 @@
 //! [`MAX_ROWS_CELLS`] itself.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use rhai::{
     Array, Dynamic, Engine, EvalAltResult, FnPtr, ImmutableString, Map, NativeCallContext, Position,
 };
 
+use serde_json::Value;
+
 use crate::call::{describe_type, fail, RhaiResultOf};
-use crate::limits::MAX_ROWS_CELLS;
+use crate::limits::{MAX_LIVE_ROWS_CELLS, MAX_ROWS_CELLS};
 
 /// A value of a row, as compact as its kind allows.
 #[derive(Debug, Clone)]
@@ -201,6 +204,37 @@ struct Held {
     nested: usize,
     /// Sorted by name, as a map's keys are.
     columns: Vec<Column>,
+    /// What it added to [`LIVE`], and takes back when dropped.
+    counted: usize,
+}
+
+/// The values of every [`Held`] alive in this process, against
+/// [`MAX_LIVE_ROWS_CELLS`].
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+
+impl Held {
+    /// The values it counts against the limits.
+    fn cells(&self) -> usize {
+        self.len
+            .saturating_mul(self.columns.len())
+            .saturating_add(self.nested)
+    }
+}
+
+impl Drop for Held {
+    fn drop(&mut self) {
+        LIVE.fetch_sub(self.counted, Ordering::Relaxed);
+    }
+}
+
+/// Why rows of `cells` values more would pass [`MAX_LIVE_ROWS_CELLS`], if they would.
+fn live_error(what: &str, cells: usize) -> Option<String> {
+    let live = LIVE.load(Ordering::Relaxed);
+    (live.saturating_add(cells) > MAX_LIVE_ROWS_CELLS).then(|| {
+        format!(
+            "{what}: {cells} values more would pass the {MAX_LIVE_ROWS_CELLS} values that all the rows of a run may hold together (MAX_LIVE_ROWS_CELLS; {live} are held)"
+        )
+    })
 }
 
 /// Rows held by column; cloning one shares its columns.
@@ -320,17 +354,26 @@ impl RowsBuilder {
             self.columns.len(),
             self.nested,
             self.limit,
-        )
+        )?;
+        let cells = self.len * self.columns.len() + self.nested;
+        match live_error(&self.what, cells) {
+            Some(e) if self.limit != usize::MAX => Err(fail(e)),
+            _ => Ok(()),
+        }
     }
 
     pub fn finish(mut self) -> Rows {
         self.columns
             .sort_by(|a, b| a.name.as_str().cmp(b.name.as_str()));
-        Rows(Arc::new(Held {
+        let mut held = Held {
             len: self.len,
             nested: self.nested,
             columns: self.columns,
-        }))
+            counted: 0,
+        };
+        held.counted = held.cells();
+        LIVE.fetch_add(held.counted, Ordering::Relaxed);
+        Rows(Arc::new(held))
     }
 }
 
@@ -372,7 +415,8 @@ impl Rows {
         self.0.len
     }
 
-    /// Why the rows are more than [`MAX_ROWS_CELLS`], if they are.
+    /// Why the rows are more than [`MAX_ROWS_CELLS`], or with the other rows alive
+    /// more than [`MAX_LIVE_ROWS_CELLS`], if they are.
     pub fn size_error(&self, what: &str) -> Option<String> {
         let held = &self.0;
         size_error(
@@ -382,6 +426,7 @@ impl Rows {
             held.nested,
             MAX_ROWS_CELLS,
         )
+        .or_else(|| live_error(what, 0))
     }
 
     pub fn is_empty(&self) -> bool {
@@ -429,13 +474,23 @@ impl Rows {
     /// The rows at `indices`, in their order.
     fn select(&self, what: &str, indices: impl IntoIterator<Item = usize>) -> RhaiResultOf<Rows> {
         let mut rows = RowsBuilder::new(what);
+        self.copy_into(&mut rows, indices)?;
+        Ok(rows.finish())
+    }
+
+    /// Appends the rows at `indices` to `rows`.
+    fn copy_into(
+        &self,
+        rows: &mut RowsBuilder,
+        indices: impl IntoIterator<Item = usize>,
+    ) -> RhaiResultOf<()> {
         for i in indices {
             for (k, cell) in self.fields(i) {
                 rows.set(k, cell);
             }
             rows.end_row()?;
         }
-        Ok(rows.finish())
+        Ok(())
     }
 
     /// The index of `index` (negative: from the end), as an array's.
@@ -483,17 +538,45 @@ impl Rows {
                 if matches!(ok.and_then(|c| c.cell(i)), Some(Cell::Bool(false))) {
                     return Ok(Dynamic::UNIT);
                 }
-                let keys: Vec<&str> = self.fields(i).map(|(k, _)| k.as_str()).collect();
-                let hint = runner::suggest::nearest(key, keys.iter().copied())
-                    .map(|s| format!("; did you mean \"{s}\"?"))
-                    .unwrap_or_default();
-                Err(fail(format!(
-                    "column: row {i} has no field \"{key}\"{hint} (it has: {})",
-                    keys.join(", ")
-                )))
+                Err(no_field(i, key, self.fields(i).map(|(k, _)| k.as_str())))
             })
             .collect()
     }
+}
+
+/// `column(maps, key)` of an array of maps, read in place.
+fn column_of_maps(maps: &Array, key: &str) -> RhaiResultOf<Array> {
+    maps.iter()
+        .enumerate()
+        .map(|(i, item)| {
+            let map = item.read_lock::<Map>().ok_or_else(|| {
+                fail(format!(
+                    "column: row {i} is {}; rows are maps",
+                    describe_type(item)
+                ))
+            })?;
+            if let Some(v) = map.get(key) {
+                return Ok(v.clone());
+            }
+            // A failed sweep point keeps its place, without a value.
+            if map.get("ok").and_then(|ok| ok.as_bool().ok()) == Some(false) {
+                return Ok(Dynamic::UNIT);
+            }
+            Err(no_field(i, key, map.keys().map(|k| k.as_str())))
+        })
+        .collect()
+}
+
+/// Row `i` has no field `key`, of the fields `keys`.
+fn no_field<'a>(i: usize, key: &str, keys: impl Iterator<Item = &'a str>) -> Box<EvalAltResult> {
+    let keys: Vec<&str> = keys.collect();
+    let hint = runner::suggest::nearest(key, keys.iter().copied())
+        .map(|s| format!("; did you mean \"{s}\"?"))
+        .unwrap_or_default();
+    fail(format!(
+        "column: row {i} has no field \"{key}\"{hint} (it has: {})",
+        keys.join(", ")
+    ))
 }
 
 /// The rows of `rows`, as maps, one at a time.
@@ -524,6 +607,56 @@ impl IntoIterator for Rows {
             next: 0,
         }
     }
+}
+
+/// A Rhai value as JSON, rows inside it as arrays of maps (see [`crate::call::to_json`]).
+pub fn to_json(value: &Dynamic) -> RhaiResultOf<Value> {
+    crate::call::to_json(value).or_else(|e| match plain(value) {
+        Some(v) => crate::call::to_json(&v),
+        None => Err(e),
+    })
+}
+
+/// `value` with every set of rows in it as the array of its maps; `None` if it holds
+/// none.
+fn plain(value: &Dynamic) -> Option<Dynamic> {
+    if let Some(rows) = value.read_lock::<Rows>() {
+        return Some(rows.to_maps().into());
+    }
+    if let Some(items) = value.read_lock::<Array>() {
+        let mut changed = false;
+        let items: Array = items
+            .iter()
+            .map(|v| {
+                plain(v).map_or_else(
+                    || v.clone(),
+                    |p| {
+                        changed = true;
+                        p
+                    },
+                )
+            })
+            .collect();
+        return changed.then(|| items.into());
+    }
+    if let Some(map) = value.read_lock::<Map>() {
+        let mut changed = false;
+        let map: Map = map
+            .iter()
+            .map(|(k, v)| {
+                let v = plain(v).map_or_else(
+                    || v.clone(),
+                    |p| {
+                        changed = true;
+                        p
+                    },
+                );
+                (k.clone(), v)
+            })
+            .collect();
+        return changed.then(|| map.into());
+    }
+    None
 }
 
 /// `f(row)` for a row, as an array's `filter`, `map`, `all` and `some` call it.
@@ -558,9 +691,16 @@ pub fn register(engine: &mut Engine) {
         .register_indexer_get(|r: &mut Rows, index: i64| -> RhaiResultOf<Map> {
             Ok(r.row(r.index(index)?))
         })
-        // Without a setter, Rhai would change a copy of the row and drop it.
+        // Without a setter, Rhai would change a copy of the row and drop it. Rhai
+        // also calls it after a method that only reads (`rows[0].keys()`): the
+        // same row back is no change.
         .register_indexer_set(
-            |_: &mut Rows, index: i64, _: Dynamic| -> RhaiResultOf<()> {
+            |r: &mut Rows, index: i64, value: Dynamic| -> RhaiResultOf<()> {
+                let row = Dynamic::from_map(r.row(r.index(index)?));
+                // Debug text compares NaN equal to itself and 1 unequal to 1.0.
+                if format!("{value:?}") == format!("{row:?}") {
+                    return Ok(());
+                }
                 Err(fail(format!(
                     "rows[{index}] cannot be changed: rows are read-only; make changed rows with rows.map(|r| r + #{{ ... }}), or an array of maps with rows.to_array()"
                 )))
@@ -569,14 +709,8 @@ pub fn register(engine: &mut Engine) {
         .register_fn("to_array", |r: &mut Rows| r.to_maps())
         .register_fn("+", |a: Rows, b: Rows| -> RhaiResultOf<Rows> {
             let mut rows = RowsBuilder::new("+");
-            for part in [&a, &b] {
-                for i in 0..part.len() {
-                    for (k, cell) in part.fields(i) {
-                        rows.set(k, cell);
-                    }
-                    rows.end_row()?;
-                }
-            }
+            a.copy_into(&mut rows, 0..a.len())?;
+            b.copy_into(&mut rows, 0..b.len())?;
             Ok(rows.finish())
         })
         .register_fn("==", |ncc: NativeCallContext, a: &mut Rows, b: Rows| {
@@ -584,6 +718,19 @@ pub fn register(engine: &mut Engine) {
         })
         .register_fn("!=", |ncc: NativeCallContext, a: &mut Rows, b: Rows| {
             equal(&ncc, a, &b).map(|e| !e)
+        })
+        // Rhai answers false for == of two types it has no function for.
+        .register_fn("==", |ncc: NativeCallContext, a: &mut Rows, b: Array| {
+            ncc.call_native_fn::<bool>("==", (a.to_maps(), b))
+        })
+        .register_fn("!=", |ncc: NativeCallContext, a: &mut Rows, b: Array| {
+            ncc.call_native_fn::<bool>("!=", (a.to_maps(), b))
+        })
+        .register_fn("==", |ncc: NativeCallContext, a: &mut Array, b: Rows| {
+            ncc.call_native_fn::<bool>("==", (a.clone(), b.to_maps()))
+        })
+        .register_fn("!=", |ncc: NativeCallContext, a: &mut Array, b: Rows| {
+            ncc.call_native_fn::<bool>("!=", (a.clone(), b.to_maps()))
         })
         .register_fn(
             "filter",
@@ -631,12 +778,7 @@ pub fn register(engine: &mut Engine) {
         .register_fn("extract", |r: &mut Rows, start: i64| r.extract(start, i64::MAX))
         // The rows by reference: a million rows are not copied to read one field.
         .register_fn("column", |r: &mut Rows, key: &str| r.column(key))
-        .register_fn(
-            "column",
-            |r: &mut Array, key: &str| -> RhaiResultOf<Array> {
-                Rows::from_maps("column", r)?.column(key)
-            },
-        )
+        .register_fn("column", |r: &mut Array, key: &str| column_of_maps(r, key))
         // Printed as the array of their maps is.
         .register_fn("to_string", |ncc: NativeCallContext, r: &mut Rows| {
             ncc.call_native_fn::<ImmutableString>("to_string", (r.to_maps(),))
@@ -790,6 +932,7 @@ mod tests {
             len: MAX_ROWS_CELLS / 2 + 1,
             nested: 0,
             columns: vec![column.clone(), column],
+            counted: 0,
         }));
         let e = big.size_error("sweep s").unwrap();
         let expected = format!(
@@ -827,6 +970,13 @@ mod tests {
             for r in rows { seen.push(r); }
             out.push(seen);
             out.push(to_debug(rows));
+            // Methods that only read, on a row and on a field of it.
+            out.push(rows[0].keys());
+            out.push(rows[0].list.len());
+            out.push(rows == rows.map(|r| r));
+            out.push(rows.map(|r| r) == rows);
+            out.push(rows != rows.map(|r| r));
+            out.push(rows == []);
             out
         "#;
         let maps: Array = mixed()
@@ -852,11 +1002,49 @@ mod tests {
     }
 
     #[test]
+    fn rows_are_recorded_as_the_array_of_their_maps() {
+        let rows = Rows::from_maps("test", &mixed()[..1].to_vec()).unwrap();
+        let mut outer = Map::new();
+        outer.insert("rows".into(), Dynamic::from(rows.clone()));
+        outer.insert("n".into(), Dynamic::from_int(2));
+        let json = to_json(&outer.into()).unwrap();
+        assert_eq!(
+            json,
+            serde_json::json!({ "n": 2, "rows": [{ "x": 0.5, "n": 3, "ok": true, "list": [1, "a"], "mixed": 1 }] })
+        );
+        assert_eq!(
+            to_json(&Dynamic::from(rows)).unwrap(),
+            crate::call::to_json(&mixed()[..1].to_vec().into()).unwrap()
+        );
+    }
+
+    #[test]
+    fn all_the_rows_alive_have_a_limit_together() {
+        assert!(live_error("t", 0).is_none());
+        let e = live_error("grid", MAX_LIVE_ROWS_CELLS + 1).unwrap();
+        assert!(
+            e.starts_with("grid: ") && e.contains("MAX_LIVE_ROWS_CELLS"),
+            "{e}"
+        );
+        // Rows count while alive: 4 rows of 8 fields and the list's 2 items. (Other
+        // tests make rows at the same time: only what these add is certain.)
+        let rows = Rows::from_maps("test", &mixed()).unwrap();
+        assert_eq!((rows.0.cells(), rows.0.counted), (4 * 8 + 2, 4 * 8 + 2));
+        assert!(LIVE.load(Ordering::Relaxed) >= rows.0.counted);
+    }
+
+    #[test]
     fn writing_into_rows_is_an_error_not_a_lost_change() {
         let rows = Rows::from_maps("test", &mixed()).unwrap();
         let mut engine = Engine::new();
         register(&mut engine);
-        for script in ["rows[0].n = 5;", "rows[0] = #{ n: 5 };", "rows[-2].n += 1;"] {
+        for script in [
+            "rows[0].n = 5;",
+            "rows[0] = #{ n: 5 };",
+            "rows[-2].n += 1;",
+            "rows[0].list.push(1);",
+            "rows[0].n = 3.0;",
+        ] {
             let mut scope = rhai::Scope::new();
             scope.push("rows", rows.clone());
             let e = engine.run_with_scope(&mut scope, script).unwrap_err();

@@ -271,8 +271,7 @@ impl Session {
         let dir = &ctx.sandbox.results;
         let write = |name: &str, value: &serde_json::Value| {
             let path = dir.join(name);
-            let text = serde_json::to_vec_pretty(value)
-                .map_err(FileError::json("cannot write it as JSON", &path))?;
+            let text = serde_json::to_vec_pretty(value).map_err(FileError::unwritable(&path))?;
             write_atomic(&path, &text).map_err(FileError::io("write", &path))
         };
         // A stopped shard has no summary: its checks and figures come at the merge.

@@ -209,7 +209,7 @@ fn keep_reason(outcome: &mut Outcome) {
     };
     let written = made.and_then(|()| {
         let text = serde_json::to_vec_pretty(&report.summary(&outcome.script))
-            .map_err(FileError::json("cannot write it as JSON", &summary))?;
+            .map_err(FileError::unwritable(&summary))?;
         write_atomic(&summary, &text).map_err(FileError::io("write", &summary))?;
         Ok(())
     });

@@ -158,7 +158,7 @@ fn call_point(
     let value: Dynamic = own_copy(f)
         .call_within_context(ncc, (point.clone(),))
         .map_err(|e| describe(&e))?;
-    let value = to_json(&value).map_err(|e| describe(&e))?;
+    let value = crate::rows::to_json(&value).map_err(|e| describe(&e))?;
     check_fields(point, &value)?;
     Ok(value)
 }
