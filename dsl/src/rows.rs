@@ -609,7 +609,8 @@ impl IntoIterator for Rows {
     }
 }
 
-/// A Rhai value as JSON, rows inside it as arrays of maps (see [`crate::call::to_json`]).
+/// A Rhai value as JSON (numbers, strings, bools, arrays and maps of them), rows
+/// inside it as arrays of maps.
 pub fn to_json(value: &Dynamic) -> RhaiResultOf<Value> {
     crate::call::to_json(value).or_else(|e| match plain(value) {
         Some(v) => crate::call::to_json(&v),
