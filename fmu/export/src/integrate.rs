@@ -19,9 +19,11 @@ pub const MAX_SUBSTEPS: usize = 10_000_000;
 /// errors are built out of line.
 #[inline]
 pub fn substeps(h: f64, h_max: f64) -> Result<usize, ModelError> {
-    // The usual case first, one substep: 0 < h <= h_max < inf (every comparison is
-    // false for a NaN) makes both finite and positive, and h / h_max <= 1.
-    if h > 0.0 && h <= h_max && h_max < f64::INFINITY {
+    // The usual case first, one substep: 0 < h <= h_max (1 + 1e-9) and h_max < inf
+    // (every comparison is false for a NaN) make both finite and positive, and the
+    // ratio at most the rounding the general case takes as 1. A master's rounded
+    // step, a hair above h_max, takes this path too.
+    if h > 0.0 && h <= h_max * (1.0 + 1e-9) && h_max < f64::INFINITY {
         return Ok(1);
     }
     if !(h.is_finite() && h > 0.0 && h_max.is_finite() && h_max > 0.0) {
@@ -104,6 +106,10 @@ mod tests {
             "a master's rounding"
         );
         assert_eq!(substeps(1.0000001e-3, 1e-3).unwrap(), 2, "a real excess");
+        // Either side of the 1e-9 that counts as rounding.
+        assert_eq!(substeps(1e-3 * (1.0 + 0.5e-9), 1e-3).unwrap(), 1);
+        assert_eq!(substeps(1e-3 * (1.0 + 2e-9), 1e-3).unwrap(), 2);
+        assert_eq!(substeps(0.01 * (1.0 + 0.5e-9), 1e-3).unwrap(), 10);
         assert_eq!(substeps(1e-4, 1e-3).unwrap(), 1, "shorter than h_max");
         assert_eq!(substeps(1e-3, 1e-3).unwrap(), 1, "h_max itself");
         assert_eq!(substeps(0.025, 0.01).unwrap(), 3);
