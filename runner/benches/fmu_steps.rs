@@ -1,11 +1,14 @@
 //! The cost of a communication step of every FMU of the workspace and of the Fig. 17
 //! system (Engine + Driveline, `scenarios/overtaking/fig17_power.rhai`), two ways:
 //!
-//! - **direct**: the model run by `fmu_export::Direct`, the outputs read after each step.
+//! - **direct**: the model run by `fmu_export::Direct`, the outputs read for each row.
 //!   That is the kit's instance without the C ABI: the floor an FMU's step can reach. The
 //!   system's two models are connected by hand in the runner's Gauss–Seidel order;
 //! - **runner**: `target/fmu/NAME.fmu` stepped by `sim::Simulation`, every output recorded
 //!   into a recorder that does nothing with it.
+//!
+//! A row is recorded at every step, except in "Engine, rows 1 s", which records one
+//! every 1 000 steps, as `runner simulate --output-interval` does.
 //!
 //! For each it prints the median ns per step over interleaved repetitions and, where
 //! `valgrind` is installed, the instructions per step (callgrind's Ir, counted in the
@@ -40,9 +43,15 @@ use runner::Fmu;
 
 /// One row of the table: a model or a system, its step and stop time.
 struct Case {
+    /// The row's label, and its name for `--ir-child`.
     name: &'static str,
+    /// The FMU, or "Fig17" for the system.
+    model: &'static str,
     step: f64,
     stop: f64,
+    /// Steps per recorded row: 1 records every step; more reads the outputs only for
+    /// a row, both directly and through the runner.
+    rows_every: u64,
     /// Runs per repetition and variant.
     runs: usize,
 }
@@ -50,32 +59,50 @@ struct Case {
 const CASES: &[Case] = &[
     Case {
         name: "Engine",
+        model: "Engine",
         step: 1e-3,
         stop: 10.0,
+        rows_every: 1,
+        runs: 20,
+    },
+    Case {
+        name: "Engine, rows 1 s",
+        model: "Engine",
+        step: 1e-3,
+        stop: 10.0,
+        rows_every: 1000,
         runs: 20,
     },
     Case {
         name: "Driveline",
+        model: "Driveline",
         step: 1e-3,
         stop: 20.0,
+        rows_every: 1,
         runs: 4,
     },
     Case {
         name: "LateralDynamics",
+        model: "LateralDynamics",
         step: 1e-2,
         stop: 10.0,
+        rows_every: 1,
         runs: 40,
     },
     Case {
         name: "Crash",
+        model: "Crash",
         step: 8e-3,
         stop: 0.16,
+        rows_every: 1,
         runs: 400,
     },
     Case {
         name: "Fig17",
+        model: "Fig17",
         step: 1e-3,
         stop: 10.0,
+        rows_every: 1,
         runs: 4,
     },
 ];
@@ -126,13 +153,13 @@ fn steps(case: &Case) -> u64 {
     (case.stop / case.step).round() as u64
 }
 
-/// `runs` runs of `n` steps of one model: the ns of the stepping loops.
-/// `resources`: the model's resources folder, if it reads one.
+/// `runs` runs of `n` steps of one model, its outputs read every `rows_every` steps:
+/// the ns of the stepping loops. `resources`: the model's resources folder, if it
+/// reads one.
 fn direct<M: Model>(
     changes: &[(Var, f64)],
     resources: Option<&Path>,
-    h: f64,
-    n: u64,
+    (h, n, rows_every): (f64, u64, u64),
     runs: usize,
 ) -> f64 {
     let outs = output_vars::<M>();
@@ -142,12 +169,17 @@ fn direct<M: Model>(
         let mut d = Direct::<M>::build(black_box(changes), &[], resources).expect("direct");
         let clock = Instant::now();
         measured_loop(|| {
+            let mut until_row = rows_every;
             for _ in 0..n {
                 d.step(h).expect("step");
-                for (o, &v) in buf.iter_mut().zip(&outs) {
-                    *o = d[v];
+                until_row -= 1;
+                if until_row == 0 {
+                    until_row = rows_every;
+                    for (o, &v) in buf.iter_mut().zip(&outs) {
+                        *o = d[v];
+                    }
+                    black_box(&mut buf);
                 }
-                black_box(&mut buf);
             }
         });
         ns += clock.elapsed().as_nanos() as f64;
@@ -206,7 +238,7 @@ fn fmu(name: &str) -> Arc<Fmu> {
 
 fn system(case: &Case, fmus: &[Arc<Fmu>]) -> System {
     let mut s = System::new();
-    if case.name == "Fig17" {
+    if case.model == "Fig17" {
         s.add("engine", fmus[0].clone())
             .add("car", fmus[1].clone())
             .record(Record::Outputs);
@@ -230,7 +262,7 @@ fn system(case: &Case, fmus: &[Arc<Fmu>]) -> System {
             s.connect(a, b);
         }
     } else {
-        s.add(case.name, fmus[0].clone()).record(Record::Outputs);
+        s.add(case.model, fmus[0].clone()).record(Record::Outputs);
     }
     s
 }
@@ -241,7 +273,8 @@ fn runner(case: &Case, fmus: &[Arc<Fmu>], runs: usize) -> f64 {
     let mut ns = 0.0;
     let mut recorder = CountRows { rows: 0 };
     for _ in 0..runs {
-        let experiment = Experiment::new(0.0, case.stop, case.step);
+        let mut experiment = Experiment::new(0.0, case.stop, case.step);
+        experiment.output_interval = Some(case.step * case.rows_every as f64);
         let mut sim = system(case, fmus)
             .start(&experiment, Algorithm::GaussSeidel)
             .expect("start");
@@ -250,29 +283,36 @@ fn runner(case: &Case, fmus: &[Arc<Fmu>], runs: usize) -> f64 {
         let stop = measured_loop(|| sim.run(&mut recorder)).expect("run");
         ns += clock.elapsed().as_nanos() as f64;
         assert!(stop.is_none(), "{} ended early: {stop:?}", case.name);
-        assert_eq!(recorder.rows, n + 1, "{}: a row per step", case.name);
+        assert_eq!(
+            recorder.rows,
+            n / case.rows_every + 1,
+            "{}: a row every {} steps",
+            case.name,
+            case.rows_every
+        );
     }
     ns
 }
 
 fn fmus_of(case: &Case) -> Vec<Arc<Fmu>> {
-    if case.name == "Fig17" {
+    if case.model == "Fig17" {
         vec![fmu("Engine"), fmu("Driveline")]
     } else {
-        vec![fmu(case.name)]
+        vec![fmu(case.model)]
     }
 }
 
 /// One variant of one case, `runs` times: the ns of its stepping loops.
 fn run_variant(case: &Case, fmus: &[Arc<Fmu>], variant: &str, runs: usize) -> f64 {
     let (h, n) = (case.step, steps(case));
-    match (case.name, variant) {
-        ("Engine", "direct") => direct::<Engine>(&[], None, h, n, runs),
-        ("Driveline", "direct") => direct::<Driveline>(&[], None, h, n, runs),
-        ("LateralDynamics", "direct") => direct::<LateralDynamics>(&[], None, h, n, runs),
+    let grid = (h, n, case.rows_every);
+    match (case.model, variant) {
+        ("Engine", "direct") => direct::<Engine>(&[], None, grid, runs),
+        ("Driveline", "direct") => direct::<Driveline>(&[], None, grid, runs),
+        ("LateralDynamics", "direct") => direct::<LateralDynamics>(&[], None, grid, runs),
         ("Crash", "direct") => {
             let resources = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fmu/crash/resources");
-            direct::<Crash>(&[], Some(&resources), h, n, runs)
+            direct::<Crash>(&[], Some(&resources), grid, runs)
         }
         ("Fig17", "direct") => direct_fig17(h, n, runs),
         (_, "runner") => runner(case, fmus, runs),
@@ -287,7 +327,7 @@ fn instructions(case: &Case, variant: &str) -> Result<f64, String> {
     let out = std::env::temp_dir().join(format!(
         "fmu_steps.{}.{}.{}.callgrind",
         std::process::id(),
-        case.name,
+        case.name.replace(|c: char| !c.is_ascii_alphanumeric(), "_"),
         variant
     ));
     let status = Command::new("valgrind")
@@ -342,7 +382,7 @@ fn main() {
         "ns per communication step, median of {reps} interleaved repetitions [min - max]; \
          Ir: instructions per step under callgrind"
     );
-    println!("direct: fmu_export::Direct (no C ABI); runner: target/fmu/*.fmu through sim::Simulation, all outputs read");
+    println!("direct: fmu_export::Direct (no C ABI); runner: target/fmu/*.fmu through sim::Simulation, all outputs read for each row");
     println!();
     println!(
         "| {:<24} | {:>7} | {:>6} | {:>22} | {:>22} | {:>5} | {:>9} | {:>9} |",
@@ -393,7 +433,7 @@ fn main() {
         };
         let di = ir("direct", &mut why_no_ir);
         let ri = ir("runner", &mut why_no_ir);
-        let label = if case.name == "Fig17" {
+        let label = if case.model == "Fig17" {
             "Fig. 17 Engine+Driveline"
         } else {
             case.name

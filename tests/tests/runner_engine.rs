@@ -256,3 +256,48 @@ fn the_runner_sets_an_input_in_initialization_mode_never_right_after_instantiati
     );
     assert!(init.is_empty(), "{calls:?}");
 }
+
+#[test]
+fn outputs_are_read_for_rows_only_and_the_rows_are_those_of_a_row_per_step() {
+    // 1 000 steps of 1 ms and a row every 0.1 s: an FMU that feeds no input and that
+    // no event watches is read (fmi2GetReal) for its first row and for each of the
+    // 10 rows after it, as FMPy reads at output points; the values are the ones a
+    // run read after every step records at those times, bit for bit.
+    let calls = |interval: &str| {
+        let args = [
+            "--stop-time",
+            "1",
+            "--step-size",
+            "0.001",
+            "--output-interval",
+            interval,
+            "--start",
+            "throttle=0.6",
+            "--debug-logging",
+        ];
+        let (table, text) = fixtures::runner_simulate(&e2e::fmu("Engine"), &args, &[]);
+        let calls: Vec<String> = text
+            .lines()
+            .filter_map(|l| {
+                l.split_once("logCalls: ")
+                    .map(|(_, f)| f.trim().to_string())
+            })
+            .collect();
+        let count = |f: &str| calls.iter().filter(|c| c.as_str() == f).count();
+        (table, count("fmi2DoStep"), count("fmi2GetReal"))
+    };
+    let (sparse, steps, gets) = calls("0.1");
+    assert_eq!(steps, 1000);
+    assert_eq!(sparse.rows.len(), 11);
+    assert_eq!(gets, 11, "fmi2GetReal once per row");
+    let (dense, steps, gets) = calls("0.001");
+    assert_eq!((steps, dense.rows.len()), (1000, 1001));
+    assert_eq!(
+        gets, 1001,
+        "positive control: a row per step reads at every step"
+    );
+    assert_eq!(sparse.names, dense.names);
+    for (k, row) in sparse.rows.iter().enumerate() {
+        assert_eq!(row, &dense.rows[100 * k], "row {k} (t = {})", row[0]);
+    }
+}

@@ -198,6 +198,15 @@ pub(super) enum Source {
     External(usize),
 }
 
+/// Whether an output of `unit` is an input of some instance (itself included).
+pub(super) fn feeds_an_input(inputs: &[Inputs], unit: usize) -> bool {
+    inputs.iter().any(|i| {
+        i.sources
+            .iter()
+            .any(|&(_, _, source)| matches!(source, Source::Output(s) if s.unit == unit))
+    })
+}
+
 /// The inputs of one instance: the values to write and where each comes from.
 #[derive(Debug, Default)]
 pub(super) struct Inputs {

@@ -1,7 +1,7 @@
 //! The stepping master: a started system ([`Simulation`]) stepped with a fixed
 //! communication step, Gauss–Seidel or Jacobi.
 
-use super::buffers::{Buffers, Inputs, Source};
+use super::buffers::{feeds_an_input, Buffers, Inputs, Source};
 use super::events::{Events, Fired};
 use super::experiment::{steps_per_output, Experiment};
 use super::graph::{gauss_seidel_order, topological_order};
@@ -105,6 +105,10 @@ pub struct Simulation {
     outputs: Vec<Buffers>,
     inputs: Vec<Inputs>,
     signals: Vec<Signal>,
+    /// Whether instance `j`'s outputs are read after each of its steps: they feed an
+    /// input, or events watch them. The others are read only when a row is due, as
+    /// FMPy reads an FMU at its output points.
+    read_each_step: Vec<bool>,
     order: Vec<usize>,
     algorithm: Algorithm,
     row: Row,
@@ -196,11 +200,15 @@ impl Simulation {
             Algorithm::Jacobi => (0..n).collect(),
         };
         let row = Row::new(columns, arrays, &column_slots, &outputs, &inputs);
+        let read_each_step: Vec<bool> = (0..n)
+            .map(|j| events.is_some() || feeds_an_input(&inputs, j))
+            .collect();
         let mut sim = Simulation {
             instances,
             outputs,
             inputs,
             signals,
+            read_each_step,
             order,
             algorithm,
             row,
@@ -313,12 +321,15 @@ impl Simulation {
             return Ok(self.end());
         }
         let t = self.time;
-        let next = if self.taken + 1 == self.steps {
+        let last = self.taken + 1 == self.steps;
+        let next = if last {
             self.stop
         } else {
             self.start + self.next_index * self.step
         };
         let h = next - t;
+        // Every instance's outputs are read after a step that makes a row.
+        let row_due = last || self.until_row == 1;
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for k in 0..self.order.len() {
@@ -327,7 +338,9 @@ impl Simulation {
                     if !self.do_step(j, t, h)? {
                         return Ok(Advance::Ended);
                     }
-                    self.outputs[j].read(&mut self.instances[j])?;
+                    if row_due || self.read_each_step[j] {
+                        self.outputs[j].read(&mut self.instances[j])?;
+                    }
                 }
             }
             Algorithm::Jacobi => {
@@ -339,8 +352,10 @@ impl Simulation {
                         return Ok(Advance::Ended);
                     }
                 }
-                for (buffers, instance) in self.outputs.iter_mut().zip(&mut self.instances) {
-                    buffers.read(instance)?;
+                for j in 0..self.instances.len() {
+                    if row_due || self.read_each_step[j] {
+                        self.outputs[j].read(&mut self.instances[j])?;
+                    }
                 }
             }
         }
@@ -355,6 +370,9 @@ impl Simulation {
         }
         if self.ended.is_some() {
             // An FMU completed the step and asked to end the run: this row, then `Ended`.
+            if !row_due {
+                self.read_for_row()?;
+            }
             return Ok(Advance::Row);
         }
         if self.until_row == 0 || self.taken == self.steps {
@@ -456,6 +474,19 @@ impl Simulation {
     #[inline(always)]
     fn fill_row(&mut self) {
         self.row.fill(&mut self.outputs);
+    }
+
+    /// Reads the instances not read after each step, for a row the step did not plan:
+    /// an FMU that completed its step asked to end the run.
+    #[cold]
+    fn read_for_row(&mut self) -> Result<()> {
+        let units = self.outputs.iter_mut().zip(&mut self.instances);
+        for ((buffers, instance), &read) in units.zip(&self.read_each_step) {
+            if !read {
+                buffers.read(instance)?;
+            }
+        }
+        Ok(())
     }
 }
 

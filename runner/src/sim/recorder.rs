@@ -2,7 +2,7 @@
 //! row is filled from the instances' output buffers at the cost of a few slice copies
 //! (or none).
 
-use super::buffers::{Buffers, Inputs, Kind, Slot, Source};
+use super::buffers::{feeds_an_input, Buffers, Inputs, Kind, Slot};
 
 /// The recorded values at the last row's time, and where they come from.
 pub(super) struct Row {
@@ -138,14 +138,9 @@ impl Run {
 /// See `Row::buffer_unit`.
 fn row_is_buffer(runs: &[Run], outputs: &[Buffers], inputs: &[Inputs]) -> Option<usize> {
     let [run] = runs else { return None };
-    let feeds_an_input = inputs.iter().any(|i| {
-        i.sources
-            .iter()
-            .any(|&(_, _, source)| matches!(source, Source::Output(s) if s.unit == run.unit))
-    });
     let starts_buffer =
         run.kind == Kind::Real && run.index == 0 && run.len <= outputs[run.unit].real.1.len();
-    (starts_buffer && !feeds_an_input).then_some(run.unit)
+    (starts_buffer && !feeds_an_input(inputs, run.unit)).then_some(run.unit)
 }
 
 #[cfg(test)]
