@@ -380,6 +380,39 @@ fn runner_keeps_the_row_of_a_step_that_completes_and_asks_to_terminate() {
     assert!(log.contains("ended early"), "the runner says so:\n{log}");
 }
 
+/// With steps of 0.1 s and a row every 0.5 s, Lag3's terminating step (t_end = 1.2)
+/// falls between rows. The runner reads the FMU for that last row when the step asks
+/// to end the run (it reads only for rows otherwise), so the row holds that step's
+/// values: those a run with a row at every step records there, bit for bit.
+#[test]
+fn a_terminating_step_between_rows_makes_a_row_of_its_own_values() {
+    let fmu = lag3_fmu();
+    let e = Experiment {
+        start_values: &[("u", 1.0), ("t_end", 1.2)],
+        ..lag3_default()
+    };
+    let mut args = runner3_args(&e, &[]);
+    args.extend(["--output-interval".into(), "0.5".into()]);
+    let (sparse, log) = runner3_simulate(&fmu, &args, None);
+    assert!(log.contains("ended early"), "{log}");
+    let (dense, _) = runner3_simulate(&fmu, &runner3_args(&e, &[]), None);
+    let (time, every) = (sparse.column("time"), dense.column("time"));
+    assert_eq!(
+        time.len(),
+        4,
+        "rows at 0, 0.5, 1 and the terminating step: {time:?}"
+    );
+    assert_eq!(every.len(), 13, "rows at 0, 0.1, …, 1.2: {every:?}");
+    for (k, d) in [0, 5, 10, 12].into_iter().enumerate() {
+        assert_eq!(sparse.rows[k], dense.rows[d], "row {k} (t = {})", time[k]);
+    }
+    assert_ne!(
+        sparse.rows[3][1..],
+        sparse.rows[2][1..],
+        "the last row's values moved since t = 1, so a stale read would show"
+    );
+}
+
 #[test]
 fn runner_passes_lag3_messages_with_a_percent_sign_unformatted() {
     let fmu = lag3_fmu();

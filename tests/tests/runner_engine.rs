@@ -259,20 +259,23 @@ fn the_runner_sets_an_input_in_initialization_mode_never_right_after_instantiati
 
 #[test]
 fn outputs_are_read_for_rows_only_and_the_rows_are_those_of_a_row_per_step() {
-    // 1 000 steps of 1 ms and a row every 0.1 s: an FMU that feeds no input and that
-    // no event watches is read (fmi2GetReal) for its first row and for each of the
-    // 10 rows after it, as FMPy reads at output points; the values are the ones a
-    // run read after every step records at those times, bit for bit.
+    // 1 050 steps of 1 ms on the bench and a row every 0.1 s, and the stop time's row
+    // off that grid: an FMU that feeds no input and that no event watches is read
+    // (fmi2GetReal) for its first row and for each of the 11 rows after it, as FMPy
+    // reads at output points. The values are the ones a run read after every step
+    // records at those times, bit for bit.
     let calls = |interval: &str| {
         let args = [
             "--stop-time",
-            "1",
+            "1.05",
             "--step-size",
             "0.001",
             "--output-interval",
             interval,
             "--start",
             "throttle=0.6",
+            "--start",
+            "bench_step_time=0.05",
             "--debug-logging",
         ];
         let (table, text) = fixtures::runner_simulate(&e2e::fmu("Engine"), &args, &[]);
@@ -287,17 +290,22 @@ fn outputs_are_read_for_rows_only_and_the_rows_are_those_of_a_row_per_step() {
         (table, count("fmi2DoStep"), count("fmi2GetReal"))
     };
     let (sparse, steps, gets) = calls("0.1");
-    assert_eq!(steps, 1000);
-    assert_eq!(sparse.rows.len(), 11);
-    assert_eq!(gets, 11, "fmi2GetReal once per row");
+    assert_eq!(steps, 1050);
+    assert_eq!(sparse.rows.len(), 12, "0, 0.1, …, 1 and 1.05");
+    assert_eq!(gets, 12, "fmi2GetReal once per row");
     let (dense, steps, gets) = calls("0.001");
-    assert_eq!((steps, dense.rows.len()), (1000, 1001));
+    assert_eq!((steps, dense.rows.len()), (1050, 1051));
     assert_eq!(
-        gets, 1001,
+        gets, 1051,
         "positive control: a row per step reads at every step"
     );
     assert_eq!(sparse.names, dense.names);
+    let at = |k: usize| if k == 11 { 1050 } else { 100 * k };
     for (k, row) in sparse.rows.iter().enumerate() {
-        assert_eq!(row, &dense.rows[100 * k], "row {k} (t = {})", row[0]);
+        assert_eq!(row, &dense.rows[at(k)], "row {k} (t = {})", row[0]);
     }
+    // The throttle steps up at 0.05 s and the crank speed rises from then on, so a
+    // stale read would show.
+    let speed = sparse.column("crank_speed");
+    assert!(speed.windows(2).all(|w| w[0] != w[1]), "{speed:?}");
 }

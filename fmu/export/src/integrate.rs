@@ -19,11 +19,12 @@ pub const MAX_SUBSTEPS: usize = 10_000_000;
 /// errors are built out of line.
 #[inline]
 pub fn substeps(h: f64, h_max: f64) -> Result<usize, ModelError> {
-    // The usual case first, one substep: 0 < h <= h_max (1 + 1e-9) and h_max < inf
-    // (every comparison is false for a NaN) make both finite and positive, and the
-    // ratio at most the rounding the general case takes as 1. A master's rounded
-    // step, a hair above h_max, takes this path too.
-    if h > 0.0 && h <= h_max * (1.0 + 1e-9) && h_max < f64::INFINITY {
+    // The usual case first, one substep: 0 < h, h - h_max <= 0.99e-9 h_max and
+    // h_max < inf (every comparison is false for a NaN) make both finite and
+    // positive. The ratio is then below the 1 + 1e-9 that the general case takes
+    // as one substep, with a margin for the rounding of the product. A master's
+    // rounded step, a hair above h_max, takes this path too.
+    if h > 0.0 && h - h_max <= 0.99e-9 * h_max && h_max < f64::INFINITY {
         return Ok(1);
     }
     if !(h.is_finite() && h > 0.0 && h_max.is_finite() && h_max > 0.0) {
@@ -97,6 +98,35 @@ pub fn rk4_step<S: OdeState>(f: impl Fn(f64, S) -> S, t: f64, x: S, h: f64) -> S
 mod tests {
     use super::*;
 
+    /// Every step within 4 000 representable values of the boundaries of one
+    /// substep (h_max, and h_max (1 + 1e-9) where rounding ends), for several h_max:
+    /// the count the documented rule gives, by floor and ceil of the ratio.
+    #[test]
+    fn one_substep_ends_where_the_rule_says() {
+        let rule = |h: f64, h_max: f64| {
+            let ratio = h / h_max;
+            let below = ratio.floor();
+            if ratio - below <= 1e-9 * ratio {
+                (below as usize).max(1)
+            } else {
+                below as usize + 1
+            }
+        };
+        let step = |x: f64, k: i64| f64::from_bits((x.to_bits() as i64 + k) as u64);
+        for h_max in [1e-3, 1e-4, 0.1, 3e-6, 0.0123] {
+            for edge in [h_max, h_max * (1.0 + 1e-9)] {
+                for k in -4000..4000 {
+                    let h = step(edge, k);
+                    assert_eq!(
+                        substeps(h, h_max).unwrap(),
+                        rule(h, h_max),
+                        "h = {h:e}, h_max = {h_max:e}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn substeps_round_up_but_not_for_rounding() {
         assert_eq!(substeps(0.01, 1e-3).unwrap(), 10);
@@ -108,8 +138,13 @@ mod tests {
         assert_eq!(substeps(1.0000001e-3, 1e-3).unwrap(), 2, "a real excess");
         // Either side of the 1e-9 that counts as rounding.
         assert_eq!(substeps(1e-3 * (1.0 + 0.5e-9), 1e-3).unwrap(), 1);
+        assert_eq!(substeps(0.001000000001, 1e-3).unwrap(), 2);
         assert_eq!(substeps(1e-3 * (1.0 + 2e-9), 1e-3).unwrap(), 2);
         assert_eq!(substeps(0.01 * (1.0 + 0.5e-9), 1e-3).unwrap(), 10);
+        assert!(
+            substeps(f64::INFINITY, f64::MAX).is_err(),
+            "no overflow to one substep"
+        );
         assert_eq!(substeps(1e-4, 1e-3).unwrap(), 1, "shorter than h_max");
         assert_eq!(substeps(1e-3, 1e-3).unwrap(), 1, "h_max itself");
         assert_eq!(substeps(0.025, 0.01).unwrap(), 3);

@@ -106,8 +106,9 @@ pub struct Simulation {
     inputs: Vec<Inputs>,
     signals: Vec<Signal>,
     /// Whether instance `j`'s outputs are read after each of its steps: they feed an
-    /// input, or events watch them. The others are read only when a row is due, as
-    /// FMPy reads an FMU at its output points.
+    /// input, or the system has events (which may watch any of them). The others are
+    /// read only after the steps that make a row, as FMPy reads an FMU at its output
+    /// points.
     read_each_step: Vec<bool>,
     order: Vec<usize>,
     algorithm: Algorithm,
