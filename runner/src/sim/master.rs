@@ -339,9 +339,7 @@ impl Simulation {
                     if !self.do_step(j, t, h)? {
                         return Ok(Advance::Ended);
                     }
-                    if row_due || self.read_each_step[j] {
-                        self.outputs[j].read(&mut self.instances[j])?;
-                    }
+                    self.read_after_step(j, row_due)?;
                 }
             }
             Algorithm::Jacobi => {
@@ -354,9 +352,7 @@ impl Simulation {
                     }
                 }
                 for j in 0..self.instances.len() {
-                    if row_due || self.read_each_step[j] {
-                        self.outputs[j].read(&mut self.instances[j])?;
-                    }
+                    self.read_after_step(j, row_due)?;
                 }
             }
         }
@@ -475,6 +471,16 @@ impl Simulation {
     #[inline(always)]
     fn fill_row(&mut self) {
         self.row.fill(&mut self.outputs);
+    }
+
+    /// Reads instance `j`'s outputs after its step if they feed an input, events may
+    /// watch them, or the step makes a row.
+    #[inline(always)]
+    fn read_after_step(&mut self, j: usize, row_due: bool) -> Result<()> {
+        if row_due || self.read_each_step[j] {
+            self.outputs[j].read(&mut self.instances[j])?;
+        }
+        Ok(())
     }
 
     /// Reads the instances not read after each step, for a row the step did not plan:
