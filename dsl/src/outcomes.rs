@@ -5,7 +5,6 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use rhai::Dynamic;
 use serde_json::Value;
 
 use crate::call::RhaiResultOf;
@@ -159,7 +158,9 @@ impl Table {
             for (k, cell) in points.fields(i) {
                 let cell = match cell {
                     Cell::Float(x) if !x.is_finite() => Cell::Unit,
-                    Cell::Other(v) if !kept_by_json(&v) => {
+                    // A point's numbers, bools and () are cells of their own: of
+                    // the rest, JSON gives back only a string as it is.
+                    Cell::Other(v) if !v.is_string() => {
                         Cell::of(rhai::serde::to_dynamic(crate::call::to_json(&v)?)?)
                     }
                     cell => cell,
@@ -180,18 +181,10 @@ impl Table {
     }
 }
 
-/// Whether JSON gives `v` back as it is: integers, finite floats, bools, strings, ().
-fn kept_by_json(v: &Dynamic) -> bool {
-    if let Ok(x) = v.as_float() {
-        return x.is_finite();
-    }
-    !v.is_shared() && (v.is_int() || v.is_bool() || v.is_string() || v.is_unit())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rhai::{Array, Map};
+    use rhai::{Array, Dynamic, Map};
     use serde_json::json;
 
     fn point(x: Dynamic) -> Dynamic {

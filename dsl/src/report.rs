@@ -1,5 +1,5 @@
 //! What a script run found: its checks (each with its values) and the figures it
-//! reported. Its sweeps (with every failed point) and boundary searches, the files it
+//! reported, its sweeps (with every failed point) and boundary searches, the files it
 //! wrote, and the error that ended it early, if any. The verdict follows from them.
 //! [`Report::summary`] is `summary.json`.
 

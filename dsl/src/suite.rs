@@ -215,11 +215,11 @@ fn keep_reason(outcome: &mut Outcome) {
     });
     match written {
         Ok(()) => outcome.report = report,
+        // `w` names the path that failed.
         Err(w) => {
-            let results = outcome.results.display();
             if let Some(e) = &mut outcome.report.error {
                 e.push_str(&format!(
-                    "\n(and its summary.json could not be written: {results}: {w})"
+                    "\n(and its summary.json could not be written: {w})"
                 ));
             }
         }
